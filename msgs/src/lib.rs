@@ -1,0 +1,1 @@
+//! ROS 2 interface types (filled in by the node-suite work).

@@ -1,0 +1,19 @@
+//! The CPG-RBF locomotion network of Thor, Kulvicius and Manoonpong ("Generic Neural
+//! Locomotion Control Framework for Legged Robots"), as plain Rust:
+//!
+//! * [`cpg::So2Cpg`]: the SO(2) oscillator, eq. (1)-(2);
+//! * [`rbf::RbfLayer`]: Gaussian kernels on the CPG outputs, eq. (3)-(4);
+//! * [`encoding::Encoding`]: indirect, semi-indirect and direct weight sharing (section IV);
+//! * [`network::LocomotionNetwork`]: CPG -> RBF -> motor neurons -> joint targets (rad), or
+//!   the CPG-only baseline of experiment VI-B-1;
+//! * [`pibb::PiBb`]: Algorithm 1;
+//! * [`reward`]: eq. (5) and the cost of transport over an episode trace;
+//! * [`policy::Policy`]: the YAML policy file.
+//!
+//! Nothing here knows about DDS, physics or serial ports.
+
+pub mod error;
+pub mod reward;
+pub mod robot;
+
+pub use error::CoreError;

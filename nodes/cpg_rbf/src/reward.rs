@@ -1,0 +1,477 @@
+//! The paper's reward, eq. (5), and cost of transport, as pure functions over an
+//! [`EpisodeTrace`] that a simulator (or a real robot's estimators) fills in tick by tick.
+//!
+//! ```text
+//! R = w1 distance - (w2 instability + collision + w4 slippage) - w5 body_contact
+//! ```
+//!
+//! * distance: displacement of the body along x (the walking axis, REP-103), m.
+//! * instability: var(z) (m^2) + |mean yaw| + |mean pitch| + |mean roll| (rad) over the
+//!   episode, thresholded at 1.5 (paper).
+//! * collision: eq. (5) writes `((1 - collision)/max_dist)^w3`, "the exponential inverse
+//!   distance between the legs", zero influence from `max_dist` on, thresholded at 1. We
+//!   compute, per tick, `min(1, (max_dist / d)^w3)` with `d` the smallest distance between
+//!   two legs, and average it over the episode: 1 when legs touch or come closer than
+//!   `max_dist`, falling off as the 20th power beyond (1 % at 1.26 max_dist).
+//! * slippage: fraction of foot-ground contact ticks in which the foot moves horizontally
+//!   faster than a threshold (0.025 m/s, the authors' code); 1 = always slipping.
+//! * body_contact (not in the paper, weight 0 reproduces eq. (5) exactly): fraction of
+//!   ticks in which the body touches the ground. `../shared/notes/learning.md` explains why a
+//!   body-ground penalty is needed for honest gaits.
+//! * cost of transport: `P / (m g v)`, `P` the mean of `sum_j |tau_j omega_j|` (W), m the
+//!   robot mass (kg), g = 9.82 m/s^2 (paper), v the mean forward velocity (m/s).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::CoreError;
+
+/// Weights and thresholds of the reward. Defaults are the paper's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardSettings {
+    /// w1, weight of the distance (per m).
+    pub distance_weight: f64,
+    /// w2, weight of the instability.
+    pub instability_weight: f64,
+    /// w3, exponent of the collision term.
+    pub collision_exponent: f64,
+    /// w4, weight of the slippage.
+    pub slippage_weight: f64,
+    /// Weight of the body-ground contact fraction (0 = paper).
+    pub body_contact_weight: f64,
+    /// Instability is capped at this value (paper: 1.5).
+    pub instability_threshold: f64,
+    /// The collision term is capped at this value (paper: 1).
+    pub collision_threshold: f64,
+    /// Leg-to-leg distance (m) from which collision has (almost) no influence.
+    pub collision_max_dist_m: f64,
+    /// A foot in contact moving horizontally faster than this (m/s) is slipping.
+    pub slip_speed_threshold_m_s: f64,
+    /// Gravity used by the cost of transport (m/s^2; the paper uses 9.82).
+    pub gravity_m_s2: f64,
+}
+
+impl Default for RewardSettings {
+    fn default() -> Self {
+        RewardSettings {
+            distance_weight: 3.0,
+            instability_weight: 1.0,
+            collision_exponent: 20.0,
+            slippage_weight: 1.0,
+            body_contact_weight: 0.0,
+            instability_threshold: 1.5,
+            collision_threshold: 1.0,
+            collision_max_dist_m: 0.02,
+            slip_speed_threshold_m_s: 0.025,
+            gravity_m_s2: 9.82,
+        }
+    }
+}
+
+impl RewardSettings {
+    pub fn validate(&self) -> Result<(), CoreError> {
+        let checks: [(&str, f64, bool); 10] = [
+            ("distance_weight", self.distance_weight, true),
+            ("instability_weight", self.instability_weight, true),
+            ("collision_exponent", self.collision_exponent, true),
+            ("slippage_weight", self.slippage_weight, true),
+            ("body_contact_weight", self.body_contact_weight, true),
+            ("instability_threshold", self.instability_threshold, false),
+            ("collision_threshold", self.collision_threshold, false),
+            ("collision_max_dist_m", self.collision_max_dist_m, false),
+            ("slip_speed_threshold_m_s", self.slip_speed_threshold_m_s, false),
+            ("gravity_m_s2", self.gravity_m_s2, false),
+        ];
+        for (field, v, zero_ok) in checks {
+            let ok = v.is_finite() && if zero_ok { v >= 0.0 } else { v > 0.0 };
+            if !ok {
+                return Err(CoreError::InvalidSetting {
+                    field: format!("reward.{field}"),
+                    reason: format!("{v} must be finite and {}", if zero_ok { ">= 0" } else { "> 0" }),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One control tick of measurements, borrowed from the simulator's buffers.
+#[derive(Debug, Clone, Copy)]
+pub struct TickRecord<'a> {
+    /// Body (base_link) position in the world, m.
+    pub body_position_m: [f64; 3],
+    /// Body roll, pitch, yaw (rad), ZYX convention.
+    pub body_rpy_rad: [f64; 3],
+    /// Per foot: touching the ground.
+    pub foot_in_contact: &'a [bool],
+    /// Per foot: world-frame velocity, m/s.
+    pub foot_velocity_m_s: &'a [[f64; 3]],
+    /// Smallest distance between two different legs, m.
+    pub min_leg_distance_m: f64,
+    /// Per joint: measured torque, N m.
+    pub joint_torque_nm: &'a [f64],
+    /// Per joint: measured speed, rad/s.
+    pub joint_velocity_rad_s: &'a [f64],
+    /// The body (not a foot or leg) touches the ground.
+    pub body_ground_contact: bool,
+}
+
+/// The record of an episode that the reward needs. Per-tick values are stored flat and
+/// preallocated, so recording a tick never allocates once the capacity is reserved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeTrace {
+    pub num_feet: usize,
+    /// Duration of one tick, s.
+    pub tick_s: f64,
+    /// Total robot mass, kg.
+    pub mass_kg: f64,
+    /// Per tick: body position, m.
+    pub body_position_m: Vec<[f64; 3]>,
+    /// Per tick: roll, pitch, yaw, rad.
+    pub body_rpy_rad: Vec<[f64; 3]>,
+    /// Per tick x foot: in contact.
+    pub foot_in_contact: Vec<bool>,
+    /// Per tick x foot: horizontal speed, m/s.
+    pub foot_speed_xy_m_s: Vec<f64>,
+    /// Per tick: smallest leg-to-leg distance, m.
+    pub min_leg_distance_m: Vec<f64>,
+    /// Per tick: mechanical power sum_j |tau_j omega_j|, W.
+    pub power_w: Vec<f64>,
+    /// Per tick: body touches the ground.
+    pub body_ground_contact: Vec<bool>,
+}
+
+impl EpisodeTrace {
+    pub fn new(num_feet: usize, tick_s: f64, mass_kg: f64, capacity_ticks: usize) -> Self {
+        EpisodeTrace {
+            num_feet,
+            tick_s,
+            mass_kg,
+            body_position_m: Vec::with_capacity(capacity_ticks),
+            body_rpy_rad: Vec::with_capacity(capacity_ticks),
+            foot_in_contact: Vec::with_capacity(capacity_ticks * num_feet),
+            foot_speed_xy_m_s: Vec::with_capacity(capacity_ticks * num_feet),
+            min_leg_distance_m: Vec::with_capacity(capacity_ticks),
+            power_w: Vec::with_capacity(capacity_ticks),
+            body_ground_contact: Vec::with_capacity(capacity_ticks),
+        }
+    }
+
+    /// Forgets the recorded ticks, keeping the buffers (reuse between episodes).
+    pub fn clear(&mut self) {
+        self.body_position_m.clear();
+        self.body_rpy_rad.clear();
+        self.foot_in_contact.clear();
+        self.foot_speed_xy_m_s.clear();
+        self.min_leg_distance_m.clear();
+        self.power_w.clear();
+        self.body_ground_contact.clear();
+    }
+
+    pub fn num_ticks(&self) -> usize {
+        self.body_position_m.len()
+    }
+
+    /// Records one tick. Slices must hold `num_feet` entries (feet) and one per joint.
+    pub fn push(&mut self, tick: &TickRecord<'_>) {
+        debug_assert_eq!(tick.foot_in_contact.len(), self.num_feet);
+        debug_assert_eq!(tick.foot_velocity_m_s.len(), self.num_feet);
+        debug_assert_eq!(tick.joint_torque_nm.len(), tick.joint_velocity_rad_s.len());
+        self.body_position_m.push(tick.body_position_m);
+        self.body_rpy_rad.push(tick.body_rpy_rad);
+        self.foot_in_contact.extend_from_slice(tick.foot_in_contact);
+        self.foot_speed_xy_m_s
+            .extend(tick.foot_velocity_m_s.iter().map(|v| v[0].hypot(v[1])));
+        self.min_leg_distance_m.push(tick.min_leg_distance_m);
+        self.power_w.push(
+            tick.joint_torque_nm
+                .iter()
+                .zip(tick.joint_velocity_rad_s)
+                .map(|(t, w)| (t * w).abs())
+                .sum(),
+        );
+        self.body_ground_contact.push(tick.body_ground_contact);
+    }
+}
+
+/// How an episode ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Termination {
+    /// Ran for the full episode length.
+    Completed,
+    /// Ended early: the body flipped over (|roll| or |pitch| beyond the limit).
+    Flipped { time_s: f64 },
+    /// Ended early: the physics state became non-finite.
+    NonFinite { time_s: f64 },
+}
+
+impl Termination {
+    pub fn is_failure(&self) -> bool {
+        !matches!(self, Termination::Completed)
+    }
+}
+
+/// Distance, each sub-reward, the return and the cost of transport of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeScore {
+    /// Body displacement along x, m.
+    pub distance_m: f64,
+    /// Mean forward velocity, m/s.
+    pub velocity_m_s: f64,
+    pub instability: f64,
+    /// Collision term after the exponent and threshold (what enters the return).
+    pub collision: f64,
+    pub slippage: f64,
+    pub body_contact: f64,
+    /// P / (m g v); `None` when the robot did not move forward (v <= 1 mm/s).
+    pub cost_of_transport: Option<f64>,
+    /// Mean mechanical power, W.
+    pub mean_power_w: f64,
+    /// The return R of eq. (5) (finite, also for failed episodes).
+    #[serde(rename = "return")]
+    pub return_value: f64,
+    pub termination: Termination,
+}
+
+/// Mean of the values, 0 for an empty slice.
+fn mean(values: impl ExactSizeIterator<Item = f64>) -> f64 {
+    let n = values.len();
+    if n == 0 {
+        0.0
+    } else {
+        values.sum::<f64>() / n as f64
+    }
+}
+
+/// Scores an episode. A failed episode (flip, non-finite physics) gets every penalty at
+/// its threshold and no credit for forward distance, so its return is finite and below
+/// any completed episode that did not move backwards.
+pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination) -> EpisodeScore {
+    let n = trace.num_ticks();
+    let duration_s = n as f64 * trace.tick_s;
+    let finite_or_zero = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let distance_m = if n >= 2 {
+        finite_or_zero(trace.body_position_m[n - 1][0] - trace.body_position_m[0][0])
+    } else {
+        0.0
+    };
+    let velocity_m_s = if duration_s > 0.0 { distance_m / duration_s } else { 0.0 };
+
+    let mean_z = mean(trace.body_position_m.iter().map(|p| p[2]));
+    let var_z = mean(trace.body_position_m.iter().map(|p| (p[2] - mean_z).powi(2)));
+    let mean_abs = |axis: usize| mean(trace.body_rpy_rad.iter().map(|r| r[axis])).abs();
+    let instability =
+        finite_or_zero(var_z + mean_abs(2) + mean_abs(1) + mean_abs(0)).min(s.instability_threshold);
+
+    let collision = mean(trace.min_leg_distance_m.iter().map(|&d| {
+        if d <= 0.0 || !d.is_finite() {
+            s.collision_threshold
+        } else {
+            (s.collision_max_dist_m / d)
+                .powf(s.collision_exponent)
+                .min(s.collision_threshold)
+        }
+    }));
+
+    let (mut contact_ticks, mut slip_ticks) = (0usize, 0usize);
+    for (&c, &v) in trace.foot_in_contact.iter().zip(&trace.foot_speed_xy_m_s) {
+        if c {
+            contact_ticks += 1;
+            if !(v <= s.slip_speed_threshold_m_s) {
+                slip_ticks += 1;
+            }
+        }
+    }
+    let slippage = if contact_ticks == 0 {
+        1.0
+    } else {
+        slip_ticks as f64 / contact_ticks as f64
+    };
+    let body_contact = mean(trace.body_ground_contact.iter().map(|&c| f64::from(u8::from(c))));
+    let mean_power_w = finite_or_zero(mean(trace.power_w.iter().copied()));
+    let cost_of_transport = (velocity_m_s > 1e-3)
+        .then(|| mean_power_w / (trace.mass_kg * s.gravity_m_s2 * velocity_m_s));
+
+    let failed = termination.is_failure();
+    let (instability, collision, slippage, body_contact, credited_distance) = if failed {
+        (s.instability_threshold, s.collision_threshold, 1.0, 1.0, distance_m.min(0.0))
+    } else {
+        (instability, collision, slippage, body_contact, distance_m)
+    };
+    let return_value = s.distance_weight * credited_distance
+        - (s.instability_weight * instability + collision + s.slippage_weight * slippage)
+        - s.body_contact_weight * body_contact;
+
+    EpisodeScore {
+        distance_m,
+        velocity_m_s,
+        instability,
+        collision,
+        slippage,
+        body_contact,
+        cost_of_transport,
+        mean_power_w,
+        return_value,
+        termination,
+    }
+}
+
+/// Smallest distance (m) between two segments `[p0, p1]` and `[q0, q1]`, e.g. two leg
+/// segments' axes (subtract their radii for the surface distance).
+pub fn segment_distance(p0: [f64; 3], p1: [f64; 3], q0: [f64; 3], q1: [f64; 3]) -> f64 {
+    use nalgebra::Vector3;
+    let (p0, p1, q0, q1) = (
+        Vector3::from(p0),
+        Vector3::from(p1),
+        Vector3::from(q0),
+        Vector3::from(q1),
+    );
+    let d1 = p1 - p0;
+    let d2 = q1 - q0;
+    let r = p0 - q0;
+    let a = d1.norm_squared();
+    let e = d2.norm_squared();
+    let f = d2.dot(&r);
+    const EPS: f64 = 1e-12;
+    let (s, t) = if a <= EPS && e <= EPS {
+        (0.0, 0.0)
+    } else if a <= EPS {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= EPS {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > EPS { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p0 + d1 * s) - (q0 + d2 * t)).norm()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TICK_S: f64 = 1.0 / 60.0;
+
+    /// A 5-s, 60 Hz trace of a body moving at `v` m/s with two feet.
+    fn walking_trace(v: f64, slip_every: usize, leg_distance_m: f64) -> EpisodeTrace {
+        let mut t = EpisodeTrace::new(2, TICK_S, 2.0, 300);
+        for i in 0..300 {
+            let x = v * i as f64 * TICK_S;
+            let slipping = slip_every > 0 && i % slip_every == 0;
+            let foot_v = if slipping { [0.1, 0.0, 0.0] } else { [0.0, 0.001, 0.0] };
+            t.push(&TickRecord {
+                body_position_m: [x, 0.0, 0.1],
+                body_rpy_rad: [0.0, 0.0, 0.0],
+                foot_in_contact: &[true, false],
+                foot_velocity_m_s: &[foot_v, [1.0, 0.0, 0.0]],
+                min_leg_distance_m: leg_distance_m,
+                joint_torque_nm: &[1.0, -2.0],
+                joint_velocity_rad_s: &[0.5, 0.5],
+                body_ground_contact: false,
+            });
+        }
+        t
+    }
+
+    #[test]
+    fn straight_walk_scores_distance_and_cot() {
+        let s = RewardSettings::default();
+        let score = score(&walking_trace(0.1, 0, 1.0), &s, Termination::Completed);
+        // 299 ticks of motion: the first and last samples are 299/60 s apart.
+        let d = 0.1 * 299.0 / 60.0;
+        assert!((score.distance_m - d).abs() < 1e-12, "{}", score.distance_m);
+        assert!(score.instability < 1e-20, "{}", score.instability);
+        assert!(score.collision < 1e-30, "legs 1 m apart: {}", score.collision);
+        assert_eq!(score.slippage, 0.0, "the airborne foot at 1 m/s must not count");
+        // P = |1*0.5| + |-2*0.5| = 1.5 W, v = d / 5 s.
+        let cot = 1.5 / (2.0 * 9.82 * (d / 5.0));
+        assert!((score.cost_of_transport.unwrap() - cot).abs() < 1e-9);
+        assert!((score.return_value - 3.0 * d).abs() < 1e-12);
+    }
+
+    #[test]
+    fn slippage_is_the_fraction_of_contact_time_slipping() {
+        let s = RewardSettings::default();
+        let score = score(&walking_trace(0.1, 4, 1.0), &s, Termination::Completed);
+        assert!((score.slippage - 0.25).abs() < 1e-12, "{}", score.slippage);
+    }
+
+    #[test]
+    fn collision_is_one_at_and_below_max_dist_and_vanishes_beyond() {
+        let s = RewardSettings::default();
+        let at = |d| score(&walking_trace(0.0, 0, d), &s, Termination::Completed).collision;
+        assert_eq!(at(s.collision_max_dist_m), 1.0);
+        assert_eq!(at(0.0), 1.0);
+        assert!((at(1.26 * s.collision_max_dist_m) - 1.26f64.powf(-20.0)).abs() < 1e-12);
+        assert!(at(2.0 * s.collision_max_dist_m) < 1e-6);
+    }
+
+    #[test]
+    fn instability_is_thresholded_at_one_and_a_half() {
+        let s = RewardSettings::default();
+        let mut t = EpisodeTrace::new(0, TICK_S, 1.0, 10);
+        for i in 0..10 {
+            t.push(&TickRecord {
+                body_position_m: [0.0, 0.0, if i % 2 == 0 { 0.0 } else { 0.2 }],
+                body_rpy_rad: [0.1, -0.2, 0.3],
+                foot_in_contact: &[],
+                foot_velocity_m_s: &[],
+                min_leg_distance_m: 1.0,
+                joint_torque_nm: &[],
+                joint_velocity_rad_s: &[],
+                body_ground_contact: true,
+            });
+        }
+        let sc = score(&t, &s, Termination::Completed);
+        // var(z) = 0.01, |roll| + |pitch| + |yaw| = 0.6
+        assert!((sc.instability - 0.61).abs() < 1e-12, "{}", sc.instability);
+        assert_eq!(sc.body_contact, 1.0);
+        for r in &mut t.body_rpy_rad {
+            r[2] = 3.0;
+        }
+        assert_eq!(score(&t, &s, Termination::Completed).instability, 1.5);
+    }
+
+    #[test]
+    fn failed_episode_has_finite_worst_penalties() {
+        let s = RewardSettings::default();
+        let mut t = walking_trace(0.3, 0, 1.0);
+        t.body_position_m[299][2] = f64::NAN;
+        t.power_w[10] = f64::INFINITY;
+        let sc = score(&t, &s, Termination::NonFinite { time_s: 4.9 });
+        assert!(sc.return_value.is_finite());
+        assert_eq!(sc.return_value, -(1.5 + 1.0 + 1.0));
+        let ok = score(&walking_trace(0.0, 0, 1.0), &s, Termination::Completed);
+        assert!(ok.return_value > sc.return_value);
+    }
+
+    #[test]
+    fn segment_distance_cases() {
+        // parallel, 1 m apart
+        let d = segment_distance([0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]);
+        assert!((d - 1.0).abs() < 1e-12);
+        // crossing at distance 0.5 in z
+        let d = segment_distance([-1., 0., 0.], [1., 0., 0.], [0., -1., 0.5], [0., 1., 0.5]);
+        assert!((d - 0.5).abs() < 1e-12);
+        // end points closest
+        let d = segment_distance([0., 0., 0.], [1., 0., 0.], [2., 0., 0.], [3., 0., 0.]);
+        assert!((d - 1.0).abs() < 1e-12);
+        // degenerate point vs segment
+        let d = segment_distance([0.5, 2., 0.], [0.5, 2., 0.], [0., 0., 0.], [1., 0., 0.]);
+        assert!((d - 2.0).abs() < 1e-12);
+    }
+}
