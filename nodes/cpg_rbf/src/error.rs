@@ -45,9 +45,11 @@ impl CoreError {
         match self {
             CoreError::InvalidPolicy { field, reason }
             | CoreError::InvalidSetting { field, reason }
-            | CoreError::InvalidRobot { field, reason, .. } => {
-                CoreError::InvalidFile { path, field, reason }
-            }
+            | CoreError::InvalidRobot { field, reason, .. } => CoreError::InvalidFile {
+                path,
+                field,
+                reason,
+            },
             other => other,
         }
     }

@@ -12,8 +12,22 @@
 //!
 //! Nothing here knows about DDS, physics or serial ports.
 
+pub mod cpg;
+pub mod encoding;
 pub mod error;
+pub mod network;
+pub mod pibb;
+pub mod policy;
+pub mod rbf;
 pub mod reward;
 pub mod robot;
 
+pub use cpg::{NetworkSettings, So2Cpg};
+pub use encoding::{Controller, Encoding, WeightLayout};
 pub use error::CoreError;
+pub use network::LocomotionNetwork;
+pub use pibb::{PiBb, PiBbSettings};
+pub use policy::Policy;
+pub use rbf::RbfLayer;
+pub use reward::{EpisodeScore, EpisodeTrace, RewardSettings, Termination, TickRecord};
+pub use robot::{Gait, JointSpec, LegPosition, LegSpec, RobotSpec, Side};

@@ -79,7 +79,11 @@ impl RewardSettings {
             ("instability_threshold", self.instability_threshold, false),
             ("collision_threshold", self.collision_threshold, false),
             ("collision_max_dist_m", self.collision_max_dist_m, false),
-            ("slip_speed_threshold_m_s", self.slip_speed_threshold_m_s, false),
+            (
+                "slip_speed_threshold_m_s",
+                self.slip_speed_threshold_m_s,
+                false,
+            ),
             ("gravity_m_s2", self.gravity_m_s2, false),
         ];
         for (field, v, zero_ok) in checks {
@@ -87,7 +91,10 @@ impl RewardSettings {
             if !ok {
                 return Err(CoreError::InvalidSetting {
                     field: format!("reward.{field}"),
-                    reason: format!("{v} must be finite and {}", if zero_ok { ">= 0" } else { "> 0" }),
+                    reason: format!(
+                        "{v} must be finite and {}",
+                        if zero_ok { ">= 0" } else { "> 0" }
+                    ),
                 });
             }
         }
@@ -256,13 +263,22 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
     } else {
         0.0
     };
-    let velocity_m_s = if duration_s > 0.0 { distance_m / duration_s } else { 0.0 };
+    let velocity_m_s = if duration_s > 0.0 {
+        distance_m / duration_s
+    } else {
+        0.0
+    };
 
     let mean_z = mean(trace.body_position_m.iter().map(|p| p[2]));
-    let var_z = mean(trace.body_position_m.iter().map(|p| (p[2] - mean_z).powi(2)));
+    let var_z = mean(
+        trace
+            .body_position_m
+            .iter()
+            .map(|p| (p[2] - mean_z).powi(2)),
+    );
     let mean_abs = |axis: usize| mean(trace.body_rpy_rad.iter().map(|r| r[axis])).abs();
-    let instability =
-        finite_or_zero(var_z + mean_abs(2) + mean_abs(1) + mean_abs(0)).min(s.instability_threshold);
+    let instability = finite_or_zero(var_z + mean_abs(2) + mean_abs(1) + mean_abs(0))
+        .min(s.instability_threshold);
 
     let collision = mean(trace.min_leg_distance_m.iter().map(|&d| {
         if d <= 0.0 || !d.is_finite() {
@@ -278,7 +294,8 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
     for (&c, &v) in trace.foot_in_contact.iter().zip(&trace.foot_speed_xy_m_s) {
         if c {
             contact_ticks += 1;
-            if !(v <= s.slip_speed_threshold_m_s) {
+            // A non-finite speed counts as slipping.
+            if v.is_nan() || v > s.slip_speed_threshold_m_s {
                 slip_ticks += 1;
             }
         }
@@ -288,14 +305,25 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
     } else {
         slip_ticks as f64 / contact_ticks as f64
     };
-    let body_contact = mean(trace.body_ground_contact.iter().map(|&c| f64::from(u8::from(c))));
+    let body_contact = mean(
+        trace
+            .body_ground_contact
+            .iter()
+            .map(|&c| f64::from(u8::from(c))),
+    );
     let mean_power_w = finite_or_zero(mean(trace.power_w.iter().copied()));
     let cost_of_transport = (velocity_m_s > 1e-3)
         .then(|| mean_power_w / (trace.mass_kg * s.gravity_m_s2 * velocity_m_s));
 
     let failed = termination.is_failure();
     let (instability, collision, slippage, body_contact, credited_distance) = if failed {
-        (s.instability_threshold, s.collision_threshold, 1.0, 1.0, distance_m.min(0.0))
+        (
+            s.instability_threshold,
+            s.collision_threshold,
+            1.0,
+            1.0,
+            distance_m.min(0.0),
+        )
     } else {
         (instability, collision, slippage, body_contact, distance_m)
     };
@@ -345,7 +373,11 @@ pub fn segment_distance(p0: [f64; 3], p1: [f64; 3], q0: [f64; 3], q1: [f64; 3]) 
         } else {
             let b = d1.dot(&d2);
             let denom = a * e - b * b;
-            let mut s = if denom > EPS { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
+            let mut s = if denom > EPS {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let mut t = (b * s + f) / e;
             if t < 0.0 {
                 t = 0.0;
@@ -372,7 +404,11 @@ mod tests {
         for i in 0..300 {
             let x = v * i as f64 * TICK_S;
             let slipping = slip_every > 0 && i % slip_every == 0;
-            let foot_v = if slipping { [0.1, 0.0, 0.0] } else { [0.0, 0.001, 0.0] };
+            let foot_v = if slipping {
+                [0.1, 0.0, 0.0]
+            } else {
+                [0.0, 0.001, 0.0]
+            };
             t.push(&TickRecord {
                 body_position_m: [x, 0.0, 0.1],
                 body_rpy_rad: [0.0, 0.0, 0.0],
@@ -395,8 +431,15 @@ mod tests {
         let d = 0.1 * 299.0 / 60.0;
         assert!((score.distance_m - d).abs() < 1e-12, "{}", score.distance_m);
         assert!(score.instability < 1e-20, "{}", score.instability);
-        assert!(score.collision < 1e-30, "legs 1 m apart: {}", score.collision);
-        assert_eq!(score.slippage, 0.0, "the airborne foot at 1 m/s must not count");
+        assert!(
+            score.collision < 1e-30,
+            "legs 1 m apart: {}",
+            score.collision
+        );
+        assert_eq!(
+            score.slippage, 0.0,
+            "the airborne foot at 1 m/s must not count"
+        );
         // P = |1*0.5| + |-2*0.5| = 1.5 W, v = d / 5 s.
         let cot = 1.5 / (2.0 * 9.82 * (d / 5.0));
         assert!((score.cost_of_transport.unwrap() - cot).abs() < 1e-9);

@@ -154,7 +154,10 @@ impl RobotSpec {
             .iter()
             .find(|s| **s != 1.0 && **s != -1.0)
         {
-            return Err(bad("left_mirror_signs".into(), format!("{s} is not +1 or -1")));
+            return Err(bad(
+                "left_mirror_signs".into(),
+                format!("{s} is not +1 or -1"),
+            ));
         }
         if self.legs.is_empty() {
             return Err(bad("legs".into(), "is empty".into()));
@@ -178,7 +181,8 @@ impl RobotSpec {
                 ));
             }
             for (j, joint) in leg.joints.iter().enumerate() {
-                let at = |f: &str| format!("legs[{i}] ({}).joints[{j}] ({}).{f}", leg.name, joint.name);
+                let at =
+                    |f: &str| format!("legs[{i}] ({}).joints[{j}] ({}).{f}", leg.name, joint.name);
                 if !seen_joints.insert(joint.name.as_str()) {
                     return Err(bad(at("name"), "joint used twice".into()));
                 }
@@ -331,7 +335,10 @@ pub(crate) mod tests {
             .collect();
         assert_eq!(
             group0,
-            [(Side::Left, LegPosition::Front), (Side::Right, LegPosition::Hind)]
+            [
+                (Side::Left, LegPosition::Front),
+                (Side::Right, LegPosition::Hind)
+            ]
         );
     }
 
@@ -340,9 +347,17 @@ pub(crate) mod tests {
         let mut spec = hexapod();
         spec.legs[2].joints[1].initial_rad = 9.0;
         let err = spec.validate().unwrap_err().to_string();
-        assert!(err.contains("legs[2] (L3).joints[1] (l3_cf).initial_rad"), "{err}");
+        assert!(
+            err.contains("legs[2] (L3).joints[1] (l3_cf).initial_rad"),
+            "{err}"
+        );
         let mut spec = hexapod();
         spec.left_mirror_signs.pop();
-        assert!(spec.validate().unwrap_err().to_string().contains("left_mirror_signs"));
+        assert!(
+            spec.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("left_mirror_signs")
+        );
     }
 }
