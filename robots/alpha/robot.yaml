@@ -1,0 +1,24 @@
+# Alpha, the SDU dung-beetle hexapod (paper section VI-A-1): irregular, the front, middle and
+# hind legs differ in length and range. Numbers (chosen, 1:22 dung beetle): see alpha.urdf.
+name: alpha
+urdf: alpha.urdf
+base_link: base_link
+joint_roles: [TC, CF, FT]
+left_mirror_signs: [-1.0, 1.0, 1.0]
+gait: tripod
+# Initial static pose: front legs 40 deg forward, hind 35 deg back; FT solved (robots/tools/
+# make_urdf.py) so that every sole is 0.12 m below the thorax centre.
+legs:
+  - {name: L1, side: left, position: front, joints: [l1_tc, l1_cf, l1_ft], foot_link: l1_foot, initial_rad: [-0.698132, 0.087266, -1.249600]}
+  - {name: L2, side: left, position: middle, joints: [l2_tc, l2_cf, l2_ft], foot_link: l2_foot, initial_rad: [0.0, 0.261799, -1.435900]}
+  - {name: L3, side: left, position: hind, joints: [l3_tc, l3_cf, l3_ft], foot_link: l3_foot, initial_rad: [0.610865, 0.261799, -1.161000]}
+  - {name: R1, side: right, position: front, joints: [r1_tc, r1_cf, r1_ft], foot_link: r1_foot, initial_rad: [0.698132, 0.087266, -1.249600]}
+  - {name: R2, side: right, position: middle, joints: [r2_tc, r2_cf, r2_ft], foot_link: r2_foot, initial_rad: [0.0, 0.261799, -1.435900]}
+  - {name: R3, side: right, position: hind, joints: [r3_tc, r3_cf, r3_ft], foot_link: r3_foot, initial_rad: [-0.610865, 0.261799, -1.161000]}
+# Chosen: Dynamixel MX-64 class servos (6.0 N m stall, 6.6 rad/s no load, the URDF values),
+# target rate-limited to 1.8 rad/s like MORF.
+servo:
+  stiffness_nm_per_rad: 30.0
+  damping_nm_s_per_rad: 0.4
+  speed_limit_rad_s: 1.8
+collision_max_dist_m: 0.03

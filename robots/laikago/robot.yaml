@@ -1,0 +1,21 @@
+# Unitree Laikago (paper section VI-A-2). Numbers: see the comment in laikago.urdf.
+name: laikago
+urdf: laikago.urdf
+base_link: base_link
+joint_roles: [hip, thigh, calf]
+# Left hips mirrored: a positive hip moves a right foot inward (+y) and, mirrored, a left foot inward.
+left_mirror_signs: [-1.0, 1.0, 1.0]
+gait: trot
+# Initial static pose: hip 0, thigh 0.67 rad, calf -1.3 rad (Unitree's standing pose):
+# knee behind the hip, foot 8 mm behind the hip and 0.398 m below it.
+legs:
+  - {name: LF, side: left, position: front, joints: [lf_hip, lf_thigh, lf_calf], foot_link: lf_foot, initial_rad: [0.0, 0.67, -1.3]}
+  - {name: RF, side: right, position: front, joints: [rf_hip, rf_thigh, rf_calf], foot_link: rf_foot, initial_rad: [0.0, 0.67, -1.3]}
+  - {name: LH, side: left, position: hind, joints: [lh_hip, lh_thigh, lh_calf], foot_link: lh_foot, initial_rad: [0.0, 0.67, -1.3]}
+  - {name: RH, side: right, position: hind, joints: [rh_hip, rh_thigh, rh_calf], foot_link: rh_foot, initial_rad: [0.0, 0.67, -1.3]}
+# Torque and no-load speed per joint come from the URDF (18.954 / 40 N m, 27 / 12.794 rad/s).
+# Chosen: position gains of a stiff quadruped PD (the 25-kg trunk sags 0.08 rad at 120 N m/rad).
+servo:
+  stiffness_nm_per_rad: 120.0
+  damping_nm_s_per_rad: 2.5
+collision_max_dist_m: 0.05

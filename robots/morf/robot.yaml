@@ -1,0 +1,31 @@
+# MORF, compact hexapod configuration (paper section VI-A-3). Joint names match
+# robots/morf/hardware.yaml (Dynamixel IDs 11..63). Numbers: see the comment in morf.urdf.
+name: morf
+urdf: morf.urdf
+base_link: base_link
+joint_roles: [TC, CF, FT]
+# Left TC is mirrored: a positive TC turns a right leg forward and a left leg backward.
+left_mirror_signs: [-1.0, 1.0, 1.0]
+gait: tripod
+# Initial static pose (rad, URDF joint angles): front legs 20 deg forward, hind 20 deg back,
+# femur 20 deg up, tibia 100 deg below the femur (10 deg outward of vertical); soles 0.1017 m
+# below the body centre.
+legs:
+  - {name: L1, side: left, position: front, joints: [l1_tc, l1_cf, l1_ft], foot_link: l1_foot, initial_rad: [-0.349066, 0.349066, -1.745329]}
+  - {name: L2, side: left, position: middle, joints: [l2_tc, l2_cf, l2_ft], foot_link: l2_foot, initial_rad: [0.0, 0.349066, -1.745329]}
+  - {name: L3, side: left, position: hind, joints: [l3_tc, l3_cf, l3_ft], foot_link: l3_foot, initial_rad: [0.349066, 0.349066, -1.745329]}
+  - {name: R1, side: right, position: front, joints: [r1_tc, r1_cf, r1_ft], foot_link: r1_foot, initial_rad: [0.349066, 0.349066, -1.745329]}
+  - {name: R2, side: right, position: middle, joints: [r2_tc, r2_cf, r2_ft], foot_link: r2_foot, initial_rad: [0.0, 0.349066, -1.745329]}
+  - {name: R3, side: right, position: hind, joints: [r3_tc, r3_cf, r3_ft], foot_link: r3_foot, initial_rad: [-0.349066, 0.349066, -1.745329]}
+# Dynamixel XM430-W350 class: 4.1 N m stall, 4.8 rad/s no load (also the URDF effort and
+# velocity). The joint target is rate-limited to 1.8 rad/s, the cap of the authors'
+# simulation: it keeps a learner from launching the 3.6-kg body with bang-bang joints
+# (shared/notes/learning.md). Gains: position servo of the measured prototype.
+servo:
+  stiffness_nm_per_rad: 20.0
+  damping_nm_s_per_rad: 0.3
+  torque_limit_nm: 4.1
+  no_load_speed_rad_s: 4.8
+  speed_limit_rad_s: 1.8
+# Legs closer than this (m) get the full collision penalty of eq. (5).
+collision_max_dist_m: 0.02
