@@ -204,7 +204,10 @@ mod tests {
     fn crc_matches_the_e_manual_ping_example() {
         // e-manual, Protocol 2.0, ping example: FF FF FD 00 01 03 00 01 19 4E.
         let p = encode_instruction(1, instruction::PING, &[]);
-        assert_eq!(p, [0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0x19, 0x4E]);
+        assert_eq!(
+            p,
+            [0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0x19, 0x4E]
+        );
     }
 
     #[test]
@@ -228,9 +231,15 @@ mod tests {
         let mut parser = Parser::new();
         parser.push(&bytes);
         let pa = parser.next_packet().expect("first packet");
-        assert_eq!((pa.id, pa.instruction, pa.params.as_slice()), (3, 0x55, &[0, 1, 2, 3][..]));
+        assert_eq!(
+            (pa.id, pa.instruction, pa.params.as_slice()),
+            (3, 0x55, &[0, 1, 2, 3][..])
+        );
         assert!(pa.crc_ok);
-        assert!(parser.next_packet().is_none(), "second packet is incomplete");
+        assert!(
+            parser.next_packet().is_none(),
+            "second packet is incomplete"
+        );
         parser.push(&b[5..]);
         let pb = parser.next_packet().expect("second packet");
         assert_eq!(pb.params, [132, 0, 4, 0]);

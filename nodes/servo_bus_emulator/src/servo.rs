@@ -137,9 +137,8 @@ impl Servo {
         self.put(reg::VELOCITY_LIMIT, &200u32.to_le_bytes());
         self.put(reg::MAX_POSITION_LIMIT, &4095u32.to_le_bytes());
         self.put(reg::MIN_POSITION_LIMIT, &0u32.to_le_bytes());
-        self.table[reg::SHUTDOWN as usize] = hw_error::OVERHEATING
-            | hw_error::ELECTRICAL_SHOCK
-            | hw_error::OVERLOAD;
+        self.table[reg::SHUTDOWN as usize] =
+            hw_error::OVERHEATING | hw_error::ELECTRICAL_SHOCK | hw_error::OVERLOAD;
     }
 
     /// RAM area to its power-on values (what a REBOOT does). The shaft stays where it is.
@@ -342,15 +341,23 @@ mod tests {
         assert_eq!(s.write(reg::RETURN_DELAY_TIME, &[0]), Ok(()));
         assert_eq!(s.write(reg::TORQUE_ENABLE, &[1]), Ok(()));
         assert_eq!(s.write(reg::RETURN_DELAY_TIME, &[10]), Err(ACCESS));
-        assert_eq!(s.register_u8(reg::RETURN_DELAY_TIME), 0, "rejected write was applied");
+        assert_eq!(
+            s.register_u8(reg::RETURN_DELAY_TIME),
+            0,
+            "rejected write was applied"
+        );
     }
 
     #[test]
     fn read_only_registers_and_goal_limits_are_enforced() {
         let mut s = Servo::new(ServoSpec::xm430_w350(1, 2048));
         assert_eq!(s.write(reg::PRESENT_POSITION, &[0; 4]), Err(ACCESS));
-        s.write(reg::MAX_POSITION_LIMIT, &3000u32.to_le_bytes()).unwrap();
-        assert_eq!(s.write(reg::GOAL_POSITION, &3001u32.to_le_bytes()), Err(DATA_LIMIT));
+        s.write(reg::MAX_POSITION_LIMIT, &3000u32.to_le_bytes())
+            .unwrap();
+        assert_eq!(
+            s.write(reg::GOAL_POSITION, &3001u32.to_le_bytes()),
+            Err(DATA_LIMIT)
+        );
         assert_eq!(s.write(reg::GOAL_POSITION, &2999u32.to_le_bytes()), Ok(()));
     }
 

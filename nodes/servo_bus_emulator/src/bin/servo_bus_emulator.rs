@@ -19,7 +19,9 @@ fn main() {
         .filter_map(|a| a.parse().ok())
         .collect();
     let ids: Vec<u8> = if args.is_empty() {
-        (1..=6u8).flat_map(|leg| (1..=3u8).map(move |j| leg * 10 + j)).collect()
+        (1..=6u8)
+            .flat_map(|leg| (1..=3u8).map(move |j| leg * 10 + j))
+            .collect()
     } else {
         args
     };
@@ -38,7 +40,11 @@ fn main() {
         }
     };
     println!("{}", emulator.path().display());
-    eprintln!("servo_bus_emulator: {} servos {:?}; close stdin to stop", ids.len(), ids);
+    eprintln!(
+        "servo_bus_emulator: {} servos {:?}; close stdin to stop",
+        ids.len(),
+        ids
+    );
     let mut sink = Vec::new();
     let _ = std::io::stdin().read_to_end(&mut sink);
 }

@@ -1,0 +1,1358 @@
+//! The bridge: lifecycle, start-up sequence, control cycle, watchdog, e-stop, recovery.
+//!
+//! ```text
+//!  Unconfigured --configure--> Inactive --activate--> Activating --(move done)--> Active
+//!        ^                       ^  ^                                                |
+//!        |                       |  +------ deactivate / watchdog torque off --------+
+//!     shutdown              reset_estop
+//!                                |
+//!                            EStopped <--- estop (any state), TorqueOffHandle
+//! ```
+//! A thin node calls [`Bridge::cycle`] at `control_rate_hz` in every state but
+//! `Unconfigured` (positions are read even when inactive, so `joint_states` keeps flowing),
+//! and [`Bridge::command`] for each trajectory point. Time is passed in (`now`), so the
+//! watchdog and the start-up move are deterministic in tests.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::budget::BusBudget;
+use crate::config::{HardwareConfig, JointMap};
+use crate::convert::rate_limit;
+use crate::error::BridgeError;
+use crate::model::{HardwareError, reg};
+use crate::port::{self, CommError, DxlBus, ReadOutcome};
+
+/// Lifecycle state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BridgeState {
+    /// No port open.
+    Unconfigured,
+    /// Port open, servos checked and set up, torque off.
+    Inactive,
+    /// Torque on, moving slowly to the initial pose; commands refused.
+    Activating,
+    /// Following commands.
+    Active,
+    /// Torque off and latched until [`Bridge::reset_estop`].
+    EStopped,
+}
+
+impl std::fmt::Display for BridgeState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            BridgeState::Unconfigured => "unconfigured",
+            BridgeState::Inactive => "inactive",
+            BridgeState::Activating => "activating",
+            BridgeState::Active => "active",
+            BridgeState::EStopped => "e-stopped",
+        })
+    }
+}
+
+/// Watchdog state (meaningful while `Active`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WatchdogState {
+    /// Commands arrive in time.
+    Fed,
+    /// No command for `hold_after_ms`: holding the position reached then.
+    Holding,
+    /// No command for `torque_off_after_ms`: torque was turned off (state `Inactive`).
+    TorqueOff,
+}
+
+/// Communication result of one servo in one cycle.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommStatus {
+    /// Read this cycle (`attempts` > 1: after retries).
+    Ok { attempts: u32 },
+    /// Not read this cycle: every attempt failed.
+    Missing { error: CommError, attempts: u32 },
+    /// Left out of the sync read after repeated misses; pinged periodically.
+    Excluded { missed_cycles: u32 },
+}
+
+impl CommStatus {
+    pub fn is_ok(&self) -> bool {
+        matches!(self, CommStatus::Ok { .. })
+    }
+}
+
+/// One joint in one cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointStatus {
+    pub name: String,
+    pub id: u8,
+    pub leg: String,
+    /// Present position (rad); `None` when not read this cycle.
+    pub position_rad: Option<f64>,
+    /// Present velocity (rad/s), if configured and read.
+    pub velocity_rad_s: Option<f64>,
+    /// Present current (A), if configured and read.
+    pub current_a: Option<f64>,
+    /// Goal sent this cycle (rad), always within the limits.
+    pub goal_rad: f64,
+    pub comm: CommStatus,
+    /// Last Hardware Error Status read from the servo.
+    pub hardware_error: HardwareError,
+    /// Torque enable as last read (periodic status read).
+    pub torque_enabled: bool,
+}
+
+/// Why a leg is faulty.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegFaultReason {
+    /// A servo latched a hardware error (register 70); it shut down.
+    HardwareError { joint: String, error: HardwareError },
+    /// A servo is excluded for not answering.
+    Lost { joint: String },
+    /// A servo's torque went off by itself while active (rebooted, power loss).
+    TorqueLost { joint: String },
+}
+
+/// A faulty leg, for policy_manager (e.g. swap to a policy for a broken leg).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LegFault {
+    pub leg: String,
+    pub reasons: Vec<LegFaultReason>,
+}
+
+/// The result of one cycle: every configured joint, in configuration order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleReport {
+    pub cycle: u64,
+    pub state: BridgeState,
+    pub watchdog: WatchdogState,
+    pub joints: Vec<JointStatus>,
+    pub faulty_legs: Vec<LegFault>,
+    /// Whether the hardware error / torque status was read this cycle.
+    pub status_read: bool,
+}
+
+impl CycleReport {
+    /// True when every joint was read this cycle.
+    pub fn all_read(&self) -> bool {
+        self.joints.iter().all(|j| j.comm.is_ok())
+    }
+}
+
+/// What [`Bridge::configure`] found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConfigureReport {
+    /// Per joint: firmware version reported on ping.
+    pub firmware: Vec<(String, u8)>,
+    /// Present pose (rad), configuration order.
+    pub present_rad: Vec<f64>,
+    /// EEPROM registers actually rewritten (those already right are left alone).
+    pub eeprom_writes: usize,
+}
+
+/// Result of a torque-off.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct TorqueOffReport {
+    /// IDs whose Torque Enable read back 0.
+    pub confirmed: Vec<u8>,
+    /// IDs that could not be read back.
+    pub unconfirmed: Vec<u8>,
+}
+
+/// Result of [`Bridge::recover`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecoveryReport {
+    pub recovered: Vec<String>,
+    /// Joint and why it could not be recovered.
+    pub failed: Vec<(String, String)>,
+}
+
+/// What [`Bridge::command`] did with a command.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct CommandOutcome {
+    /// Joints whose value was outside the limits and was clamped.
+    pub clamped: Vec<String>,
+}
+
+/// Present readings of one joint.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Reading {
+    position_rad: Option<f64>,
+    velocity_rad_s: Option<f64>,
+    current_a: Option<f64>,
+}
+
+#[derive(Debug, Clone)]
+struct StartupMove {
+    from: Vec<f64>,
+    to: Vec<f64>,
+    start: Instant,
+    duration: Duration,
+}
+
+/// Turns all torque off from another thread (a SIGINT/SIGTERM handler, a watchdog of the
+/// node) and latches the e-stop, so that the bridge refuses to turn torque on again until
+/// [`Bridge::reset_estop`]. Cheap to clone.
+#[derive(Debug, Clone)]
+pub struct TorqueOffHandle {
+    bus: Arc<Mutex<DxlBus>>,
+    ids: Vec<u8>,
+    latch: Arc<AtomicBool>,
+}
+
+fn lock_bus(bus: &Mutex<DxlBus>) -> MutexGuard<'_, DxlBus> {
+    // A panic elsewhere must not stop us from turning torque off.
+    bus.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl TorqueOffHandle {
+    /// Latches the e-stop and sends Torque Enable = 0 to every servo (twice, in case one
+    /// packet is lost). Waits for a transaction in progress (at most a few tens of ms).
+    pub fn torque_off(&self) -> Result<(), BridgeError> {
+        self.latch.store(true, Ordering::SeqCst);
+        let mut bus = lock_bus(&self.bus);
+        let first = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        let second = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        first.or(second).map_err(|e| BridgeError::BusWrite {
+            operation: "torque off",
+            message: e.to_string(),
+        })
+    }
+
+    /// Whether the e-stop latch is set.
+    pub fn is_latched(&self) -> bool {
+        self.latch.load(Ordering::SeqCst)
+    }
+}
+
+/// The hardware bridge.
+#[derive(Debug)]
+pub struct Bridge {
+    config: HardwareConfig,
+    config_path: PathBuf,
+    joints: Vec<JointMap>,
+    index: HashMap<String, usize>,
+    ids: Vec<u8>,
+    budget: BusBudget,
+    bus: Option<Arc<Mutex<DxlBus>>>,
+    latch: Arc<AtomicBool>,
+    state: BridgeState,
+    watchdog: WatchdogState,
+    cycle: u64,
+    target_rad: Vec<f64>,
+    goal_rad: Vec<f64>,
+    reading: Vec<Reading>,
+    hw_error: Vec<HardwareError>,
+    torque_on: Vec<bool>,
+    missed: Vec<u32>,
+    excluded: Vec<bool>,
+    rejoining: Vec<bool>,
+    last_cycle_at: Option<Instant>,
+    last_command_at: Option<Instant>,
+    startup: Option<StartupMove>,
+    status_due: bool,
+}
+
+impl Bridge {
+    /// A bridge for a validated configuration (see [`HardwareConfig::load`]); no I/O.
+    /// `config_path` is used in error messages. Logs the bus budget.
+    pub fn new(config: HardwareConfig, config_path: &Path) -> Result<Self, BridgeError> {
+        config.validate(config_path, None)?;
+        let joints = config.joint_maps();
+        let n = joints.len();
+        let budget = config.bus_budget();
+        log::info!("{budget}");
+        log::info!(
+            "control rate {} Hz uses {:.0}% of the bus",
+            config.control_rate_hz,
+            100.0 * budget.cycle_s * config.control_rate_hz
+        );
+        Ok(Self {
+            index: joints
+                .iter()
+                .enumerate()
+                .map(|(i, j)| (j.name.clone(), i))
+                .collect(),
+            ids: joints.iter().map(|j| j.id).collect(),
+            target_rad: joints
+                .iter()
+                .map(|j| j.calibration.clamp_rad(0.0, 0.0))
+                .collect(),
+            goal_rad: joints
+                .iter()
+                .map(|j| j.calibration.clamp_rad(0.0, 0.0))
+                .collect(),
+            joints,
+            budget,
+            config,
+            config_path: config_path.to_path_buf(),
+            bus: None,
+            latch: Arc::new(AtomicBool::new(false)),
+            state: BridgeState::Unconfigured,
+            watchdog: WatchdogState::Fed,
+            cycle: 0,
+            reading: vec![Reading::default(); n],
+            hw_error: vec![HardwareError::default(); n],
+            torque_on: vec![false; n],
+            missed: vec![0; n],
+            excluded: vec![false; n],
+            rejoining: vec![false; n],
+            last_cycle_at: None,
+            last_command_at: None,
+            startup: None,
+            status_due: false,
+        })
+    }
+
+    /// Reads, validates (against the robot's joints) and builds.
+    pub fn from_file(path: &Path, expected_joints: Option<&[&str]>) -> Result<Self, BridgeError> {
+        let config = HardwareConfig::load(path, expected_joints)?;
+        Self::new(config, path)
+    }
+
+    pub fn config(&self) -> &HardwareConfig {
+        &self.config
+    }
+
+    pub fn config_path(&self) -> &Path {
+        &self.config_path
+    }
+
+    pub fn bus_budget(&self) -> &BusBudget {
+        &self.budget
+    }
+
+    pub fn state(&self) -> BridgeState {
+        self.state
+    }
+
+    pub fn watchdog(&self) -> WatchdogState {
+        self.watchdog
+    }
+
+    /// Joint names in configuration order (the order of every per-joint vector).
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.joints.iter().map(|j| j.name.as_str()).collect()
+    }
+
+    pub fn joints(&self) -> &[JointMap] {
+        &self.joints
+    }
+
+    /// The control period (s).
+    pub fn period(&self) -> Duration {
+        Duration::from_secs_f64(1.0 / self.config.control_rate_hz)
+    }
+
+    /// A handle to turn torque off from elsewhere; `None` before `configure`.
+    pub fn torque_off_handle(&self) -> Option<TorqueOffHandle> {
+        self.bus.as_ref().map(|bus| TorqueOffHandle {
+            bus: Arc::clone(bus),
+            ids: self.ids.clone(),
+            latch: Arc::clone(&self.latch),
+        })
+    }
+
+    fn bus(&self, operation: &'static str) -> Result<Arc<Mutex<DxlBus>>, BridgeError> {
+        self.bus.clone().ok_or(BridgeError::WrongState {
+            operation,
+            state: self.state,
+        })
+    }
+
+    fn servo_err(&self, i: usize, operation: &'static str, message: String) -> BridgeError {
+        BridgeError::Servo {
+            id: self.joints[i].id,
+            joint: self.joints[i].name.clone(),
+            operation,
+            message,
+        }
+    }
+
+    /// Writes one register and checks the servo's reply.
+    fn write_checked(
+        &self,
+        bus: &mut DxlBus,
+        i: usize,
+        address: u16,
+        data: &[u8],
+        operation: &'static str,
+    ) -> Result<(), BridgeError> {
+        let id = self.joints[i].id;
+        let mut last = String::new();
+        for _ in 0..=self.config.comm.retries {
+            match bus.write(id, address, data) {
+                Ok(_) => return Ok(()),
+                Err(e) => last = CommError::from(&e).to_string(),
+            }
+        }
+        Err(self.servo_err(i, operation, last))
+    }
+
+    /// Reads `len` bytes from one servo, with retries.
+    fn read_checked(
+        &self,
+        bus: &mut DxlBus,
+        i: usize,
+        address: u16,
+        len: u16,
+        operation: &'static str,
+    ) -> Result<Vec<u8>, BridgeError> {
+        let id = self.joints[i].id;
+        let mut last = String::new();
+        for _ in 0..=self.config.comm.retries {
+            match bus.read(id, address, len) {
+                Ok(r) => return Ok(r.data),
+                Err(e) => last = CommError::from(&e).to_string(),
+            }
+        }
+        Err(self.servo_err(i, operation, last))
+    }
+
+    /// Writes an EEPROM register only if it differs (EEPROM wears out). Returns whether
+    /// it wrote.
+    fn write_eeprom_if_different(
+        &self,
+        bus: &mut DxlBus,
+        i: usize,
+        address: u16,
+        data: &[u8],
+        operation: &'static str,
+    ) -> Result<bool, BridgeError> {
+        let current = self.read_checked(bus, i, address, data.len() as u16, operation)?;
+        if current == data {
+            return Ok(false);
+        }
+        self.write_checked(bus, i, address, data, operation)?;
+        Ok(true)
+    }
+
+    /// Per-servo set-up after ping: reply to everything, torque off, EEPROM (operating
+    /// mode, return delay, position limits; only with torque off), RAM (profile velocity).
+    fn setup_servo(&self, bus: &mut DxlBus, i: usize) -> Result<usize, BridgeError> {
+        let id = self.joints[i].id;
+        // Status Return Level first: at a lower level the servo does not answer writes.
+        // Its own reply may therefore be missing: read it back instead.
+        let _ = bus.write_u8(id, reg::STATUS_RETURN_LEVEL, reg::STATUS_RETURN_ALL);
+        let srl = self.read_checked(
+            bus,
+            i,
+            reg::STATUS_RETURN_LEVEL,
+            1,
+            "read status return level",
+        )?;
+        if srl != [reg::STATUS_RETURN_ALL] {
+            return Err(self.servo_err(
+                i,
+                "set status return level",
+                format!("reads back {srl:?}"),
+            ));
+        }
+        self.write_checked(bus, i, reg::TORQUE_ENABLE, &[0], "torque off")?;
+        let mut writes = 0;
+        let rd = (self.config.return_delay_us / 2) as u8;
+        writes += usize::from(self.write_eeprom_if_different(
+            bus,
+            i,
+            reg::OPERATING_MODE,
+            &[reg::MODE_POSITION],
+            "write operating mode",
+        )?);
+        writes += usize::from(self.write_eeprom_if_different(
+            bus,
+            i,
+            reg::RETURN_DELAY_TIME,
+            &[rd],
+            "write return delay",
+        )?);
+        if self.config.write_position_limits {
+            let (lo, hi) = self.joints[i].calibration.limit_ticks();
+            writes += usize::from(self.write_eeprom_if_different(
+                bus,
+                i,
+                reg::MIN_POSITION_LIMIT,
+                &(lo as u32).to_le_bytes(),
+                "write min position limit",
+            )?);
+            writes += usize::from(self.write_eeprom_if_different(
+                bus,
+                i,
+                reg::MAX_POSITION_LIMIT,
+                &(hi as u32).to_le_bytes(),
+                "write max position limit",
+            )?);
+        }
+        // Profile Velocity (RAM): the servo itself caps its speed a little above the
+        // bridge's rate limit, a second guard.
+        let unit = self.config.servo_model.velocity_unit_rad_s();
+        let pv = (self.config.max_speed_rad_s * 1.2 / unit).ceil() as u32;
+        self.write_checked(
+            bus,
+            i,
+            reg::PROFILE_VELOCITY,
+            &pv.to_le_bytes(),
+            "write profile velocity",
+        )?;
+        Ok(writes)
+    }
+
+    /// Opens the port, pings every ID (checking the model), turns torque off and writes
+    /// the settings. Every servo is tried; all failures are reported together.
+    pub fn configure(&mut self) -> Result<ConfigureReport, BridgeError> {
+        if self.state != BridgeState::Unconfigured {
+            return Err(BridgeError::WrongState {
+                operation: "configure",
+                state: self.state,
+            });
+        }
+        let mut bus = port::open(&self.config.port, self.config.baud_rate).map_err(|source| {
+            BridgeError::OpenPort {
+                port: self.config.port.clone(),
+                source,
+            }
+        })?;
+        let expected = self.config.servo_model.model_number();
+        let mut failures = Vec::new();
+        let mut firmware = Vec::new();
+        for i in 0..self.joints.len() {
+            let id = self.joints[i].id;
+            let mut last = String::new();
+            let mut ping = None;
+            for _ in 0..=self.config.comm.retries.max(2) {
+                match bus.ping(id) {
+                    Ok(p) => {
+                        ping = Some(p);
+                        break;
+                    }
+                    Err(e) => last = CommError::from(&e).to_string(),
+                }
+            }
+            match ping {
+                None => failures.push(self.servo_err(i, "ping", last)),
+                Some(p) if p.data.model != expected => failures.push(BridgeError::WrongModel {
+                    id,
+                    joint: self.joints[i].name.clone(),
+                    found: p.data.model,
+                    expected,
+                    model: self.config.servo_model.name(),
+                }),
+                Some(p) => firmware.push((self.joints[i].name.clone(), p.data.firmware)),
+            }
+        }
+        if !failures.is_empty() {
+            return Err(BridgeError::Servos {
+                operation: "ping",
+                failures,
+            });
+        }
+        let mut eeprom_writes = 0;
+        for i in 0..self.joints.len() {
+            match self.setup_servo(&mut bus, i) {
+                Ok(w) => eeprom_writes += w,
+                Err(e) => failures.push(e),
+            }
+        }
+        if !failures.is_empty() {
+            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            return Err(BridgeError::Servos {
+                operation: "set up",
+                failures,
+            });
+        }
+        self.bus = Some(Arc::new(Mutex::new(bus)));
+        self.state = BridgeState::Inactive;
+        self.torque_on.iter_mut().for_each(|t| *t = false);
+        let present = self.read_present_all("read present position")?;
+        Ok(ConfigureReport {
+            firmware,
+            present_rad: present,
+            eeprom_writes,
+        })
+    }
+
+    /// Reads every present position; error unless all are read.
+    fn read_present_all(&mut self, operation: &'static str) -> Result<Vec<f64>, BridgeError> {
+        let bus = self.bus(operation)?;
+        let mut bus = lock_bus(&bus);
+        let out = port::sync_read_accounted(
+            &mut bus,
+            &self.ids,
+            reg::PRESENT_POSITION,
+            4,
+            self.config.comm.retries,
+        )
+        .map_err(|e| BridgeError::BusWrite {
+            operation,
+            message: e.to_string(),
+        })?;
+        drop(bus);
+        let mut failures = Vec::new();
+        let mut pose = Vec::with_capacity(out.len());
+        for (i, o) in out.into_iter().enumerate() {
+            match o {
+                ReadOutcome::Ok { data, .. } => {
+                    let ticks = i32::from_le_bytes([data[0], data[1], data[2], data[3]]);
+                    let rad = self.joints[i].calibration.ticks_to_rad(ticks);
+                    self.reading[i].position_rad = Some(rad);
+                    pose.push(rad);
+                }
+                ReadOutcome::Missing { error, .. } => {
+                    failures.push(self.servo_err(i, operation, error.to_string()));
+                    pose.push(f64::NAN);
+                }
+            }
+        }
+        if failures.is_empty() {
+            Ok(pose)
+        } else {
+            Err(BridgeError::Servos {
+                operation,
+                failures,
+            })
+        }
+    }
+
+    /// Reads Torque Enable .. Hardware Error Status (64..=70) of every non-excluded servo.
+    fn read_status(&mut self, bus: &mut DxlBus) -> Result<(), BridgeError> {
+        let (idx, ids): (Vec<usize>, Vec<u8>) = (0..self.joints.len())
+            .filter(|&i| !self.excluded[i])
+            .map(|i| (i, self.joints[i].id))
+            .unzip();
+        let out =
+            port::sync_read_accounted(bus, &ids, reg::TORQUE_ENABLE, 7, self.config.comm.retries)
+                .map_err(|e| BridgeError::BusWrite {
+                operation: "read hardware error status",
+                message: e.to_string(),
+            })?;
+        for (k, o) in out.into_iter().enumerate() {
+            if let ReadOutcome::Ok { data, .. } = o {
+                let i = idx[k];
+                self.torque_on[i] = data[0] == 1;
+                self.hw_error[i] = HardwareError(data[6]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Turns torque on and starts the slow move from the present pose to `initial_rad`
+    /// (configuration order, within the limits). Commands are accepted once the move is
+    /// done (state `Active`), which [`Self::cycle`] reports.
+    pub fn activate(&mut self, initial_rad: &[f64], now: Instant) -> Result<(), BridgeError> {
+        if self.latch.load(Ordering::SeqCst) {
+            return Err(BridgeError::EStopped {
+                operation: "activate",
+            });
+        }
+        if self.state != BridgeState::Inactive {
+            return Err(BridgeError::WrongState {
+                operation: "activate",
+                state: self.state,
+            });
+        }
+        if initial_rad.len() != self.joints.len() {
+            return Err(BridgeError::LengthMismatch {
+                names: self.joints.len(),
+                values: initial_rad.len(),
+            });
+        }
+        for (j, &v) in self.joints.iter().zip(initial_rad) {
+            let c = &j.calibration;
+            if !(v.is_finite() && (c.min_rad..=c.max_rad).contains(&v)) {
+                return Err(BridgeError::OutOfLimit {
+                    joint: j.name.clone(),
+                    value: v,
+                    limit: (c.min_rad, c.max_rad),
+                });
+            }
+        }
+        let present = self.read_present_all("read present position")?;
+        // A joint far outside its limits (put down folded) must be moved by hand first:
+        // the first goal would otherwise jump.
+        const TOLERANCE_RAD: f64 = 0.05;
+        for (j, &p) in self.joints.iter().zip(&present) {
+            let c = &j.calibration;
+            if p < c.min_rad - TOLERANCE_RAD || p > c.max_rad + TOLERANCE_RAD {
+                return Err(BridgeError::OutOfLimit {
+                    joint: j.name.clone(),
+                    value: p,
+                    limit: (c.min_rad, c.max_rad),
+                });
+            }
+        }
+        let bus = self.bus("activate")?;
+        let mut bus = lock_bus(&bus);
+        self.read_status(&mut bus)?;
+        let faulty: Vec<BridgeError> = (0..self.joints.len())
+            .filter(|&i| !self.hw_error[i].is_empty())
+            .map(|i| {
+                self.servo_err(
+                    i,
+                    "activate",
+                    format!("hardware error {}: call recover first", self.hw_error[i]),
+                )
+            })
+            .collect();
+        if !faulty.is_empty() {
+            return Err(BridgeError::Servos {
+                operation: "activate",
+                failures: faulty,
+            });
+        }
+        let start: Vec<f64> = self
+            .joints
+            .iter()
+            .zip(&present)
+            .map(|(j, &p)| j.calibration.clamp_rad(p, p))
+            .collect();
+        // Goal = present before torque on, so that no servo jumps to a stale goal.
+        let goals: Vec<(u8, u32)> = self
+            .joints
+            .iter()
+            .zip(&start)
+            .map(|(j, &r)| (j.id, j.calibration.goal_ticks(r, r) as u32))
+            .collect();
+        port::sync_write_u32(&mut bus, reg::GOAL_POSITION, &goals).map_err(|e| {
+            BridgeError::BusWrite {
+                operation: "write goal position",
+                message: e.to_string(),
+            }
+        })?;
+        if self.latch.load(Ordering::SeqCst) {
+            return Err(BridgeError::EStopped {
+                operation: "activate",
+            });
+        }
+        let mut failures = Vec::new();
+        for i in 0..self.joints.len() {
+            if let Err(e) = self.write_checked(&mut bus, i, reg::TORQUE_ENABLE, &[1], "torque on") {
+                failures.push(e);
+            }
+        }
+        if !failures.is_empty() {
+            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            return Err(BridgeError::Servos {
+                operation: "torque on",
+                failures,
+            });
+        }
+        drop(bus);
+        self.torque_on.iter_mut().for_each(|t| *t = true);
+        let max_delta = start
+            .iter()
+            .zip(initial_rad)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        self.startup = Some(StartupMove {
+            from: start.clone(),
+            to: initial_rad.to_vec(),
+            start: now,
+            duration: Duration::from_secs_f64(max_delta / self.config.startup_speed_rad_s),
+        });
+        self.goal_rad = start;
+        self.target_rad = initial_rad.to_vec();
+        self.rejoining.iter_mut().for_each(|r| *r = false);
+        self.watchdog = WatchdogState::Fed;
+        self.state = BridgeState::Activating;
+        Ok(())
+    }
+
+    /// [`Self::activate`], then cycles at the control rate until `Active` (or `timeout`).
+    pub fn activate_blocking(
+        &mut self,
+        initial_rad: &[f64],
+        timeout: Duration,
+    ) -> Result<CycleReport, BridgeError> {
+        let t0 = Instant::now();
+        self.activate(initial_rad, t0)?;
+        let period = self.period();
+        let mut next = t0;
+        loop {
+            let now = Instant::now();
+            let report = self.cycle(now)?;
+            if report.state != BridgeState::Activating {
+                return Ok(report);
+            }
+            if now.duration_since(t0) > timeout {
+                return Err(BridgeError::WrongState {
+                    operation: "finish the start-up move in time",
+                    state: self.state,
+                });
+            }
+            next += period;
+            if let Some(d) = next.checked_duration_since(Instant::now()) {
+                std::thread::sleep(d);
+            }
+        }
+    }
+
+    /// A position command (e.g. one `joint_trajectory` point): joint names and angles
+    /// (rad). Joints not named keep their target. Values are clamped to the limits
+    /// (reported); NaN rejects the whole command. Feeds the watchdog.
+    pub fn command<S: AsRef<str>>(
+        &mut self,
+        now: Instant,
+        names: &[S],
+        positions_rad: &[f64],
+    ) -> Result<CommandOutcome, BridgeError> {
+        if self.latch.load(Ordering::SeqCst) || self.state == BridgeState::EStopped {
+            return Err(BridgeError::EStopped {
+                operation: "command",
+            });
+        }
+        if self.state != BridgeState::Active {
+            return Err(BridgeError::WrongState {
+                operation: "accept commands",
+                state: self.state,
+            });
+        }
+        if names.len() != positions_rad.len() {
+            return Err(BridgeError::LengthMismatch {
+                names: names.len(),
+                values: positions_rad.len(),
+            });
+        }
+        let mut idx = Vec::with_capacity(names.len());
+        for (n, &v) in names.iter().zip(positions_rad) {
+            let n = n.as_ref();
+            let i = *self.index.get(n).ok_or_else(|| BridgeError::NoSuchJoint {
+                joint: n.to_string(),
+            })?;
+            if v.is_nan() {
+                return Err(BridgeError::NonFinite {
+                    joint: n.to_string(),
+                    value: v,
+                });
+            }
+            idx.push(i);
+        }
+        let mut outcome = CommandOutcome::default();
+        for (&i, &v) in idx.iter().zip(positions_rad) {
+            let c = &self.joints[i].calibration;
+            let clamped = c.clamp_rad(v, self.target_rad[i]);
+            if clamped != v {
+                outcome.clamped.push(self.joints[i].name.clone());
+            }
+            self.target_rad[i] = clamped;
+        }
+        self.last_command_at = Some(now);
+        self.watchdog = WatchdogState::Fed;
+        Ok(outcome)
+    }
+
+    /// Torque off for every servo (sync write, twice), then reads Torque Enable back.
+    fn torque_off_all(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        let bus = self.bus("torque off")?;
+        let mut bus = lock_bus(&bus);
+        let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        a.or(b).map_err(|e| BridgeError::BusWrite {
+            operation: "torque off",
+            message: e.to_string(),
+        })?;
+        let out = port::sync_read_accounted(
+            &mut bus,
+            &self.ids,
+            reg::TORQUE_ENABLE,
+            1,
+            self.config.comm.retries,
+        )
+        .map_err(|e| BridgeError::BusWrite {
+            operation: "read torque enable",
+            message: e.to_string(),
+        })?;
+        let mut report = TorqueOffReport {
+            confirmed: Vec::new(),
+            unconfirmed: Vec::new(),
+        };
+        for (i, o) in out.into_iter().enumerate() {
+            match o {
+                ReadOutcome::Ok { data, .. } if data[0] == 0 => {
+                    self.torque_on[i] = false;
+                    report.confirmed.push(self.ids[i]);
+                }
+                _ => report.unconfirmed.push(self.ids[i]),
+            }
+        }
+        Ok(report)
+    }
+
+    /// Torque off, state `Inactive`.
+    pub fn deactivate(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        if self.state == BridgeState::Unconfigured {
+            return Err(BridgeError::WrongState {
+                operation: "deactivate",
+                state: self.state,
+            });
+        }
+        let report = self.torque_off_all()?;
+        if self.state != BridgeState::EStopped {
+            self.state = BridgeState::Inactive;
+        }
+        self.startup = None;
+        Ok(report)
+    }
+
+    /// E-stop: latch, torque off; commands and activation are refused until
+    /// [`Self::reset_estop`]. Works in every state (without a port it only latches).
+    pub fn estop(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        self.latch.store(true, Ordering::SeqCst);
+        self.startup = None;
+        if self.bus.is_none() {
+            self.state = BridgeState::EStopped;
+            return Ok(TorqueOffReport {
+                confirmed: Vec::new(),
+                unconfirmed: self.ids.clone(),
+            });
+        }
+        self.state = BridgeState::EStopped;
+        self.torque_off_all()
+    }
+
+    /// Clears the e-stop latch; the bridge is `Inactive` (torque stays off: activate again).
+    pub fn reset_estop(&mut self) -> Result<(), BridgeError> {
+        if self.state != BridgeState::EStopped && !self.latch.load(Ordering::SeqCst) {
+            return Err(BridgeError::WrongState {
+                operation: "reset the e-stop",
+                state: self.state,
+            });
+        }
+        self.latch.store(false, Ordering::SeqCst);
+        self.state = if self.bus.is_some() {
+            BridgeState::Inactive
+        } else {
+            BridgeState::Unconfigured
+        };
+        Ok(())
+    }
+
+    /// Recovers faulty servos: REBOOT those with a hardware error (only a reboot clears
+    /// it), re-ping and re-set-up excluded or rebooted ones; when the bridge is active, turns
+    /// their torque back on with goal = present and brings them to their target at the
+    /// start-up speed. The other servos keep going.
+    pub fn recover(&mut self, now: Instant) -> Result<RecoveryReport, BridgeError> {
+        let _ = now;
+        if matches!(
+            self.state,
+            BridgeState::Unconfigured | BridgeState::EStopped
+        ) {
+            return Err(BridgeError::WrongState {
+                operation: "recover",
+                state: self.state,
+            });
+        }
+        let bus = self.bus("recover")?;
+        let mut bus = lock_bus(&bus);
+        self.read_status(&mut bus)?;
+        let active = matches!(self.state, BridgeState::Active | BridgeState::Activating);
+        let faulty: Vec<usize> = (0..self.joints.len())
+            .filter(|&i| {
+                !self.hw_error[i].is_empty() || self.excluded[i] || (active && !self.torque_on[i])
+            })
+            .collect();
+        let mut report = RecoveryReport {
+            recovered: Vec::new(),
+            failed: Vec::new(),
+        };
+        for i in faulty {
+            let id = self.joints[i].id;
+            let name = self.joints[i].name.clone();
+            let result = (|| -> Result<f64, BridgeError> {
+                if !self.hw_error[i].is_empty() {
+                    bus.reboot(id).map_err(|e| {
+                        self.servo_err(i, "reboot", CommError::from(&e).to_string())
+                    })?;
+                }
+                // Wait for the servo to come back (a real one boots in well under 1 s).
+                let mut back = false;
+                for _ in 0..20 {
+                    if bus.ping(id).is_ok() {
+                        back = true;
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_millis(50));
+                }
+                if !back {
+                    return Err(self.servo_err(i, "ping after reboot", "no answer".into()));
+                }
+                self.setup_servo(&mut bus, i)?;
+                let data = self.read_checked(&mut bus, i, reg::TORQUE_ENABLE, 7, "read status")?;
+                if data[6] != 0 {
+                    return Err(self.servo_err(
+                        i,
+                        "recover",
+                        format!("hardware error {} persists", HardwareError(data[6])),
+                    ));
+                }
+                let data = self.read_checked(
+                    &mut bus,
+                    i,
+                    reg::PRESENT_POSITION,
+                    4,
+                    "read present position",
+                )?;
+                let ticks = i32::from_le_bytes([data[0], data[1], data[2], data[3]]);
+                Ok(self.joints[i].calibration.ticks_to_rad(ticks))
+            })();
+            match result {
+                Ok(present) => {
+                    self.hw_error[i] = HardwareError::default();
+                    self.excluded[i] = false;
+                    self.missed[i] = 0;
+                    self.reading[i].position_rad = Some(present);
+                    let c = self.joints[i].calibration;
+                    let start = c.clamp_rad(present, present);
+                    if active && !self.latch.load(Ordering::SeqCst) {
+                        let goal = c.goal_ticks(start, start) as u32;
+                        let on = self
+                            .write_checked(
+                                &mut bus,
+                                i,
+                                reg::GOAL_POSITION,
+                                &goal.to_le_bytes(),
+                                "write goal position",
+                            )
+                            .and_then(|_| {
+                                self.write_checked(
+                                    &mut bus,
+                                    i,
+                                    reg::TORQUE_ENABLE,
+                                    &[1],
+                                    "torque on",
+                                )
+                            });
+                        if let Err(e) = on {
+                            report.failed.push((name, e.to_string()));
+                            continue;
+                        }
+                        self.torque_on[i] = true;
+                        self.rejoining[i] = true;
+                    }
+                    self.goal_rad[i] = start;
+                    report.recovered.push(name);
+                }
+                Err(e) => report.failed.push((name, e.to_string())),
+            }
+        }
+        Ok(report)
+    }
+
+    /// Torque off and close the port (state `Unconfigured`). Safe to call in any state.
+    pub fn shutdown(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        let report = if self.bus.is_some() {
+            self.torque_off_all()
+        } else {
+            Ok(TorqueOffReport {
+                confirmed: Vec::new(),
+                unconfirmed: Vec::new(),
+            })
+        };
+        self.bus = None;
+        self.startup = None;
+        if self.state != BridgeState::EStopped {
+            self.state = BridgeState::Unconfigured;
+        }
+        report
+    }
+
+    /// One control cycle at time `now`: start-up move / watchdog / rate limiting, one
+    /// SYNC_WRITE of goal positions (when torque is meant to be on), one SYNC_READ of the
+    /// configured registers (with retries per failed ID), and the periodic status read.
+    /// Per-servo problems are reported in the result, not as `Err`; `Err` means the port
+    /// itself failed or the bridge is not configured.
+    pub fn cycle(&mut self, now: Instant) -> Result<CycleReport, BridgeError> {
+        if self.state == BridgeState::Unconfigured {
+            return Err(BridgeError::WrongState {
+                operation: "cycle",
+                state: self.state,
+            });
+        }
+        if self.latch.load(Ordering::SeqCst) && self.state != BridgeState::EStopped {
+            // Torque was turned off through a TorqueOffHandle.
+            self.state = BridgeState::EStopped;
+            self.startup = None;
+            self.torque_on.iter_mut().for_each(|t| *t = false);
+        }
+        self.cycle += 1;
+        let period = self.period();
+        let dt = match self.last_cycle_at {
+            Some(t) => now.saturating_duration_since(t).min(period),
+            None => period,
+        };
+        self.last_cycle_at = Some(now);
+        let n = self.joints.len();
+
+        // 1. What the goals should be.
+        let mut torque_off_now = false;
+        match self.state {
+            BridgeState::Activating => {
+                if let Some(m) = &self.startup {
+                    let elapsed = now.saturating_duration_since(m.start);
+                    let s = if m.duration.is_zero() {
+                        1.0
+                    } else {
+                        (elapsed.as_secs_f64() / m.duration.as_secs_f64()).min(1.0)
+                    };
+                    for i in 0..n {
+                        self.goal_rad[i] = m.from[i] + (m.to[i] - m.from[i]) * s;
+                    }
+                    if s >= 1.0 {
+                        self.goal_rad.clone_from(&m.to);
+                        self.target_rad.clone_from(&m.to);
+                        self.startup = None;
+                        self.state = BridgeState::Active;
+                        self.last_command_at = Some(now);
+                        self.watchdog = WatchdogState::Fed;
+                    }
+                }
+            }
+            BridgeState::Active => {
+                let since = self
+                    .last_command_at
+                    .map_or(Duration::ZERO, |t| now.saturating_duration_since(t));
+                let wd = self.config.watchdog;
+                if since >= Duration::from_millis(wd.torque_off_after_ms) {
+                    torque_off_now = true;
+                } else if since >= Duration::from_millis(wd.hold_after_ms)
+                    && self.watchdog == WatchdogState::Fed
+                {
+                    self.watchdog = WatchdogState::Holding;
+                    for i in 0..n {
+                        let hold = self.reading[i].position_rad.unwrap_or(self.goal_rad[i]);
+                        self.target_rad[i] =
+                            self.joints[i].calibration.clamp_rad(hold, self.goal_rad[i]);
+                    }
+                }
+                let dt_s = dt.as_secs_f64();
+                for i in 0..n {
+                    let v = if self.rejoining[i] {
+                        self.config.startup_speed_rad_s
+                    } else {
+                        self.config.max_speed_rad_s
+                    };
+                    self.goal_rad[i] = rate_limit(self.goal_rad[i], self.target_rad[i], v * dt_s);
+                    if self.rejoining[i] && (self.goal_rad[i] - self.target_rad[i]).abs() < 1e-9 {
+                        self.rejoining[i] = false;
+                    }
+                }
+            }
+            _ => {}
+        }
+        for i in 0..n {
+            let c = &self.joints[i].calibration;
+            self.goal_rad[i] = c.clamp_rad(self.goal_rad[i], c.clamp_rad(0.0, 0.0));
+        }
+
+        let bus = self.bus("cycle")?;
+        let mut bus = lock_bus(&bus);
+
+        // 2. One sync write of goal positions (or torque off for the watchdog).
+        if torque_off_now {
+            let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            a.or(b).map_err(|e| BridgeError::BusWrite {
+                operation: "watchdog torque off",
+                message: e.to_string(),
+            })?;
+            log::warn!(
+                "watchdog: no command for {} ms, torque off",
+                self.config.watchdog.torque_off_after_ms
+            );
+            self.watchdog = WatchdogState::TorqueOff;
+            self.state = BridgeState::Inactive;
+            self.torque_on.iter_mut().for_each(|t| *t = false);
+            self.status_due = true;
+        } else if matches!(self.state, BridgeState::Activating | BridgeState::Active)
+            && !self.latch.load(Ordering::SeqCst)
+        {
+            let goals: Vec<(u8, u32)> = (0..n)
+                .map(|i| {
+                    let c = &self.joints[i].calibration;
+                    (
+                        self.joints[i].id,
+                        c.goal_ticks(self.goal_rad[i], self.goal_rad[i]) as u32,
+                    )
+                })
+                .collect();
+            port::sync_write_u32(&mut bus, reg::GOAL_POSITION, &goals).map_err(|e| {
+                BridgeError::BusWrite {
+                    operation: "write goal position",
+                    message: e.to_string(),
+                }
+            })?;
+        }
+
+        // 3. One sync read of the configured block, every ID accounted for.
+        let (address, len) = self.config.read.block();
+        let (idx, ids): (Vec<usize>, Vec<u8>) = (0..n)
+            .filter(|&i| !self.excluded[i])
+            .map(|i| (i, self.joints[i].id))
+            .unzip();
+        let out = port::sync_read_accounted(&mut bus, &ids, address, len, self.config.comm.retries)
+            .map_err(|e| BridgeError::BusWrite {
+                operation: "read present position",
+                message: e.to_string(),
+            })?;
+        let mut comm: Vec<CommStatus> = (0..n)
+            .map(|i| CommStatus::Excluded {
+                missed_cycles: self.missed[i],
+            })
+            .collect();
+        let mut alert = false;
+        for (k, o) in out.into_iter().enumerate() {
+            let i = idx[k];
+            let c = self.joints[i].calibration;
+            match o {
+                ReadOutcome::Ok {
+                    data,
+                    alert: a,
+                    attempts,
+                } => {
+                    alert |= a;
+                    self.missed[i] = 0;
+                    let le32 = |o: usize| {
+                        i32::from_le_bytes([data[o], data[o + 1], data[o + 2], data[o + 3]])
+                    };
+                    let pos_off = usize::from(len) - 4;
+                    let mut r = Reading {
+                        position_rad: Some(c.ticks_to_rad(le32(pos_off))),
+                        ..Reading::default()
+                    };
+                    if self.config.read.velocity || self.config.read.current {
+                        r.velocity_rad_s = Some(c.velocity_rad_s(le32(pos_off - 4)));
+                    }
+                    if self.config.read.current {
+                        r.current_a = Some(c.current_a(i16::from_le_bytes([data[0], data[1]])));
+                    }
+                    self.reading[i] = r;
+                    comm[i] = CommStatus::Ok { attempts };
+                }
+                ReadOutcome::Missing { error, attempts } => {
+                    self.missed[i] += 1;
+                    self.reading[i] = Reading::default();
+                    log::warn!(
+                        "servo {} ({}): no reading ({error})",
+                        self.joints[i].id,
+                        self.joints[i].name
+                    );
+                    if self.missed[i] >= self.config.comm.exclude_after_missed_cycles.max(1) {
+                        self.excluded[i] = true;
+                        log::error!(
+                            "servo {} ({}): excluded after {} missed cycles",
+                            self.joints[i].id,
+                            self.joints[i].name,
+                            self.missed[i]
+                        );
+                    }
+                    comm[i] = CommStatus::Missing { error, attempts };
+                }
+            }
+        }
+        for (i, c) in comm.iter().enumerate() {
+            if self.excluded[i] && !matches!(c, CommStatus::Missing { .. }) {
+                self.reading[i] = Reading::default();
+            }
+        }
+
+        // 4. Probe excluded servos now and then.
+        let probe = self.config.comm.probe_period_cycles.max(1);
+        if self.cycle.is_multiple_of(u64::from(probe)) {
+            for (i, c) in comm.iter().enumerate() {
+                if self.excluded[i]
+                    && !matches!(c, CommStatus::Missing { .. })
+                    && bus.ping(self.joints[i].id).is_ok()
+                {
+                    log::info!(
+                        "servo {} ({}) answers again",
+                        self.joints[i].id,
+                        self.joints[i].name
+                    );
+                    self.excluded[i] = false;
+                    self.missed[i] = 0;
+                    self.status_due = true;
+                }
+            }
+        }
+
+        // 5. Hardware error status: periodically, and at once on an alert bit.
+        let hw_period = u64::from(self.config.hardware_error_period_cycles);
+        let status_read =
+            alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
+        if status_read {
+            self.status_due = false;
+            self.read_status(&mut bus)?;
+        }
+        drop(bus);
+
+        Ok(self.report(comm, status_read))
+    }
+
+    fn report(&self, comm: Vec<CommStatus>, status_read: bool) -> CycleReport {
+        let active = matches!(self.state, BridgeState::Active | BridgeState::Activating);
+        let mut legs: Vec<LegFault> = Vec::new();
+        let mut joints = Vec::with_capacity(self.joints.len());
+        for (i, (j, comm)) in self.joints.iter().zip(comm).enumerate() {
+            let mut reasons = Vec::new();
+            if !self.hw_error[i].is_empty() {
+                reasons.push(LegFaultReason::HardwareError {
+                    joint: j.name.clone(),
+                    error: self.hw_error[i],
+                });
+            }
+            if self.excluded[i] {
+                reasons.push(LegFaultReason::Lost {
+                    joint: j.name.clone(),
+                });
+            } else if active && !self.torque_on[i] && self.hw_error[i].is_empty() {
+                reasons.push(LegFaultReason::TorqueLost {
+                    joint: j.name.clone(),
+                });
+            }
+            if !reasons.is_empty() {
+                match legs.iter_mut().find(|l| l.leg == j.leg) {
+                    Some(l) => l.reasons.extend(reasons),
+                    None => legs.push(LegFault {
+                        leg: j.leg.clone(),
+                        reasons,
+                    }),
+                }
+            }
+            let r = self.reading[i];
+            joints.push(JointStatus {
+                name: j.name.clone(),
+                id: j.id,
+                leg: j.leg.clone(),
+                position_rad: r.position_rad,
+                velocity_rad_s: r.velocity_rad_s,
+                current_a: r.current_a,
+                goal_rad: self.goal_rad[i],
+                comm,
+                hardware_error: self.hw_error[i],
+                torque_enabled: self.torque_on[i],
+            });
+        }
+        CycleReport {
+            cycle: self.cycle,
+            state: self.state,
+            watchdog: self.watchdog,
+            joints,
+            faulty_legs: legs,
+            status_read,
+        }
+    }
+}
+
+impl Drop for Bridge {
+    /// Best effort: a bridge that goes away leaves no servo under torque.
+    fn drop(&mut self) {
+        if let Some(bus) = &self.bus {
+            let mut bus = lock_bus(bus);
+            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        }
+    }
+}
