@@ -53,8 +53,11 @@ fn shipped_tc_limits_are_mirrored_left_to_right() {
 
 #[test]
 fn ids_default_from_the_scheme_when_not_given() {
-    let e = shipped_text().replace("id: 11, ", "").replace("id: 63, ", "");
-    let c = HardwareConfig::from_yaml_str(&e, Path::new("x.yaml"), Some(&MORF_JOINTS)).expect("valid");
+    let e = shipped_text()
+        .replace("id: 11, ", "")
+        .replace("id: 63, ", "");
+    let c =
+        HardwareConfig::from_yaml_str(&e, Path::new("x.yaml"), Some(&MORF_JOINTS)).expect("valid");
     let maps = c.joint_maps();
     assert_eq!((maps[0].id, maps[17].id), (11, 63));
 }
@@ -63,7 +66,10 @@ fn ids_default_from_the_scheme_when_not_given() {
 fn duplicate_id_names_file_field_and_both_joints() {
     let e = load_modified(|t| t.replace("id: 22,", "id: 21,"));
     let msg = e.to_string();
-    assert!(matches!(e, BridgeError::DuplicateId { id: 21, .. }), "{e:?}");
+    assert!(
+        matches!(e, BridgeError::DuplicateId { id: 21, .. }),
+        "{e:?}"
+    );
     assert!(msg.contains("hardware-test.yaml"), "{msg}");
     assert!(msg.contains("joints[4] (l2_cf).id"), "{msg}");
     assert!(msg.contains("l2_tc"), "{msg}");
@@ -73,8 +79,14 @@ fn duplicate_id_names_file_field_and_both_joints() {
 fn unknown_joint_names_file_and_field() {
     let e = load_modified(|t| t.replace("name: r2_ft", "name: r2_tibia"));
     let msg = e.to_string();
-    assert!(matches!(&e, BridgeError::UnknownJoint { joint, .. } if joint == "r2_tibia"), "{e:?}");
-    assert!(msg.contains("hardware-test.yaml: joints[14] (r2_tibia).name"), "{msg}");
+    assert!(
+        matches!(&e, BridgeError::UnknownJoint { joint, .. } if joint == "r2_tibia"),
+        "{e:?}"
+    );
+    assert!(
+        msg.contains("hardware-test.yaml: joints[14] (r2_tibia).name"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -83,20 +95,34 @@ fn missing_robot_joint_is_reported() {
     let c = HardwareConfig::load(&morf_hardware_yaml(), None).expect("valid");
     let mut expected = MORF_JOINTS.to_vec();
     expected.push("tail");
-    let e = c.validate(path, Some(&expected)).expect_err("tail has no servo");
-    assert!(e.to_string().contains("hw.yaml: joints: robot joint tail has no servo"), "{e}");
+    let e = c
+        .validate(path, Some(&expected))
+        .expect_err("tail has no servo");
+    assert!(
+        e.to_string()
+            .contains("hw.yaml: joints: robot joint tail has no servo"),
+        "{e}"
+    );
 }
 
 #[test]
 fn limit_outside_servo_range_names_file_and_field() {
     // 3.5 rad from the centre is 2282 ticks past 2048: beyond 4095.
-    let e = load_modified(|t| t.replace(
+    let e = load_modified(|t| {
+        t.replace(
             "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928",
             "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 3.5",
-        ));
+        )
+    });
     let msg = e.to_string();
-    assert!(matches!(e, BridgeError::LimitOutsideServoRange { .. }), "{e:?}");
-    assert!(msg.contains("hardware-test.yaml: joints[1] (l1_cf).max_rad"), "{msg}");
+    assert!(
+        matches!(e, BridgeError::LimitOutsideServoRange { .. }),
+        "{e:?}"
+    );
+    assert!(
+        msg.contains("hardware-test.yaml: joints[1] (l1_cf).max_rad"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -119,7 +145,10 @@ fn impossible_rate_names_the_field_and_prints_the_budget() {
     let e = load_modified(|t| t.replace("control_rate_hz: 100.0", "control_rate_hz: 400.0"));
     let msg = e.to_string();
     assert!(matches!(e, BridgeError::RateTooHigh { .. }), "{e:?}");
-    assert!(msg.contains("hardware-test.yaml: control_rate_hz: 400 Hz does not fit"), "{msg}");
+    assert!(
+        msg.contains("hardware-test.yaml: control_rate_hz: 400 Hz does not fit"),
+        "{msg}"
+    );
     assert!(msg.contains("sync write 104 B"), "budget is printed: {msg}");
 }
 
@@ -131,7 +160,8 @@ fn default_return_delay_makes_100_hz_impossible() {
 
 #[test]
 fn unknown_key_is_a_parse_error_with_line() {
-    let e = load_modified(|t| t.replace("bus_headroom: 0.8", "bus_headroom: 0.8\nbus_hedroom: 0.7"));
+    let e =
+        load_modified(|t| t.replace("bus_headroom: 0.8", "bus_headroom: 0.8\nbus_hedroom: 0.7"));
     match &e {
         BridgeError::Parse { line, .. } => assert!(line.is_some(), "{e}"),
         other => panic!("expected a parse error, got {other:?}"),
@@ -144,9 +174,15 @@ fn bad_direction_and_watchdog_order_are_refused() {
     let e = load_modified(|t| t.replacen("direction: 1,", "direction: 2,", 1));
     assert!(e.to_string().contains("direction must be 1 or -1"), "{e}");
     let e = load_modified(|t| t.replace("torque_off_after_ms: 2000", "torque_off_after_ms: 100"));
-    assert!(e.to_string().contains("watchdog.torque_off_after_ms"), "{e}");
+    assert!(
+        e.to_string().contains("watchdog.torque_off_after_ms"),
+        "{e}"
+    );
     let e = load_modified(|t| t.replace("baud_rate: 1000000", "baud_rate: 1000001"));
-    assert!(e.to_string().contains("hardware-test.yaml: baud_rate"), "{e}");
+    assert!(
+        e.to_string().contains("hardware-test.yaml: baud_rate"),
+        "{e}"
+    );
     let e = load_modified(|t| t.replace("max_speed_rad_s: 1.8", "max_speed_rad_s: 9.0"));
     assert!(e.to_string().contains("max_speed_rad_s"), "{e}");
 }

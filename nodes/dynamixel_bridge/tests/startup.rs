@@ -16,12 +16,17 @@ fn configure_pings_every_id_then_torque_off_before_eeprom_writes() {
     let (emu, mut bridge) = morf_bridge();
     // Every servo in velocity mode (factory default is position mode, which is left alone).
     for id in morf_ids() {
-        emu.with_servo(id, |s| s.write(reg::OPERATING_MODE, &[1]).expect("velocity mode"));
+        emu.with_servo(id, |s| {
+            s.write(reg::OPERATING_MODE, &[1]).expect("velocity mode")
+        });
     }
     let report = bridge.configure().expect("configure");
     assert_eq!(bridge.state(), BridgeState::Inactive);
     assert_eq!(report.firmware.len(), 18);
-    assert!(report.eeprom_writes > 0, "factory settings differ from the config");
+    assert!(
+        report.eeprom_writes > 0,
+        "factory settings differ from the config"
+    );
     let log = emu.log();
     for id in morf_ids() {
         let pos = |pred: &dyn Fn(&Event) -> bool| log.iter().position(|e| pred(e));
@@ -35,20 +40,44 @@ fn configure_pings_every_id_then_torque_off_before_eeprom_writes() {
             .iter()
             .enumerate()
             .filter_map(|(k, e)| match e {
-                Event::Write { id: i, address, torque_was_on, result, .. } if *i == id && *address < 64 => {
-                    assert_eq!(*result, Ok(()), "servo {id}: EEPROM write at {address} refused");
+                Event::Write {
+                    id: i,
+                    address,
+                    torque_was_on,
+                    result,
+                    ..
+                } if *i == id && *address < 64 => {
+                    assert_eq!(
+                        *result,
+                        Ok(()),
+                        "servo {id}: EEPROM write at {address} refused"
+                    );
                     Some((k, *address, *torque_was_on))
                 }
                 _ => None,
             })
             .collect();
         let addresses: Vec<u16> = eeprom.iter().map(|e| e.1).collect();
-        for a in [reg::OPERATING_MODE, reg::RETURN_DELAY_TIME, reg::MIN_POSITION_LIMIT, reg::MAX_POSITION_LIMIT] {
-            assert!(addresses.contains(&a), "servo {id}: register {a} not written: {addresses:?}");
+        for a in [
+            reg::OPERATING_MODE,
+            reg::RETURN_DELAY_TIME,
+            reg::MIN_POSITION_LIMIT,
+            reg::MAX_POSITION_LIMIT,
+        ] {
+            assert!(
+                addresses.contains(&a),
+                "servo {id}: register {a} not written: {addresses:?}"
+            );
         }
         for (k, a, torque_was_on) in eeprom {
-            assert!(k > torque_off, "servo {id}: EEPROM {a} written before torque off");
-            assert!(!torque_was_on, "servo {id}: EEPROM {a} written with torque on");
+            assert!(
+                k > torque_off,
+                "servo {id}: EEPROM {a} written before torque off"
+            );
+            assert!(
+                !torque_was_on,
+                "servo {id}: EEPROM {a} written with torque on"
+            );
         }
         let s = emu.servo(id).expect("servo");
         assert_eq!(s.register_u8(reg::RETURN_DELAY_TIME), 0);
@@ -63,13 +92,20 @@ fn position_limits_in_eeprom_are_sorted_for_reversed_servos() {
     let emu = Emulator::spawn(EmulatorConfig::xm430_w350(morf_ids())).expect("emulator");
     let mut config = common::morf_config(emu.path());
     config.joints[1].direction = dynamixel_bridge::Direction::Reverse; // l1_cf
-    let mut bridge = dynamixel_bridge::Bridge::new(config.clone(), std::path::Path::new("hw.yaml")).expect("bridge");
+    let mut bridge = dynamixel_bridge::Bridge::new(config.clone(), std::path::Path::new("hw.yaml"))
+        .expect("bridge");
     bridge.configure().expect("configure");
     let s = emu.servo(12).expect("servo 12");
-    let (lo, hi) = (s.register_u32(reg::MIN_POSITION_LIMIT), s.register_u32(reg::MAX_POSITION_LIMIT));
+    let (lo, hi) = (
+        s.register_u32(reg::MIN_POSITION_LIMIT),
+        s.register_u32(reg::MAX_POSITION_LIMIT),
+    );
     assert!(lo < hi, "min {lo} >= max {hi}");
     let cal = &bridge.joints()[1].calibration;
-    assert_eq!(cal.ticks_to_rad(lo as i32).round(), config.joints[1].max_rad.round());
+    assert_eq!(
+        cal.ticks_to_rad(lo as i32).round(),
+        config.joints[1].max_rad.round()
+    );
     assert!((cal.ticks_to_rad(hi as i32) - config.joints[1].min_rad).abs() < 0.002);
 }
 
@@ -94,19 +130,35 @@ fn wrong_model_and_missing_servos_are_all_reported() {
     let mut cfg = EmulatorConfig::xm430_w350(morf_ids().into_iter().filter(|&id| id != 33));
     for s in &mut cfg.servos {
         if s.id == 52 {
-            *s = ServoSpec { model_number: 1060, ..s.clone() }; // an XL430-W250
+            *s = ServoSpec {
+                model_number: 1060,
+                ..s.clone()
+            }; // an XL430-W250
         }
     }
     let emu = Emulator::spawn(cfg).expect("emulator");
-    let mut bridge = dynamixel_bridge::Bridge::new(common::morf_config(emu.path()), std::path::Path::new("hw.yaml")).expect("bridge");
+    let mut bridge = dynamixel_bridge::Bridge::new(
+        common::morf_config(emu.path()),
+        std::path::Path::new("hw.yaml"),
+    )
+    .expect("bridge");
     let e = bridge.configure().expect_err("must refuse");
     let msg = e.to_string();
     match &e {
-        BridgeError::Servos { operation: "ping", failures } => assert_eq!(failures.len(), 2, "{msg}"),
+        BridgeError::Servos {
+            operation: "ping",
+            failures,
+        } => assert_eq!(failures.len(), 2, "{msg}"),
         other => panic!("unexpected {other:?}"),
     }
-    assert!(msg.contains("servo 33 (joint l3_ft): ping failed: timeout"), "{msg}");
-    assert!(msg.contains("servo 52 (joint r2_cf): model number 1060, expected 1020"), "{msg}");
+    assert!(
+        msg.contains("servo 33 (joint l3_ft): ping failed: timeout"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("servo 52 (joint r2_cf): model number 1060, expected 1020"),
+        "{msg}"
+    );
     assert_eq!(bridge.state(), BridgeState::Unconfigured);
     // Nothing was written to any servo.
     assert!(!emu.log().iter().any(|e| matches!(e, Event::Write { .. })));
@@ -116,9 +168,14 @@ fn wrong_model_and_missing_servos_are_all_reported() {
 fn open_failure_is_an_error_not_a_panic() {
     let mut config = HardwareConfig::load(&common::morf_hardware_yaml(), None).expect("valid");
     config.port = "/nonexistent/ttyUSB7".into();
-    let mut bridge = dynamixel_bridge::Bridge::new(config, std::path::Path::new("hw.yaml")).expect("bridge");
+    let mut bridge =
+        dynamixel_bridge::Bridge::new(config, std::path::Path::new("hw.yaml")).expect("bridge");
     let e = bridge.configure().expect_err("no such port");
-    assert!(e.to_string().contains("cannot open serial port /nonexistent/ttyUSB7"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("cannot open serial port /nonexistent/ttyUSB7"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -132,19 +189,33 @@ fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
     let pose = morf_pose();
     bridge.activate(&pose, t0).expect("activate");
     assert_eq!(bridge.state(), BridgeState::Activating);
-    let e = bridge.command(t0, &["l1_tc"], &[0.1]).expect_err("no commands while activating");
+    let e = bridge
+        .command(t0, &["l1_tc"], &[0.1])
+        .expect_err("no commands while activating");
     assert!(matches!(e, BridgeError::WrongState { .. }), "{e:?}");
 
     let log = emu.log();
     let goal_write = log
         .iter()
-        .position(|e| matches!(e, Event::Write { id: 12, address: 116, .. }))
+        .position(|e| {
+            matches!(
+                e,
+                Event::Write {
+                    id: 12,
+                    address: 116,
+                    ..
+                }
+            )
+        })
         .expect("goal written");
     let torque_on = log
         .iter()
         .position(|e| matches!(e, Event::Write { id: 12, address: 64, data, .. } if data == &[1]))
         .expect("torque on");
-    assert!(goal_write < torque_on, "goal must be set to present before torque on");
+    assert!(
+        goal_write < torque_on,
+        "goal must be set to present before torque on"
+    );
     match &log[goal_write] {
         Event::Write { data, .. } => {
             let g = u32::from_le_bytes([data[0], data[1], data[2], data[3]]);
@@ -164,7 +235,11 @@ fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
         for (j, p) in r.joints.iter().zip(&mut previous) {
             if p.is_finite() {
                 let step = (j.goal_rad - *p).abs();
-                assert!(step <= speed * bridge.period().as_secs_f64() + 1e-9, "{}: step {step}", j.name);
+                assert!(
+                    step <= speed * bridge.period().as_secs_f64() + 1e-9,
+                    "{}: step {step}",
+                    j.name
+                );
             }
             *p = j.goal_rad;
         }
@@ -176,10 +251,23 @@ fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
     }
     // 1.2 rad for the FT joints at 0.3 rad/s is 4 s of moving: about 400 cycles at 100 Hz.
     assert!(cycles >= 350, "start-up move too fast: {cycles} cycles");
-    for (g, p) in bridge.cycle(now + bridge.period()).expect("cycle").joints.iter().zip(&pose) {
-        assert!((g.goal_rad - p).abs() < 1e-9, "{} ends at {} not {p}", g.name, g.goal_rad);
+    for (g, p) in bridge
+        .cycle(now + bridge.period())
+        .expect("cycle")
+        .joints
+        .iter()
+        .zip(&pose)
+    {
+        assert!(
+            (g.goal_rad - p).abs() < 1e-9,
+            "{} ends at {} not {p}",
+            g.name,
+            g.goal_rad
+        );
     }
-    bridge.command(now, &["l1_tc"], &[0.1]).expect("commands accepted once active");
+    bridge
+        .command(now, &["l1_tc"], &[0.1])
+        .expect("commands accepted once active");
 }
 
 #[test]
@@ -189,7 +277,10 @@ fn activate_refuses_an_initial_pose_outside_the_limits() {
     let mut pose = morf_pose();
     pose[2] = -1.745329; // l1_ft at -100 deg: beyond the real robot's -80 deg
     let e = bridge.activate(&pose, Instant::now()).expect_err("refused");
-    assert!(matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"), "{e:?}");
+    assert!(
+        matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"),
+        "{e:?}"
+    );
     assert_eq!(bridge.state(), BridgeState::Inactive);
 }
 
@@ -199,8 +290,13 @@ fn activate_refuses_a_joint_lying_outside_its_limits() {
     let (emu, mut bridge) = morf_bridge();
     emu.with_servo(13, |s| s.set_shaft_position(2048 + 400)); // l1_ft at +0.61 rad > 0
     bridge.configure().expect("configure");
-    let e = bridge.activate(&morf_pose(), Instant::now()).expect_err("refused");
-    assert!(matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"), "{e:?}");
+    let e = bridge
+        .activate(&morf_pose(), Instant::now())
+        .expect_err("refused");
+    assert!(
+        matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"),
+        "{e:?}"
+    );
     assert!(!emu.servo(13).expect("servo").torque_enabled());
 }
 

@@ -27,7 +27,8 @@ pub fn morf_hardware_yaml() -> PathBuf {
 
 /// The shipped MORF configuration with its port replaced by `port`.
 pub fn morf_config(port: &Path) -> HardwareConfig {
-    let mut c = HardwareConfig::load(&morf_hardware_yaml(), Some(&MORF_JOINTS)).expect("shipped config");
+    let mut c =
+        HardwareConfig::load(&morf_hardware_yaml(), Some(&MORF_JOINTS)).expect("shipped config");
     c.port = port.to_path_buf();
     c
 }
