@@ -279,7 +279,8 @@ impl Drop for Emulator {
     }
 }
 
-/// Sleeps until `deadline` (coarse sleep, then a short spin for precision).
+/// Sleeps until `deadline`: a coarse sleep while far away, then a busy wait, because a
+/// sleep or a yield overshoots by more than one reply takes on the wire.
 fn sleep_until(deadline: Instant) {
     loop {
         let now = Instant::now();
@@ -287,10 +288,11 @@ fn sleep_until(deadline: Instant) {
             return;
         }
         let left = deadline - now;
-        if left > Duration::from_micros(800) {
-            std::thread::sleep(left - Duration::from_micros(500));
+        if left > Duration::from_millis(2) {
+            std::thread::sleep(left - Duration::from_millis(1));
         } else {
-            std::thread::yield_now();
+            // Busy wait: a yield on a loaded machine can lose the CPU for milliseconds.
+            std::hint::spin_loop();
         }
     }
 }
