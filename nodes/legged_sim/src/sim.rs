@@ -1,0 +1,576 @@
+//! A running simulation: servos, sensors, damage. One [`Simulation::step`] is one control
+//! tick (several physics substeps).
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+use robot_model::RobotModel;
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::world::{self, Layout, PhysicsState};
+
+/// Physics settings. Defaults: see each field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSettings {
+    /// Control rate, Hz (paper: 60).
+    pub control_hz: f64,
+    /// Physics substeps per control tick (2 at 60 Hz = dt 1/120 s: as accurate as 1/240 for
+    /// these robots, see the README's benchmark).
+    pub substeps: usize,
+    /// rapier solver iterations per physics step (1 is enough for multibody joints).
+    pub solver_iterations: usize,
+    /// Coulomb friction coefficient of feet, legs and body on the ground.
+    pub ground_friction: f64,
+    /// Gravity, m/s^2 (along -z).
+    pub gravity_m_s2: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            control_hz: 60.0,
+            substeps: 2,
+            solver_iterations: 1,
+            ground_friction: 0.9,
+            gravity_m_s2: 9.81,
+        }
+    }
+}
+
+impl SimSettings {
+    pub fn physics_dt_s(&self) -> f64 {
+        1.0 / (self.control_hz * self.substeps as f64)
+    }
+
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |field: &str, reason: String| SimError::InvalidSetting {
+            field: format!("sim.{field}"),
+            reason,
+        };
+        if !(self.control_hz.is_finite() && self.control_hz > 0.0) {
+            return Err(bad(
+                "control_hz",
+                format!("{} must be > 0", self.control_hz),
+            ));
+        }
+        if !(1..=64).contains(&self.substeps) {
+            return Err(bad(
+                "substeps",
+                format!("{} must be in 1..=64", self.substeps),
+            ));
+        }
+        if !(1..=64).contains(&self.solver_iterations) {
+            return Err(bad(
+                "solver_iterations",
+                format!("{} must be in 1..=64", self.solver_iterations),
+            ));
+        }
+        if !(self.ground_friction.is_finite() && self.ground_friction >= 0.0) {
+            return Err(bad(
+                "ground_friction",
+                format!("{} must be >= 0", self.ground_friction),
+            ));
+        }
+        if !(self.gravity_m_s2.is_finite() && self.gravity_m_s2 >= 0.0) {
+            return Err(bad(
+                "gravity_m_s2",
+                format!("{} must be >= 0", self.gravity_m_s2),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The IMU: what a body-mounted BNO055-like unit at the base link origin measures.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Imu {
+    /// Orientation, quaternion x, y, z, w (world from body).
+    pub orientation_xyzw: [f64; 4],
+    /// Angular velocity in the body frame, rad/s.
+    pub angular_velocity_rad_s: [f64; 3],
+    /// Specific force in the body frame (acceleration minus gravity), m/s^2: +9.81 z at rest.
+    pub linear_acceleration_m_s2: [f64; 3],
+}
+
+/// Everything measured at a control tick. Vectors are per joint (joint-vector order) or
+/// per leg (leg order of the robot spec).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Sensors {
+    /// Simulated time since the last reset, s.
+    pub time_s: f64,
+    pub joint_position_rad: Vec<f64>,
+    pub joint_velocity_rad_s: Vec<f64>,
+    /// Servo torque (the PD law of the servo model at the measured state, clamped to the
+    /// torque-speed envelope), N m.
+    pub joint_effort_nm: Vec<f64>,
+    /// Base link origin in the world, m.
+    pub body_position_m: [f64; 3],
+    /// Base orientation, quaternion x, y, z, w.
+    pub body_orientation_xyzw: [f64; 4],
+    /// Roll, pitch, yaw (ZYX), rad.
+    pub body_rpy_rad: [f64; 3],
+    /// Base link origin velocity, world frame, m/s.
+    pub body_linear_velocity_m_s: [f64; 3],
+    /// Angular velocity, world frame, rad/s.
+    pub body_angular_velocity_rad_s: [f64; 3],
+    pub imu: Imu,
+    pub foot_in_contact: Vec<bool>,
+    /// Foot point position, world frame, m.
+    pub foot_position_m: Vec<[f64; 3]>,
+    /// Foot point velocity, world frame, m/s.
+    pub foot_velocity_m_s: Vec<[f64; 3]>,
+    /// The body (base link and what is welded to it) touches the ground.
+    pub body_ground_contact: bool,
+    /// Smallest distance between two different legs' collision geometry, m (<= 0: touching).
+    pub min_leg_distance_m: f64,
+}
+
+impl Sensors {
+    /// Every number is finite.
+    pub fn is_finite(&self) -> bool {
+        let f = |s: &[f64]| s.iter().all(|v| v.is_finite());
+        self.time_s.is_finite()
+            && f(&self.joint_position_rad)
+            && f(&self.joint_velocity_rad_s)
+            && f(&self.joint_effort_nm)
+            && f(&self.body_position_m)
+            && f(&self.body_orientation_xyzw)
+            && f(&self.body_linear_velocity_m_s)
+            && f(&self.body_angular_velocity_rad_s)
+            && f(&self.imu.linear_acceleration_m_s2)
+            && self.foot_position_m.iter().all(|p| f(p))
+            && self.foot_velocity_m_s.iter().all(|p| f(p))
+            && !self.min_leg_distance_m.is_nan()
+    }
+
+    /// Angle between the body's up axis and the world's, rad (0 upright, pi upside down).
+    pub fn tilt_rad(&self) -> f64 {
+        let [x, y, _, _] = self.body_orientation_xyzw;
+        // z component of the rotated z axis: 1 - 2 (x^2 + y^2)
+        (1.0 - 2.0 * (x * x + y * y)).clamp(-1.0, 1.0).acos()
+    }
+}
+
+/// Per joint servo state and limits, joint-vector order.
+#[derive(Debug, Clone)]
+struct Servos {
+    lower_rad: Vec<f64>,
+    upper_rad: Vec<f64>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    torque_nm: Vec<f64>,
+    no_load_rad_s: Vec<f64>,
+    speed_rad_s: Vec<f64>,
+    /// What the controller asked for (rad, clamped to the limits).
+    target_rad: Vec<f64>,
+    /// The rate-limited position command actually given to the servo.
+    command_rad: Vec<f64>,
+    /// Per joint: `Some(angle)` while its leg is broken (held static).
+    held_rad: Vec<Option<f64>>,
+}
+
+/// A robot in its world. Build once, [`reset`](Simulation::reset) between episodes.
+pub struct Simulation {
+    model: RobotModel,
+    settings: SimSettings,
+    initial_state: PhysicsState,
+    state: PhysicsState,
+    layout: Layout,
+    pipeline: PhysicsPipeline,
+    ccd: CCDSolver,
+    params: IntegrationParameters,
+    gravity: Vector,
+    servos: Servos,
+    /// The spawn pose, broken legs at their held pose.
+    initial_rad: Vec<f64>,
+    sensors: Sensors,
+    prev_linvel: Vector3<f64>,
+    ticks: u64,
+    physics_steps: u64,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("robot", &self.model.spec.name)
+            .field("settings", &self.settings)
+            .field("ticks", &self.ticks)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Simulation {
+    /// Builds the world of `model` in its initial static pose (broken legs at their pose).
+    pub fn new(model: &RobotModel, settings: SimSettings) -> Result<Simulation, SimError> {
+        settings.validate()?;
+        let initial_rad = model.spec.initial_pose_rad();
+        let (state, layout) = world::build(model, &initial_rad, settings.ground_friction)?;
+        let mut params = IntegrationParameters {
+            dt: settings.physics_dt_s() as f32,
+            ..IntegrationParameters::default()
+        };
+        params.num_solver_iterations = settings.solver_iterations;
+        let n = model.spec.num_joints();
+        let joints: Vec<_> = model.spec.joints().collect();
+        let servos = Servos {
+            lower_rad: joints.iter().map(|j| j.lower_rad).collect(),
+            upper_rad: joints.iter().map(|j| j.upper_rad).collect(),
+            kp: model
+                .actuators
+                .iter()
+                .map(|a| a.stiffness_nm_per_rad)
+                .collect(),
+            kd: model
+                .actuators
+                .iter()
+                .map(|a| a.damping_nm_s_per_rad)
+                .collect(),
+            torque_nm: model.actuators.iter().map(|a| a.torque_limit_nm).collect(),
+            no_load_rad_s: model
+                .actuators
+                .iter()
+                .map(|a| a.no_load_speed_rad_s)
+                .collect(),
+            speed_rad_s: model
+                .actuators
+                .iter()
+                .map(|a| a.speed_limit_rad_s)
+                .collect(),
+            target_rad: initial_rad.clone(),
+            command_rad: initial_rad.clone(),
+            held_rad: vec![None; n],
+        };
+        let nf = model.spec.legs.len();
+        let sensors = Sensors {
+            joint_position_rad: vec![0.0; n],
+            joint_velocity_rad_s: vec![0.0; n],
+            joint_effort_nm: vec![0.0; n],
+            foot_in_contact: vec![false; nf],
+            foot_position_m: vec![[0.0; 3]; nf],
+            foot_velocity_m_s: vec![[0.0; 3]; nf],
+            ..Sensors::default()
+        };
+        let mut sim = Simulation {
+            model: model.clone(),
+            gravity: Vector::new(0.0, 0.0, -settings.gravity_m_s2 as f32),
+            settings,
+            initial_state: state.clone(),
+            state,
+            layout,
+            pipeline: PhysicsPipeline::new(),
+            ccd: CCDSolver::new(),
+            params,
+            servos,
+            initial_rad,
+            sensors,
+            prev_linvel: Vector3::zeros(),
+            ticks: 0,
+            physics_steps: 0,
+        };
+        sim.apply_spec_damage();
+        sim.read_sensors();
+        Ok(sim)
+    }
+
+    /// Loads `robots/<name>` and builds its simulation.
+    pub fn for_robot(name: &str, settings: SimSettings) -> Result<Simulation, SimError> {
+        Self::new(&RobotModel::load_by_name(name)?, settings)
+    }
+
+    fn apply_spec_damage(&mut self) {
+        for (leg, l) in self.model.spec.legs.iter().enumerate() {
+            let range = self.model.leg_joint_range(leg);
+            for (k, j) in range.enumerate() {
+                self.servos.held_rad[j] = l.broken_pose_rad.as_ref().map(|p| p[k]);
+            }
+        }
+    }
+
+    /// Back to the state right after [`Simulation::new`]: spawn pose, time 0, servo
+    /// commands at the initial pose, damage as in the robot's configuration. Bit-identical
+    /// to a freshly built simulation.
+    pub fn reset(&mut self) {
+        self.state.clone_from(&self.initial_state);
+        self.pipeline = PhysicsPipeline::new();
+        self.ccd = CCDSolver::new();
+        self.servos.target_rad.copy_from_slice(&self.initial_rad);
+        self.servos.command_rad.copy_from_slice(&self.initial_rad);
+        self.apply_spec_damage();
+        self.prev_linvel = Vector3::zeros();
+        self.ticks = 0;
+        self.physics_steps = 0;
+        self.read_sensors();
+    }
+
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    pub fn sensors(&self) -> &Sensors {
+        &self.sensors
+    }
+
+    pub fn num_joints(&self) -> usize {
+        self.servos.target_rad.len()
+    }
+
+    /// Duration of one control tick, s.
+    pub fn tick_s(&self) -> f64 {
+        1.0 / self.settings.control_hz
+    }
+
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// Physics steps since the last reset.
+    pub fn physics_steps(&self) -> u64 {
+        self.physics_steps
+    }
+
+    /// The rate-limited servo commands (rad), joint order.
+    pub fn servo_commands_rad(&self) -> &[f64] {
+        &self.servos.command_rad
+    }
+
+    /// Sets the joint targets (rad, joint-vector order) for the next ticks. Targets are
+    /// clamped to the joint limits; a non-finite target leaves that joint's previous target
+    /// in place; joints of broken legs ignore their targets. Returns how many entries were
+    /// rejected as non-finite. A vector of the wrong length changes nothing.
+    pub fn set_targets(&mut self, targets_rad: &[f64]) -> Result<usize, SimError> {
+        let s = &mut self.servos;
+        if targets_rad.len() != s.target_rad.len() {
+            return Err(SimError::TargetLength {
+                got: targets_rad.len(),
+                expected: s.target_rad.len(),
+            });
+        }
+        let mut rejected = 0;
+        for (j, &t) in targets_rad.iter().enumerate() {
+            if t.is_finite() {
+                s.target_rad[j] = t.clamp(s.lower_rad[j], s.upper_rad[j]);
+            } else {
+                rejected += 1;
+            }
+        }
+        Ok(rejected)
+    }
+
+    /// Breaks (`Some(pose)`, rad in role order, held static by the servos from now on) or
+    /// repairs (`None`) a leg.
+    pub fn set_leg_broken(&mut self, leg: usize, pose_rad: Option<&[f64]>) -> Result<(), SimError> {
+        let legs = &self.model.spec.legs;
+        let Some(l) = legs.get(leg) else {
+            return Err(SimError::InvalidLeg {
+                leg: leg.to_string(),
+                reason: format!("the robot has {} legs", legs.len()),
+            });
+        };
+        let range = self.model.leg_joint_range(leg);
+        match pose_rad {
+            None => range.for_each(|j| self.servos.held_rad[j] = None),
+            Some(p) => {
+                if p.len() != range.len() {
+                    return Err(SimError::InvalidLeg {
+                        leg: l.name.clone(),
+                        reason: format!("{} angles for {} joints", p.len(), range.len()),
+                    });
+                }
+                for (k, j) in range.clone().enumerate() {
+                    let (lo, hi) = (self.servos.lower_rad[j], self.servos.upper_rad[j]);
+                    if !(p[k].is_finite() && (lo..=hi).contains(&p[k])) {
+                        return Err(SimError::InvalidLeg {
+                            leg: l.name.clone(),
+                            reason: format!("{} rad is outside [{lo}, {hi}]", p[k]),
+                        });
+                    }
+                }
+                for (k, j) in range.enumerate() {
+                    self.servos.held_rad[j] = Some(p[k]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether leg `leg` is currently broken.
+    pub fn is_leg_broken(&self, leg: usize) -> bool {
+        self.model
+            .leg_joint_range(leg)
+            .any(|j| self.servos.held_rad[j].is_some())
+    }
+
+    /// One control tick: `substeps` physics steps with the servo model, then the sensors.
+    pub fn step(&mut self) {
+        let dt = self.params.dt as f64;
+        for _ in 0..self.settings.substeps {
+            self.drive_servos(dt);
+            let st = &mut self.state;
+            self.pipeline.step(
+                self.gravity,
+                &self.params,
+                &mut st.islands,
+                &mut st.broad_phase,
+                &mut st.narrow_phase,
+                &mut st.bodies,
+                &mut st.colliders,
+                &mut st.impulse_joints,
+                &mut st.multibody_joints,
+                &mut st.soft_bodies,
+                &mut self.ccd,
+                &(),
+                &(),
+            );
+            self.physics_steps += 1;
+        }
+        self.ticks += 1;
+        self.read_sensors();
+    }
+
+    /// Servo model, per physics step: the position command moves towards the target at
+    /// most at the speed limit; the torque available in the direction of motion falls
+    /// linearly from the stall torque to 0 at the no-load speed (braking gets the stall
+    /// torque); rapier's implicit PD motor (force based, servo units) does the rest.
+    fn drive_servos(&mut self, dt: f64) {
+        let s = &mut self.servos;
+        let mb = self
+            .state
+            .multibody_joints
+            .get_multibody_mut_internal(self.layout.multibody)
+            .expect("the robot's multibody");
+        for (j, &link_id) in self.layout.joint_links.iter().enumerate() {
+            let goal = s.held_rad[j].unwrap_or(s.target_rad[j]);
+            let max_step = s.speed_rad_s[j] * dt;
+            s.command_rad[j] = (s.command_rad[j]
+                + (goal - s.command_rad[j]).clamp(-max_step, max_step))
+            .clamp(s.lower_rad[j], s.upper_rad[j]);
+            let link = mb.link(link_id).expect("link");
+            let q = link.joint.coords()[3] as f64;
+            let w = mb.joint_velocity(link)[0] as f64;
+            let push = s.kp[j] * (s.command_rad[j] - q) - s.kd[j] * w;
+            let available = if push * w > 0.0 {
+                s.torque_nm[j] * (1.0 - w.abs() / s.no_load_rad_s[j]).max(0.0)
+            } else {
+                s.torque_nm[j]
+            };
+            let data = &mut mb.link_mut(link_id).expect("link").joint.data;
+            data.set_motor_position(
+                JointAxis::AngX,
+                s.command_rad[j] as f32,
+                s.kp[j] as f32,
+                s.kd[j] as f32,
+            );
+            data.set_motor_max_force(JointAxis::AngX, available as f32);
+        }
+    }
+
+    fn read_sensors(&mut self) {
+        let st = &self.state;
+        let s = &self.servos;
+        let out = &mut self.sensors;
+        out.time_s = self.ticks as f64 / self.settings.control_hz;
+        let mb = st
+            .multibody_joints
+            .get_multibody(self.layout.multibody)
+            .expect("multibody");
+        for (j, &link_id) in self.layout.joint_links.iter().enumerate() {
+            let link = mb.link(link_id).expect("link");
+            let q = link.joint.coords()[3] as f64;
+            let w = mb.joint_velocity(link)[0] as f64;
+            out.joint_position_rad[j] = q;
+            out.joint_velocity_rad_s[j] = w;
+            let push = s.kp[j] * (s.command_rad[j] - q) - s.kd[j] * w;
+            let available = if push * w > 0.0 {
+                s.torque_nm[j] * (1.0 - w.abs() / s.no_load_rad_s[j]).max(0.0)
+            } else {
+                s.torque_nm[j]
+            };
+            out.joint_effort_nm[j] = push.clamp(-available, available);
+        }
+        let root = &st.bodies[self.layout.root];
+        let p = root.translation();
+        let r = root.rotation();
+        let q = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(
+            r.w as f64, r.x as f64, r.y as f64, r.z as f64,
+        ));
+        let origin = root.position().transform_point(Vector::ZERO);
+        let lin = root.velocity_at_point(origin);
+        let ang = root.angvel();
+        let v3 = |v: Vector| Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+        let linvel = v3(lin);
+        let angvel = v3(ang);
+        out.body_position_m = [p.x as f64, p.y as f64, p.z as f64];
+        out.body_orientation_xyzw = [q.i, q.j, q.k, q.w];
+        let (roll, pitch, yaw) = q.euler_angles();
+        out.body_rpy_rad = [roll, pitch, yaw];
+        out.body_linear_velocity_m_s = linvel.into();
+        out.body_angular_velocity_rad_s = angvel.into();
+        let accel_world = if self.ticks == 0 {
+            Vector3::zeros()
+        } else {
+            (linvel - self.prev_linvel) * self.settings.control_hz
+        };
+        self.prev_linvel = linvel;
+        let specific = accel_world + Vector3::new(0.0, 0.0, self.settings.gravity_m_s2);
+        out.imu = Imu {
+            orientation_xyzw: out.body_orientation_xyzw,
+            angular_velocity_rad_s: q.inverse_transform_vector(&angvel).into(),
+            linear_acceleration_m_s2: q.inverse_transform_vector(&specific).into(),
+        };
+        let touching = |c: ColliderHandle| {
+            st.narrow_phase
+                .contact_pair(c, self.layout.ground)
+                .is_some_and(|pair| pair.has_any_active_contact())
+        };
+        for (i, foot) in self.layout.feet.iter().enumerate() {
+            let rb = &st.bodies[foot.body];
+            let local = Vector::new(
+                foot.local.x as f32,
+                foot.local.y as f32,
+                foot.local.z as f32,
+            );
+            let world = rb.position().transform_point(local);
+            out.foot_position_m[i] = [world.x as f64, world.y as f64, world.z as f64];
+            let v = rb.velocity_at_point(world);
+            out.foot_velocity_m_s[i] = [v.x as f64, v.y as f64, v.z as f64];
+            out.foot_in_contact[i] = foot.colliders.iter().any(|&c| touching(c));
+        }
+        out.body_ground_contact = self.layout.body_colliders.iter().any(|&c| touching(c));
+        out.min_leg_distance_m = min_leg_distance(&st.bodies, &self.layout);
+    }
+}
+
+/// Smallest distance between the collision geometry of two different legs, m.
+fn min_leg_distance(bodies: &RigidBodySet, layout: &Layout) -> f64 {
+    let world = |body: RigidBodyHandle, p: &Vector3<f64>| -> [f64; 3] {
+        let w = bodies[body]
+            .position()
+            .transform_point(Vector::new(p.x as f32, p.y as f32, p.z as f32));
+        [w.x as f64, w.y as f64, w.z as f64]
+    };
+    let mut best = f64::INFINITY;
+    let legs = &layout.leg_segments;
+    for i in 0..legs.len() {
+        for j in i + 1..legs.len() {
+            for a in &legs[i] {
+                let (a0, a1) = (world(a.body, &a.a), world(a.body, &a.b));
+                for b in &legs[j] {
+                    let d = cpg_rbf::reward::segment_distance(
+                        a0,
+                        a1,
+                        world(b.body, &b.a),
+                        world(b.body, &b.b),
+                    ) - a.radius
+                        - b.radius;
+                    best = best.min(d);
+                }
+            }
+        }
+    }
+    best
+}
