@@ -89,8 +89,8 @@ fn run(case: &Case, cycles: usize) -> (f64, f64, f64, f64, f64) {
 }
 
 fn main() {
-    // `cargo test --benches` runs this with --test: keep it short then.
-    let quick = std::env::args().any(|a| a == "--test");
+    // `cargo bench` passes --bench; anything else (cargo test --all-targets) runs briefly.
+    let quick = !std::env::args().any(|a| a == "--bench");
     let cycles: usize = std::env::var("CYCLES")
         .ok()
         .and_then(|c| c.parse().ok())

@@ -29,7 +29,7 @@ fn configure_pings_every_id_then_torque_off_before_eeprom_writes() {
     );
     let log = emu.log();
     for id in morf_ids() {
-        let pos = |pred: &dyn Fn(&Event) -> bool| log.iter().position(|e| pred(e));
+        let pos = |pred: &dyn Fn(&Event) -> bool| log.iter().position(pred);
         let ping = pos(&|e| matches!(e, Event::Ping { id: i } if *i == id)).expect("pinged");
         let torque_off = pos(&|e| {
             matches!(e, Event::Write { id: i, address: 64, data, result: Ok(()), .. } if *i == id && data == &[0])

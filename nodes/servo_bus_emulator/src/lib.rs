@@ -379,6 +379,9 @@ fn write_all(fd: &OwnedFd, mut bytes: &[u8]) {
     }
 }
 
+/// Events kept in the log; beyond this the older half is dropped.
+pub const LOG_CAPACITY: usize = 1_000_000;
+
 struct Reply {
     bytes: Vec<u8>,
     return_delay_us: u32,
@@ -390,6 +393,10 @@ fn u16_at(p: &[u8], i: usize) -> u16 {
 
 /// Executes one instruction packet; returns the status packets to send, in order.
 fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
+    if st.log.len() >= LOG_CAPACITY {
+        // A long-running emulator (the binary) must not grow without bound.
+        st.log.drain(..LOG_CAPACITY / 2);
+    }
     st.log.push(Event::Received(packet.clone()));
     let mut replies = Vec::new();
     if packet.instruction == instruction::STATUS {

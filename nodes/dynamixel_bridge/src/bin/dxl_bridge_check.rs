@@ -1,0 +1,100 @@
+//! Hardware check for a Dynamixel bus described by a hardware.yaml: prints the bus budget,
+//! configures every servo (ping, model, settings) and prints the present pose. With
+//! `--hold` it then turns torque on and holds the present pose until SIGINT/SIGTERM, which
+//! turn torque off before the process exits.
+//!
+//! ```text
+//! dxl_bridge_check robots/morf/hardware.yaml [--port /dev/ttyUSB0] [--hold]
+//! ```
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, signals};
+
+fn usage() -> ! {
+    eprintln!("usage: dxl_bridge_check <hardware.yaml> [--port PATH] [--hold]");
+    std::process::exit(2);
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mut config_path: Option<PathBuf> = None;
+    let mut port: Option<PathBuf> = None;
+    let mut hold = false;
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--port" => port = Some(args.next().unwrap_or_else(|| usage()).into()),
+            "--hold" => hold = true,
+            "-h" | "--help" => usage(),
+            _ if config_path.is_none() => config_path = Some(a.into()),
+            _ => usage(),
+        }
+    }
+    let Some(config_path) = config_path else {
+        usage()
+    };
+    if let Err(e) = run(&config_path, port, hold) {
+        eprintln!("dxl_bridge_check: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(
+    config_path: &std::path::Path,
+    port: Option<PathBuf>,
+    hold: bool,
+) -> Result<(), BridgeError> {
+    let mut config = HardwareConfig::load(config_path, None)?;
+    if let Some(p) = port {
+        config.port = p;
+    }
+    let mut bridge = Bridge::new(config, config_path)?;
+    println!("{}", bridge.bus_budget());
+    let report = bridge.configure()?;
+    for (name, rad) in bridge.joint_names().iter().zip(&report.present_rad) {
+        println!("{name:>8}: {rad:+.4} rad");
+    }
+    if !hold {
+        bridge.shutdown()?;
+        return Ok(());
+    }
+    let handle = bridge.torque_off_handle().expect("configured");
+    signals::torque_off_on_signals(handle, |signal| {
+        println!("signal {signal}: torque off, exiting");
+        std::process::exit(128 + signal);
+    })?;
+    let pose: Vec<f64> = bridge
+        .joints()
+        .iter()
+        .zip(&report.present_rad)
+        .map(|(j, &p)| j.calibration.clamp_rad(p, p))
+        .collect();
+    bridge.activate_blocking(&pose, Duration::from_secs(60))?;
+    println!("holding the present pose; SIGINT or SIGTERM turns torque off");
+    let names: Vec<String> = bridge.joint_names().iter().map(|s| s.to_string()).collect();
+    let period = bridge.period();
+    let mut next = Instant::now();
+    let mut last_faults = Vec::new();
+    loop {
+        let now = Instant::now();
+        match bridge.command(now, &names, &pose) {
+            Ok(_) => {}
+            Err(BridgeError::EStopped { .. }) => {
+                // The signal thread is turning torque off and will exit the process.
+                std::thread::sleep(Duration::from_secs(1));
+                continue;
+            }
+            Err(e) => return Err(e),
+        }
+        let r = bridge.cycle(now)?;
+        if r.faulty_legs != last_faults {
+            println!("faulty legs: {:?}", r.faulty_legs);
+            last_faults = r.faulty_legs;
+        }
+        next += period;
+        if let Some(d) = next.checked_duration_since(Instant::now()) {
+            std::thread::sleep(d);
+        }
+    }
+}
