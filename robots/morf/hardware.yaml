@@ -25,8 +25,9 @@
 port: /dev/ttyUSB0
 baud_rate: 1000000
 servo_model: XM430-W350
-# Bus budget at 1 Mbps, return delay 0, 1 ms USB latency, position only: about 195 Hz with
-# the periodic status read; with bus_headroom 0.8 the highest accepted rate is ~156 Hz.
+# Bus budget at 1 Mbps, return delay 0, 1 ms USB latency, position only: 5.5 ms per cycle
+# with the periodic status read (181 Hz); with bus_headroom 0.8 the highest accepted rate
+# is 145 Hz. For 150 Hz and more use 3 Mbps (register 8 = 5): 389 Hz, 311 Hz accepted.
 control_rate_hz: 100.0
 return_delay_us: 0
 usb_latency_ms: 1.0

@@ -624,12 +624,17 @@ impl Bridge {
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
             .unzip();
-        let out =
-            port::sync_read_accounted(bus, &ids, reg::TORQUE_ENABLE, 7, self.config.comm.retries)
-                .map_err(|e| BridgeError::BusWrite {
-                operation: "read hardware error status",
-                message: e.to_string(),
-            })?;
+        let out = port::sync_read_accounted(
+            bus,
+            &ids,
+            reg::TORQUE_ENABLE,
+            crate::budget::STATUS_READ_LEN,
+            self.config.comm.retries,
+        )
+        .map_err(|e| BridgeError::BusWrite {
+            operation: "read hardware error status",
+            message: e.to_string(),
+        })?;
         for (k, o) in out.into_iter().enumerate() {
             if let ReadOutcome::Ok { data, .. } = o {
                 let i = idx[k];
@@ -981,7 +986,13 @@ impl Bridge {
                     return Err(self.servo_err(i, "ping after reboot", "no answer".into()));
                 }
                 self.setup_servo(&mut bus, i)?;
-                let data = self.read_checked(&mut bus, i, reg::TORQUE_ENABLE, 7, "read status")?;
+                let data = self.read_checked(
+                    &mut bus,
+                    i,
+                    reg::TORQUE_ENABLE,
+                    crate::budget::STATUS_READ_LEN,
+                    "read status",
+                )?;
                 if data[6] != 0 {
                     return Err(self.servo_err(
                         i,

@@ -4,10 +4,15 @@
 //! instruction (`14 + n` bytes) + `n` status packets (`11 + read length` bytes each), each
 //! byte 10 bits on the wire (8N1), plus every servo's return delay, plus the USB adapter's
 //! latency once per cycle (the replies are flushed by the latency timer at the end of the
-//! burst). The periodic hardware error read (SYNC_READ of register 70, 1 byte) is counted
-//! amortised over its period. Byte stuffing is not counted (it is rare: a few bytes at most).
+//! burst). The periodic status read (a SYNC_READ of Torque Enable .. Hardware Error
+//! Status, 64..=70, [`STATUS_READ_LEN`] bytes, so that a servo that lost torque is seen
+//! too) is counted amortised over its period. Byte stuffing is not counted (rare: a few
+//! bytes at most).
 
 use std::fmt;
+
+/// Bytes of the periodic status read: Torque Enable (64) .. Hardware Error Status (70).
+pub const STATUS_READ_LEN: u16 = 7;
 
 /// Bytes of an instruction packet with `params` parameter bytes.
 pub fn instruction_packet_bytes(params: usize) -> usize {
@@ -70,7 +75,7 @@ impl BusBudget {
         let hardware_error_s = if input.hardware_error_period_cycles == 0 {
             0.0
         } else {
-            let bytes = sync_read_bytes + n * status_packet_bytes(1);
+            let bytes = sync_read_bytes + n * status_packet_bytes(usize::from(STATUS_READ_LEN));
             (bytes as f64 * bit_s + return_delay_s + usb_latency_s)
                 / f64::from(input.hardware_error_period_cycles)
         };
@@ -120,7 +125,7 @@ impl fmt::Display for BusBudget {
         )?;
         writeln!(
             f,
-            "  + return delays {:.3} ms + usb latency {:.3} ms + hardware error read {:.3} ms (every {} cycles)",
+            "  + return delays {:.3} ms + usb latency {:.3} ms + status read {:.3} ms (every {} cycles)",
             self.return_delay_s * 1e3,
             self.usb_latency_s * 1e3,
             self.hardware_error_s * 1e3,

@@ -215,3 +215,18 @@ fn a_silent_servo_times_out_as_io_timed_out() {
         dynamixel_bridge::CommError::Timeout
     );
 }
+
+#[test]
+fn values_needing_byte_stuffing_round_trip() {
+    //! 0x00FDFFFF is FF FF FD 00 on the wire: the write must be stuffed and the reply
+    //! (stuffed by the emulator) unstuffed by the library.
+    let (emu, mut bus) = bus_on(&[11]);
+    bus.write_u32(11, 20, 0x00FD_FFFF)
+        .expect("write homing offset");
+    let raw = emu.received_packets().pop().expect("received");
+    assert!(
+        raw.windows(4).any(|w| w == [0xFF, 0xFF, 0xFD, 0xFD]),
+        "not stuffed: {raw:02x?}"
+    );
+    assert_eq!(bus.read_u32(11, 20).expect("read").data, 0x00FD_FFFF);
+}
