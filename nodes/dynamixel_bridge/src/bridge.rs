@@ -939,7 +939,8 @@ impl Bridge {
     /// Recovers faulty servos: REBOOT those with a hardware error (only a reboot clears
     /// it), re-ping and re-set-up excluded or rebooted ones; when the bridge is active, turns
     /// their torque back on with goal = present and brings them to their target at the
-    /// start-up speed. The other servos keep going.
+    /// start-up speed. The other servos keep going. Blocks while a servo boots: up to
+    /// about 2 s for one that does not come back (it is then listed in `failed`).
     pub fn recover(&mut self, now: Instant) -> Result<RecoveryReport, BridgeError> {
         let _ = now;
         if matches!(

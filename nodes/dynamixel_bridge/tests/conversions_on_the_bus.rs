@@ -44,3 +44,46 @@ fn reversed_servo_with_offset_reads_and_commands_in_joint_angles() {
     let want = (2148.0 + 0.25 * 4096.0 / TAU).round() as i32; // reversed: -0.25 rad = more ticks
     assert_eq!(goal, want);
 }
+
+#[test]
+fn velocity_and_current_are_read_when_configured() {
+    //! One contiguous block 126..=135: current, velocity, position (offsets matter).
+    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(common::morf_ids())).expect("emulator");
+    let mut config = common::morf_config(emu.path());
+    config.read.velocity = true;
+    config.read.current = true;
+    config.joints[3].direction = Direction::Reverse; // l2_tc
+    let mut bridge = Bridge::new(config, std::path::Path::new("hw.yaml")).expect("bridge");
+    bridge.configure().expect("configure");
+    let zero = vec![0.0; 18];
+    bridge
+        .activate_blocking(&zero, std::time::Duration::from_secs(5))
+        .expect("activate");
+    let mut target = zero.clone();
+    target[3] = 0.35; // l2_tc moves in the positive joint direction on a reversed servo
+    let names = common::MORF_JOINTS;
+    let mut seen = false;
+    for _ in 0..400 {
+        let now = Instant::now();
+        bridge.command(now, &names, &target).expect("command");
+        let r = bridge.cycle(now).expect("cycle");
+        let j = &r.joints[3];
+        assert!(j.position_rad.is_some() && j.velocity_rad_s.is_some() && j.current_a.is_some());
+        let v = j.velocity_rad_s.unwrap_or(0.0);
+        if v > 0.05 {
+            assert!(
+                j.current_a.unwrap_or(0.0) > 0.0,
+                "current has the sign of the motion"
+            );
+            assert!(
+                r.joints[0].velocity_rad_s.is_some_and(|v| v.abs() < 1e-9),
+                "l1_tc is still"
+            );
+            seen = true;
+            break;
+        }
+        assert!(v > -0.05, "velocity has the wrong sign: {v}");
+        std::thread::sleep(bridge.period());
+    }
+    assert!(seen, "l2_tc never reported a positive velocity");
+}
