@@ -153,6 +153,14 @@ impl LocomotionNetwork {
             / self.policy.network.phi_rad
     }
 
+    /// Back to the CPG state right after construction (on the limit cycle at phase ~0,
+    /// the policy's phi), tick count 0: every episode can start from the same state.
+    pub fn reset(&mut self) {
+        self.cpg = So2Cpg::from_settings(&self.policy.network);
+        self.cpg.run(LimitCycle::PRERUN_UPDATES);
+        self.ticks = 0;
+    }
+
     /// Runs the CPG `updates` updates without producing targets (e.g. to a random phase).
     pub fn prerun(&mut self, updates: usize) {
         self.cpg.run(updates);
@@ -501,6 +509,18 @@ mod tests {
         assert!(net.swap(&quad, &misfit).is_err());
         assert!(net.swap(&spec, &misfit).is_err());
         assert_eq!(net.policy(), &before, "a refused swap changes nothing");
+    }
+
+    #[test]
+    fn reset_returns_to_the_constructed_state() {
+        let spec = hexapod();
+        let p = varied_policy(&spec, Encoding::Indirect);
+        let fresh = run(&mut LocomotionNetwork::new(&spec, &p).unwrap(), 30);
+        let mut net = LocomotionNetwork::new(&spec, &p).unwrap();
+        run(&mut net, 123);
+        net.set_phi(0.02 * PI).unwrap();
+        net.reset();
+        assert_eq!(run(&mut net, 30), fresh);
     }
 
     #[test]

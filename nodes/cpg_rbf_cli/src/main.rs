@@ -31,6 +31,37 @@ struct Cli {
 enum Command {
     /// List the robot folders that can be loaded.
     Robots,
+    /// Train policies with PI^BB: every repeat of each experiment file, resuming where a
+    /// previous (killed) start stopped. Runs go to <runs>/<experiment>/seed_<seed>/.
+    Train {
+        /// Experiment files (config/experiments/*.yaml).
+        #[arg(required = true)]
+        experiments: Vec<PathBuf>,
+        /// Folder of the runs.
+        #[arg(long, default_value = "runs")]
+        runs: PathBuf,
+        /// Threads for the rollouts of an iteration (0 = all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Override the experiment's iterations.
+        #[arg(long)]
+        iterations: Option<u64>,
+        /// Override the experiment's repeats.
+        #[arg(long)]
+        repeats: Option<u32>,
+        /// Override the experiment's first seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Plain progress lines even on a terminal.
+        #[arg(long)]
+        plain: bool,
+        /// No progress output.
+        #[arg(long, conflicts_with = "plain")]
+        quiet: bool,
+        /// Stop after this many iterations of this start (as if killed; for testing resume).
+        #[arg(long, hide = true)]
+        stop_after: Option<u64>,
+    },
     /// Write a policy's joint trajectories, CPG outputs and RBF activations as CSV and plots.
     Trajectories {
         /// Policy file; without it, a fresh random policy (the paper's initial policy).
@@ -77,6 +108,54 @@ fn run(cli: Cli) -> Result<()> {
                         r.config_path.display()
                     ),
                     Err(e) => println!("{name:10} does not load: {e}"),
+                }
+            }
+            Ok(())
+        }
+        Command::Train {
+            experiments,
+            runs,
+            threads,
+            iterations,
+            repeats,
+            seed,
+            plain,
+            quiet,
+            stop_after,
+        } => {
+            let opts = pibb_training::RunOptions {
+                runs_dir: runs,
+                progress: if quiet {
+                    pibb_training::ProgressMode::Quiet
+                } else if plain {
+                    pibb_training::ProgressMode::Plain
+                } else {
+                    pibb_training::ProgressMode::Auto
+                },
+                stop_after,
+            };
+            for path in experiments {
+                let mut exp = pibb_training::Experiment::load(&path)?;
+                exp.iterations = iterations.unwrap_or(exp.iterations);
+                exp.repeats = repeats.unwrap_or(exp.repeats);
+                exp.seed = seed.unwrap_or(exp.seed);
+                exp.validate().map_err(|e| e.in_file(&path))?;
+                for run in pibb_training::train(&exp, &opts, threads)? {
+                    let fin = run.final_evaluation.as_ref();
+                    println!(
+                        "{}: {} iterations{}, final return {}, velocity {} m/s, best rollout {}, wall {:.1} s",
+                        run.dir.display(),
+                        run.iterations_done,
+                        if run.resumed_from > 0 {
+                            format!(" (resumed at {})", run.resumed_from)
+                        } else {
+                            String::new()
+                        },
+                        fin.map_or("-".into(), |f| format!("{:.3}", f.mean_return)),
+                        fin.map_or("-".into(), |f| format!("{:.3}", f.mean_velocity_m_s)),
+                        run.best_return.map_or("-".into(), |b| format!("{b:.3}")),
+                        run.wall_time_s
+                    );
                 }
             }
             Ok(())

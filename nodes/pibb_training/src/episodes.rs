@@ -1,0 +1,158 @@
+//! Running rollouts: a small, serialisable interface (policy + seed in, result out) and
+//! its in-process implementation on rapier, with one simulation per rollout slot reused
+//! across iterations and the slots run in parallel.
+
+use cpg_rbf::pibb::derive_seed;
+use cpg_rbf::{LocomotionNetwork, Policy, RobotSpec};
+use legged_sim::{
+    Controller, EpisodeResult, EpisodeRunner, EpisodeSettings, Sensors, SimSettings, Simulation,
+};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
+use robot_model::RobotModel;
+
+use crate::error::TrainError;
+use crate::experiment::Prerun;
+
+/// One rollout to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeJob {
+    pub policy: Policy,
+    /// Seeds the rollout's random CPG phase.
+    pub seed: u64,
+}
+
+/// Anything that runs batches of episodes: in-process here, over DDS (the trainer node's
+/// RunEpisode service) elsewhere. Results come back in job order.
+pub trait EpisodeBackend {
+    fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<EpisodeResult>, TrainError>;
+}
+
+/// Drives a simulation from a policy: a fresh CPG at a random phase every episode.
+#[derive(Debug)]
+pub struct PolicyController {
+    net: LocomotionNetwork,
+    prerun: Prerun,
+}
+
+impl PolicyController {
+    pub fn new(
+        spec: &RobotSpec,
+        policy: &Policy,
+        prerun: Prerun,
+    ) -> Result<PolicyController, TrainError> {
+        Ok(PolicyController {
+            net: LocomotionNetwork::new(spec, policy)?,
+            prerun,
+        })
+    }
+
+    pub fn network(&self) -> &LocomotionNetwork {
+        &self.net
+    }
+}
+
+impl Controller for PolicyController {
+    fn reset(&mut self, seed: u64) {
+        self.net.reset();
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[0x4350_47]));
+        let updates = rng.random_range(self.prerun.min_updates..=self.prerun.max_updates);
+        self.net.prerun(updates);
+    }
+
+    fn targets(&mut self, _sensors: &Sensors, targets_rad: &mut [f64]) {
+        self.net.step(targets_rad);
+    }
+}
+
+struct Slot {
+    sim: Simulation,
+    runner: EpisodeRunner,
+}
+
+/// Episodes in this process on a thread pool; each job runs on its own reused simulation.
+pub struct LocalBackend {
+    model: RobotModel,
+    sim_settings: SimSettings,
+    episode: EpisodeSettings,
+    prerun: Prerun,
+    slots: Vec<Slot>,
+    pool: rayon::ThreadPool,
+}
+
+impl std::fmt::Debug for LocalBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LocalBackend")
+            .field("robot", &self.model.spec.name)
+            .field("slots", &self.slots.len())
+            .field("threads", &self.pool.current_num_threads())
+            .finish()
+    }
+}
+
+impl LocalBackend {
+    /// `threads` = 0 uses every core.
+    pub fn new(
+        model: RobotModel,
+        sim_settings: SimSettings,
+        episode: EpisodeSettings,
+        prerun: Prerun,
+        threads: usize,
+    ) -> Result<LocalBackend, TrainError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| TrainError::InvalidSetting {
+                field: "threads".into(),
+                reason: e.to_string(),
+            })?;
+        // Build one slot now so that bad settings fail here, not inside a worker.
+        let mut backend = LocalBackend {
+            model,
+            sim_settings,
+            episode,
+            prerun,
+            slots: Vec::new(),
+            pool,
+        };
+        backend.ensure_slots(1)?;
+        Ok(backend)
+    }
+
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    fn ensure_slots(&mut self, n: usize) -> Result<(), TrainError> {
+        while self.slots.len() < n {
+            let sim = Simulation::new(&self.model, self.sim_settings.clone())?;
+            let runner = EpisodeRunner::new(&sim, self.episode.clone())?;
+            self.slots.push(Slot { sim, runner });
+        }
+        Ok(())
+    }
+}
+
+impl EpisodeBackend for LocalBackend {
+    fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<EpisodeResult>, TrainError> {
+        self.ensure_slots(jobs.len())?;
+        let spec = &self.model.spec;
+        let prerun = &self.prerun;
+        let slots = &mut self.slots[..jobs.len()];
+        self.pool.install(|| {
+            slots
+                .par_iter_mut()
+                .zip(jobs.par_iter())
+                .map(|(slot, job)| {
+                    let mut controller = PolicyController::new(spec, &job.policy, prerun.clone())?;
+                    Ok(slot.runner.run(&mut slot.sim, &mut controller, job.seed))
+                })
+                .collect()
+        })
+    }
+}

@@ -1,0 +1,41 @@
+//! PI^BB training of CPG-RBF policies (paper section V, experiments VI-B) over simulated
+//! episodes.
+//!
+//! * [`Experiment`]: one YAML file under `config/experiments/`;
+//! * [`EpisodeBackend`]: policy + seed in, episode result out; [`LocalBackend`] runs the
+//!   rollouts of an iteration in parallel on rapier, bit-identical whatever the threads;
+//! * [`train_repeat`] / [`train`]: runs with logs, policies and atomic checkpoints that a
+//!   killed run resumes from;
+//! * [`results`]: learning curves, converged sub-returns and the results table.
+
+pub mod episodes;
+pub mod error;
+pub mod experiment;
+pub mod results;
+pub mod run;
+
+pub use episodes::{EpisodeBackend, EpisodeJob, LocalBackend, PolicyController};
+pub use error::TrainError;
+pub use experiment::{Experiment, InitialPolicy, Prerun};
+pub use run::{
+    Checkpoint, FinalEvaluation, ProgressMode, RunOptions, RunSummary, run_dir, train_repeat,
+};
+
+/// Trains every repeat of `exp` in turn on `threads` threads (0 = all cores).
+pub fn train(
+    exp: &Experiment,
+    opts: &RunOptions,
+    threads: usize,
+) -> Result<Vec<RunSummary>, TrainError> {
+    let robot = exp.load_robot()?;
+    let mut backend = LocalBackend::new(
+        robot.clone(),
+        exp.sim.clone(),
+        exp.episode.clone(),
+        exp.prerun.clone(),
+        threads,
+    )?;
+    (0..exp.repeats)
+        .map(|r| train_repeat(exp, &mut backend, &robot, exp.repeat_seed(r), opts))
+        .collect()
+}

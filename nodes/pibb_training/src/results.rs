@@ -1,0 +1,1 @@
+//! Learning curves and tables (filled in next).

@@ -1,0 +1,547 @@
+//! A PI^BB training run (one repeat of an experiment) with checkpoints.
+//!
+//! Files in the run folder `<runs>/<experiment>/seed_<seed>/`:
+//! * `experiment.yaml`: the experiment as it was started (a later start must match);
+//! * `log.csv`: one row per iteration;
+//! * `history.csv`: theta every `history_every` iterations (Fig. 8's earlier trajectories);
+//! * `latest_policy.yaml`, `best_policy.yaml`: theta, and the best rollout seen;
+//! * `checkpoint.json`: the PI^BB state after the last complete iteration;
+//! * `final.json`: the converged policy evaluated on fresh seeds, written when done.
+//!
+//! The checkpoint is the commit point: it is written (atomically) after the other files of
+//! an iteration. A run started again after being killed at any moment (SIGKILL included)
+//! reloads it, cuts the logs back to the committed iterations, rewrites the policies from
+//! it and continues. Every random number is a function of (seed, iteration, rollout), so
+//! the resumed run ends bit-identical to one that was never interrupted.
+
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use cpg_rbf::pibb::{PiBb, derive_seed};
+use cpg_rbf::policy::write_atomically;
+use cpg_rbf::{EpisodeScore, Policy};
+use legged_sim::EpisodeResult;
+use serde::{Deserialize, Serialize};
+
+use crate::episodes::{EpisodeBackend, EpisodeJob};
+use crate::error::TrainError;
+use crate::experiment::Experiment;
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// A progress bar on a terminal, plain lines otherwise.
+    Auto,
+    /// Plain lines (every 10 iterations and the last).
+    Plain,
+    Quiet,
+}
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Where experiment folders go (default `runs/`).
+    pub runs_dir: PathBuf,
+    pub progress: ProgressMode,
+    /// Stop (as if killed) after this many iterations of this invocation; for tests.
+    pub stop_after: Option<u64>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            runs_dir: PathBuf::from("runs"),
+            progress: ProgressMode::Auto,
+            stop_after: None,
+        }
+    }
+}
+
+/// The best rollout so far.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Best {
+    #[serde(rename = "return")]
+    pub return_value: f64,
+    pub iteration: u64,
+    pub params: Vec<f64>,
+}
+
+/// Everything needed to continue a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub experiment: String,
+    pub seed: u64,
+    pub pibb: PiBb,
+    pub best: Option<Best>,
+    /// Counted simulated time of all episodes so far, s.
+    pub sim_time_s: f64,
+    pub episodes: u64,
+    /// Wall time spent so far (not deterministic), s.
+    pub wall_time_s: f64,
+}
+
+/// The converged policy on fresh seeds (means and standard errors over episodes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FinalEvaluation {
+    pub iterations: u64,
+    pub episodes: Vec<EpisodeScore>,
+    pub mean_return: f64,
+    pub mean_velocity_m_s: f64,
+}
+
+/// What a finished (or stopped) run reports.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    pub dir: PathBuf,
+    pub seed: u64,
+    pub iterations_done: u64,
+    pub resumed_from: u64,
+    pub final_evaluation: Option<FinalEvaluation>,
+    pub best_return: Option<f64>,
+    pub wall_time_s: f64,
+}
+
+/// Episodes used for the final evaluation.
+pub const FINAL_EVAL_EPISODES: u64 = 4;
+
+pub const LOG_HEADER: &str = "iteration,mean_return,best_return,worst_return,policy_return,\
+distance_m,velocity_m_s,instability,collision,slippage,body_contact,cost_of_transport,\
+failed_rollouts,exploration_variance,sim_time_s,wall_time_s";
+
+/// The folder of one repeat.
+pub fn run_dir(opts: &RunOptions, exp: &Experiment, seed: u64) -> PathBuf {
+    opts.runs_dir.join(&exp.name).join(format!("seed_{seed}"))
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
+    move |source| TrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The experiment with the fields that may change between starts (more iterations, more
+/// repeats, a new description) blanked: what must match to resume.
+fn fingerprint(exp: &Experiment) -> String {
+    let mut e = exp.clone();
+    e.iterations = 0;
+    e.repeats = 0;
+    e.description.clear();
+    serde_yaml::to_string(&e).expect("an experiment serialises")
+}
+
+/// Keeps the lines of a CSV whose first column (iteration) is at most `max_iteration`
+/// and that are complete (`columns` fields); rewrites the file atomically.
+fn cut_csv(
+    path: &Path,
+    header: &str,
+    columns: usize,
+    max_iteration: u64,
+) -> Result<String, TrainError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(io(path)(e)),
+    };
+    let mut out = format!("{header}\n");
+    for line in text.lines().skip(1) {
+        if !text.ends_with('\n') && text.lines().last() == Some(line) {
+            break; // a line cut by a kill
+        }
+        let fields = line.split(',').count();
+        let it = line.split(',').next().and_then(|f| f.parse::<u64>().ok());
+        if fields == columns && it.is_some_and(|i| i <= max_iteration) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    write_atomically(path, out.as_bytes())?;
+    Ok(out)
+}
+
+fn append(path: &Path, line: &str) -> Result<(), TrainError> {
+    use std::io::Write;
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(io(path))?;
+    f.write_all(line.as_bytes()).map_err(io(path))?;
+    f.sync_data().map_err(io(path))
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 { f64::NAN } else { sum / n as f64 }
+}
+
+fn fmt_opt(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
+}
+
+/// One log row.
+fn log_row(
+    it: u64,
+    rollouts: &[EpisodeResult],
+    policy_return: Option<f64>,
+    variance: f64,
+    ck: &Checkpoint,
+) -> String {
+    let s = |f: fn(&EpisodeScore) -> f64| mean(rollouts.iter().map(|r| f(&r.score)));
+    let returns = rollouts.iter().map(|r| r.score.return_value);
+    let best = returns.clone().fold(f64::NEG_INFINITY, f64::max);
+    let worst = returns.clone().fold(f64::INFINITY, f64::min);
+    let cot = mean(rollouts.iter().filter_map(|r| r.score.cost_of_transport));
+    let failed = rollouts
+        .iter()
+        .filter(|r| r.score.termination.is_failure())
+        .count();
+    let mut row = String::new();
+    write!(
+        row,
+        "{it},{},{best},{worst},{},{},{},{},{},{},{},{},{failed},{variance},{},{}",
+        mean(returns),
+        fmt_opt(policy_return.unwrap_or(f64::NAN)),
+        s(|x| x.distance_m),
+        s(|x| x.velocity_m_s),
+        s(|x| x.instability),
+        s(|x| x.collision),
+        s(|x| x.slippage),
+        s(|x| x.body_contact),
+        fmt_opt(cot),
+        ck.sim_time_s,
+        ck.wall_time_s
+    )
+    .expect("writing to a string");
+    row.push('\n');
+    row
+}
+
+/// Seeds: rollout k of iteration i, the evaluation of theta at iteration i, final episodes.
+fn rollout_seed(seed: u64, iteration: u64, k: u64) -> u64 {
+    derive_seed(seed, &[1, iteration, k])
+}
+fn evaluation_seed(seed: u64, iteration: u64) -> u64 {
+    derive_seed(seed, &[2, iteration])
+}
+fn final_seed(seed: u64, k: u64) -> u64 {
+    derive_seed(seed, &[3, k])
+}
+
+struct Progress {
+    mode: ProgressMode,
+    bar: Option<indicatif::ProgressBar>,
+    start: Instant,
+    first_iteration: u64,
+}
+
+impl Progress {
+    fn new(mode: ProgressMode, label: &str, done: u64, total: u64) -> Progress {
+        let mode = match mode {
+            ProgressMode::Auto if std::io::stderr().is_terminal() => ProgressMode::Auto,
+            ProgressMode::Auto => ProgressMode::Plain,
+            m => m,
+        };
+        let bar = (mode == ProgressMode::Auto).then(|| {
+            let bar = indicatif::ProgressBar::new(total);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{prefix} [{bar:30}] {pos}/{len} it  {msg}  ETA {eta}",
+                )
+                .expect("a valid template")
+                .progress_chars("=> "),
+            );
+            bar.set_prefix(label.to_string());
+            bar.set_position(done);
+            bar
+        });
+        if mode == ProgressMode::Plain {
+            eprintln!("{label}: iteration {done}/{total}");
+        }
+        Progress {
+            mode,
+            bar,
+            start: Instant::now(),
+            first_iteration: done,
+        }
+    }
+
+    fn iteration(&self, label: &str, it: u64, total: u64, mean: f64, best: f64) {
+        match self.mode {
+            ProgressMode::Auto => {
+                if let Some(b) = &self.bar {
+                    b.set_position(it);
+                    b.set_message(format!("return mean {mean:.3} best {best:.3}"));
+                }
+            }
+            ProgressMode::Plain if it % 10 == 0 || it == total => {
+                let done = (it - self.first_iteration) as f64;
+                let per = self.start.elapsed().as_secs_f64() / done.max(1.0);
+                eprintln!(
+                    "{label}: iteration {it}/{total}  return mean {mean:.3} best {best:.3}  ETA {:.0} s",
+                    per * (total - it) as f64
+                );
+            }
+            _ => {}
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish();
+        }
+    }
+}
+
+/// Trains one repeat (seed) of an experiment, resuming from its checkpoint if there is one.
+pub fn train_repeat(
+    exp: &Experiment,
+    backend: &mut dyn EpisodeBackend,
+    robot: &robot_model::RobotModel,
+    seed: u64,
+    opts: &RunOptions,
+) -> Result<RunSummary, TrainError> {
+    let dir = run_dir(opts, exp, seed);
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let exp_path = dir.join("experiment.yaml");
+    match std::fs::read_to_string(&exp_path) {
+        Ok(text) => {
+            let existing: Experiment =
+                serde_yaml::from_str(&text).map_err(|e| TrainError::Parse {
+                    path: exp_path.clone(),
+                    message: e.to_string(),
+                })?;
+            if fingerprint(&existing) != fingerprint(exp) {
+                return Err(TrainError::Run {
+                    dir,
+                    reason:
+                        "holds a run of a different experiment setting (compare experiment.yaml); \
+                             use another --runs folder or delete this one"
+                            .into(),
+                });
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(io(&exp_path)(e)),
+    }
+    write_atomically(
+        &exp_path,
+        serde_yaml::to_string(exp).expect("serialises").as_bytes(),
+    )?;
+
+    let ck_path = dir.join("checkpoint.json");
+    let template = exp.initial_policy(robot, seed)?;
+    let mut ck = match std::fs::read_to_string(&ck_path) {
+        Ok(text) => {
+            let ck: Checkpoint = serde_json::from_str(&text).map_err(|e| TrainError::Run {
+                dir: dir.clone(),
+                reason: format!("checkpoint.json is damaged: {e}"),
+            })?;
+            if ck.seed != seed || ck.pibb.theta.len() != template.params().len() {
+                return Err(TrainError::Run {
+                    dir,
+                    reason: "checkpoint.json belongs to another seed or policy layout".into(),
+                });
+            }
+            ck
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Checkpoint {
+            experiment: exp.name.clone(),
+            seed,
+            pibb: PiBb::new(exp.pibb.clone(), template.params().to_vec(), seed)?,
+            best: None,
+            sim_time_s: 0.0,
+            episodes: 0,
+            wall_time_s: 0.0,
+        },
+        Err(e) => return Err(io(&ck_path)(e)),
+    };
+    let resumed_from = ck.pibb.iteration;
+    let log_path = dir.join("log.csv");
+    let history_path = dir.join("history.csv");
+    let n_params = template.params().len();
+    let history_header = std::iter::once("iteration".to_string())
+        .chain((0..n_params).map(|i| format!("p{i}")))
+        .collect::<Vec<_>>()
+        .join(",");
+    cut_csv(
+        &log_path,
+        LOG_HEADER,
+        LOG_HEADER.split(',').count(),
+        ck.pibb.iteration,
+    )?;
+    if ck.pibb.iteration == 0 {
+        let start = format!("{history_header}\n{}", history_line(0, &ck.pibb.theta));
+        write_atomically(&history_path, start.as_bytes())?;
+    } else {
+        cut_csv(
+            &history_path,
+            &history_header,
+            n_params + 1,
+            ck.pibb.iteration,
+        )?;
+    }
+
+    let policy_with =
+        |params: &[f64], iteration: u64, ret: Option<f64>| -> Result<Policy, TrainError> {
+            let mut p = template.with_params(params)?;
+            p.provenance.seed = Some(seed);
+            p.provenance.iteration = Some(iteration);
+            p.provenance.return_value = ret;
+            p.provenance.experiment = Some(exp.name.clone());
+            p.provenance.note = Some(format!(
+                "cpg-rbf train {} (PI^BB)",
+                env!("CARGO_PKG_VERSION")
+            ));
+            Ok(p)
+        };
+    let save_policies = |ck: &Checkpoint| -> Result<(), TrainError> {
+        policy_with(&ck.pibb.theta, ck.pibb.iteration, None)?
+            .save(dir.join("latest_policy.yaml"))?;
+        if let Some(b) = &ck.best {
+            policy_with(&b.params, b.iteration, Some(b.return_value))?
+                .save(dir.join("best_policy.yaml"))?;
+        }
+        Ok(())
+    };
+    // The policy files may be from an uncommitted iteration: rewrite them from the checkpoint.
+    save_policies(&ck)?;
+
+    let label = format!("{} seed {seed}", exp.name);
+    let total = exp.iterations;
+    let progress = Progress::new(opts.progress, &label, ck.pibb.iteration, total);
+    let started = Instant::now();
+    let wall_at_start = ck.wall_time_s;
+    let mut this_invocation = 0u64;
+    while ck.pibb.iteration < total {
+        if opts.stop_after.is_some_and(|n| this_invocation >= n) {
+            progress.finish();
+            return Ok(RunSummary {
+                dir,
+                seed,
+                iterations_done: ck.pibb.iteration,
+                resumed_from,
+                final_evaluation: None,
+                best_return: ck.best.as_ref().map(|b| b.return_value),
+                wall_time_s: ck.wall_time_s,
+            });
+        }
+        let it = ck.pibb.iteration;
+        let eps = ck.pibb.sample();
+        let thetas = ck.pibb.rollouts(&eps);
+        let mut jobs: Vec<EpisodeJob> = thetas
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                Ok(EpisodeJob {
+                    policy: template.with_params(t)?,
+                    seed: rollout_seed(seed, it, k as u64),
+                })
+            })
+            .collect::<Result<_, TrainError>>()?;
+        let evaluate = exp.evaluate_every > 0 && it % exp.evaluate_every == 0;
+        if evaluate {
+            jobs.push(EpisodeJob {
+                policy: template.with_params(&ck.pibb.theta)?,
+                seed: evaluation_seed(seed, it),
+            });
+        }
+        let results = backend.run_batch(&jobs)?;
+        let rollouts = &results[..thetas.len()];
+        let policy_return = evaluate.then(|| results[thetas.len()].score.return_value);
+        let returns: Vec<f64> = rollouts.iter().map(|r| r.score.return_value).collect();
+        let variance = ck.pibb.variance;
+        let stats = ck.pibb.update(&eps, &returns)?;
+        if ck
+            .best
+            .as_ref()
+            .is_none_or(|b| stats.best_return > b.return_value)
+        {
+            ck.best = Some(Best {
+                return_value: stats.best_return,
+                iteration: it + 1,
+                params: thetas[stats.best_rollout].clone(),
+            });
+        }
+        ck.sim_time_s += results.iter().map(|r| r.sim_time_s).sum::<f64>();
+        ck.episodes += results.len() as u64;
+        ck.wall_time_s = wall_at_start + started.elapsed().as_secs_f64();
+        // Iteration `it + 1` is done: log it, then policies, then commit the checkpoint.
+        append(
+            &log_path,
+            &log_row(it + 1, rollouts, policy_return, variance, &ck),
+        )?;
+        let done = ck.pibb.iteration;
+        if (exp.history_every > 0 && done % exp.history_every == 0) || done == total {
+            append(&history_path, &history_line(done, &ck.pibb.theta))?;
+        }
+        save_policies(&ck)?;
+        write_atomically(
+            &ck_path,
+            serde_json::to_string(&ck)
+                .expect("a checkpoint serialises")
+                .as_bytes(),
+        )?;
+        this_invocation += 1;
+        progress.iteration(&label, done, total, stats.mean_return, stats.best_return);
+    }
+    progress.finish();
+
+    let final_path = dir.join("final.json");
+    let final_evaluation = match std::fs::read_to_string(&final_path) {
+        Ok(text) => serde_json::from_str::<FinalEvaluation>(&text)
+            .ok()
+            .filter(|f| f.iterations == ck.pibb.iteration),
+        Err(_) => None,
+    };
+    let final_evaluation = match final_evaluation {
+        Some(f) => f,
+        None => {
+            let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
+                .map(|k| {
+                    Ok(EpisodeJob {
+                        policy: template.with_params(&ck.pibb.theta)?,
+                        seed: final_seed(seed, k),
+                    })
+                })
+                .collect::<Result<_, TrainError>>()?;
+            let results = backend.run_batch(&jobs)?;
+            let f = FinalEvaluation {
+                iterations: ck.pibb.iteration,
+                mean_return: mean(results.iter().map(|r| r.score.return_value)),
+                mean_velocity_m_s: mean(results.iter().map(|r| r.score.velocity_m_s)),
+                episodes: results.into_iter().map(|r| r.score).collect(),
+            };
+            write_atomically(
+                &final_path,
+                serde_json::to_string_pretty(&f)
+                    .expect("serialises")
+                    .as_bytes(),
+            )?;
+            f
+        }
+    };
+    Ok(RunSummary {
+        dir,
+        seed,
+        iterations_done: ck.pibb.iteration,
+        resumed_from,
+        final_evaluation: Some(final_evaluation),
+        best_return: ck.best.as_ref().map(|b| b.return_value),
+        wall_time_s: ck.wall_time_s,
+    })
+}
+
+fn history_line(iteration: u64, theta: &[f64]) -> String {
+    let mut s = iteration.to_string();
+    for v in theta {
+        write!(s, ",{v}").expect("writing to a string");
+    }
+    s.push('\n');
+    s
+}
