@@ -5,9 +5,9 @@ Published: modelled after a dung beetle at 1:22 scale; front, middle and hind le
   length and range; three joints per leg (TC, CF, FT); an extra body joint at the back that the
   paper keeps fixed (here: abdomen_fixed, a fixed joint).
 Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
-  thorax (base_link) box 0.20 x 0.16 x 0.07 m, 1.3 kg; abdomen box 0.22 x 0.19 x 0.065 m,
-  0.8 kg, its centre 0.20 m behind the thorax centre (fixed joint).
-  Mounts (x, +-y) m: front (+0.085, 0.075), middle (-0.04, 0.085), hind (-0.095, 0.09).
+  thorax (base_link) box 0.20 x 0.16 x 0.07 m, 1.5 kg; abdomen box 0.18 x 0.19 x 0.06 m,
+  0.6 kg, its centre 0.18 m behind the thorax centre and 1 cm higher (fixed joint).
+  Mounts (x, +-y) m: front (+0.085, 0.075), middle (-0.01, 0.085), hind (-0.095, 0.09).
   Segments (length m, radius m, mass kg), servos MX-64-class (6.0 N m stall, 6.6 rad/s):
     front  coxa 0.030/0.018/0.15, femur 0.100/0.016/0.16, tibia 0.125/0.010/0.06 (short digging legs)
     middle coxa 0.030/0.018/0.15, femur 0.125/0.016/0.17, tibia 0.150/0.010/0.07
@@ -15,7 +15,7 @@ Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
     feet: spheres r = 0.014 m, 0.01 kg.
   Ranges (deg, TC as backward..forward of the leg): front TC -15..75, CF -40..110, FT -150..0;
     middle TC -35..35, CF -50..120, FT -160..0; hind TC -75..20, CF -50..120, FT -165..0.
-  Total mass 4.62 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
+  Total mass 4.56 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
 Conventions as MORF: leg frame x away from the body, TC about +z (positive = left backward,
   right forward), CF and FT about -y (positive lifts).
 -->
@@ -23,8 +23,8 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
   <link name="base_link">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="1.3"/>
-      <inertia ixx="0.00330416667" ixy="0" ixz="0" iyy="0.00486416667" iyz="0" izz="0.00710666667"/>
+      <mass value="1.5"/>
+      <inertia ixx="0.0038125" ixy="0" ixz="0" iyy="0.0056125" iyz="0" izz="0.0082"/>
     </inertial>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -33,19 +33,19 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
   </link>
   <!-- the paper's extra body joint, kept fixed -->
   <joint name="abdomen_fixed" type="fixed">
-    <origin xyz="-0.2 0 0.005" rpy="0 0 0"/>
+    <origin xyz="-0.18 0 0.01" rpy="0 0 0"/>
     <parent link="base_link"/>
     <child link="abdomen"/>
   </joint>
   <link name="abdomen">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.8"/>
-      <inertia ixx="0.00268833333" ixy="0" ixz="0" iyy="0.00350833333" iyz="0" izz="0.00563333333"/>
+      <mass value="0.6"/>
+      <inertia ixx="0.001985" ixy="0" ixz="0" iyy="0.0018" iyz="0" izz="0.003425"/>
     </inertial>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.22 0.19 0.065"/></geometry>
+      <geometry><box size="0.18 0.19 0.06"/></geometry>
     </collision>
   </link>
   <joint name="l1_tc" type="revolute">
@@ -119,7 +119,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="l2_tc" type="revolute">
-    <origin xyz="-0.04 0.085 0" rpy="0 0 1.57079633"/>
+    <origin xyz="-0.01 0.085 0" rpy="0 0 1.57079633"/>
     <parent link="base_link"/>
     <child link="l2_coxa"/>
     <axis xyz="0 0 1"/>
@@ -329,7 +329,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="r2_tc" type="revolute">
-    <origin xyz="-0.04 -0.085 0" rpy="0 0 -1.57079633"/>
+    <origin xyz="-0.01 -0.085 0" rpy="0 0 -1.57079633"/>
     <parent link="base_link"/>
     <child link="r2_coxa"/>
     <axis xyz="0 0 1"/>

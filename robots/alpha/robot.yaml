@@ -18,7 +18,7 @@ legs:
 # Chosen: Dynamixel MX-64 class servos (6.0 N m stall, 6.6 rad/s no load, the URDF values),
 # target rate-limited to 1.8 rad/s like MORF.
 servo:
-  stiffness_nm_per_rad: 30.0
-  damping_nm_s_per_rad: 0.4
+  stiffness_nm_per_rad: 40.0
+  damping_nm_s_per_rad: 0.5
   speed_limit_rad_s: 1.8
 collision_max_dist_m: 0.03

@@ -14,8 +14,11 @@ legs:
   - {name: LH, side: left, position: hind, joints: [lh_hip, lh_thigh, lh_calf], foot_link: lh_foot, initial_rad: [0.0, 0.67, -1.3]}
   - {name: RH, side: right, position: hind, joints: [rh_hip, rh_thigh, rh_calf], foot_link: rh_foot, initial_rad: [0.0, 0.67, -1.3]}
 # Torque and no-load speed per joint come from the URDF (18.954 / 40 N m, 27 / 12.794 rad/s).
-# Chosen: position gains of a stiff quadruped PD (the 25-kg trunk sags 0.08 rad at 120 N m/rad).
+# Chosen: stiff position gains (at 120 N m/rad the 25-kg trunk sank onto its hind legs in a
+# trot and rolled over), and the target rate-limited to 4 rad/s (the motors' own 12.8-27 rad/s
+# let a trot start with a jump of the targets).
 servo:
-  stiffness_nm_per_rad: 120.0
-  damping_nm_s_per_rad: 2.5
+  stiffness_nm_per_rad: 300.0
+  damping_nm_s_per_rad: 8.0
+  speed_limit_rad_s: 4.0
 collision_max_dist_m: 0.05

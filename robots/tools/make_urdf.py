@@ -210,9 +210,9 @@ Published: modelled after a dung beetle at 1:22 scale; front, middle and hind le
   length and range; three joints per leg (TC, CF, FT); an extra body joint at the back that the
   paper keeps fixed (here: abdomen_fixed, a fixed joint).
 Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
-  thorax (base_link) box 0.20 x 0.16 x 0.07 m, 1.3 kg; abdomen box 0.22 x 0.19 x 0.065 m,
-  0.8 kg, its centre 0.20 m behind the thorax centre (fixed joint).
-  Mounts (x, +-y) m: front (+0.085, 0.075), middle (-0.04, 0.085), hind (-0.095, 0.09).
+  thorax (base_link) box 0.20 x 0.16 x 0.07 m, 1.5 kg; abdomen box 0.18 x 0.19 x 0.06 m,
+  0.6 kg, its centre 0.18 m behind the thorax centre and 1 cm higher (fixed joint).
+  Mounts (x, +-y) m: front (+0.085, 0.075), middle (-0.01, 0.085), hind (-0.095, 0.09).
   Segments (length m, radius m, mass kg), servos MX-64-class (6.0 N m stall, 6.6 rad/s):
     front  coxa 0.030/0.018/0.15, femur 0.100/0.016/0.16, tibia 0.125/0.010/0.06 (short digging legs)
     middle coxa 0.030/0.018/0.15, femur 0.125/0.016/0.17, tibia 0.150/0.010/0.07
@@ -220,7 +220,7 @@ Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
     feet: spheres r = 0.014 m, 0.01 kg.
   Ranges (deg, TC as backward..forward of the leg): front TC -15..75, CF -40..110, FT -150..0;
     middle TC -35..35, CF -50..120, FT -160..0; hind TC -75..20, CF -50..120, FT -165..0.
-  Total mass 4.62 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
+  Total mass 4.56 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
 Conventions as MORF: leg frame x away from the body, TC about +z (positive = left backward,
   right forward), CF and FT about -y (positive lifts).
 """
@@ -230,7 +230,7 @@ ALPHA_SEG = {
     "2": {"coxa": (0.030, 0.018, 0.15), "femur": (0.125, 0.016, 0.17), "tibia": (0.150, 0.010, 0.07), "foot": (0.014, 0.01)},
     "3": {"coxa": (0.030, 0.018, 0.15), "femur": (0.150, 0.016, 0.18), "tibia": (0.185, 0.010, 0.08), "foot": (0.014, 0.01)},
 }
-ALPHA_MOUNT = {"1": (0.085, 0.075, 0), "2": (-0.04, 0.085, 0), "3": (-0.095, 0.09, 0)}
+ALPHA_MOUNT = {"1": (0.085, 0.075, 0), "2": (-0.01, 0.085, 0), "3": (-0.095, 0.09, 0)}
 ALPHA_LIM = {
     "1": {"tc": (D(15), D(75)), "cf": (D(-40), D(110)), "ft": (D(-150), 0.0)},
     "2": {"tc": (D(35), D(35)), "cf": (D(-50), D(120)), "ft": (D(-160), 0.0)},
@@ -244,11 +244,11 @@ ALPHA_SOLE_Z = -0.12
 def alpha():
     u = Urdf("alpha", ALPHA_HEADER)
     thorax = (0.20, 0.16, 0.07)
-    u.link("base_link", 1.3, (0, 0, 0), box_inertia(1.3, *thorax), [((0, 0, 0), (0, 0, 0), boxg(*thorax))])
-    abdomen = (0.22, 0.19, 0.065)
-    u.joint("abdomen_fixed", "fixed", "base_link", "abdomen", (-0.20, 0, 0.005), (0, 0, 0),
+    u.link("base_link", 1.5, (0, 0, 0), box_inertia(1.5, *thorax), [((0, 0, 0), (0, 0, 0), boxg(*thorax))])
+    abdomen = (0.18, 0.19, 0.06)
+    u.joint("abdomen_fixed", "fixed", "base_link", "abdomen", (-0.18, 0, 0.01), (0, 0, 0),
             comment="the paper's extra body joint, kept fixed")
-    u.link("abdomen", 0.8, (0, 0, 0), box_inertia(0.8, *abdomen), [((0, 0, 0), (0, 0, 0), boxg(*abdomen))])
+    u.link("abdomen", 0.6, (0, 0, 0), box_inertia(0.6, *abdomen), [((0, 0, 0), (0, 0, 0), boxg(*abdomen))])
     for side, s, sy in (("left", "L", 1), ("right", "R", -1)):
         for k in "123":
             mx, my, mz = ALPHA_MOUNT[k]

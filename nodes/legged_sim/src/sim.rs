@@ -18,8 +18,10 @@ pub struct SimSettings {
     /// Physics substeps per control tick (2 at 60 Hz = dt 1/120 s: as accurate as 1/240 for
     /// these robots, see the README's benchmark).
     pub substeps: usize,
-    /// rapier solver iterations per physics step (1 is enough for multibody joints).
+    /// rapier solver iterations (its substeps) per physics step (1 is enough for multibody joints).
     pub solver_iterations: usize,
+    /// Projected Gauss-Seidel sweeps per solver iteration (contacts and friction).
+    pub pgs_iterations: usize,
     /// Coulomb friction coefficient of feet, legs and body on the ground.
     pub ground_friction: f64,
     /// Gravity, m/s^2 (along -z).
@@ -32,6 +34,7 @@ impl Default for SimSettings {
             control_hz: 60.0,
             substeps: 2,
             solver_iterations: 1,
+            pgs_iterations: 2,
             ground_friction: 0.9,
             gravity_m_s2: 9.81,
         }
@@ -64,6 +67,12 @@ impl SimSettings {
             return Err(bad(
                 "solver_iterations",
                 format!("{} must be in 1..=64", self.solver_iterations),
+            ));
+        }
+        if !(1..=64).contains(&self.pgs_iterations) {
+            return Err(bad(
+                "pgs_iterations",
+                format!("{} must be in 1..=64", self.pgs_iterations),
             ));
         }
         if !(self.ground_friction.is_finite() && self.ground_friction >= 0.0) {
@@ -211,6 +220,15 @@ impl Simulation {
             ..IntegrationParameters::default()
         };
         params.num_solver_iterations = settings.solver_iterations;
+        // Recycling keeps a pair's contact points while it moved less than 5 cm: a foot
+        // creeping under load then never gets fresh points, and standing robots drift.
+        params.contact_recycling = false;
+        // Friction solved in the biased pass too, and two PGS sweeps per iteration: with
+        // rapier's defaults (friction in the relax pass only, one sweep) a standing hexapod's
+        // feet creep outwards under the servos' load, ~3 cm and 0.03 rad of yaw in 5 s; with
+        // these it stays within 2 mm, for ~5 % more time per step.
+        params.friction_in_bias_pass = true;
+        params.num_internal_pgs_iterations = settings.pgs_iterations;
         let n = model.spec.num_joints();
         let joints: Vec<_> = model.spec.joints().collect();
         let servos = Servos {

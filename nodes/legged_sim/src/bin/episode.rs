@@ -46,6 +46,9 @@ struct Args {
     /// without angles the pose of the robot's configured broken leg is used).
     #[arg(long = "broken-leg")]
     broken_legs: Vec<String>,
+    /// PGS sweeps per solver iteration.
+    #[arg(long, default_value_t = SimSettings::default().pgs_iterations)]
+    pgs_iterations: usize,
     /// Write one JSON line of sensors per tick to this file.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -99,6 +102,7 @@ fn main() -> anyhow::Result<()> {
     let settings = SimSettings {
         substeps: args.substeps,
         solver_iterations: args.solver_iterations,
+        pgs_iterations: args.pgs_iterations,
         ..SimSettings::default()
     };
     let mut sim = Simulation::new(&model, settings)?;
