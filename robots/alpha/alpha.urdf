@@ -15,7 +15,7 @@ Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
     feet: spheres r = 0.014 m, 0.01 kg.
   Ranges (deg, TC as backward..forward of the leg): front TC -15..75, CF -40..110, FT -150..0;
     middle TC -35..35, CF -50..120, FT -160..0; hind TC -75..20, CF -50..120, FT -165..0.
-  Total mass 4.56 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
+  Total mass 4.50 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
 Conventions as MORF: leg frame x away from the body, TC about +z (positive = left backward,
   right forward), CF and FT about -y (positive lifts).
 -->

@@ -12,7 +12,7 @@ Chosen: hip -50..60 deg is taken as inward..outward, so the right legs' hip rang
   mirrored (-60..50 deg); hip link a cylinder r = 0.045 m, 0.08 m long along x; thigh a
   box 0.25 x 0.045 x 0.05 m along -z; calf a rod r = 0.015 m; foot sphere r = 0.025 m.
   Collision: trunk box, thigh and calf capsules, foot spheres (hip links have none).
-  Inertias: solid box / cylinder / sphere of the stated size and mass. Total 25.234 kg.
+  Inertias: solid box / cylinder / sphere of the stated size and mass. Total 25.433 kg.
 Conventions: hip positive moves the foot to +y (left legs outward: left_mirror_signs -1 for
   hip), thigh positive moves the foot backward, calf negative folds the knee (knee behind).
 -->

@@ -220,7 +220,7 @@ Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
     feet: spheres r = 0.014 m, 0.01 kg.
   Ranges (deg, TC as backward..forward of the leg): front TC -15..75, CF -40..110, FT -150..0;
     middle TC -35..35, CF -50..120, FT -160..0; hind TC -75..20, CF -50..120, FT -165..0.
-  Total mass 4.56 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
+  Total mass 4.50 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
 Conventions as MORF: leg frame x away from the body, TC about +z (positive = left backward,
   right forward), CF and FT about -y (positive lifts).
 """
@@ -280,7 +280,7 @@ Chosen: hip -50..60 deg is taken as inward..outward, so the right legs' hip rang
   mirrored (-60..50 deg); hip link a cylinder r = 0.045 m, 0.08 m long along x; thigh a
   box 0.25 x 0.045 x 0.05 m along -z; calf a rod r = 0.015 m; foot sphere r = 0.025 m.
   Collision: trunk box, thigh and calf capsules, foot spheres (hip links have none).
-  Inertias: solid box / cylinder / sphere of the stated size and mass. Total 25.234 kg.
+  Inertias: solid box / cylinder / sphere of the stated size and mass. Total 25.433 kg.
 Conventions: hip positive moves the foot to +y (left legs outward: left_mirror_signs -1 for
   hip), thigh positive moves the foot backward, calf negative folds the knee (knee behind).
 """

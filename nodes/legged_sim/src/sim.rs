@@ -26,6 +26,8 @@ pub struct SimSettings {
     pub ground_friction: f64,
     /// Gravity, m/s^2 (along -z).
     pub gravity_m_s2: f64,
+    /// Height of the lowest collision shape above the ground at spawn, m.
+    pub spawn_clearance_m: f64,
 }
 
 impl Default for SimSettings {
@@ -37,6 +39,7 @@ impl Default for SimSettings {
             pgs_iterations: 2,
             ground_friction: 0.9,
             gravity_m_s2: 9.81,
+            spawn_clearance_m: crate::world::SPAWN_CLEARANCE_M,
         }
     }
 }
@@ -85,6 +88,12 @@ impl SimSettings {
             return Err(bad(
                 "gravity_m_s2",
                 format!("{} must be >= 0", self.gravity_m_s2),
+            ));
+        }
+        if !(self.spawn_clearance_m.is_finite() && self.spawn_clearance_m >= 0.0) {
+            return Err(bad(
+                "spawn_clearance_m",
+                format!("{} must be >= 0", self.spawn_clearance_m),
             ));
         }
         Ok(())
@@ -194,6 +203,8 @@ pub struct Simulation {
     /// The spawn pose, broken legs at their held pose.
     initial_rad: Vec<f64>,
     sensors: Sensors,
+    /// Scratch: per leg, its distance segments in world coordinates.
+    segments_world: Vec<Vec<WorldSegment>>,
     prev_linvel: Vector3<f64>,
     ticks: u64,
     physics_steps: u64,
@@ -214,7 +225,12 @@ impl Simulation {
     pub fn new(model: &RobotModel, settings: SimSettings) -> Result<Simulation, SimError> {
         settings.validate()?;
         let initial_rad = model.spec.initial_pose_rad();
-        let (state, layout) = world::build(model, &initial_rad, settings.ground_friction)?;
+        let (state, layout) = world::build(
+            model,
+            &initial_rad,
+            settings.ground_friction,
+            settings.spawn_clearance_m,
+        )?;
         let mut params = IntegrationParameters {
             dt: settings.physics_dt_s() as f32,
             ..IntegrationParameters::default()
@@ -269,6 +285,11 @@ impl Simulation {
             foot_velocity_m_s: vec![[0.0; 3]; nf],
             ..Sensors::default()
         };
+        let segments_world = layout
+            .leg_segments
+            .iter()
+            .map(|l| vec![([0.0; 3], [0.0; 3], 0.0); l.len()])
+            .collect();
         let mut sim = Simulation {
             model: model.clone(),
             gravity: Vector::new(0.0, 0.0, -settings.gravity_m_s2 as f32),
@@ -282,6 +303,7 @@ impl Simulation {
             servos,
             initial_rad,
             sensors,
+            segments_world,
             prev_linvel: Vector3::zeros(),
             ticks: 0,
             physics_steps: 0,
@@ -559,33 +581,36 @@ impl Simulation {
             out.foot_in_contact[i] = foot.colliders.iter().any(|&c| touching(c));
         }
         out.body_ground_contact = self.layout.body_colliders.iter().any(|&c| touching(c));
-        out.min_leg_distance_m = min_leg_distance(&st.bodies, &self.layout);
+        out.min_leg_distance_m =
+            min_leg_distance(&st.bodies, &self.layout, &mut self.segments_world);
     }
 }
 
+/// A leg segment in world coordinates: end points (m) and radius (m).
+type WorldSegment = ([f64; 3], [f64; 3], f64);
+
 /// Smallest distance between the collision geometry of two different legs, m.
-fn min_leg_distance(bodies: &RigidBodySet, layout: &Layout) -> f64 {
-    let world = |body: RigidBodyHandle, p: &Vector3<f64>| -> [f64; 3] {
-        let w = bodies[body]
-            .position()
-            .transform_point(Vector::new(p.x as f32, p.y as f32, p.z as f32));
-        [w.x as f64, w.y as f64, w.z as f64]
-    };
+fn min_leg_distance(
+    bodies: &RigidBodySet,
+    layout: &Layout,
+    world: &mut [Vec<WorldSegment>],
+) -> f64 {
+    for (leg, segs) in layout.leg_segments.iter().enumerate() {
+        for (k, seg) in segs.iter().enumerate() {
+            let pose = bodies[seg.body].position();
+            let w = |p: &Vector3<f64>| {
+                let v = pose.transform_point(Vector::new(p.x as f32, p.y as f32, p.z as f32));
+                [v.x as f64, v.y as f64, v.z as f64]
+            };
+            world[leg][k] = (w(&seg.a), w(&seg.b), seg.radius);
+        }
+    }
     let mut best = f64::INFINITY;
-    let legs = &layout.leg_segments;
-    for i in 0..legs.len() {
-        for j in i + 1..legs.len() {
-            for a in &legs[i] {
-                let (a0, a1) = (world(a.body, &a.a), world(a.body, &a.b));
-                for b in &legs[j] {
-                    let d = cpg_rbf::reward::segment_distance(
-                        a0,
-                        a1,
-                        world(b.body, &b.a),
-                        world(b.body, &b.b),
-                    ) - a.radius
-                        - b.radius;
-                    best = best.min(d);
+    for i in 0..world.len() {
+        for j in i + 1..world.len() {
+            for &(a0, a1, ra) in &world[i] {
+                for &(b0, b1, rb) in &world[j] {
+                    best = best.min(cpg_rbf::reward::segment_distance(a0, a1, b0, b1) - ra - rb);
                 }
             }
         }

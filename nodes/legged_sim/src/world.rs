@@ -3,7 +3,7 @@
 //! collision shapes, position servos on every leg joint, and a ground box.
 //!
 //! The spawn height is computed in f64 from the URDF and the initial pose, so that the
-//! lowest collision shape starts `SPAWN_CLEARANCE_M` above the ground.
+//! lowest collision shape starts `spawn_clearance_m` above the ground.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -15,7 +15,7 @@ use robot_model::urdf_rs;
 
 use crate::error::SimError;
 
-/// Gap between the lowest collision shape and the ground at spawn, m.
+/// Default gap between the lowest collision shape and the ground at spawn, m.
 pub const SPAWN_CLEARANCE_M: f64 = 0.002;
 
 /// Collision groups: ground, the body (base link and what is welded to it), one per leg.
@@ -197,6 +197,7 @@ pub(crate) fn build(
     model: &RobotModel,
     initial_rad: &[f64],
     ground_friction: f64,
+    spawn_clearance_m: f64,
 ) -> Result<(PhysicsState, Layout), SimError> {
     let path = model.urdf_path.as_path();
     let urdf = &model.urdf;
@@ -330,7 +331,7 @@ pub(crate) fn build(
     if !min_z.is_finite() {
         return Err(unsupported(path, "robot".into(), "no collision geometry"));
     }
-    let lift = Iso::translation(0.0, 0.0, SPAWN_CLEARANCE_M - min_z);
+    let lift = Iso::translation(0.0, 0.0, spawn_clearance_m - min_z);
 
     let mut bodies = RigidBodySet::new();
     let mut colliders = ColliderSet::new();
