@@ -56,7 +56,7 @@ impl PolicyController {
 impl Controller for PolicyController {
     fn reset(&mut self, seed: u64) {
         self.net.reset();
-        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[0x4350_47]));
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[0x0043_5047]));
         let updates = rng.random_range(self.prerun.min_updates..=self.prerun.max_updates);
         self.net.prerun(updates);
     }

@@ -279,7 +279,7 @@ impl Progress {
                     b.set_message(format!("return mean {mean:.3} best {best:.3}"));
                 }
             }
-            ProgressMode::Plain if it % 10 == 0 || it == total => {
+            ProgressMode::Plain if it.is_multiple_of(10) || it == total => {
                 let done = (it - self.first_iteration) as f64;
                 let per = self.start.elapsed().as_secs_f64() / done.max(1.0);
                 eprintln!(
@@ -444,7 +444,7 @@ pub fn train_repeat(
                 })
             })
             .collect::<Result<_, TrainError>>()?;
-        let evaluate = exp.evaluate_every > 0 && it % exp.evaluate_every == 0;
+        let evaluate = exp.evaluate_every > 0 && it.is_multiple_of(exp.evaluate_every);
         if evaluate {
             jobs.push(EpisodeJob {
                 policy: template.with_params(&ck.pibb.theta)?,
@@ -477,7 +477,7 @@ pub fn train_repeat(
             &log_row(it + 1, rollouts, policy_return, variance, &ck),
         )?;
         let done = ck.pibb.iteration;
-        if (exp.history_every > 0 && done % exp.history_every == 0) || done == total {
+        if (exp.history_every > 0 && done.is_multiple_of(exp.history_every)) || done == total {
             append(&history_path, &history_line(done, &ck.pibb.theta))?;
         }
         save_policies(&ck)?;
@@ -544,4 +544,43 @@ fn history_line(iteration: u64, theta: &[f64]) -> String {
     }
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: serde_json without `float_roundtrip` parsed some f64 one ulp off, so a
+    /// resumed run drifted from the uninterrupted one after a few iterations.
+    #[test]
+    fn checkpoint_json_reloads_bit_exact() {
+        let mut pibb = PiBb::new(cpg_rbf::PiBbSettings::default(), vec![0.0; 0], 3).unwrap();
+        pibb.theta = (0..2000)
+            .map(|i| (i as f64 * 0.737).sin() * 1e-3 / 7.0)
+            .collect();
+        for _ in 0..177 {
+            pibb.variance *= pibb.settings.decay;
+        }
+        let ck = Checkpoint {
+            experiment: "x".into(),
+            seed: 3,
+            pibb,
+            best: None,
+            sim_time_s: 1.0 / 3.0,
+            episodes: 1,
+            wall_time_s: 0.1,
+        };
+        let back: Checkpoint = serde_json::from_str(&serde_json::to_string(&ck).unwrap()).unwrap();
+        assert_eq!(back, ck, "a checkpoint must reload to the same bits");
+    }
+
+    #[test]
+    fn cut_csv_drops_uncommitted_and_torn_lines() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("log.csv");
+        std::fs::write(&p, "iteration,a\n1,x\n2,y\n3,z\n4,").unwrap();
+        let kept = cut_csv(&p, "iteration,a", 2, 2).unwrap();
+        assert_eq!(kept, "iteration,a\n1,x\n2,y\n");
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), kept);
+    }
 }
