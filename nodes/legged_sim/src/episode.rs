@@ -195,7 +195,7 @@ impl EpisodeRunner {
             sim.step();
             let s = sim.sensors();
             let time_s = (sim.ticks() - t0) as f64 * sim.tick_s();
-            if !s.is_finite() {
+            if !s.is_physical() {
                 termination = Termination::NonFinite { time_s };
                 break;
             }

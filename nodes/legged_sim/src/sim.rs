@@ -162,6 +162,17 @@ impl Sensors {
             && !self.min_leg_distance_m.is_nan()
     }
 
+    /// Finite and not exploded: body within 10 km of the origin and slower than 100 m/s,
+    /// joints slower than 1000 rad/s. A diverging solver can stay finite for a long time
+    /// while throwing the robot kilometres away.
+    pub fn is_physical(&self) -> bool {
+        let norm = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        self.is_finite()
+            && norm(&self.body_position_m) < 1e4
+            && norm(&self.body_linear_velocity_m_s) < 100.0
+            && self.joint_velocity_rad_s.iter().all(|w| w.abs() < 1e3)
+    }
+
     /// Angle between the body's up axis and the world's, rad (0 upright, pi upside down).
     pub fn tilt_rad(&self) -> f64 {
         let [x, y, _, _] = self.body_orientation_xyzw;

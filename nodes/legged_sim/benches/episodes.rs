@@ -1,0 +1,253 @@
+//! `cargo bench -p legged_sim`: per robot, rapier physics steps/s and the real-time factor of a
+//! 5-s episode (plus the 0.25-s settle) of the robot's open-loop reference gait on one core and
+//! with episodes in parallel on all cores, against MuJoCo on the same URDF, servo model and
+//! joint targets (tests/python/sim_mujoco_bench.py), with both walked distances.
+//!
+//! Environment: `CPG_RBF_SIM_PYTHON` (default `<repo>/.venv-sim/bin/python`, then `python3`)
+//! must import `mujoco` and `numpy` (tests/python/sim_requirements.txt), else the MuJoCo columns
+//! are skipped. `BENCH_ROBOTS=morf,laikago` picks robots, `BENCH_EPISODES=N` the episodes timed
+//! per configuration (median reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use legged_sim::gait::reference_gait;
+use legged_sim::{
+    Controller, EpisodeRunner, EpisodeSettings, RobotModel, SimSettings, Simulation, run_parallel,
+};
+use serde_json::{Value, json};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn env_list(name: &str, default: &str) -> Vec<String> {
+    std::env::var(name)
+        .unwrap_or_else(|_| default.to_string())
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+fn python() -> Option<PathBuf> {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let candidates = [
+        std::env::var_os("CPG_RBF_SIM_PYTHON").map(PathBuf::from),
+        Some(repo.join(".venv-sim/bin/python")),
+        Some(PathBuf::from("python3")),
+    ];
+    candidates.into_iter().flatten().find(|p| {
+        Command::new(p)
+            .args(["-c", "import mujoco, numpy"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+struct RapierRun {
+    episode_wall_s: f64,
+    steps_per_s: f64,
+    rtf: f64,
+    distance_m: f64,
+}
+
+fn rapier_serial(model: &RobotModel, settings: &SimSettings, episodes: usize) -> RapierRun {
+    let mut sim = Simulation::new(model, settings.clone()).unwrap();
+    let mut runner = EpisodeRunner::new(&sim, EpisodeSettings::default()).unwrap();
+    let mut gait = reference_gait(model).unwrap();
+    let warm = runner.run(&mut sim, &mut gait, 0);
+    let mut walls = Vec::new();
+    for _ in 0..episodes {
+        let t = Instant::now();
+        let r = runner.run(&mut sim, &mut gait, 0);
+        walls.push(t.elapsed().as_secs_f64());
+        assert_eq!(
+            r.deterministic_part(),
+            warm.deterministic_part(),
+            "episodes must repeat"
+        );
+    }
+    let wall = median(walls);
+    // settle + episode physics steps
+    let steps = (EpisodeSettings::default().settle_s + 5.0)
+        * settings.control_hz
+        * settings.substeps as f64;
+    RapierRun {
+        episode_wall_s: wall,
+        steps_per_s: steps / wall,
+        rtf: 5.25 / wall,
+        distance_m: warm.score.distance_m,
+    }
+}
+
+fn rapier_parallel(model: &RobotModel, settings: &SimSettings, episodes: usize) -> (usize, f64) {
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let jobs: Vec<_> = (0..episodes.max(threads) as u64)
+        .map(|s| (reference_gait(model).unwrap(), s))
+        .collect();
+    let n = jobs.len();
+    let t = Instant::now();
+    let results =
+        run_parallel(model, settings, &EpisodeSettings::default(), jobs, threads).unwrap();
+    let wall = t.elapsed().as_secs_f64();
+    assert_eq!(results.len(), n);
+    (threads, n as f64 * 5.25 / wall)
+}
+
+/// The job file for the MuJoCo script: same URDF, servo numbers and open-loop targets.
+fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
+    let sim = Simulation::new(model, settings.clone()).unwrap();
+    let mut gait = reference_gait(model).unwrap();
+    gait.reset(0);
+    let mut t = model.spec.initial_pose_rad();
+    let targets: Vec<Vec<f64>> = (0..300)
+        .map(|_| {
+            gait.targets(sim.sensors(), &mut t);
+            t.clone()
+        })
+        .collect();
+    let mut leg_of_body: HashMap<String, i64> = HashMap::new();
+    let joint_child: HashMap<&str, &str> = model
+        .urdf
+        .joints
+        .iter()
+        .map(|j| (j.name.as_str(), j.child.link.as_str()))
+        .collect();
+    for (i, leg) in model.spec.legs.iter().enumerate() {
+        for j in &leg.joints {
+            leg_of_body.insert(joint_child[j.name.as_str()].to_string(), i as i64);
+        }
+        leg_of_body.insert(model.foot_links[i].clone(), i as i64);
+    }
+    json!({
+        "urdf": model.urdf_path.canonicalize().unwrap(),
+        "base_link": model.base_link,
+        "control_hz": settings.control_hz,
+        "settle_ticks": 15,
+        "base_z_m": sim.sensors().body_position_m[2],
+        "joints": model.spec.joint_names(),
+        "initial_rad": model.spec.initial_pose_rad(),
+        "targets_rad": targets,
+        "kp": model.actuators.iter().map(|a| a.stiffness_nm_per_rad).collect::<Vec<_>>(),
+        "kd": model.actuators.iter().map(|a| a.damping_nm_s_per_rad).collect::<Vec<_>>(),
+        "torque_nm": model.actuators.iter().map(|a| a.torque_limit_nm).collect::<Vec<_>>(),
+        "speed_rad_s": model.actuators.iter().map(|a| a.speed_limit_rad_s).collect::<Vec<_>>(),
+        "friction": settings.ground_friction,
+        "leg_of_body": leg_of_body,
+        "dts": [1.0 / 480.0, 1.0 / 240.0, 1.0 / 120.0],
+        "repeats": 5,
+    })
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; ignore arguments.
+    let robots = env_list("BENCH_ROBOTS", "morf,morf_d,laikago,alpha");
+    let episodes: usize = std::env::var("BENCH_EPISODES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(9);
+    let substeps: Vec<usize> = env_list("BENCH_SUBSTEPS", "1,2,4")
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let py = python();
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/python/sim_mujoco_bench.py");
+    if py.is_none() {
+        println!(
+            "(MuJoCo skipped: no python with `mujoco` and `numpy`; see tests/python/sim_requirements.txt)"
+        );
+    }
+    println!(
+        "{:<8} {:<7} {:>8} {:>10} {:>11} {:>8} {:>13} {:>9}",
+        "robot", "engine", "dt", "steps/s", "episode ms", "RTF 1c", "RTF all cores", "dist m"
+    );
+    for name in &robots {
+        let model = RobotModel::load_by_name(name).unwrap();
+        let mj: Option<Value> = py.as_ref().map(|py| {
+            let job = mujoco_job(&model, &SimSettings::default());
+            let path = std::env::temp_dir().join(format!("legged_sim_bench_{name}.json"));
+            std::fs::write(&path, job.to_string()).unwrap();
+            let out = Command::new(py).arg(&script).arg(&path).output().unwrap();
+            if !out.status.success() {
+                panic!(
+                    "{}: {}",
+                    script.display(),
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+            serde_json::from_slice(&out.stdout).unwrap()
+        });
+        let mj_runs: Vec<Value> = mj
+            .as_ref()
+            .map(|v| v["runs"].as_array().unwrap().clone())
+            .unwrap_or_default();
+        let mut rapier_rtf = Vec::new();
+        for &sub in &substeps {
+            let settings = SimSettings {
+                substeps: sub,
+                ..SimSettings::default()
+            };
+            let s = rapier_serial(&model, &settings, episodes);
+            let (threads, rtf_all) = rapier_parallel(&model, &settings, 2 * episodes);
+            let dt = settings.physics_dt_s();
+            rapier_rtf.push((dt, s.rtf));
+            println!(
+                "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}",
+                name,
+                "rapier",
+                format!("1/{:.0}", 1.0 / dt),
+                s.steps_per_s,
+                s.episode_wall_s * 1e3,
+                s.rtf,
+                rtf_all,
+                threads,
+                s.distance_m
+            );
+        }
+        for r in &mj_runs {
+            println!(
+                "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}   (mj_step alone {:.0}/s)",
+                name,
+                "mujoco",
+                format!("1/{:.0}", 1.0 / r["dt_s"].as_f64().unwrap()),
+                r["steps_per_s"].as_f64().unwrap(),
+                r["episode_wall_s"].as_f64().unwrap() * 1e3,
+                r["real_time_factor"].as_f64().unwrap(),
+                r["real_time_factor_all_cores"].as_f64().unwrap(),
+                r["threads"].as_u64().unwrap(),
+                r["distance_m"].as_f64().unwrap(),
+                r["mj_step_per_s"].as_f64().unwrap()
+            );
+        }
+        for (dt, rtf) in &rapier_rtf {
+            let ratios: Vec<String> = mj_runs
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{:.2}x MuJoCo at 1/{:.0}",
+                        rtf / r["real_time_factor"].as_f64().unwrap(),
+                        1.0 / r["dt_s"].as_f64().unwrap()
+                    )
+                })
+                .collect();
+            if !ratios.is_empty() {
+                println!(
+                    "{:<8} rapier 1/{:.0} per core: {}",
+                    name,
+                    1.0 / dt,
+                    ratios.join(", ")
+                );
+            }
+        }
+    }
+    println!(
+        "RTF = simulated s per wall s of a 5.25-s episode (settle included), median of the episodes timed."
+    );
+}
