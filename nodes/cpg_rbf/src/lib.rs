@@ -25,7 +25,7 @@ pub mod robot;
 pub use cpg::{NetworkSettings, So2Cpg};
 pub use encoding::{Controller, Encoding, WeightLayout};
 pub use error::CoreError;
-pub use network::LocomotionNetwork;
+pub use network::{LocomotionNetwork, motor_neuron_cycle};
 pub use pibb::{PiBb, PiBbSettings};
 pub use policy::Policy;
 pub use rbf::RbfLayer;

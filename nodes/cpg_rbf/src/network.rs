@@ -281,6 +281,40 @@ impl LocomotionNetwork {
     }
 }
 
+/// The motor-neuron outputs (rad) of every weight group over one CPG period, as the
+/// weights alone encode them (no leg phase relations, mirror signs, pose or limits): what
+/// Fig. 8 of the paper plots. Returns `(time in updates from phase 0, outputs per (group,
+/// role) in layout order)` for `samples` equally spaced times.
+pub fn motor_neuron_cycle(
+    policy: &Policy,
+    samples: usize,
+) -> Result<Vec<(f64, Vec<f64>)>, CoreError> {
+    policy.validate()?;
+    let s = policy.network;
+    let cycle = LimitCycle::measure(s.alpha, s.phi_rad);
+    let rbf = RbfLayer::from_cycle(&cycle, s.rbf_kernels, s.rbf_variance);
+    let mut act = vec![0.0; s.rbf_kernels];
+    let (groups, roles) = (policy.groups.len(), policy.roles.len());
+    Ok((0..samples.max(2))
+        .map(|i| {
+            let t = cycle.period_updates * i as f64 / (samples.max(2) - 1) as f64;
+            let o = cycle.at(t);
+            rbf.activate(o, &mut act);
+            let mut out = Vec::with_capacity(groups * roles);
+            for g in 0..groups {
+                for r in 0..roles {
+                    let w = policy.weights(g, r);
+                    out.push(match policy.controller {
+                        Controller::CpgRbf => w.iter().zip(&act).map(|(w, a)| w * a).sum(),
+                        Controller::CpgOnly => w[1] + w[0] * if r == 0 { o[0] } else { o[1] },
+                    });
+                }
+            }
+            (t, out)
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -509,6 +543,38 @@ mod tests {
         assert!(net.swap(&quad, &misfit).is_err());
         assert!(net.swap(&spec, &misfit).is_err());
         assert_eq!(net.policy(), &before, "a refused swap changes nothing");
+    }
+
+    #[test]
+    fn motor_neuron_cycle_is_what_an_unshifted_leg_plays() {
+        // Leg L1 has phase offset 0, mirror sign -1 on TC and initial pose 0 there: its TC
+        // target is minus group 0's TC motor neuron, at the same phase.
+        let spec = hexapod();
+        let p = varied_policy(&spec, Encoding::Indirect);
+        let cycle = motor_neuron_cycle(&p, 5).unwrap();
+        assert_eq!(cycle.len(), 5);
+        assert_eq!(cycle[0].1.len(), 3);
+        let first = &cycle[0].1;
+        let last = &cycle[4].1;
+        for (a, b) in first.iter().zip(last) {
+            assert!(
+                (a - b).abs() < 1e-3,
+                "one full period returns to the start: {a} vs {b}"
+            );
+        }
+        // Kernel 3 (weight 0.15) peaks at 3/20 of the period: the output is largest near there.
+        let fine = motor_neuron_cycle(&p, 201).unwrap();
+        let peak = fine
+            .iter()
+            .max_by(|a, b| a.1[0].total_cmp(&b.1[0]))
+            .unwrap()
+            .0;
+        let period = LimitCycle::measure(1.01, 0.01 * PI).period_updates;
+        assert!(
+            (peak / period - 0.17).abs() < 0.05,
+            "peak at {} of a period",
+            peak / period
+        );
     }
 
     #[test]

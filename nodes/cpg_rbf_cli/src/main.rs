@@ -6,6 +6,7 @@
 //! cpg-rbf trajectories --policy policies/morf_indirect.yaml --periods 2
 //! ```
 
+mod figures;
 mod trajectories;
 
 use std::path::PathBuf;
@@ -61,6 +62,19 @@ enum Command {
         /// Stop after this many iterations of this start (as if killed; for testing resume).
         #[arg(long, hide = true)]
         stop_after: Option<u64>,
+    },
+    /// Figures and the results table of training runs: Fig. 6 (learning curves), Fig. 7
+    /// (converged sub-returns, COT), Fig. 8 (learned trajectories), results.md.
+    Figures {
+        /// Folder of the runs.
+        #[arg(long, default_value = "runs")]
+        runs: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out/figures")]
+        out: PathBuf,
+        /// Experiments to draw Fig. 8 for (default: every experiment with a history).
+        #[arg(long)]
+        fig8: Vec<String>,
     },
     /// Write a policy's joint trajectories, CPG outputs and RBF activations as CSV and plots.
     Trajectories {
@@ -157,6 +171,12 @@ fn run(cli: Cli) -> Result<()> {
                         run.wall_time_s
                     );
                 }
+            }
+            Ok(())
+        }
+        Command::Figures { runs, out, fig8 } => {
+            for f in figures::write_all(&runs, &out, &fig8)? {
+                println!("  wrote {}", f.display());
             }
             Ok(())
         }

@@ -3,8 +3,8 @@
 //! Writes, over one or more CPG periods:
 //! * `joints.csv`: per tick the CPG outputs and phase and every joint's target (rad);
 //! * `rbf.csv`: per tick every kernel's activation;
-//! * `motor_neurons.csv`: per tick every group's motor-neuron outputs (rad offsets, before
-//!   mirror signs and leg phase relations: what Fig. 8 of the paper shows);
+//! * `motor_neurons.csv`: over one period from phase 0, every group's motor-neuron outputs
+//!   (rad offsets, before mirror signs and leg phase relations: what Fig. 8 shows);
 //! * `cpg_rbf.{png,svg}` (Figs. 1-2: CPG outputs and RBF activations),
 //!   `motor_neurons.{png,svg}` (Fig. 8 style, one panel per group and joint role) and
 //!   `joints.{png,svg}` (every leg's joint targets after phase relations and limits).
@@ -38,7 +38,9 @@ pub struct TrajectoryRecord {
     pub phase_rad: Vec<f64>,
     /// Per tick, per kernel.
     pub rbf: Vec<Vec<f64>>,
-    /// Per tick, per (group, role) in layout order.
+    /// One period from phase 0: times (s) and, per sample, per (group, role) in layout
+    /// order, the motor-neuron outputs (rad).
+    pub motor_time_s: Vec<f64>,
     pub motor_rad: Vec<Vec<f64>>,
     /// Per tick, per joint.
     pub joints_rad: Vec<Vec<f64>>,
@@ -73,13 +75,14 @@ pub fn record(spec: &RobotSpec, policy: &Policy, periods: f64) -> Result<Traject
     let ticks = (periods * period).ceil() as usize;
     let rate = policy.network.rate_hz;
     let h = policy.network.rbf_kernels;
-    let layout = policy.layout_on(spec)?;
+    let motor_cycle = cpg_rbf::motor_neuron_cycle(policy, period.ceil() as usize + 1)?;
     let mut rec = TrajectoryRecord {
         time_s: Vec::with_capacity(ticks),
         cpg: Vec::with_capacity(ticks),
         phase_rad: Vec::with_capacity(ticks),
         rbf: Vec::with_capacity(ticks),
-        motor_rad: Vec::with_capacity(ticks),
+        motor_time_s: motor_cycle.iter().map(|(t, _)| t / rate).collect(),
+        motor_rad: motor_cycle.into_iter().map(|(_, m)| m).collect(),
         joints_rad: Vec::with_capacity(ticks),
         period_updates: period,
     };
@@ -89,23 +92,10 @@ pub fn record(spec: &RobotSpec, policy: &Policy, periods: f64) -> Result<Traject
         net.step(&mut targets);
         let o = net.cpg().outputs();
         net.rbf().activate(o, &mut act);
-        // Motor neurons of every group on the unshifted CPG: the trajectories as the
-        // weights encode them.
-        let mut motor = Vec::with_capacity(layout.groups.len() * layout.roles.len());
-        for g in 0..layout.groups.len() {
-            for r in 0..layout.roles.len() {
-                let w = policy.weights(g, r);
-                motor.push(match policy.controller {
-                    Controller::CpgRbf => w.iter().zip(&act).map(|(w, a)| w * a).sum(),
-                    Controller::CpgOnly => w[1] + w[0] * if r == 0 { o[0] } else { o[1] },
-                });
-            }
-        }
         rec.time_s.push(tick as f64 / rate);
         rec.cpg.push(o);
         rec.phase_rad.push(net.cpg().phase_rad());
         rec.rbf.push(act.clone());
-        rec.motor_rad.push(motor);
         rec.joints_rad.push(targets.clone());
     }
     Ok(rec)
@@ -185,7 +175,13 @@ pub fn write_outputs(
     write_csv(
         &path,
         &header,
-        (0..n).map(|i| [vec![i as f64, rec.time_s[i]], rec.motor_rad[i].clone()].concat()),
+        (0..rec.motor_rad.len()).map(|i| {
+            [
+                vec![i as f64, rec.motor_time_s[i]],
+                rec.motor_rad[i].clone(),
+            ]
+            .concat()
+        }),
     )?;
     written.push(path);
 
@@ -284,6 +280,11 @@ mod tests {
         let rec = record(&robot.spec, &policy, 1.0).unwrap();
         assert_eq!(rec.joints_rad[0].len(), 18);
         assert_eq!(rec.motor_rad[0].len(), 9, "3 groups x 3 roles");
+        assert_eq!(
+            rec.motor_rad.len(),
+            rec.period_updates.ceil() as usize + 1,
+            "one period"
+        );
         assert_eq!(rec.time_s.len(), rec.period_updates.ceil() as usize);
         let dir = tempfile::tempdir().unwrap();
         let files = write_outputs(&robot.spec, &policy, &rec, dir.path(), "test").unwrap();

@@ -292,25 +292,29 @@ fn draw_panel<DB: DrawingBackend>(
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     let (y0, y1) = panel.y_bounds();
     if let Some(bars) = &panel.bars {
-        let n = bars.categories.len();
+        let n = bars.categories.len().max(1);
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, ("sans-serif", 16).into_font())
             .margin(8)
             .x_label_area_size(40)
             .y_label_area_size(56)
-            .build_cartesian_2d((0..n).into_segmented(), y0..y1)
+            .build_cartesian_2d(-0.5..n as f64 - 0.5, y0..y1)
             .map_err(e)?;
         let cats = bars.categories.clone();
         chart
             .configure_mesh()
             .disable_x_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .x_labels(n)
             .y_desc(&panel.y_label)
             .x_desc(&panel.x_label)
-            .x_label_formatter(&|v| match v {
-                SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
-                    cats.get(*i).cloned().unwrap_or_default()
+            .x_label_formatter(&|v| {
+                let i = v.round();
+                if (v - i).abs() < 1e-6 && i >= 0.0 {
+                    cats.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
                 }
-                SegmentValue::Last => String::new(),
             })
             .label_style(("sans-serif", 12))
             .draw()
@@ -322,19 +326,17 @@ fn draw_panel<DB: DrawingBackend>(
                 .copied()
                 .unwrap_or(PALETTE[i % PALETTE.len()]);
             let v = if v.is_finite() { v } else { 0.0 };
+            let x = i as f64;
             chart
                 .draw_series(std::iter::once(Rectangle::new(
-                    [
-                        (SegmentValue::Exact(i), 0.0),
-                        (SegmentValue::Exact(i + 1), v),
-                    ],
+                    [(x - 0.35, 0.0), (x + 0.35, v)],
                     color.mix(0.8).filled(),
                 )))
                 .map_err(e)?;
             if err.is_finite() && err > 0.0 {
                 chart
                     .draw_series(std::iter::once(ErrorBar::new_vertical(
-                        SegmentValue::CenterOf(i),
+                        x,
                         v - err,
                         v,
                         v + err,

@@ -1,1 +1,379 @@
-//! Learning curves and tables (filled in next).
+//! Reading finished (or running) experiments back: learning curves with standard errors,
+//! converged sub-returns, and the results table (paper Figs. 6 and 7, section VII).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use cpg_rbf::{Controller, Policy};
+
+use crate::error::TrainError;
+use crate::experiment::{Experiment, InitialPolicy};
+use crate::run::{FinalEvaluation, LOG_HEADER};
+
+/// One logged iteration of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRow {
+    pub iteration: u64,
+    pub mean_return: f64,
+    pub best_return: f64,
+    pub distance_m: f64,
+    pub sim_time_s: f64,
+    pub wall_time_s: f64,
+}
+
+/// One repeat of an experiment as found on disk.
+#[derive(Debug, Clone)]
+pub struct RunData {
+    pub dir: PathBuf,
+    pub seed: u64,
+    pub log: Vec<LogRow>,
+    pub final_evaluation: Option<FinalEvaluation>,
+    /// theta snapshots (iteration, parameters) for Fig. 8.
+    pub history: Vec<(u64, Vec<f64>)>,
+}
+
+/// An experiment with its runs.
+#[derive(Debug, Clone)]
+pub struct ExperimentData {
+    pub experiment: Experiment,
+    pub runs: Vec<RunData>,
+}
+
+impl ExperimentData {
+    /// How the experiment is labelled in figures: the encoding, "cpg_only", "+ prior".
+    pub fn label(&self) -> String {
+        let e = &self.experiment;
+        let mut label = match e.controller {
+            Controller::CpgRbf => e.encoding.as_str().replace("semi_indirect", "s-indirect"),
+            Controller::CpgOnly => "cpg only".to_string(),
+        };
+        if matches!(e.initial_policy, InitialPolicy::File(_)) {
+            label.push_str(" + prior");
+        }
+        label
+    }
+
+    /// Iterations logged by every run.
+    pub fn common_iterations(&self) -> usize {
+        self.runs.iter().map(|r| r.log.len()).min().unwrap_or(0)
+    }
+
+    /// Per iteration: (iteration, mean over runs of the rollouts' mean return, standard error).
+    pub fn learning_curve(&self) -> Vec<(u64, f64, f64)> {
+        (0..self.common_iterations())
+            .map(|i| {
+                let values: Vec<f64> = self.runs.iter().map(|r| r.log[i].mean_return).collect();
+                let (m, se) = mean_se(&values);
+                (self.runs[0].log[i].iteration, m, se)
+            })
+            .collect()
+    }
+
+    /// A policy of this experiment with the given parameters (for trajectories).
+    pub fn policy_with(&self, robot: &robot_model::RobotModel, params: &[f64]) -> Result<Policy, TrainError> {
+        let template = self.experiment.initial_policy(robot, self.experiment.seed)?;
+        Ok(template.with_params(params)?)
+    }
+}
+
+/// Mean and standard error of the mean (0 for fewer than two values).
+pub fn mean_se(values: &[f64]) -> (f64, f64) {
+    let n = values.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (mean, (var / n as f64).sqrt())
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
+    move |source| TrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn parse_log(path: &Path) -> Result<Vec<LogRow>, TrainError> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let columns: Vec<&str> = LOG_HEADER.split(',').collect();
+    let col = |name: &str| columns.iter().position(|c| *c == name).expect("a log column");
+    let (it, mean, best, dist, sim, wall) = (
+        col("iteration"),
+        col("mean_return"),
+        col("best_return"),
+        col("distance_m"),
+        col("sim_time_s"),
+        col("wall_time_s"),
+    );
+    let mut rows = Vec::new();
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != columns.len() {
+            continue; // a torn last line of a running or killed run
+        }
+        let num = |i: usize| -> Result<f64, TrainError> {
+            f[i].parse::<f64>().map_err(|e| TrainError::Parse {
+                path: path.to_path_buf(),
+                message: format!("line {}: column {}: {e}", n + 1, columns[i]),
+            })
+        };
+        rows.push(LogRow {
+            iteration: num(it)? as u64,
+            mean_return: num(mean)?,
+            best_return: num(best)?,
+            distance_m: num(dist)?,
+            sim_time_s: num(sim)?,
+            wall_time_s: num(wall)?,
+        });
+    }
+    Ok(rows)
+}
+
+fn parse_history(path: &Path) -> Vec<(u64, Vec<f64>)> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let width = text.lines().next().map_or(0, |h| h.split(',').count());
+    text.lines()
+        .skip(1)
+        .filter_map(|line| {
+            let f: Vec<f64> = line.split(',').map(|v| v.parse::<f64>()).collect::<Result<_, _>>().ok()?;
+            (f.len() == width && width > 1).then(|| (f[0] as u64, f[1..].to_vec()))
+        })
+        .collect()
+}
+
+/// Reads every experiment under `runs_dir` (folders holding `seed_*/experiment.yaml`).
+pub fn read_runs(runs_dir: &Path) -> Result<Vec<ExperimentData>, TrainError> {
+    let mut out = Vec::new();
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(runs_dir)
+        .map_err(io(runs_dir))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    entries.sort();
+    for exp_dir in entries {
+        let mut seeds: Vec<PathBuf> = std::fs::read_dir(&exp_dir)
+            .map_err(io(&exp_dir))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join("experiment.yaml").is_file() && p.join("log.csv").is_file())
+            .collect();
+        seeds.sort();
+        let mut experiment: Option<Experiment> = None;
+        let mut runs = Vec::new();
+        for dir in seeds {
+            let exp_path = dir.join("experiment.yaml");
+            let text = std::fs::read_to_string(&exp_path).map_err(io(&exp_path))?;
+            let e: Experiment = serde_yaml::from_str(&text).map_err(|e| TrainError::Parse {
+                path: exp_path.clone(),
+                message: e.to_string(),
+            })?;
+            let seed = dir
+                .file_name()
+                .and_then(|n| n.to_str())
+                .and_then(|n| n.strip_prefix("seed_"))
+                .and_then(|n| n.parse().ok())
+                .unwrap_or(e.seed);
+            let final_evaluation = std::fs::read_to_string(dir.join("final.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
+            runs.push(RunData {
+                log: parse_log(&dir.join("log.csv"))?,
+                history: parse_history(&dir.join("history.csv")),
+                final_evaluation,
+                seed,
+                dir,
+            });
+            experiment.get_or_insert(e);
+        }
+        if let Some(experiment) = experiment {
+            out.push(ExperimentData { experiment, runs });
+        }
+    }
+    Ok(out)
+}
+
+/// The converged numbers of one experiment, mean and standard error over its repeats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    pub repeats: usize,
+    pub finished: usize,
+    pub iterations: usize,
+    pub final_return: (f64, f64),
+    pub velocity_m_s: (f64, f64),
+    pub instability: (f64, f64),
+    pub collision: (f64, f64),
+    pub slippage: (f64, f64),
+    pub body_contact: (f64, f64),
+    pub cost_of_transport: (f64, f64),
+    /// Iterations until the smoothed curve reaches 90 % of its improvement.
+    pub iterations_to_90: (f64, f64),
+    /// The same as simulated rollout time (K rollouts x episode length), minutes.
+    pub sim_minutes_to_90: (f64, f64),
+    pub wall_s_per_iteration: f64,
+}
+
+/// First iteration at which a run's curve (moving average over 5 iterations) reaches 90 %
+/// of the way from its first iteration to its final level (mean of the last 10).
+pub fn iterations_to_90(log: &[LogRow]) -> Option<u64> {
+    if log.len() < 2 {
+        return None;
+    }
+    let r: Vec<f64> = log.iter().map(|l| l.mean_return).collect();
+    let start = r[0];
+    let tail = &r[r.len().saturating_sub(10)..];
+    let end = tail.iter().sum::<f64>() / tail.len() as f64;
+    if end <= start {
+        return None;
+    }
+    let target = start + 0.9 * (end - start);
+    (0..r.len())
+        .find(|&i| {
+            let w = &r[i.saturating_sub(4)..=i];
+            w.iter().sum::<f64>() / w.len() as f64 >= target
+        })
+        .map(|i| log[i].iteration)
+}
+
+pub fn summarize(e: &ExperimentData) -> Summary {
+    let finals: Vec<&FinalEvaluation> = e.runs.iter().filter_map(|r| r.final_evaluation.as_ref()).collect();
+    let per_run = |f: fn(&cpg_rbf::EpisodeScore) -> Option<f64>| -> (f64, f64) {
+        let values: Vec<f64> = finals
+            .iter()
+            .filter_map(|fe| {
+                let v: Vec<f64> = fe.episodes.iter().filter_map(f).collect();
+                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+            })
+            .collect();
+        mean_se(&values)
+    };
+    let to_90: Vec<f64> = e
+        .runs
+        .iter()
+        .filter_map(|r| iterations_to_90(&r.log).map(|i| i as f64))
+        .collect();
+    let rollout_minutes = e.experiment.pibb.rollouts as f64 * e.experiment.episode.duration_s / 60.0;
+    let (it90, it90_se) = mean_se(&to_90);
+    let wall: Vec<f64> = e
+        .runs
+        .iter()
+        .filter_map(|r| r.log.last().map(|l| l.wall_time_s / l.iteration.max(1) as f64))
+        .collect();
+    Summary {
+        repeats: e.runs.len(),
+        finished: finals.len(),
+        iterations: e.common_iterations(),
+        final_return: per_run(|s| Some(s.return_value)),
+        velocity_m_s: per_run(|s| Some(s.velocity_m_s)),
+        instability: per_run(|s| Some(s.instability)),
+        collision: per_run(|s| Some(s.collision)),
+        slippage: per_run(|s| Some(s.slippage)),
+        body_contact: per_run(|s| Some(s.body_contact)),
+        cost_of_transport: per_run(|s| s.cost_of_transport),
+        iterations_to_90: (it90, it90_se),
+        sim_minutes_to_90: (it90 * rollout_minutes, it90_se * rollout_minutes),
+        wall_s_per_iteration: mean_se(&wall).0,
+    }
+}
+
+fn pm((m, se): (f64, f64), digits: usize) -> String {
+    if m.is_nan() {
+        "-".into()
+    } else {
+        format!("{m:.digits$} ± {se:.digits$}")
+    }
+}
+
+/// The results table (markdown), one section per robot.
+pub fn results_table(experiments: &[ExperimentData]) -> String {
+    let mut by_robot: BTreeMap<String, Vec<&ExperimentData>> = BTreeMap::new();
+    for e in experiments {
+        by_robot.entry(e.experiment.robot.clone()).or_default().push(e);
+    }
+    let mut s = String::new();
+    writeln!(
+        s,
+        "Mean ± standard error over repeats. Final numbers: the last policy (theta) evaluated \
+         on {} fresh episodes per repeat. \"To 90 %\": first iteration at which the 5-iteration \
+         moving average of the rollouts' mean return covers 90 % of the way from iteration 1 \
+         to the mean of the last 10 iterations; simulated minutes count K rollouts x episode \
+         length per iteration, as the paper does.\n",
+        crate::run::FINAL_EVAL_EPISODES
+    )
+    .expect("string");
+    for (robot, list) in by_robot {
+        writeln!(s, "### {robot}\n").expect("string");
+        writeln!(
+            s,
+            "| experiment | runs (done) | iterations | final return | velocity (m/s) | instability | collision | slippage | body contact | COT | iterations to 90 % | sim. minutes to 90 % | wall s / iteration |"
+        )
+        .expect("string");
+        writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|").expect("string");
+        for e in list {
+            let m = summarize(e);
+            writeln!(
+                s,
+                "| {} ({}) | {} ({}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                e.label(),
+                e.experiment.name,
+                m.repeats,
+                m.finished,
+                m.iterations,
+                pm(m.final_return, 3),
+                pm(m.velocity_m_s, 3),
+                pm(m.instability, 3),
+                pm(m.collision, 3),
+                pm(m.slippage, 3),
+                pm(m.body_contact, 3),
+                pm(m.cost_of_transport, 2),
+                pm(m.iterations_to_90, 1),
+                pm(m.sim_minutes_to_90, 1),
+                m.wall_s_per_iteration
+            )
+            .expect("string");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(i: u64, r: f64) -> LogRow {
+        LogRow {
+            iteration: i,
+            mean_return: r,
+            best_return: r,
+            distance_m: 0.0,
+            sim_time_s: 0.0,
+            wall_time_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn mean_and_standard_error() {
+        let (m, se) = mean_se(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        // sample sd = 1.29099, se = sd / 2
+        assert!((se - 0.645497).abs() < 1e-6);
+        assert_eq!(mean_se(&[3.0]), (3.0, 0.0));
+    }
+
+    #[test]
+    fn ninety_percent_of_a_saturating_curve() {
+        // r(i) = 1 - exp(-i / 10): 90 % of the way from r(1) to ~1 is reached near i = 23
+        // (later by the moving average's lag of 2 iterations).
+        let log: Vec<LogRow> = (1..=200).map(|i| row(i, 1.0 - (-(i as f64) / 10.0).exp())).collect();
+        let it = iterations_to_90(&log).unwrap();
+        assert!((24..=27).contains(&it), "{it}");
+        let flat: Vec<LogRow> = (1..=20).map(|i| row(i, 0.5)).collect();
+        assert_eq!(iterations_to_90(&flat), None, "no improvement, no 90 % point");
+    }
+}
