@@ -22,3 +22,5 @@ servo:
   damping_nm_s_per_rad: 0.5
   speed_limit_rad_s: 1.8
 collision_max_dist_m: 0.03
+# Physics steps per 60-Hz control tick that a simulator should use: dt 1/60 s walks the reference tripod within 5 % of dt 1/240 s (README benchmark).
+physics_substeps: 1

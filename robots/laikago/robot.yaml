@@ -22,3 +22,5 @@ servo:
   damping_nm_s_per_rad: 8.0
   speed_limit_rad_s: 4.0
 collision_max_dist_m: 0.05
+# Physics steps per 60-Hz control tick that a simulator should use: the stiff 25-kg trot falls over at dt 1/60 s and is 20 % short at 1/120 s (README benchmark).
+physics_substeps: 4

@@ -29,3 +29,5 @@ servo:
   speed_limit_rad_s: 1.8
 # Legs closer than this (m) get the full collision penalty of eq. (5).
 collision_max_dist_m: 0.02
+# Physics steps per 60-Hz control tick that a simulator should use: dt 1/60 s walks the reference tripod within 3 % of dt 1/240 s (README benchmark).
+physics_substeps: 1

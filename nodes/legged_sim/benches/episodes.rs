@@ -188,6 +188,22 @@ fn main() {
             .as_ref()
             .map(|v| v["runs"].as_array().unwrap().clone())
             .unwrap_or_default();
+        {
+            // Reusing a built world (reset = clone of the initial physics state) vs building.
+            let n = 50;
+            let t = Instant::now();
+            for _ in 0..n {
+                std::hint::black_box(Simulation::new(&model, SimSettings::default()).unwrap());
+            }
+            let build_ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
+            let mut sim = Simulation::new(&model, SimSettings::default()).unwrap();
+            let t = Instant::now();
+            for _ in 0..n {
+                sim.reset();
+            }
+            let reset_ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
+            println!("{name:<8} build a simulation {build_ms:.3} ms, reset it {reset_ms:.3} ms");
+        }
         let mut rapier_rtf = Vec::new();
         for &sub in &substeps {
             let settings = SimSettings {

@@ -15,8 +15,9 @@ use crate::world::{self, Layout, PhysicsState};
 pub struct SimSettings {
     /// Control rate, Hz (paper: 60).
     pub control_hz: f64,
-    /// Physics substeps per control tick (2 at 60 Hz = dt 1/120 s: as accurate as 1/240 for
-    /// these robots, see the README's benchmark).
+    /// Physics steps per control tick (2 at 60 Hz = dt 1/120 s). [`SimSettings::for_robot`]
+    /// takes the robot folder's recommendation (MORF, MORF-D, Alpha: 1; Laikago: 4; see the
+    /// legged_sim README's benchmark).
     pub substeps: usize,
     /// rapier solver iterations (its substeps) per physics step (1 is enough for multibody joints).
     pub solver_iterations: usize,
@@ -45,6 +46,17 @@ impl Default for SimSettings {
 }
 
 impl SimSettings {
+    /// The defaults with the robot folder's recommended `physics_substeps` (robot.yaml), if
+    /// it gives one.
+    pub fn for_robot(model: &RobotModel) -> SimSettings {
+        SimSettings {
+            substeps: model
+                .physics_substeps
+                .unwrap_or(SimSettings::default().substeps),
+            ..SimSettings::default()
+        }
+    }
+
     pub fn physics_dt_s(&self) -> f64 {
         1.0 / (self.control_hz * self.substeps as f64)
     }
@@ -327,6 +339,12 @@ impl Simulation {
     /// Loads `robots/<name>` and builds its simulation.
     pub fn for_robot(name: &str, settings: SimSettings) -> Result<Simulation, SimError> {
         Self::new(&RobotModel::load_by_name(name)?, settings)
+    }
+
+    /// Loads `robots/<name>` and builds its simulation with [`SimSettings::for_robot`].
+    pub fn for_robot_recommended(name: &str) -> Result<Simulation, SimError> {
+        let model = RobotModel::load_by_name(name)?;
+        Self::new(&model, SimSettings::for_robot(&model))
     }
 
     fn apply_spec_damage(&mut self) {

@@ -24,9 +24,14 @@ fn stand(model: &RobotModel) -> impl FnMut(&Sensors, &mut [f64]) + use<> {
 
 #[test]
 fn every_robot_stands_in_its_initial_pose_for_five_seconds() {
-    for name in ROBOTS {
+    for (name, settings) in ROBOTS.iter().flat_map(|&n| {
+        [
+            (n, SimSettings::default()),
+            (n, SimSettings::for_robot(&model(n))),
+        ]
+    }) {
         let m = model(name);
-        let mut sim = Simulation::new(&m, SimSettings::default()).unwrap();
+        let mut sim = Simulation::new(&m, settings.clone()).unwrap();
         let mut runner = EpisodeRunner::new(&sim, EpisodeSettings::default()).unwrap();
         let limits: Vec<(f64, f64)> = m
             .spec
@@ -123,7 +128,7 @@ fn imu_reads_gravity_at_rest() {
 /// Walks each robot's open-loop reference gait and checks it is a gait, not a lunge.
 fn walk(name: &str) -> (legged_sim::EpisodeResult, Vec<Vec<bool>>, f64) {
     let m = model(name);
-    let mut sim = Simulation::new(&m, SimSettings::default()).unwrap();
+    let mut sim = Simulation::new(&m, SimSettings::for_robot(&m)).unwrap();
     let standing_z = sim.sensors().body_position_m[2];
     let mut runner = EpisodeRunner::new(&sim, EpisodeSettings::default()).unwrap();
     let mut contacts = Vec::new();

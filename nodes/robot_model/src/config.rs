@@ -83,6 +83,9 @@ pub struct RobotFile {
     pub collision_max_dist_m: Option<f64>,
     /// Mass used for the cost of transport (kg). Default: the sum of the URDF link masses.
     pub mass_kg: Option<f64>,
+    /// Physics steps per 60-Hz control tick this robot needs for an accurate simulation
+    /// (a hint for simulators, like an MJCF file's timestep). Default: none given.
+    pub physics_substeps: Option<usize>,
 }
 
 impl RobotFile {
@@ -150,6 +153,7 @@ impl RobotFile {
             servo: self.servo.or(base.servo),
             collision_max_dist_m: self.collision_max_dist_m.or(base.collision_max_dist_m),
             mass_kg: self.mass_kg.or(base.mass_kg),
+            physics_substeps: self.physics_substeps.or(base.physics_substeps),
         }
     }
 }

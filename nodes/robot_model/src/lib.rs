@@ -61,6 +61,8 @@ pub struct RobotModel {
     pub collision_max_dist_m: f64,
     /// Mass used for the cost of transport, kg.
     pub mass_kg: f64,
+    /// Physics steps per 60-Hz control tick the robot's folder recommends, if any.
+    pub physics_substeps: Option<usize>,
 }
 
 impl RobotModel {
@@ -437,7 +439,17 @@ fn build(path: &Path, file: RobotFile) -> Result<RobotModel, ModelError> {
         Some(m) => positive(path, "mass_kg", m)?,
         None => urdf.links.iter().map(|l| l.inertial.mass.value).sum(),
     };
+    if let Some(n) = file.physics_substeps
+        && !(1..=64).contains(&n)
+    {
+        return Err(ModelError::invalid(
+            path,
+            "physics_substeps",
+            format!("{n} must be in 1..=64"),
+        ));
+    }
     Ok(RobotModel {
+        physics_substeps: file.physics_substeps,
         spec,
         config_path: path.to_path_buf(),
         urdf_path,

@@ -36,9 +36,9 @@ struct Args {
     /// Counted episode length, s.
     #[arg(long, default_value_t = 5.0)]
     duration_s: f64,
-    /// Physics substeps per 60-Hz control tick.
-    #[arg(long, default_value_t = SimSettings::default().substeps)]
-    substeps: usize,
+    /// Physics steps per 60-Hz control tick (default: the robot folder's physics_substeps, else 2).
+    #[arg(long)]
+    substeps: Option<usize>,
     /// Solver iterations per physics step.
     #[arg(long, default_value_t = SimSettings::default().solver_iterations)]
     solver_iterations: usize,
@@ -99,8 +99,9 @@ fn main() -> anyhow::Result<()> {
         (None, true) => reference_gait(&model)?,
         (None, false) => bail!("give --policy FILE or --reference-gait"),
     };
+    let recommended = SimSettings::for_robot(&model);
     let settings = SimSettings {
-        substeps: args.substeps,
+        substeps: args.substeps.unwrap_or(recommended.substeps),
         solver_iterations: args.solver_iterations,
         pgs_iterations: args.pgs_iterations,
         ..SimSettings::default()
