@@ -6,6 +6,7 @@
 //! cpg-rbf trajectories --policy policies/morf_indirect.yaml --periods 2
 //! ```
 
+mod episode;
 mod figures;
 mod trajectories;
 
@@ -62,6 +63,24 @@ enum Command {
         /// Stop after this many iterations of this start (as if killed; for testing resume).
         #[arg(long, hide = true)]
         stop_after: Option<u64>,
+    },
+    /// Run one simulated episode of a policy; print the result as JSON and (with --plot)
+    /// plot body path, height, attitude, foot contacts and one leg's joints.
+    Episode {
+        /// Policy file.
+        policy: PathBuf,
+        /// Robot folder name (default: the policy's robot).
+        #[arg(long)]
+        robot: Option<String>,
+        /// Episode seed (the CPG's random start phase).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Counted episode length, s.
+        #[arg(long, default_value_t = 5.0)]
+        duration_s: f64,
+        /// Write episode.png / episode.svg into this folder.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Figures and the results table of training runs: Fig. 6 (learning curves), Fig. 7
     /// (converged sub-returns, COT), Fig. 8 (learned trajectories), results.md.
@@ -171,6 +190,25 @@ fn run(cli: Cli) -> Result<()> {
                         run.wall_time_s
                     );
                 }
+            }
+            Ok(())
+        }
+        Command::Episode {
+            policy,
+            robot,
+            seed,
+            duration_s,
+            plot,
+        } => {
+            let robot = match robot {
+                Some(r) => r,
+                None => cpg_rbf::Policy::load(&policy)?.robot,
+            };
+            let model = robot_model::RobotModel::load_by_name(&robot)?;
+            let out = episode::run(&model, &policy, seed, duration_s, plot.as_deref())?;
+            println!("{}", serde_json::to_string_pretty(&out.result)?);
+            for f in out.plots {
+                eprintln!("  wrote {}", f.display());
             }
             Ok(())
         }

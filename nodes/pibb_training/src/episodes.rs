@@ -2,13 +2,9 @@
 //! its in-process implementation on rapier, with one simulation per rollout slot reused
 //! across iterations and the slots run in parallel.
 
-use cpg_rbf::pibb::derive_seed;
-use cpg_rbf::{LocomotionNetwork, Policy, RobotSpec};
-use legged_sim::{
-    Controller, EpisodeResult, EpisodeRunner, EpisodeSettings, Sensors, SimSettings, Simulation,
-};
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use cpg_rbf::Policy;
+use legged_sim::gait::NetworkController;
+use legged_sim::{EpisodeResult, EpisodeRunner, EpisodeSettings, SimSettings, Simulation};
 use rayon::prelude::*;
 use robot_model::RobotModel;
 
@@ -27,43 +23,6 @@ pub struct EpisodeJob {
 /// RunEpisode service) elsewhere. Results come back in job order.
 pub trait EpisodeBackend {
     fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<EpisodeResult>, TrainError>;
-}
-
-/// Drives a simulation from a policy: a fresh CPG at a random phase every episode.
-#[derive(Debug)]
-pub struct PolicyController {
-    net: LocomotionNetwork,
-    prerun: Prerun,
-}
-
-impl PolicyController {
-    pub fn new(
-        spec: &RobotSpec,
-        policy: &Policy,
-        prerun: Prerun,
-    ) -> Result<PolicyController, TrainError> {
-        Ok(PolicyController {
-            net: LocomotionNetwork::new(spec, policy)?,
-            prerun,
-        })
-    }
-
-    pub fn network(&self) -> &LocomotionNetwork {
-        &self.net
-    }
-}
-
-impl Controller for PolicyController {
-    fn reset(&mut self, seed: u64) {
-        self.net.reset();
-        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[0x0043_5047]));
-        let updates = rng.random_range(self.prerun.min_updates..=self.prerun.max_updates);
-        self.net.prerun(updates);
-    }
-
-    fn targets(&mut self, _sensors: &Sensors, targets_rad: &mut [f64]) {
-        self.net.step(targets_rad);
-    }
 }
 
 struct Slot {
@@ -141,15 +100,15 @@ impl LocalBackend {
 impl EpisodeBackend for LocalBackend {
     fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<EpisodeResult>, TrainError> {
         self.ensure_slots(jobs.len())?;
-        let spec = &self.model.spec;
-        let prerun = &self.prerun;
+        let model = &self.model;
+        let prerun = self.prerun.to_sim();
         let slots = &mut self.slots[..jobs.len()];
         self.pool.install(|| {
             slots
                 .par_iter_mut()
                 .zip(jobs.par_iter())
                 .map(|(slot, job)| {
-                    let mut controller = PolicyController::new(spec, &job.policy, prerun.clone())?;
+                    let mut controller = NetworkController::new(model, &job.policy, prerun)?;
                     Ok(slot.runner.run(&mut slot.sim, &mut controller, job.seed))
                 })
                 .collect()

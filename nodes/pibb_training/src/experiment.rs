@@ -72,6 +72,16 @@ impl Default for Prerun {
     }
 }
 
+impl Prerun {
+    /// The simulator's form: `base + uniform(1..=spread)` updates.
+    pub fn to_sim(&self) -> legged_sim::gait::Prerun {
+        legged_sim::gait::Prerun {
+            base: self.min_updates.saturating_sub(1),
+            spread: self.max_updates + 1 - self.min_updates,
+        }
+    }
+}
+
 fn default_evaluate_every() -> u64 {
     10
 }
@@ -170,11 +180,11 @@ impl Experiment {
                 format!("{} must be in 1..=1000", self.repeats),
             ));
         }
-        if self.prerun.min_updates > self.prerun.max_updates {
+        if self.prerun.min_updates == 0 || self.prerun.min_updates > self.prerun.max_updates {
             return Err(bad(
                 "prerun",
                 format!(
-                    "min_updates {} is above max_updates {}",
+                    "min_updates {} must be at least 1 and at most max_updates {}",
                     self.prerun.min_updates, self.prerun.max_updates
                 ),
             ));

@@ -71,8 +71,14 @@ impl ExperimentData {
     }
 
     /// A policy of this experiment with the given parameters (for trajectories).
-    pub fn policy_with(&self, robot: &robot_model::RobotModel, params: &[f64]) -> Result<Policy, TrainError> {
-        let template = self.experiment.initial_policy(robot, self.experiment.seed)?;
+    pub fn policy_with(
+        &self,
+        robot: &robot_model::RobotModel,
+        params: &[f64],
+    ) -> Result<Policy, TrainError> {
+        let template = self
+            .experiment
+            .initial_policy(robot, self.experiment.seed)?;
         Ok(template.with_params(params)?)
     }
 }
@@ -101,7 +107,12 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
 fn parse_log(path: &Path) -> Result<Vec<LogRow>, TrainError> {
     let text = std::fs::read_to_string(path).map_err(io(path))?;
     let columns: Vec<&str> = LOG_HEADER.split(',').collect();
-    let col = |name: &str| columns.iter().position(|c| *c == name).expect("a log column");
+    let col = |name: &str| {
+        columns
+            .iter()
+            .position(|c| *c == name)
+            .expect("a log column")
+    };
     let (it, mean, best, dist, sim, wall) = (
         col("iteration"),
         col("mean_return"),
@@ -142,7 +153,11 @@ fn parse_history(path: &Path) -> Vec<(u64, Vec<f64>)> {
     text.lines()
         .skip(1)
         .filter_map(|line| {
-            let f: Vec<f64> = line.split(',').map(|v| v.parse::<f64>()).collect::<Result<_, _>>().ok()?;
+            let f: Vec<f64> = line
+                .split(',')
+                .map(|v| v.parse::<f64>())
+                .collect::<Result<_, _>>()
+                .ok()?;
             (f.len() == width && width > 1).then(|| (f[0] as u64, f[1..].to_vec()))
         })
         .collect()
@@ -241,7 +256,11 @@ pub fn iterations_to_90(log: &[LogRow]) -> Option<u64> {
 }
 
 pub fn summarize(e: &ExperimentData) -> Summary {
-    let finals: Vec<&FinalEvaluation> = e.runs.iter().filter_map(|r| r.final_evaluation.as_ref()).collect();
+    let finals: Vec<&FinalEvaluation> = e
+        .runs
+        .iter()
+        .filter_map(|r| r.final_evaluation.as_ref())
+        .collect();
     let per_run = |f: fn(&cpg_rbf::EpisodeScore) -> Option<f64>| -> (f64, f64) {
         let values: Vec<f64> = finals
             .iter()
@@ -257,12 +276,17 @@ pub fn summarize(e: &ExperimentData) -> Summary {
         .iter()
         .filter_map(|r| iterations_to_90(&r.log).map(|i| i as f64))
         .collect();
-    let rollout_minutes = e.experiment.pibb.rollouts as f64 * e.experiment.episode.duration_s / 60.0;
+    let rollout_minutes =
+        e.experiment.pibb.rollouts as f64 * e.experiment.episode.duration_s / 60.0;
     let (it90, it90_se) = mean_se(&to_90);
     let wall: Vec<f64> = e
         .runs
         .iter()
-        .filter_map(|r| r.log.last().map(|l| l.wall_time_s / l.iteration.max(1) as f64))
+        .filter_map(|r| {
+            r.log
+                .last()
+                .map(|l| l.wall_time_s / l.iteration.max(1) as f64)
+        })
         .collect();
     Summary {
         repeats: e.runs.len(),
@@ -293,7 +317,10 @@ fn pm((m, se): (f64, f64), digits: usize) -> String {
 pub fn results_table(experiments: &[ExperimentData]) -> String {
     let mut by_robot: BTreeMap<String, Vec<&ExperimentData>> = BTreeMap::new();
     for e in experiments {
-        by_robot.entry(e.experiment.robot.clone()).or_default().push(e);
+        by_robot
+            .entry(e.experiment.robot.clone())
+            .or_default()
+            .push(e);
     }
     let mut s = String::new();
     writeln!(
@@ -370,10 +397,16 @@ mod tests {
     fn ninety_percent_of_a_saturating_curve() {
         // r(i) = 1 - exp(-i / 10): 90 % of the way from r(1) to ~1 is reached near i = 23
         // (later by the moving average's lag of 2 iterations).
-        let log: Vec<LogRow> = (1..=200).map(|i| row(i, 1.0 - (-(i as f64) / 10.0).exp())).collect();
+        let log: Vec<LogRow> = (1..=200)
+            .map(|i| row(i, 1.0 - (-(i as f64) / 10.0).exp()))
+            .collect();
         let it = iterations_to_90(&log).unwrap();
         assert!((24..=27).contains(&it), "{it}");
         let flat: Vec<LogRow> = (1..=20).map(|i| row(i, 0.5)).collect();
-        assert_eq!(iterations_to_90(&flat), None, "no improvement, no 90 % point");
+        assert_eq!(
+            iterations_to_90(&flat),
+            None,
+            "no improvement, no 90 % point"
+        );
     }
 }
