@@ -116,8 +116,10 @@ pub struct Experiment {
     /// Episode length, settle time, flip limit and the reward weights.
     #[serde(default)]
     pub episode: EpisodeSettings,
-    #[serde(default)]
-    pub sim: SimSettings,
+    /// Physics settings; without them, the robot folder's recommended ones
+    /// (`SimSettings::for_robot`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sim: Option<SimSettings>,
     #[serde(default)]
     pub prerun: Prerun,
     /// Evaluate the noise-free policy theta every this many iterations (0: never).
@@ -205,13 +207,14 @@ impl Experiment {
             other => TrainError::Sim(other),
         };
         self.episode.validate().map_err(sim)?;
-        self.sim.validate().map_err(sim)?;
-        if (self.sim.control_hz - self.network.rate_hz).abs() > 1e-9 {
+        let physics = self.sim.clone().unwrap_or_default();
+        physics.validate().map_err(sim)?;
+        if (physics.control_hz - self.network.rate_hz).abs() > 1e-9 {
             return Err(bad(
                 "sim.control_hz",
                 format!(
                     "{} Hz differs from network.rate_hz {} Hz: the CPG is updated once per control tick",
-                    self.sim.control_hz, self.network.rate_hz
+                    physics.control_hz, self.network.rate_hz
                 ),
             ));
         }
@@ -221,6 +224,13 @@ impl Experiment {
     /// Seed of repeat `r`.
     pub fn repeat_seed(&self, r: u32) -> u64 {
         self.seed + u64::from(r)
+    }
+
+    /// The physics settings for `robot`: the experiment's, else the robot's recommended.
+    pub fn sim_settings(&self, robot: &RobotModel) -> SimSettings {
+        self.sim
+            .clone()
+            .unwrap_or_else(|| SimSettings::for_robot(robot))
     }
 
     pub fn load_robot(&self) -> Result<RobotModel, TrainError> {

@@ -30,7 +30,7 @@ pub fn train(
     let robot = exp.load_robot()?;
     let mut backend = LocalBackend::new(
         robot.clone(),
-        exp.sim.clone(),
+        exp.sim_settings(&robot),
         exp.episode.clone(),
         exp.prerun.clone(),
         threads,
