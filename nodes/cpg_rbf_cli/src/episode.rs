@@ -35,7 +35,7 @@ pub fn run(
     plot_dir: Option<&Path>,
 ) -> Result<EpisodeOutput> {
     let mut controller = NetworkController::from_file(model, policy, Prerun::default())?;
-    let mut sim = Simulation::new(model, SimSettings::default())?;
+    let mut sim = Simulation::new(model, SimSettings::for_robot(model))?;
     let settings = EpisodeSettings {
         duration_s,
         ..EpisodeSettings::default()
