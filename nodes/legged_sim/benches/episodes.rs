@@ -6,7 +6,7 @@
 //! Environment: `CPG_RBF_SIM_PYTHON` (default `<repo>/.venv-sim/bin/python`, then `python3`)
 //! must import `mujoco` and `numpy` (tests/python/sim_requirements.txt), else the MuJoCo columns
 //! are skipped. `BENCH_ROBOTS=morf,laikago` picks robots, `BENCH_EPISODES=N` the episodes timed
-//! per configuration (median reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared.
+//! per configuration (the best is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -18,11 +18,6 @@ use legged_sim::{
     Controller, EpisodeRunner, EpisodeSettings, RobotModel, SimSettings, Simulation, run_parallel,
 };
 use serde_json::{Value, json};
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn env_list(name: &str, default: &str) -> Vec<String> {
     std::env::var(name)
@@ -53,6 +48,7 @@ struct RapierRun {
     steps_per_s: f64,
     rtf: f64,
     distance_m: f64,
+    termination: String,
 }
 
 fn rapier_serial(model: &RobotModel, settings: &SimSettings, episodes: usize) -> RapierRun {
@@ -71,7 +67,8 @@ fn rapier_serial(model: &RobotModel, settings: &SimSettings, episodes: usize) ->
             "episodes must repeat"
         );
     }
-    let wall = median(walls);
+    // Best of N: the machine is shared, interference only ever adds time.
+    let wall = walls.iter().copied().fold(f64::INFINITY, f64::min);
     // settle + episode physics steps
     let steps = (EpisodeSettings::default().settle_s + 5.0)
         * settings.control_hz
@@ -81,6 +78,10 @@ fn rapier_serial(model: &RobotModel, settings: &SimSettings, episodes: usize) ->
         steps_per_s: steps / wall,
         rtf: 5.25 / wall,
         distance_m: warm.score.distance_m,
+        termination: match warm.score.termination {
+            cpg_rbf::reward::Termination::Completed => String::new(),
+            ref t => format!("  ended early: {t:?}"),
+        },
     }
 }
 
@@ -215,7 +216,7 @@ fn main() {
             let dt = settings.physics_dt_s();
             rapier_rtf.push((dt, s.rtf));
             println!(
-                "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}",
+                "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}{}",
                 name,
                 "rapier",
                 format!("1/{:.0}", 1.0 / dt),
@@ -224,7 +225,8 @@ fn main() {
                 s.rtf,
                 rtf_all,
                 threads,
-                s.distance_m
+                s.distance_m,
+                s.termination
             );
         }
         for r in &mj_runs {
@@ -254,8 +256,13 @@ fn main() {
                 })
                 .collect();
             if !ratios.is_empty() {
+                let mark = if (*dt - SimSettings::for_robot(&model).physics_dt_s()).abs() < 1e-12 {
+                    " (the robot's physics_substeps)"
+                } else {
+                    ""
+                };
                 println!(
-                    "{:<8} rapier 1/{:.0} per core: {}",
+                    "{:<8} rapier 1/{:.0}{mark} per core: {}",
                     name,
                     1.0 / dt,
                     ratios.join(", ")
@@ -264,6 +271,6 @@ fn main() {
         }
     }
     println!(
-        "RTF = simulated s per wall s of a 5.25-s episode (settle included), median of the episodes timed."
+        "RTF = simulated s per wall s of a 5.25-s episode (settle included), best of the episodes timed (both engines)."
     );
 }

@@ -247,7 +247,7 @@ pub fn run_episode(
 }
 
 /// Runs one episode per `(controller, seed)` job on `threads` threads (0 = all cores),
-/// each thread reusing one simulation. Results are in job order and bit-identical whatever
+/// each worker reusing its simulation between episodes (reset). Results are in job order and bit-identical whatever
 /// the number of threads (except `wall_time_s`).
 pub fn run_parallel<C: Controller + Send>(
     model: &RobotModel,
@@ -266,18 +266,13 @@ pub fn run_parallel<C: Controller + Send>(
             field: "threads".into(),
             reason: e.to_string(),
         })?;
-    let probe = std::sync::Mutex::new(Some(probe));
     Ok(pool.install(|| {
         jobs.into_par_iter()
             .map_init(
+                // once per rayon work split; building costs ~0.1 ms, an episode ~40-80 ms
                 || {
-                    let sim = probe
-                        .lock()
-                        .ok()
-                        .and_then(|mut p| p.take())
-                        .unwrap_or_else(|| {
-                            Simulation::new(model, sim_settings.clone()).expect("validated above")
-                        });
+                    let sim =
+                        Simulation::new(model, sim_settings.clone()).expect("validated above");
                     let runner =
                         EpisodeRunner::new(&sim, settings.clone()).expect("validated above");
                     (sim, runner)

@@ -211,6 +211,22 @@ struct Servos {
     held_rad: Vec<Option<f64>>,
 }
 
+impl Servos {
+    /// Joint `j` at angle `q` (rad) and speed `w` (rad/s): the servo's torque (its PD law on
+    /// the command, clamped to the envelope) and the envelope itself, N m. The torque
+    /// available in the direction of motion falls linearly from the stall torque to 0 at the
+    /// no-load speed; a braking servo has the stall torque.
+    fn torque_nm_at(&self, j: usize, q: f64, w: f64) -> (f64, f64) {
+        let push = self.kp[j] * (self.command_rad[j] - q) - self.kd[j] * w;
+        let available = if push * w > 0.0 {
+            self.torque_nm[j] * (1.0 - w.abs() / self.no_load_rad_s[j]).max(0.0)
+        } else {
+            self.torque_nm[j]
+        };
+        (push.clamp(-available, available), available)
+    }
+}
+
 /// A robot in its world. Build once, [`reset`](Simulation::reset) between episodes.
 pub struct Simulation {
     model: RobotModel,
@@ -521,12 +537,7 @@ impl Simulation {
             let link = mb.link(link_id).expect("link");
             let q = link.joint.coords()[3] as f64;
             let w = mb.joint_velocity(link)[0] as f64;
-            let push = s.kp[j] * (s.command_rad[j] - q) - s.kd[j] * w;
-            let available = if push * w > 0.0 {
-                s.torque_nm[j] * (1.0 - w.abs() / s.no_load_rad_s[j]).max(0.0)
-            } else {
-                s.torque_nm[j]
-            };
+            let (_, available) = s.torque_nm_at(j, q, w);
             let data = &mut mb.link_mut(link_id).expect("link").joint.data;
             data.set_motor_position(
                 JointAxis::AngX,
@@ -553,13 +564,7 @@ impl Simulation {
             let w = mb.joint_velocity(link)[0] as f64;
             out.joint_position_rad[j] = q;
             out.joint_velocity_rad_s[j] = w;
-            let push = s.kp[j] * (s.command_rad[j] - q) - s.kd[j] * w;
-            let available = if push * w > 0.0 {
-                s.torque_nm[j] * (1.0 - w.abs() / s.no_load_rad_s[j]).max(0.0)
-            } else {
-                s.torque_nm[j]
-            };
-            out.joint_effort_nm[j] = push.clamp(-available, available);
+            out.joint_effort_nm[j] = s.torque_nm_at(j, q, w).0;
         }
         let root = &st.bodies[self.layout.root];
         let p = root.translation();

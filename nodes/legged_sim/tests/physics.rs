@@ -422,3 +422,34 @@ fn the_runner_calls_the_controller_once_per_counted_tick() {
     assert!((r.sim_time_s - 5.0).abs() < 1e-9);
     assert_eq!(r.physics_steps, 600, "dt 1/120 s");
 }
+
+#[test]
+fn bad_policy_files_are_refused_before_any_joint_moves() {
+    use legged_sim::gait::{NetworkController, Prerun, reference_gait_path};
+    let morf = model("morf");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(reference_gait_path(&morf)).unwrap();
+    // a NaN weight
+    let nan = dir.path().join("nan.yaml");
+    let first_weight = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("- "))
+        .unwrap()
+        .to_string();
+    std::fs::write(&nan, text.replacen(&first_weight, "    - .nan", 1)).unwrap();
+    let e = NetworkController::from_file(&morf, &nan, Prerun::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nan.yaml"), "{e}");
+    // a policy made for another robot's joints
+    let laikago = model("laikago");
+    let e = NetworkController::from_file(&morf, &reference_gait_path(&laikago), Prerun::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("policy"), "{e}");
+    // a missing file
+    let e = NetworkController::from_file(&morf, &dir.path().join("none.yaml"), Prerun::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("none.yaml"), "{e}");
+}
