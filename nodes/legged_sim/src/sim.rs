@@ -275,13 +275,14 @@ impl Simulation {
             ..IntegrationParameters::default()
         };
         params.num_solver_iterations = settings.solver_iterations;
-        // Recycling keeps a pair's contact points while it moved less than 5 cm: a foot
-        // creeping under load then never gets fresh points, and standing robots drift.
+        // Recycling keeps a pair's contact points while it moved less than 5 cm, which a
+        // foot in stance never does: its points would go stale. Off; it changed nothing
+        // measurable in these scenes either way.
         params.contact_recycling = false;
         // Friction solved in the biased pass too, and two PGS sweeps per iteration: with
         // rapier's defaults (friction in the relax pass only, one sweep) a standing hexapod's
         // feet creep outwards under the servos' load, ~3 cm and 0.03 rad of yaw in 5 s; with
-        // these it stays within 2 mm, for ~5 % more time per step.
+        // these it stays within 2 mm, for < 1 % more instructions per step (callgrind).
         params.friction_in_bias_pass = true;
         params.num_internal_pgs_iterations = settings.pgs_iterations;
         let n = model.spec.num_joints();
