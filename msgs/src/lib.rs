@@ -162,13 +162,25 @@ pub struct RosConstant {
     pub value: ConstValue,
 }
 
+/// With the `ros2-client` feature, `ros2_client::Message` (so every [`RosMessage`] can be
+/// published and served by ros2-client); without it, nothing.
+#[cfg(feature = "ros2-client")]
+pub trait WireMessage: ros2_client::Message {}
+#[cfg(feature = "ros2-client")]
+impl<T: ros2_client::Message> WireMessage for T {}
+/// With the `ros2-client` feature, `ros2_client::Message`; without it, nothing.
+#[cfg(not(feature = "ros2-client"))]
+pub trait WireMessage {}
+#[cfg(not(feature = "ros2-client"))]
+impl<T> WireMessage for T {}
+
 /// A ROS 2 message (a topic type, or one part of a service or action).
 ///
 /// The serde implementation is the CDR contract; the serde struct name of every type is
 /// its full ROS name (`#[serde(rename = "sensor_msgs/msg/JointState")]`), which formats
 /// such as CDR, JSON and YAML ignore and [`schema`] uses to name nested types.
 pub trait RosMessage:
-    Serialize + DeserializeOwned + Clone + fmt::Debug + PartialEq + Send + Sync + 'static
+    Serialize + DeserializeOwned + WireMessage + Clone + fmt::Debug + PartialEq + Send + Sync + 'static
 {
     /// The ROS name of the type, e.g. `sensor_msgs/msg/JointState`.
     const TYPE_NAME: RosTypeName;

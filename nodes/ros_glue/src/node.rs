@@ -1,0 +1,656 @@
+//! Building a node: command line, parameters, DDS participant, clock, parameter services.
+
+use std::{
+    net::IpAddr,
+    str::FromStr,
+    sync::{
+        Arc,
+        atomic::{AtomicU16, Ordering},
+    },
+    time::Duration,
+};
+
+use cpg_rbf_msgs::{RosAction, RosMessage, RosService, rosgraph_msgs::Clock};
+use futures::StreamExt;
+use ros2_client::{
+    ActionTypeName, Client, Context, MessageTypeName, Node, NodeName, NodeOptions, Publisher,
+    QosProfile, Server, ServiceMapping, ServiceTypeName, Subscription,
+    action::{ActionClientQosPolicies, ActionServerQosPolicies},
+};
+use rustdds::DomainParticipantBuilder;
+use tokio::task::JoinHandle;
+
+use crate::{
+    args::{Remap, RosArgs},
+    clock::{RosClock, SimTimeSender},
+    error::{GlueError, Result},
+    logging, names, param_services,
+    params::Params,
+    qos,
+};
+
+/// Environment variable naming the DDS interfaces (comma-separated IP addresses, `all` for
+/// every interface). The `dds_interfaces` parameter overrides it.
+pub const ENV_INTERFACES: &str = "CPG_RBF_DDS_INTERFACES";
+/// Environment variable naming the service mapping (`cyclone`, `fastdds`/`enhanced`,
+/// `basic`). The `service_mapping` parameter overrides it; `RMW_IMPLEMENTATION` is the
+/// fallback.
+pub const ENV_SERVICE_MAPPING: &str = "CPG_RBF_SERVICE_MAPPING";
+/// The ROS 2 domain id variable.
+pub const ENV_DOMAIN_ID: &str = "ROS_DOMAIN_ID";
+/// Largest domain id whose RTPS ports fit in 16 bits (7400 + 250 d + 11 + 2 * 120).
+pub const MAX_DOMAIN_ID: u16 = 232;
+
+/// The ROS 2 distro whose wire details (GID format) ros2-client was built for, as a Cargo
+/// feature of ros2-client (the workspace uses its default, `jazzy`; Humble needs the
+/// workspace dependency built with `default-features = false, features = ["dds",
+/// "humble", "mio_1", "mio_06"]`). ros2-client logs a warning when `ROS_DISTRO` differs.
+pub const ROS_DISTRO: ros2_client::RosDistro = ros2_client::COMPILED_ROS_DISTRO;
+
+/// Parses a service mapping name: `cyclone` (rmw_cyclonedds_cpp), `fastdds`/`enhanced`
+/// (rmw_fastrtps_cpp, ROS 2's default RMW), `basic`.
+pub fn parse_service_mapping(text: &str) -> Option<ServiceMapping> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "cyclone" | "cyclonedds" | "rmw_cyclonedds_cpp" => Some(ServiceMapping::Cyclone),
+        "enhanced" | "fastdds" | "fastrtps" | "rmw_fastrtps_cpp" | "rmw_fastrtps_dynamic_cpp" => {
+            Some(ServiceMapping::Enhanced)
+        }
+        "basic" | "rmw_connextdds" => Some(ServiceMapping::Basic),
+        _ => None,
+    }
+}
+
+/// Parses a DDS interface list: `all`, or comma/space-separated IP addresses.
+pub fn parse_interfaces(text: &str) -> std::result::Result<Vec<IpAddr>, String> {
+    if text.trim().eq_ignore_ascii_case("all") {
+        return Ok(vec![]);
+    }
+    text.split([',', ' '])
+        .filter(|s| !s.is_empty())
+        .map(|s| IpAddr::from_str(s).map_err(|e| format!("`{s}`: {e}")))
+        .collect()
+}
+
+/// Builds a [`RosNode`]. Every setting has a default, so `RosNode::builder("x").build()`
+/// gives a working node on `ROS_DOMAIN_ID` (or 0), loopback only, Cyclone service mapping.
+#[derive(Debug)]
+#[must_use]
+pub struct NodeBuilder {
+    name: String,
+    namespace: String,
+    args: Option<RosArgs>,
+    domain_id: Option<u16>,
+    interfaces: Option<Vec<IpAddr>>,
+    service_mapping: Option<ServiceMapping>,
+    rosout: bool,
+}
+
+impl NodeBuilder {
+    /// The node's namespace unless `-r __ns:=` says otherwise (default `/`).
+    pub fn namespace(mut self, ns: &str) -> Self {
+        self.namespace = ns.to_string();
+        self
+    }
+
+    /// Use this command line instead of the process's (tests, embedding).
+    pub fn args(mut self, args: RosArgs) -> Self {
+        self.args = Some(args);
+        self
+    }
+
+    /// Use this domain id instead of `ROS_DOMAIN_ID` (tests give each a private one).
+    pub fn domain_id(mut self, id: u16) -> Self {
+        self.domain_id = Some(id);
+        self
+    }
+
+    /// Pin DDS to these local addresses (empty = all interfaces), overriding the
+    /// `dds_interfaces` parameter and `CPG_RBF_DDS_INTERFACES`.
+    pub fn interfaces(mut self, addrs: impl IntoIterator<Item = IpAddr>) -> Self {
+        self.interfaces = Some(addrs.into_iter().collect());
+        self
+    }
+
+    /// Use this service mapping, overriding the `service_mapping` parameter and the
+    /// environment.
+    pub fn service_mapping(mut self, mapping: ServiceMapping) -> Self {
+        self.service_mapping = Some(mapping);
+        self
+    }
+
+    /// Publish log records on `/rosout` (default true; `--disable-rosout-logs` turns off).
+    pub fn rosout(mut self, enabled: bool) -> Self {
+        self.rosout = enabled;
+        self
+    }
+
+    /// Creates the node; must run inside a tokio runtime (background tasks are spawned).
+    pub fn build(self) -> Result<RosNode> {
+        let runtime = tokio::runtime::Handle::try_current().map_err(|_| GlueError::NoRuntime)?;
+        let args = match self.args {
+            Some(a) => a,
+            None => RosArgs::from_env()?,
+        };
+        logging::init_logging(args.log_level, !args.disable_stdout);
+
+        let name = args.node_name.clone().unwrap_or(self.name);
+        names::validate_node_name(&name)?;
+        let namespace = names::normalize_namespace(args.namespace.as_deref().unwrap_or(&self.namespace))?;
+        let fqn = names::fully_qualified(&namespace, &name);
+        let remaps = args.remaps_for(&fqn, &name);
+        let params = Params::new(&fqn, args.param_overrides(&fqn, &name)?);
+
+        let use_sim_time: bool = params
+            .declare("use_sim_time", false, "follow /clock (rosgraph_msgs/Clock) instead of the system clock")
+            .read_only()
+            .get()?;
+        let env_mapping = std::env::var(ENV_SERVICE_MAPPING)
+            .ok()
+            .or_else(|| std::env::var("RMW_IMPLEMENTATION").ok())
+            .unwrap_or_else(|| "cyclone".into());
+        let mapping_text: String = params
+            .declare(
+                "service_mapping",
+                env_mapping,
+                "DDS service mapping of the peers: cyclone (rmw_cyclonedds_cpp) or fastdds (rmw_fastrtps_cpp)",
+            )
+            .read_only()
+            .validate(|s| {
+                parse_service_mapping(s)
+                    .map(|_| ())
+                    .ok_or_else(|| "expected cyclone, fastdds or basic".into())
+            })
+            .get()?;
+        let service_mapping = self
+            .service_mapping
+            .or_else(|| parse_service_mapping(&mapping_text))
+            .unwrap_or(ServiceMapping::Cyclone);
+        let env_interfaces = match std::env::var(ENV_INTERFACES) {
+            Ok(v) => {
+                parse_interfaces(&v).map_err(|reason| GlueError::BadEnv {
+                    var: ENV_INTERFACES,
+                    value: v.clone(),
+                    reason,
+                })?;
+                v.split([',', ' ']).filter(|s| !s.is_empty()).map(str::to_string).collect()
+            }
+            Err(_) => vec!["127.0.0.1".to_string()],
+        };
+        let interface_texts: Vec<String> = params
+            .declare(
+                "dds_interfaces",
+                env_interfaces,
+                "local IP addresses DDS uses (empty or [all] = every interface); default loopback only",
+            )
+            .read_only()
+            .validate(|v| parse_interfaces(&v.join(",")).map(|_| ()))
+            .get()?;
+        let interfaces = match self.interfaces {
+            Some(i) => i,
+            None => parse_interfaces(&interface_texts.join(",")).unwrap_or_default(),
+        };
+
+        let domain_id = match self.domain_id {
+            Some(d) => d,
+            None => domain_id_from_env()?,
+        };
+        if domain_id > MAX_DOMAIN_ID {
+            return Err(GlueError::BadSetting {
+                name: "domain id",
+                value: domain_id.to_string(),
+                reason: format!("must be 0..={MAX_DOMAIN_ID}"),
+            });
+        }
+
+        let mut dpb = DomainParticipantBuilder::new(domain_id);
+        if !interfaces.is_empty() {
+            dpb = dpb.with_only_networks(interfaces.clone());
+        }
+        let participant = dpb
+            .build()
+            .map_err(|e| GlueError::dds(format!("participant on domain {domain_id}"), e))?;
+        let context = Context::from_domain_participant(participant)
+            .map_err(|e| GlueError::dds("ROS 2 context", e))?;
+        let rosout = self.rosout && !args.disable_rosout;
+        let options = NodeOptions::new()
+            .enable_rosout(rosout)
+            // ros2-client's own parameter services use the Enhanced mapping only and its
+            // own store: ours (param_services) follow `service_mapping` and `Params`.
+            .start_parameter_services(false);
+        let node_name = NodeName::new(&namespace, &name).map_err(|e| GlueError::BadName {
+            name: fqn.clone(),
+            reason: e.to_string(),
+        })?;
+        let mut node = context
+            .new_node(node_name, options)
+            .map_err(|e| GlueError::dds(format!("node {fqn}"), e))?;
+
+        let mut tasks = Vec::new();
+        let spinner = node
+            .spinner()
+            .map_err(|e| GlueError::dds(format!("spinner of {fqn}"), e))?;
+        tasks.push(runtime.spawn(async move {
+            if let Err(e) = spinner.spin().await {
+                log::error!("ROS spinner stopped: {e}");
+            }
+        }));
+
+        let clock = if use_sim_time {
+            let (clock, feed) = RosClock::simulated();
+            let topic = names::resolve("/clock", &namespace, &name, &remaps)?;
+            let sub = create_subscription::<Clock>(&mut node, &topic, qos::CLOCK)?;
+            tasks.push(runtime.spawn(feed_sim_time(sub, feed)));
+            clock
+        } else {
+            RosClock::system()
+        };
+
+        tasks.push(param_services::start(
+            &runtime,
+            &context,
+            &mut node,
+            &fqn,
+            service_mapping,
+            params.clone(),
+            clock.clone(),
+        )?);
+
+        if rosout {
+            logging::attach_rosout(
+                node.logging_handle(),
+                args.log_level.unwrap_or(log::LevelFilter::Info),
+            );
+        }
+        log::info!(
+            "node {fqn} on ROS_DOMAIN_ID {domain_id}, DDS interfaces {}, service mapping {service_mapping:?}, \
+             {} time, ros2-client built for {ROS_DISTRO}",
+            if interfaces.is_empty() {
+                "all".to_string()
+            } else {
+                format!("{interfaces:?}")
+            },
+            if use_sim_time { "simulation" } else { "system" },
+        );
+
+        Ok(RosNode {
+            node,
+            _context: context,
+            name,
+            namespace,
+            fqn,
+            remaps,
+            params,
+            clock,
+            service_mapping,
+            domain_id,
+            interfaces,
+            program_args: args.program_args,
+            tasks,
+        })
+    }
+}
+
+fn domain_id_from_env() -> Result<u16> {
+    match std::env::var(ENV_DOMAIN_ID) {
+        Err(_) => Ok(0),
+        Ok(v) if v.trim().is_empty() => Ok(0),
+        Ok(v) => v.trim().parse::<u16>().map_err(|e| GlueError::BadEnv {
+            var: ENV_DOMAIN_ID,
+            value: v.clone(),
+            reason: e.to_string(),
+        }),
+    }
+}
+
+/// A fresh domain id for a test: derived from the process id and a per-process counter,
+/// within `base..base + 100` (below [`MAX_DOMAIN_ID`]), so parallel test processes and
+/// tests of one process rarely share one.
+pub fn private_domain_id(base: u16) -> u16 {
+    static NEXT: AtomicU16 = AtomicU16::new(0);
+    let n = NEXT.fetch_add(1, Ordering::SeqCst);
+    let span = 100u32;
+    let base = base.min(MAX_DOMAIN_ID - span as u16);
+    base + ((std::process::id() * 7 + u32::from(n)) % span) as u16
+}
+
+async fn feed_sim_time(sub: Subscription<Clock>, feed: SimTimeSender) {
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    while let Some(item) = stream.next().await {
+        match item {
+            Ok((clock, _info)) => feed.set(clock.clock),
+            Err(e) => log::warn!("/clock receive error: {e}"),
+        }
+    }
+}
+
+fn message_type<M: RosMessage>() -> MessageTypeName {
+    MessageTypeName::new(M::TYPE_NAME.package(), M::TYPE_NAME.name())
+}
+
+fn create_subscription<M: RosMessage>(
+    node: &mut Node,
+    absolute: &str,
+    qos: QosProfile,
+) -> Result<Subscription<M>> {
+    let topic = node
+        .create_topic(&names::to_ros2_name(absolute)?, message_type::<M>(), &qos)
+        .map_err(|e| GlueError::dds(format!("topic {absolute}"), e))?;
+    node.create_subscription(&topic, Some(qos))
+        .map_err(|e| GlueError::dds(format!("subscription to {absolute}"), e))
+}
+
+/// A ROS 2 node of the suite: names resolved like rcl, parameters from files and `-p`,
+/// `use_sim_time`, explicit QoS, the service mapping of the peers' RMW.
+pub struct RosNode {
+    node: Node,
+    _context: Context,
+    name: String,
+    namespace: String,
+    fqn: String,
+    remaps: Vec<Remap>,
+    params: Params,
+    clock: RosClock,
+    service_mapping: ServiceMapping,
+    domain_id: u16,
+    interfaces: Vec<IpAddr>,
+    program_args: Vec<String>,
+    tasks: Vec<JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for RosNode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RosNode")
+            .field("fqn", &self.fqn)
+            .field("domain_id", &self.domain_id)
+            .field("service_mapping", &self.service_mapping)
+            .field("interfaces", &self.interfaces)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Drop for RosNode {
+    fn drop(&mut self) {
+        for t in &self.tasks {
+            t.abort();
+        }
+    }
+}
+
+impl RosNode {
+    /// Starts building node `name` (the default name; `-r __node:=` overrides it).
+    pub fn builder(name: &str) -> NodeBuilder {
+        NodeBuilder {
+            name: name.to_string(),
+            namespace: "/".into(),
+            args: None,
+            domain_id: None,
+            interfaces: None,
+            service_mapping: None,
+            rosout: true,
+        }
+    }
+
+    /// Base name (after `-r __node:=`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Namespace (after `-r __ns:=`).
+    pub fn namespace(&self) -> &str {
+        &self.namespace
+    }
+
+    /// `/ns/name`.
+    pub fn fully_qualified_name(&self) -> &str {
+        &self.fqn
+    }
+
+    /// Arguments outside `--ros-args`, program name first.
+    pub fn program_args(&self) -> &[String] {
+        &self.program_args
+    }
+
+    /// The node's parameters (declare yours, then call [`Params::check_all_used`]).
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The node's clock (sim time under `use_sim_time`).
+    pub fn clock(&self) -> &RosClock {
+        &self.clock
+    }
+
+    /// The DDS domain id.
+    pub fn domain_id(&self) -> u16 {
+        self.domain_id
+    }
+
+    /// The service mapping in use.
+    pub fn service_mapping(&self) -> ServiceMapping {
+        self.service_mapping
+    }
+
+    /// Resolves a topic or service name (relative, `~/`, remaps) to an absolute one.
+    pub fn resolve(&self, name: &str) -> Result<String> {
+        names::resolve(name, &self.namespace, &self.name, &self.remaps)
+    }
+
+    /// The underlying ros2-client node, for anything this crate does not wrap.
+    pub fn ros2_node(&mut self) -> &mut Node {
+        &mut self.node
+    }
+
+    /// A publisher of `M` on `topic` (resolved); pick `qos` from [`crate::qos`].
+    /// `ros2 topic echo <topic>` shows what it sends.
+    pub fn publisher<M: RosMessage>(&mut self, topic: &str, qos: QosProfile) -> Result<Publisher<M>> {
+        let absolute = self.resolve(topic)?;
+        let t = self
+            .node
+            .create_topic(&names::to_ros2_name(&absolute)?, message_type::<M>(), &qos)
+            .map_err(|e| GlueError::dds(format!("topic {absolute}"), e))?;
+        self.node
+            .create_publisher(&t, Some(qos))
+            .map_err(|e| GlueError::dds(format!("publisher on {absolute}"), e))
+    }
+
+    /// A subscription to `M` on `topic` (resolved). `ros2 topic pub <topic> ...` feeds it.
+    /// Its `async_stream()` is not `Unpin`: `futures::pin_mut!` it.
+    pub fn subscription<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Subscription<M>> {
+        let absolute = self.resolve(topic)?;
+        create_subscription(&mut self.node, &absolute, qos)
+    }
+
+    /// A server of service type `S` on `service` (resolved), reliable depth 10, with the
+    /// node's service mapping. `ros2 service call <service> <type> "{...}"` calls it.
+    pub fn server<S: RosService>(
+        &mut self,
+        service: &str,
+    ) -> Result<Server<S::Request, S::Response>> {
+        let absolute = self.resolve(service)?;
+        self.node
+            .create_server(
+                self.service_mapping,
+                &names::to_ros2_name(&absolute)?,
+                &ServiceTypeName::new(S::TYPE_NAME.package(), S::TYPE_NAME.name()),
+                qos::SERVICE,
+                qos::SERVICE,
+            )
+            .map_err(|e| GlueError::dds(format!("service server {absolute}"), e))
+    }
+
+    /// A client of service type `S` on `service` (resolved), with the node's mapping.
+    pub fn client<S: RosService>(
+        &mut self,
+        service: &str,
+    ) -> Result<Client<S::Request, S::Response>> {
+        let absolute = self.resolve(service)?;
+        self.node
+            .create_client(
+                self.service_mapping,
+                &names::to_ros2_name(&absolute)?,
+                &ServiceTypeName::new(S::TYPE_NAME.package(), S::TYPE_NAME.name()),
+                qos::SERVICE,
+                qos::SERVICE,
+            )
+            .map_err(|e| GlueError::dds(format!("service client {absolute}"), e))
+    }
+
+    /// An action server of type `A` on `action` (resolved); status latched, other
+    /// endpoints reliable volatile. `ros2 action send_goal <action> <type> "{...}"`.
+    pub fn action_server<A: RosAction>(
+        &mut self,
+        action: &str,
+    ) -> Result<ros2_client::ActionServer<A::Goal, A::Result, A::Feedback>>
+    where
+        A::Goal: Clone,
+        A::Result: Clone,
+    {
+        let absolute = self.resolve(action)?;
+        self.node
+            .create_action_server(
+                self.service_mapping,
+                &names::to_ros2_name(&absolute)?,
+                &ActionTypeName::new(A::TYPE_NAME.package(), A::TYPE_NAME.name()),
+                ActionServerQosPolicies {
+                    goal_service: qos::SERVICE,
+                    result_service: qos::SERVICE,
+                    cancel_service: qos::SERVICE,
+                    feedback_publisher: qos::COMMAND,
+                    status_publisher: qos::LATCHED,
+                },
+            )
+            .map_err(|e| GlueError::dds(format!("action server {absolute}"), e))
+    }
+
+    /// An action client of type `A` on `action` (resolved).
+    pub fn action_client<A: RosAction>(
+        &mut self,
+        action: &str,
+    ) -> Result<ros2_client::ActionClient<A::Goal, A::Result, A::Feedback>>
+    where
+        A::Goal: Clone,
+        A::Result: Clone,
+    {
+        let absolute = self.resolve(action)?;
+        self.node
+            .create_action_client(
+                self.service_mapping,
+                &names::to_ros2_name(&absolute)?,
+                &ActionTypeName::new(A::TYPE_NAME.package(), A::TYPE_NAME.name()),
+                ActionClientQosPolicies {
+                    goal_service: qos::SERVICE,
+                    result_service: qos::SERVICE,
+                    cancel_service: qos::SERVICE,
+                    feedback_subscription: qos::COMMAND,
+                    status_subscription: qos::LATCHED,
+                },
+            )
+            .map_err(|e| GlueError::dds(format!("action client {absolute}"), e))
+    }
+
+    /// Waits until `publisher` is matched with at least one subscription.
+    pub async fn wait_for_subscriber<M: serde::Serialize>(
+        &self,
+        publisher: &Publisher<M>,
+        timeout: Duration,
+    ) -> Result<()> {
+        tokio::time::timeout(timeout, publisher.wait_for_subscription(&self.node))
+            .await
+            .map_err(|_| GlueError::Timeout {
+                what: "a subscriber".into(),
+                seconds: timeout.as_secs_f64(),
+            })
+    }
+
+    /// Waits until `subscription` is matched with at least one publisher.
+    pub async fn wait_for_publisher<M: 'static>(
+        &self,
+        subscription: &Subscription<M>,
+        timeout: Duration,
+    ) -> Result<()> {
+        tokio::time::timeout(timeout, subscription.wait_for_publisher(&self.node))
+            .await
+            .map_err(|_| GlueError::Timeout {
+                what: "a publisher".into(),
+                seconds: timeout.as_secs_f64(),
+            })
+    }
+
+    /// Waits until `client`'s server is matched (request reader and reply writer).
+    pub async fn wait_for_service<Req, Resp>(
+        &self,
+        client: &Client<Req, Resp>,
+        timeout: Duration,
+    ) -> Result<()>
+    where
+        Req: ros2_client::Message + Clone + 'static,
+        Resp: ros2_client::Message + 'static,
+    {
+        tokio::time::timeout(timeout, client.wait_for_service(&self.node))
+            .await
+            .map_err(|_| GlueError::Timeout {
+                what: "the service server".into(),
+                seconds: timeout.as_secs_f64(),
+            })
+    }
+
+    /// Keeps a background task alive as long as the node (aborted when it is dropped).
+    pub fn attach_task(&mut self, task: JoinHandle<()>) {
+        self.tasks.push(task);
+    }
+}
+
+/// Shared handle type used by nodes that serve requests from several tasks.
+pub type SharedParams = Arc<Params>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn service_mapping_names() {
+        assert_eq!(parse_service_mapping("Cyclone"), Some(ServiceMapping::Cyclone));
+        assert_eq!(parse_service_mapping("rmw_cyclonedds_cpp"), Some(ServiceMapping::Cyclone));
+        assert_eq!(parse_service_mapping("fastdds"), Some(ServiceMapping::Enhanced));
+        assert_eq!(parse_service_mapping("rmw_fastrtps_cpp"), Some(ServiceMapping::Enhanced));
+        assert_eq!(parse_service_mapping("zenoh"), None);
+    }
+
+    #[test]
+    fn interface_lists() {
+        assert_eq!(parse_interfaces("all"), Ok(vec![]));
+        assert_eq!(
+            parse_interfaces("127.0.0.1, 10.0.0.2"),
+            Ok(vec![
+                "127.0.0.1".parse::<IpAddr>().unwrap(),
+                "10.0.0.2".parse::<IpAddr>().unwrap()
+            ])
+        );
+        assert!(parse_interfaces("lo").is_err());
+    }
+
+    #[test]
+    fn private_domain_ids_stay_in_range_and_differ() {
+        let a = private_domain_id(100);
+        let b = private_domain_id(100);
+        assert_ne!(a, b);
+        for id in [a, b] {
+            assert!((100..200).contains(&id), "{id}");
+        }
+        assert!(private_domain_id(500) <= MAX_DOMAIN_ID);
+    }
+
+    #[test]
+    fn building_outside_a_runtime_is_an_error_not_a_panic() {
+        let err = RosNode::builder("n")
+            .args(RosArgs::default())
+            .build()
+            .expect_err("no runtime");
+        assert!(matches!(err, GlueError::NoRuntime));
+    }
+}
