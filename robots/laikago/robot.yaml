@@ -21,6 +21,11 @@ servo:
   stiffness_nm_per_rad: 300.0
   damping_nm_s_per_rad: 8.0
   speed_limit_rad_s: 4.0
+  # Reflected rotor inertia of the geared motors (chosen; the usual 0.01 kg m^2 of MuJoCo
+  # models of Unitree legs): it also lets the stiff servos run at dt 1/120 s.
+  armature_kg_m2: 0.01
 collision_max_dist_m: 0.05
-# Physics steps per 60-Hz control tick that a simulator should use: the stiff 25-kg trot falls over at dt 1/60 s and is 20 % short at 1/120 s (README benchmark).
-physics_substeps: 4
+# Physics steps per 60-Hz control tick that a simulator should use: at dt 1/120 s the
+# reference trot walks within 10 % of its distance at 1/480 s, as MuJoCo does at 1/240 s
+# (legged_sim BENCHMARK.md); at 1/60 s it is 35 % short.
+physics_substeps: 2

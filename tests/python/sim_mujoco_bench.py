@@ -7,7 +7,8 @@ file that the bench writes:
 
     {"urdf": ".../morf.urdf", "base_link": "base_link", "control_hz": 60, "settle_ticks": 15,
      "base_z_m": 0.1037, "joints": ["l1_tc", ...], "initial_rad": [...], "targets_rad": [[...], ...],
-     "kp": [...], "kd": [...], "torque_nm": [...], "speed_rad_s": [...], "friction": 0.9,
+     "kp": [...], "kd": [...], "torque_nm": [...], "speed_rad_s": [...], "armature_kg_m2": [...],
+     "friction": 0.9,
      "feet": ["l1_foot", ...], "dts": [0.004166, 0.008333], "repeats": 5}
 
 and prints one JSON object: per physics dt, the best wall time of a whole episode (settle
@@ -49,7 +50,8 @@ def build(job, dt):
     for g in spec.geoms:
         g.friction = [job["friction"], 0.005, 0.0001]
         g.condim = 3
-    for name, kp, kd, tau in zip(job["joints"], job["kp"], job["kd"], job["torque_nm"]):
+    for name, kp, kd, tau, arm in zip(job["joints"], job["kp"], job["kd"], job["torque_nm"], job["armature_kg_m2"]):
+        spec.joint(name).armature = arm
         a = spec.add_actuator()
         a.name = name + "_servo"
         a.target = name

@@ -139,6 +139,7 @@ fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
         "kd": model.actuators.iter().map(|a| a.damping_nm_s_per_rad).collect::<Vec<_>>(),
         "torque_nm": model.actuators.iter().map(|a| a.torque_limit_nm).collect::<Vec<_>>(),
         "speed_rad_s": model.actuators.iter().map(|a| a.speed_limit_rad_s).collect::<Vec<_>>(),
+        "armature_kg_m2": model.actuators.iter().map(|a| a.armature_kg_m2).collect::<Vec<_>>(),
         "friction": settings.ground_friction,
         "leg_of_body": leg_of_body,
         "dts": [1.0 / 480.0, 1.0 / 240.0, 1.0 / 120.0],

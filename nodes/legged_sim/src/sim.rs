@@ -16,7 +16,7 @@ pub struct SimSettings {
     /// Control rate, Hz (paper: 60).
     pub control_hz: f64,
     /// Physics steps per control tick (2 at 60 Hz = dt 1/120 s). [`SimSettings::for_robot`]
-    /// takes the robot folder's recommendation (MORF, MORF-D, Alpha: 1; Laikago: 4; see the
+    /// takes the robot folder's recommendation (MORF, MORF-D, Alpha: 1; Laikago: 2; see the
     /// legged_sim README's benchmark).
     pub substeps: usize,
     /// rapier solver iterations (its substeps) per physics step (1 is enough for multibody joints).

@@ -500,10 +500,11 @@ pub(crate) fn build(
             .get_multibody_mut(multibody)
             .expect("multibody");
         for (k, &l) in joint_links.iter().enumerate() {
-            mb.link_mut(l)
-                .expect("link")
-                .joint
-                .apply_displacement(&[initial_rad[k] as f32]);
+            let link = mb.link_mut(l).expect("link");
+            link.joint.apply_displacement(&[initial_rad[k] as f32]);
+            // the servo's reflected rotor inertia, on the joint's generalized coordinate
+            let dof = link.assembly_id();
+            mb.armature_mut()[dof] = model.actuators[k].armature_kg_m2 as f32;
         }
         mb.forward_kinematics(&bodies, true);
         mb.update_rigid_bodies(&mut bodies, true);

@@ -57,6 +57,9 @@ pub struct ServoConfig {
     /// The joint target moves at most this fast (rad/s). Default: the no-load speed.
     #[serde(default)]
     pub speed_limit_rad_s: Option<f64>,
+    /// Reflected rotor inertia at the joint (armature), kg m^2. Default 0.
+    #[serde(default)]
+    pub armature_kg_m2: Option<f64>,
 }
 
 /// robot.yaml as written (before `extends` is followed).

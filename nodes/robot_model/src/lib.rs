@@ -39,6 +39,8 @@ pub struct JointActuator {
     pub stiffness_nm_per_rad: f64,
     /// Velocity gain, N m s/rad.
     pub damping_nm_s_per_rad: f64,
+    /// Reflected rotor inertia (armature), kg m^2.
+    pub armature_kg_m2: f64,
 }
 
 /// A loaded, validated robot folder.
@@ -240,6 +242,15 @@ fn build(path: &Path, file: RobotFile) -> Result<RobotModel, ModelError> {
             path,
             "servo.damping_nm_s_per_rad",
             format!("{} must be finite and >= 0", servo.damping_nm_s_per_rad),
+        ));
+    }
+    if let Some(a) = servo.armature_kg_m2
+        && !(a.is_finite() && a >= 0.0)
+    {
+        return Err(ModelError::invalid(
+            path,
+            "servo.armature_kg_m2",
+            format!("{a} must be finite and >= 0"),
         ));
     }
     for (field, v) in [
@@ -499,5 +510,6 @@ fn actuator(
         speed_limit_rad_s: servo.speed_limit_rad_s.unwrap_or(no_load).min(no_load),
         stiffness_nm_per_rad: servo.stiffness_nm_per_rad,
         damping_nm_s_per_rad: servo.damping_nm_s_per_rad,
+        armature_kg_m2: servo.armature_kg_m2.unwrap_or(0.0),
     })
 }
