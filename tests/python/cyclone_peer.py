@@ -392,22 +392,30 @@ def cmd_call(args, lib):
     guid = random.getrandbits(63) | 1
     for seq in range(1, args.count + 1):
         request = from_json(req_cls, json.loads(args.json), {"_rq_guid": guid, "_rq_seq": seq})
-        writer.write(request)
         deadline = time.monotonic() + args.timeout
+        # Discovery is not symmetric: our endpoints may have matched the server's before
+        # the server's reply writer matched our reply reader, and a volatile reply written
+        # before that match is lost. Re-send the same request (same sequence number) until
+        # it is answered; the services called here are idempotent.
+        next_send = 0.0
         answered = False
         while not answered:
-            if time.monotonic() > deadline:
+            now = time.monotonic()
+            if now > deadline:
                 sys.stderr.write(
                     "cyclone_peer: no reply from %s within %.1f s\n" % (args.service, args.timeout)
                 )
                 return 3
+            if now >= next_send:
+                writer.write(request)
+                next_send = now + args.resend_s
             for reply in reader.take(N=10):
-                if reply._rq_guid == guid and reply._rq_seq == seq:
+                if reply._rq_guid == guid and reply._rq_seq == seq and not answered:
                     emit({"response": to_json(reply), "seq": seq})
                     answered = True
-                else:
+                elif reply._rq_guid != guid:
                     sys.stderr.write(
-                        "cyclone_peer: reply for another request (guid %x seq %d)\n"
+                        "cyclone_peer: reply for another client (guid %x seq %d)\n"
                         % (reply._rq_guid, reply._rq_seq)
                     )
             time.sleep(0.001)
@@ -476,6 +484,7 @@ def main(argv):
     s.add_argument("type")
     s.add_argument("json")
     s.add_argument("--count", type=int, default=1)
+    s.add_argument("--resend-s", type=float, default=1.0, help="re-send an unanswered request after this many seconds")
 
     s = sp.add_parser("echo")
     s.add_argument("input")

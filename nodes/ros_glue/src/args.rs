@@ -119,10 +119,8 @@ impl RosArgs {
                 }
                 continue;
             }
-            let mut value_of = |flag: &str| {
-                it.next()
-                    .ok_or_else(|| bad(flag, "a value must follow"))
-            };
+            let mut value_of =
+                |flag: &str| it.next().ok_or_else(|| bad(flag, "a value must follow"));
             match arg.as_str() {
                 "--" => in_ros = false,
                 "--ros-args" => {}
@@ -229,7 +227,10 @@ mod tests {
     #[test]
     fn program_args_are_kept_around_ros_blocks() {
         let a = parse("prog --fast input.yaml --ros-args -p x:=1 -- --verbose").expect("parse");
-        assert_eq!(a.program_args, ["prog", "--fast", "input.yaml", "--verbose"]);
+        assert_eq!(
+            a.program_args,
+            ["prog", "--fast", "input.yaml", "--verbose"]
+        );
         assert_eq!(a.params.len(), 1);
     }
 
@@ -261,9 +262,15 @@ mod tests {
         assert_eq!(a.remaps_for("/robot/ctl", "ctl").len(), 1);
         assert_eq!(a.params[0].value, ParamValue::Bool(true));
         assert_eq!(a.params[1].node.as_deref(), Some("ctl"));
-        assert_eq!(a.params_files, [PathBuf::from("a.yaml"), PathBuf::from("b.yaml")]);
+        assert_eq!(
+            a.params_files,
+            [PathBuf::from("a.yaml"), PathBuf::from("b.yaml")]
+        );
         assert_eq!(a.log_level, Some(log::LevelFilter::Debug));
-        assert_eq!(a.logger_levels, [("rustdds".to_string(), log::LevelFilter::Warn)]);
+        assert_eq!(
+            a.logger_levels,
+            [("rustdds".to_string(), log::LevelFilter::Warn)]
+        );
         let o = a.param_overrides("/robot/other", "other");
         // a.yaml does not exist: the error names it.
         let err = o.expect_err("missing file");

@@ -74,6 +74,14 @@ pub enum GlueError {
         /// The node's fully qualified name.
         node: String,
     },
+    /// Files or `-p` gave parameters the node never declared (typos, wrong node key).
+    #[error("node {node} has no parameter(s) {}", .given.join(", "))]
+    UnusedParams {
+        /// The node's fully qualified name.
+        node: String,
+        /// Each unknown name with where it was given, e.g. `typo (from -p on the command line)`.
+        given: Vec<String>,
+    },
     /// A parameter was declared twice.
     #[error("parameter `{name}` is declared twice")]
     DuplicateParam {

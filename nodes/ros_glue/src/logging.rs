@@ -93,9 +93,10 @@ pub fn init_logging(default_level: Option<LevelFilter>, to_stderr: bool) {
         let stderr = to_stderr.then(|| {
             let mut b = env_logger::Builder::new();
             b.filter_level(default_level.unwrap_or(LevelFilter::Info));
-            // The DDS stack is chatty at info; keep it at warn unless asked for.
+            // The DDS stack warns about routine things on loopback (no multicast on `lo`,
+            // locator fallbacks): errors only, unless RUST_LOG asks for more.
             for t in DDS_TARGETS {
-                b.filter_module(t, LevelFilter::Warn);
+                b.filter_module(t, LevelFilter::Error);
             }
             if let Ok(spec) = std::env::var("RUST_LOG") {
                 b.parse_filters(&spec);

@@ -83,14 +83,9 @@ pub fn expand(name: &str, namespace: &str, node: &str) -> Result<String> {
     if name.is_empty() {
         return Err(bad(name, "empty name"));
     }
-    let substituted = name.replace("{node}", node).replace(
-        "{ns}",
-        if namespace == "/" {
-            ""
-        } else {
-            namespace
-        },
-    );
+    let substituted = name
+        .replace("{node}", node)
+        .replace("{ns}", if namespace == "/" { "" } else { namespace });
     if substituted.contains(['{', '}']) {
         return Err(bad(name, "unknown substitution (only {node} and {ns})"));
     }
@@ -152,7 +147,10 @@ mod tests {
     #[test]
     fn relative_private_and_absolute_names() {
         assert_eq!(expand("joint_states", "/", "ctl").unwrap(), "/joint_states");
-        assert_eq!(expand("joint_states", "/robot", "ctl").unwrap(), "/robot/joint_states");
+        assert_eq!(
+            expand("joint_states", "/robot", "ctl").unwrap(),
+            "/robot/joint_states"
+        );
         assert_eq!(expand("a/b", "/robot", "ctl").unwrap(), "/robot/a/b");
         assert_eq!(expand("/clock", "/robot", "ctl").unwrap(), "/clock");
         assert_eq!(expand("~/swap", "/robot", "pm").unwrap(), "/robot/pm/swap");
@@ -193,7 +191,10 @@ mod tests {
             resolve("~/swap", "/robot", "pm", &rules).unwrap(),
             "/robot/swap_policy"
         );
-        assert_eq!(resolve("imu", "/robot", "ctl", &rules).unwrap(), "/robot/imu");
+        assert_eq!(
+            resolve("imu", "/robot", "ctl", &rules).unwrap(),
+            "/robot/imu"
+        );
     }
 
     #[test]

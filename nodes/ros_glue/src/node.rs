@@ -135,13 +135,18 @@ impl NodeBuilder {
 
         let name = args.node_name.clone().unwrap_or(self.name);
         names::validate_node_name(&name)?;
-        let namespace = names::normalize_namespace(args.namespace.as_deref().unwrap_or(&self.namespace))?;
+        let namespace =
+            names::normalize_namespace(args.namespace.as_deref().unwrap_or(&self.namespace))?;
         let fqn = names::fully_qualified(&namespace, &name);
         let remaps = args.remaps_for(&fqn, &name);
         let params = Params::new(&fqn, args.param_overrides(&fqn, &name)?);
 
         let use_sim_time: bool = params
-            .declare("use_sim_time", false, "follow /clock (rosgraph_msgs/Clock) instead of the system clock")
+            .declare(
+                "use_sim_time",
+                false,
+                "follow /clock (rosgraph_msgs/Clock) instead of the system clock",
+            )
             .read_only()
             .get()?;
         let env_mapping = std::env::var(ENV_SERVICE_MAPPING)
@@ -172,7 +177,10 @@ impl NodeBuilder {
                     value: v.clone(),
                     reason,
                 })?;
-                v.split([',', ' ']).filter(|s| !s.is_empty()).map(str::to_string).collect()
+                v.split([',', ' '])
+                    .filter(|s| !s.is_empty())
+                    .map(str::to_string)
+                    .collect()
             }
             Err(_) => vec!["127.0.0.1".to_string()],
         };
@@ -229,11 +237,12 @@ impl NodeBuilder {
         let spinner = node
             .spinner()
             .map_err(|e| GlueError::dds(format!("spinner of {fqn}"), e))?;
-        tasks.push(runtime.spawn(async move {
+        // Not in `tasks`: the spinner stops by itself when the ros2-client Node is dropped.
+        runtime.spawn(async move {
             if let Err(e) = spinner.spin().await {
                 log::error!("ROS spinner stopped: {e}");
             }
-        }));
+        });
 
         let clock = if use_sim_time {
             let (clock, feed) = RosClock::simulated();
@@ -443,7 +452,11 @@ impl RosNode {
 
     /// A publisher of `M` on `topic` (resolved); pick `qos` from [`crate::qos`].
     /// `ros2 topic echo <topic>` shows what it sends.
-    pub fn publisher<M: RosMessage>(&mut self, topic: &str, qos: QosProfile) -> Result<Publisher<M>> {
+    pub fn publisher<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<M>> {
         let absolute = self.resolve(topic)?;
         let t = self
             .node
@@ -614,10 +627,22 @@ mod tests {
 
     #[test]
     fn service_mapping_names() {
-        assert_eq!(parse_service_mapping("Cyclone"), Some(ServiceMapping::Cyclone));
-        assert_eq!(parse_service_mapping("rmw_cyclonedds_cpp"), Some(ServiceMapping::Cyclone));
-        assert_eq!(parse_service_mapping("fastdds"), Some(ServiceMapping::Enhanced));
-        assert_eq!(parse_service_mapping("rmw_fastrtps_cpp"), Some(ServiceMapping::Enhanced));
+        assert_eq!(
+            parse_service_mapping("Cyclone"),
+            Some(ServiceMapping::Cyclone)
+        );
+        assert_eq!(
+            parse_service_mapping("rmw_cyclonedds_cpp"),
+            Some(ServiceMapping::Cyclone)
+        );
+        assert_eq!(
+            parse_service_mapping("fastdds"),
+            Some(ServiceMapping::Enhanced)
+        );
+        assert_eq!(
+            parse_service_mapping("rmw_fastrtps_cpp"),
+            Some(ServiceMapping::Enhanced)
+        );
         assert_eq!(parse_service_mapping("zenoh"), None);
     }
 

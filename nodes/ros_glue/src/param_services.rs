@@ -79,29 +79,33 @@ pub fn from_raw(raw: &raw::ParameterValue) -> Option<ParamValue> {
 
 fn describe(params: &Params, name: &str) -> raw::ParameterDescriptor {
     let d = params.descriptor(name);
-    let (floating_point_range, integer_range) = match d.as_ref().and_then(|d| d.range.map(|r| (d.param_type, r))) {
-        Some((ParamType::Integer, (lo, hi))) => (
-            vec![],
-            vec![raw::IntegerRange {
-                from_value: lo as i64,
-                to_value: hi as i64,
-                step: 0,
-            }],
-        ),
-        Some((_, (lo, hi))) => (
-            vec![raw::FloatingPointRange {
-                from_value: lo,
-                to_value: hi,
-                step: 0.0,
-            }],
-            vec![],
-        ),
-        None => (vec![], vec![]),
-    };
+    let (floating_point_range, integer_range) =
+        match d.as_ref().and_then(|d| d.range.map(|r| (d.param_type, r))) {
+            Some((ParamType::Integer, (lo, hi))) => (
+                vec![],
+                vec![raw::IntegerRange {
+                    from_value: lo as i64,
+                    to_value: hi as i64,
+                    step: 0,
+                }],
+            ),
+            Some((_, (lo, hi))) => (
+                vec![raw::FloatingPointRange {
+                    from_value: lo,
+                    to_value: hi,
+                    step: 0.0,
+                }],
+                vec![],
+            ),
+            None => (vec![], vec![]),
+        };
     raw::ParameterDescriptor {
         name: name.to_string(),
         r#type: d.as_ref().map(|d| d.param_type as u8).unwrap_or(0),
-        description: d.as_ref().map(|d| d.description.clone()).unwrap_or_default(),
+        description: d
+            .as_ref()
+            .map(|d| d.description.clone())
+            .unwrap_or_default(),
         additional_constraints: params
             .source(name)
             .map(|s| format!("value from {s}"))
@@ -191,7 +195,13 @@ pub(crate) fn start(
 ) -> Result<JoinHandle<()>> {
     let servers = Servers {
         get: server(node, mapping, fqn, "get_parameters", "GetParameters")?,
-        types: server(node, mapping, fqn, "get_parameter_types", "GetParameterTypes")?,
+        types: server(
+            node,
+            mapping,
+            fqn,
+            "get_parameter_types",
+            "GetParameterTypes",
+        )?,
         set: server(node, mapping, fqn, "set_parameters", "SetParameters")?,
         set_atomic: server(
             node,
@@ -201,7 +211,13 @@ pub(crate) fn start(
             "SetParametersAtomically",
         )?,
         list: server(node, mapping, fqn, "list_parameters", "ListParameters")?,
-        describe: server(node, mapping, fqn, "describe_parameters", "DescribeParameters")?,
+        describe: server(
+            node,
+            mapping,
+            fqn,
+            "describe_parameters",
+            "DescribeParameters",
+        )?,
     };
     let events_topic = context.get_parameter_events_topic();
     let events: Publisher<raw::ParameterEvent> = node

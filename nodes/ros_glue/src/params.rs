@@ -257,7 +257,11 @@ macro_rules! param_kind {
             fn from_value(value: &ParamValue) -> std::result::Result<Self, String> {
                 match value {
                     $p => $from,
-                    other => Err(format!("expected {}, got {}", ParamType::$pt, other.param_type())),
+                    other => Err(format!(
+                        "expected {}, got {}",
+                        ParamType::$pt,
+                        other.param_type()
+                    )),
                 }
             }
         }
@@ -336,7 +340,11 @@ pub fn parse_params_yaml(text: &str, path: &Path, node_fqn: &str) -> Result<Vec<
     let top = match doc {
         Yaml::Null => return Ok(vec![]),
         Yaml::Mapping(m) => m,
-        _ => return Err(bad("the top level must map node names to `ros__parameters`".into())),
+        _ => {
+            return Err(bad(
+                "the top level must map node names to `ros__parameters`".into(),
+            ));
+        }
     };
     let mut out = Vec::new();
     for (key, body) in top {
@@ -371,7 +379,9 @@ fn collect_node(
         if sub == "ros__parameters" {
             if node_pattern_matches(key, node_fqn) {
                 let params = value.as_mapping().ok_or_else(|| {
-                    bad(format!("`{key}: ros__parameters` must be a map of parameters"))
+                    bad(format!(
+                        "`{key}: ros__parameters` must be a map of parameters"
+                    ))
                 })?;
                 flatten(params, "", path, out)?;
             }
@@ -533,13 +543,15 @@ impl<T: ParamKind> Declare<'_, T> {
         let mut source = ParamSource::Default;
         check_value(&name, &value, &source, &descriptor, validator.as_ref())?;
         for o in inner.overrides.iter().filter(|o| o.name == name) {
-            let coerced = o.value.clone().coerce_to(T::TYPE).map_err(|given| {
-                GlueError::BadParam {
-                    name: name.clone(),
-                    source_: o.source.clone(),
-                    reason: format!("expected {}, got {} {given}", T::TYPE, given.param_type()),
-                }
-            })?;
+            let coerced =
+                o.value
+                    .clone()
+                    .coerce_to(T::TYPE)
+                    .map_err(|given| GlueError::BadParam {
+                        name: name.clone(),
+                        source_: o.source.clone(),
+                        reason: format!("expected {}, got {} {given}", T::TYPE, given.param_type()),
+                    })?;
             check_value(&name, &coerced, &o.source, &descriptor, validator.as_ref())?;
             value = coerced;
             source = o.source.clone();
@@ -649,28 +661,38 @@ impl Params {
     /// declaring every parameter (the node builder does, for its own ones, then the node).
     pub fn check_all_used(&self) -> Result<()> {
         let inner = self.lock();
-        match inner
+        let mut given: Vec<String> = Vec::new();
+        for o in inner
             .overrides
             .iter()
-            .find(|o| !inner.entries.contains_key(&o.name))
+            .filter(|o| !inner.entries.contains_key(&o.name))
         {
-            Some(o) => Err(GlueError::UndeclaredParam {
-                name: o.name.clone(),
-                source_: o.source.clone(),
+            let text = format!("`{}` (from {})", o.name, o.source);
+            if !given.contains(&text) {
+                given.push(text);
+            }
+        }
+        if given.is_empty() {
+            Ok(())
+        } else {
+            Err(GlueError::UnusedParams {
                 node: inner.node_fqn.clone(),
-            }),
-            None => Ok(()),
+                given,
+            })
         }
     }
 
     /// The current value of a declared parameter, typed.
     pub fn get<T: ParamKind>(&self, name: &str) -> Result<T> {
         let inner = self.lock();
-        let entry = inner.entries.get(name).ok_or_else(|| GlueError::UndeclaredParam {
-            name: name.to_string(),
-            source_: ParamSource::Runtime,
-            node: inner.node_fqn.clone(),
-        })?;
+        let entry = inner
+            .entries
+            .get(name)
+            .ok_or_else(|| GlueError::UndeclaredParam {
+                name: name.to_string(),
+                source_: ParamSource::Runtime,
+                node: inner.node_fqn.clone(),
+            })?;
         T::from_value(&entry.value).map_err(|reason| GlueError::BadParam {
             name: name.to_string(),
             source_: entry.source.clone(),
@@ -855,7 +877,13 @@ other:
         let names: Vec<_> = got.iter().map(|o| o.name.as_str()).collect();
         assert_eq!(
             names,
-            ["use_sim_time", "rate_hz", "gait.phi_rad", "gait.groups", "empty_list"]
+            [
+                "use_sim_time",
+                "rate_hz",
+                "gait.phi_rad",
+                "gait.groups",
+                "empty_list"
+            ]
         );
         assert_eq!(got[1].value, ParamValue::Integer(60));
         assert_eq!(
@@ -869,15 +897,21 @@ other:
         let err = file("/**:\n  not_ros_parameters: 3\n", "/n").expect_err("bad layout");
         assert!(err.to_string().contains("test.yaml"), "{err}");
         let err = file("/**:\n  ros__parameters:\n    x: [1, a]\n", "/n").expect_err("mixed list");
-        assert!(err.to_string().contains("`x`") && err.to_string().contains("test.yaml"), "{err}");
+        assert!(
+            err.to_string().contains("`x`") && err.to_string().contains("test.yaml"),
+            "{err}"
+        );
         let err = file("- a\n- b\n", "/n").expect_err("not a map");
         assert!(err.to_string().contains("test.yaml"), "{err}");
     }
 
     #[test]
     fn precedence_default_then_files_in_order_then_cli() {
-        let mut overrides = file("/**:\n  ros__parameters:\n    phi: 0.1\n    rate_hz: 50\n", "/n")
-            .expect("file 1");
+        let mut overrides = file(
+            "/**:\n  ros__parameters:\n    phi: 0.1\n    rate_hz: 50\n",
+            "/n",
+        )
+        .expect("file 1");
         overrides.extend(file("n:\n  ros__parameters:\n    phi: 0.2\n", "/n").expect("file 2"));
         overrides.push(ParamOverride {
             name: "phi".into(),
@@ -893,28 +927,42 @@ other:
         assert_eq!(rate, 50.0);
         let untouched: bool = params.declare("flag", true, "").get().expect("flag");
         assert!(untouched);
-        params.check_all_used().expect("all given parameters are declared");
+        params
+            .check_all_used()
+            .expect("all given parameters are declared");
     }
 
     #[test]
     fn wrong_type_and_undeclared_name_the_parameter_and_file() {
-        let overrides = file("/**:\n  ros__parameters:\n    rate_hz: fast\n    typo: 1\n", "/n")
-            .expect("parses");
+        let overrides = file(
+            "/**:\n  ros__parameters:\n    rate_hz: fast\n    typo: 1\n",
+            "/n",
+        )
+        .expect("parses");
         let params = Params::new("/n", overrides);
         let err = params
             .declare("rate_hz", 60.0, "Hz")
             .get()
             .expect_err("string for double");
         let text = err.to_string();
-        assert!(text.contains("rate_hz") && text.contains("test.yaml"), "{text}");
+        assert!(
+            text.contains("rate_hz") && text.contains("test.yaml"),
+            "{text}"
+        );
         let params = Params::new(
             "/n",
             file("/**:\n  ros__parameters:\n    typo: 1\n", "/n").expect("parses"),
         );
-        let _: f64 = params.declare("rate_hz", 60.0, "Hz").get().expect("default");
+        let _: f64 = params
+            .declare("rate_hz", 60.0, "Hz")
+            .get()
+            .expect("default");
         let err = params.check_all_used().expect_err("typo is not declared");
         let text = err.to_string();
-        assert!(text.contains("typo") && text.contains("test.yaml"), "{text}");
+        assert!(
+            text.contains("typo") && text.contains("test.yaml"),
+            "{text}"
+        );
     }
 
     #[test]
@@ -934,11 +982,21 @@ other:
         assert_eq!(kernels, 20);
         let mut changes = params.subscribe();
         assert!(params.set("phi_rad", ParamValue::Double(0.9)).is_err());
-        assert!(params.set("phi_rad", ParamValue::String("x".into())).is_err());
+        assert!(
+            params
+                .set("phi_rad", ParamValue::String("x".into()))
+                .is_err()
+        );
         assert!(params.set("kernels", ParamValue::Integer(3)).is_err());
         assert!(params.set("nope", ParamValue::Integer(3)).is_err());
-        assert_eq!(params.get::<f64>("phi_rad").expect("get"), 0.03, "unchanged");
-        params.set("phi_rad", ParamValue::Integer(0)).expect("integer for double");
+        assert_eq!(
+            params.get::<f64>("phi_rad").expect("get"),
+            0.03,
+            "unchanged"
+        );
+        params
+            .set("phi_rad", ParamValue::Integer(0))
+            .expect("integer for double");
         assert_eq!(
             changes.try_recv().expect("a change"),
             ParamChange {
@@ -951,7 +1009,11 @@ other:
             ("kernels".into(), ParamValue::Integer(1)),
         ]);
         assert!(atomic.is_err());
-        assert_eq!(params.get::<f64>("phi_rad").expect("get"), 0.0, "all or nothing");
+        assert_eq!(
+            params.get::<f64>("phi_rad").expect("get"),
+            0.0,
+            "all or nothing"
+        );
     }
 
     #[test]
@@ -964,7 +1026,10 @@ other:
                 source: ParamSource::CommandLine,
             }],
         );
-        let err = params.declare("port", 1u16, "").get().expect_err("negative");
+        let err = params
+            .declare("port", 1u16, "")
+            .get()
+            .expect_err("negative");
         assert!(err.to_string().contains("port"), "{err}");
     }
 
@@ -973,13 +1038,22 @@ other:
         assert_eq!(ParamValue::parse_cli("true"), Ok(ParamValue::Bool(true)));
         assert_eq!(ParamValue::parse_cli("3"), Ok(ParamValue::Integer(3)));
         assert_eq!(ParamValue::parse_cli("0.5"), Ok(ParamValue::Double(0.5)));
-        assert_eq!(ParamValue::parse_cli("abc"), Ok(ParamValue::String("abc".into())));
-        assert_eq!(ParamValue::parse_cli("'3'"), Ok(ParamValue::String("3".into())));
+        assert_eq!(
+            ParamValue::parse_cli("abc"),
+            Ok(ParamValue::String("abc".into()))
+        );
+        assert_eq!(
+            ParamValue::parse_cli("'3'"),
+            Ok(ParamValue::String("3".into()))
+        );
         assert_eq!(
             ParamValue::parse_cli("[1, 2.5]"),
             Ok(ParamValue::DoubleArray(vec![1.0, 2.5]))
         );
-        assert_eq!(ParamValue::parse_cli(""), Ok(ParamValue::String(String::new())));
+        assert_eq!(
+            ParamValue::parse_cli(""),
+            Ok(ParamValue::String(String::new()))
+        );
         assert!(ParamValue::parse_cli("{a: 1}").is_err());
     }
 }

@@ -58,7 +58,7 @@ fn trajectory() -> JointTrajectory {
 }
 
 /// Publishes `msg` every 50 ms until the peer prints a sample; returns it.
-fn publish_until_received<M: ros_glue::ros2_client::Message + Clone>(
+fn publish_until_received<M: cpg_rbf_msgs::RosMessage>(
     publisher: &ros_glue::ros2_client::Publisher<M>,
     msg: &M,
     peer: &mut Peer,
@@ -69,7 +69,10 @@ fn publish_until_received<M: ros_glue::ros2_client::Message + Clone>(
         if let Some(v) = peer.try_json(Duration::from_millis(50)) {
             return v["sample"].clone();
         }
-        assert!(Instant::now() < deadline, "Cyclone received nothing within {WAIT:?}");
+        assert!(
+            Instant::now() < deadline,
+            "Cyclone received nothing within {WAIT:?}"
+        );
     }
 }
 
@@ -87,7 +90,15 @@ async fn cyclone_receives_joint_states_and_trajectories_with_the_right_values() 
     // Relative names resolve in the node's namespace: /robot/joint_states.
     let mut sub_states = Peer::spawn(
         domain,
-        &["--reliability", "best_effort", "--depth", "5", "sub", "/robot/joint_states", "sensor_msgs/msg/JointState"],
+        &[
+            "--reliability",
+            "best_effort",
+            "--depth",
+            "5",
+            "sub",
+            "/robot/joint_states",
+            "sensor_msgs/msg/JointState",
+        ],
     );
     sub_states.wait_ready(WAIT);
     let got = publish_until_received(&states, &joint_state(), &mut sub_states);
@@ -105,7 +116,11 @@ async fn cyclone_receives_joint_states_and_trajectories_with_the_right_values() 
 
     let mut sub_cmd = Peer::spawn(
         domain,
-        &["sub", "/robot/joint_trajectory", "trajectory_msgs/msg/JointTrajectory"],
+        &[
+            "sub",
+            "/robot/joint_trajectory",
+            "trajectory_msgs/msg/JointTrajectory",
+        ],
     );
     sub_cmd.wait_ready(WAIT);
     let got = publish_until_received(&commands, &trajectory(), &mut sub_cmd);
@@ -132,10 +147,18 @@ async fn rust_receives_what_cyclone_publishes() {
     let mut peer = Peer::spawn(
         domain,
         &[
-            "--reliability", "best_effort", "--depth", "5",
-            "pub", "/joint_states", "sensor_msgs/msg/JointState",
+            "--reliability",
+            "best_effort",
+            "--depth",
+            "5",
+            "pub",
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
             r#"{"header": {"stamp": {"sec": 3, "nanosec": 4}, "frame_id": "f"}, "name": ["a", "b"], "position": [1.5, -2.5]}"#,
-            "--count", "400", "--rate", "20",
+            "--count",
+            "400",
+            "--rate",
+            "20",
         ],
     );
     peer.wait_ready(WAIT);
@@ -189,7 +212,14 @@ async fn cyclone_client_calls_a_rust_service_the_rmw_cyclonedds_way() {
         let request = json!({ "name": name }).to_string();
         let mut peer = Peer::spawn(
             domain,
-            &["call", "/policy_manager/swap_policy", "cpg_rbf_msgs/srv/SwapPolicy", &request, "--count", "2"],
+            &[
+                "call",
+                "/policy_manager/swap_policy",
+                "cpg_rbf_msgs/srv/SwapPolicy",
+                &request,
+                "--count",
+                "2",
+            ],
         );
         peer.wait_ready(WAIT);
         for seq in 1..=2 {
@@ -198,7 +228,10 @@ async fn cyclone_client_calls_a_rust_service_the_rmw_cyclonedds_way() {
             let expect = answer(name);
             assert_eq!(reply["response"]["success"], json!(want), "{reply}");
             assert_eq!(reply["response"]["message"], json!(expect.message));
-            assert_eq!(reply["response"]["active_policy"], json!(expect.active_policy));
+            assert_eq!(
+                reply["response"]["active_policy"],
+                json!(expect.active_policy)
+            );
         }
         peer.wait_success(WAIT);
     }
@@ -213,7 +246,17 @@ async fn cyclone_clock_drives_the_node_sim_time() {
     assert_eq!(n.clock().try_now(), None, "no time before the first /clock");
     let mut peer = Peer::spawn(
         domain,
-        &["clock", "--start-s", "100", "--step-s", "0.01", "--rate", "100", "--count", "6000"],
+        &[
+            "clock",
+            "--start-s",
+            "100",
+            "--step-s",
+            "0.01",
+            "--rate",
+            "100",
+            "--count",
+            "6000",
+        ],
     );
     peer.wait_ready(WAIT);
     let first = n
@@ -262,11 +305,21 @@ async fn ros2_param_services_work_for_a_cyclone_client() {
     // ros2 param list /tunable
     let mut peer = Peer::spawn(
         domain,
-        &["call", "/tunable/list_parameters", "rcl_interfaces/srv/ListParameters", "{}"],
+        &[
+            "call",
+            "/tunable/list_parameters",
+            "rcl_interfaces/srv/ListParameters",
+            "{}",
+        ],
     );
     peer.wait_ready(WAIT);
     let names = peer.next_json(WAIT)["response"]["result"]["names"].clone();
-    for want in ["phi_rad", "use_sim_time", "service_mapping", "dds_interfaces"] {
+    for want in [
+        "phi_rad",
+        "use_sim_time",
+        "service_mapping",
+        "dds_interfaces",
+    ] {
         assert!(
             names.as_array().is_some_and(|a| a.contains(&json!(want))),
             "{want} listed in {names}"
@@ -276,7 +329,12 @@ async fn ros2_param_services_work_for_a_cyclone_client() {
     // ros2 param set /tunable phi_rad 0.05 -> accepted
     let mut peer = Peer::spawn(
         domain,
-        &["call", "/tunable/set_parameters", "rcl_interfaces/srv/SetParameters", &set_param_request("phi_rad", 3, json!(0.05))],
+        &[
+            "call",
+            "/tunable/set_parameters",
+            "rcl_interfaces/srv/SetParameters",
+            &set_param_request("phi_rad", 3, json!(0.05)),
+        ],
     );
     peer.wait_ready(WAIT);
     let results = peer.next_json(WAIT)["response"]["results"].clone();
@@ -295,7 +353,12 @@ async fn ros2_param_services_work_for_a_cyclone_client() {
     ] {
         let mut peer = Peer::spawn(
             domain,
-            &["call", "/tunable/set_parameters", "rcl_interfaces/srv/SetParameters", &set_param_request(name, ptype, value)],
+            &[
+                "call",
+                "/tunable/set_parameters",
+                "rcl_interfaces/srv/SetParameters",
+                &set_param_request(name, ptype, value),
+            ],
         );
         peer.wait_ready(WAIT);
         let result = peer.next_json(WAIT)["response"]["results"][0].clone();
@@ -310,18 +373,32 @@ async fn ros2_param_services_work_for_a_cyclone_client() {
     // ros2 param get /tunable phi_rad
     let mut peer = Peer::spawn(
         domain,
-        &["call", "/tunable/get_parameters", "rcl_interfaces/srv/GetParameters", r#"{"names": ["phi_rad", "nope"]}"#],
+        &[
+            "call",
+            "/tunable/get_parameters",
+            "rcl_interfaces/srv/GetParameters",
+            r#"{"names": ["phi_rad", "nope"]}"#,
+        ],
     );
     peer.wait_ready(WAIT);
     let values = peer.next_json(WAIT)["response"]["values"].clone();
     assert_eq!(values[0]["type"], json!(3));
     assert_eq!(values[0]["double_value"], json!(0.05));
-    assert_eq!(values[1]["type"], json!(0), "unknown parameters are NOT_SET");
+    assert_eq!(
+        values[1]["type"],
+        json!(0),
+        "unknown parameters are NOT_SET"
+    );
 
     // ros2 param describe /tunable phi_rad
     let mut peer = Peer::spawn(
         domain,
-        &["call", "/tunable/describe_parameters", "rcl_interfaces/srv/DescribeParameters", r#"{"names": ["phi_rad"]}"#],
+        &[
+            "call",
+            "/tunable/describe_parameters",
+            "rcl_interfaces/srv/DescribeParameters",
+            r#"{"names": ["phi_rad"]}"#,
+        ],
     );
     peer.wait_ready(WAIT);
     let d = peer.next_json(WAIT)["response"]["descriptors"][0].clone();

@@ -130,7 +130,12 @@ impl Peer {
     /// Waits for `{"ready": true}`.
     pub fn wait_ready(&mut self, timeout: Duration) {
         let v = self.next_json(timeout);
-        assert_eq!(v["ready"], Value::Bool(true), "{}: expected ready, got {v}", self.what);
+        assert_eq!(
+            v["ready"],
+            Value::Bool(true),
+            "{}: expected ready, got {v}",
+            self.what
+        );
     }
 
     /// Waits for the process to exit 0.
@@ -138,13 +143,23 @@ impl Peer {
         let deadline = Instant::now() + timeout;
         loop {
             if let Some(status) = self.child.try_wait().expect("wait") {
-                let err = self.stderr.recv_timeout(Duration::from_secs(2)).unwrap_or_default();
-                assert!(status.success(), "{} exited {status}; stderr:\n{err}", self.what);
+                let err = self
+                    .stderr
+                    .recv_timeout(Duration::from_secs(2))
+                    .unwrap_or_default();
+                assert!(
+                    status.success(),
+                    "{} exited {status}; stderr:\n{err}",
+                    self.what
+                );
                 return;
             }
             if Instant::now() > deadline {
                 let err = self.stderr_text();
-                panic!("{} still running after {timeout:?}; stderr:\n{err}", self.what);
+                panic!(
+                    "{} still running after {timeout:?}; stderr:\n{err}",
+                    self.what
+                );
             }
             std::thread::sleep(Duration::from_millis(20));
         }

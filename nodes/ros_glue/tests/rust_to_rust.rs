@@ -1,0 +1,249 @@
+//! Two glue nodes (two DDS participants) over real DDS on loopback, on a private domain:
+//! topics with each QoS profile, remaps, services with both service mappings, parameters
+//! from files and the command line.
+
+mod common;
+
+use std::{io::Write, time::Duration};
+
+use common::{WAIT, node};
+use cpg_rbf_msgs::{
+    msg::Policy,
+    srv::{SwapPolicy, SwapPolicyRequest, SwapPolicyResponse},
+    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+};
+use futures::StreamExt;
+use ros_glue::{GlueError, RosArgs, RosNode, private_domain_id, qos, ros2_client::Subscription};
+
+const DOMAIN_BASE: u16 = 0;
+
+async fn first<M: cpg_rbf_msgs::RosMessage>(sub: &Subscription<M>) -> M {
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    tokio::time::timeout(WAIT, stream.next())
+        .await
+        .expect("a sample in time")
+        .expect("stream open")
+        .expect("sample decodes")
+        .0
+}
+
+fn trajectory(tag: f64) -> JointTrajectory {
+    JointTrajectory {
+        joint_names: vec!["TC1".into(), "CF1".into()],
+        points: vec![JointTrajectoryPoint {
+            positions: vec![tag, -tag],
+            ..Default::default()
+        }],
+        ..Default::default()
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn reliable_topic_carries_a_joint_trajectory() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut a = node("controller", domain, &[]);
+    let mut b = node("sim_bridge", domain, &[]);
+    let publisher = a
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let sub = b
+        .subscription::<JointTrajectory>("/joint_trajectory", qos::COMMAND)
+        .expect("subscription");
+    a.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("matched");
+    publisher.publish(trajectory(0.25)).expect("publish");
+    assert_eq!(first(&sub).await, trajectory(0.25));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn latched_policy_reaches_a_late_subscriber() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut manager = node("policy_manager", domain, &[]);
+    let publisher = manager
+        .publisher::<Policy>("active_policy", qos::LATCHED)
+        .expect("publisher");
+    let policy = Policy {
+        name: "morf_indirect".into(),
+        encoding: Policy::ENCODING_INDIRECT.into(),
+        weights: vec![0.5; 60],
+        ..Default::default()
+    };
+    publisher
+        .publish(policy.clone())
+        .expect("publish before anyone listens");
+    // A subscriber that starts later still gets the last policy (transient local).
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let mut controller = node("controller", domain, &[]);
+    let sub = controller
+        .subscription::<Policy>("active_policy", qos::LATCHED)
+        .expect("subscription");
+    assert_eq!(first(&sub).await, policy);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn remap_moves_a_topic() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut a = node(
+        "controller",
+        domain,
+        &["-r", "__ns:=/robot", "-r", "joint_trajectory:=/sim/cmd"],
+    );
+    assert_eq!(a.resolve("joint_trajectory").expect("resolve"), "/sim/cmd");
+    assert_eq!(
+        a.resolve("~/state").expect("resolve"),
+        "/robot/controller/state"
+    );
+    let mut b = node("listener", domain, &[]);
+    let publisher = a
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let sub = b
+        .subscription::<JointTrajectory>("/sim/cmd", qos::COMMAND)
+        .expect("subscription");
+    a.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("matched on the remapped name");
+    publisher.publish(trajectory(1.0)).expect("publish");
+    assert_eq!(first(&sub).await, trajectory(1.0));
+}
+
+async fn swap_round_trip(mapping: &str) {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut server_node = node(
+        "policy_manager",
+        domain,
+        &["-p", &format!("service_mapping:={mapping}")],
+    );
+    let mut client_node = node(
+        "cli",
+        domain,
+        &["-p", &format!("service_mapping:={mapping}")],
+    );
+    assert_eq!(server_node.service_mapping(), client_node.service_mapping());
+    let server = server_node
+        .server::<SwapPolicy>("~/swap_policy")
+        .expect("server");
+    let serving = tokio::spawn(async move {
+        let requests = server.receive_request_stream();
+        futures::pin_mut!(requests);
+        while let Some(Ok((id, req))) = requests.next().await {
+            let reply = SwapPolicyResponse {
+                success: req.name == "morf_indirect",
+                message: format!("asked for {}", req.name),
+                active_policy: "morf_indirect".into(),
+            };
+            server.async_send_response(id, reply).await.expect("reply");
+        }
+    });
+    let client = client_node
+        .client::<SwapPolicy>("/policy_manager/swap_policy")
+        .expect("client");
+    client_node
+        .wait_for_service(&client, WAIT)
+        .await
+        .expect("service found");
+    for (name, ok) in [("morf_indirect", true), ("bogus", false)] {
+        let reply = tokio::time::timeout(
+            WAIT,
+            client.async_call_service(SwapPolicyRequest { name: name.into() }),
+        )
+        .await
+        .expect("reply in time")
+        .expect("call succeeds");
+        assert_eq!(reply.success, ok, "{mapping}: {reply:?}");
+        assert_eq!(reply.message, format!("asked for {name}"));
+    }
+    serving.abort();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn service_round_trip_with_the_cyclone_mapping() {
+    swap_round_trip("cyclone").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn service_round_trip_with_the_fast_dds_mapping() {
+    swap_round_trip("fastdds").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn params_files_and_cli_set_parameters_with_precedence() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let common = dir.path().join("common.yaml");
+    let specific = dir.path().join("controller.yaml");
+    std::fs::File::create(&common)
+        .and_then(|mut f| {
+            f.write_all(
+                b"/**:\n  ros__parameters:\n    rate_hz: 50\n    gait:\n      phi_rad: 0.02\n",
+            )
+        })
+        .expect("write");
+    std::fs::File::create(&specific)
+        .and_then(|mut f| f.write_all(b"/robot/controller:\n  ros__parameters:\n    gait:\n      phi_rad: 0.04\n    joints: [TC1, CF1]\n"))
+        .expect("write");
+    let domain = private_domain_id(DOMAIN_BASE);
+    let n = node(
+        "controller",
+        domain,
+        &[
+            "-r",
+            "__ns:=/robot",
+            "--params-file",
+            common.to_str().expect("utf8"),
+            "--params-file",
+            specific.to_str().expect("utf8"),
+            "-p",
+            "rate_hz:=60",
+        ],
+    );
+    let p = n.params();
+    let rate: f64 = p.declare("rate_hz", 30.0, "Hz").get().expect("rate");
+    let phi: f64 = p.declare("gait.phi_rad", 0.01, "rad").get().expect("phi");
+    let joints: Vec<String> = p.declare("joints", vec![], "names").get().expect("joints");
+    let kernels: u32 = p.declare("kernels", 20u32, "count").get().expect("default");
+    p.check_all_used().expect("all used");
+    assert_eq!((rate, phi, kernels), (60.0, 0.04, 20));
+    assert_eq!(joints, ["TC1", "CF1"]);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_parameter_values_are_errors_naming_parameter_and_source() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let n = node(
+        "controller",
+        domain,
+        &["-p", "rate_hz:=fast", "-p", "typo:=1"],
+    );
+    let err = n
+        .params()
+        .declare("rate_hz", 60.0, "Hz")
+        .get()
+        .expect_err("string for a double");
+    assert!(
+        matches!(&err, GlueError::BadParam { name, .. } if name == "rate_hz"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("-p on the command line"), "{err}");
+    let err = n.params().check_all_used().expect_err("typo");
+    assert!(
+        matches!(&err, GlueError::UnusedParams { given, .. } if given.len() == 2),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .contains("`typo` (from -p on the command line)"),
+        "{err}"
+    );
+
+    // A malformed command line is refused before any DDS entity exists.
+    let err = RosArgs::parse(["x", "--ros-args", "-p", "novalue"]).expect_err("no :=");
+    assert!(err.to_string().contains("novalue"), "{err}");
+    let err = RosNode::builder("9bad")
+        .args(RosArgs::default())
+        .domain_id(domain)
+        .build()
+        .expect_err("invalid node name");
+    assert!(matches!(err, GlueError::BadName { .. }), "{err}");
+}
