@@ -148,7 +148,8 @@ pub struct Sensors {
     pub foot_in_contact: Vec<bool>,
     /// Foot point position, world frame, m.
     pub foot_position_m: Vec<[f64; 3]>,
-    /// Foot point velocity, world frame, m/s.
+    /// Velocity of the foot's material point at the bottom of its sphere (where it touches
+    /// the ground), world frame, m/s: what slips when the foot slips, zero when it rolls.
     pub foot_velocity_m_s: Vec<[f64; 3]>,
     /// The body (base link and what is welded to it) touches the ground.
     pub body_ground_contact: bool,
@@ -611,7 +612,10 @@ impl Simulation {
             );
             let world = rb.position().transform_point(local);
             out.foot_position_m[i] = [world.x as f64, world.y as f64, world.z as f64];
-            let v = rb.velocity_at_point(world);
+            // Velocity of the foot's material point at the ground (the bottom of its sphere):
+            // a foot rolling without slipping has none, though its centre moves.
+            let bottom = world - Vector::new(0.0, 0.0, foot.radius_m as f32);
+            let v = rb.velocity_at_point(bottom);
             out.foot_velocity_m_s[i] = [v.x as f64, v.y as f64, v.z as f64];
             out.foot_in_contact[i] = foot.colliders.iter().any(|&c| touching(c));
         }

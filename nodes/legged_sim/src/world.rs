@@ -65,6 +65,9 @@ pub(crate) struct FootSite {
     pub local: Vector3<f64>,
     /// Colliders whose ground contact counts as foot contact.
     pub colliders: Vec<ColliderHandle>,
+    /// Radius of the foot link's sphere (0 without one), m: the ground contact point is
+    /// this far below the foot point.
+    pub radius_m: f64,
 }
 
 /// The physics state of a robot and its ground. Cloning it is how an episode is reset.
@@ -522,10 +525,23 @@ pub(crate) fn build(
                 .flat_map(|(m, _)| colliders_of_link[*m].iter().copied())
                 .collect();
         }
+        let radius_m = model
+            .urdf
+            .links
+            .iter()
+            .find(|l| &l.name == foot)
+            .and_then(|l| {
+                l.collision.iter().find_map(|c| match c.geometry {
+                    urdf_rs::Geometry::Sphere { radius } => Some(radius),
+                    _ => None,
+                })
+            })
+            .unwrap_or(0.0);
         feet.push(FootSite {
             body: handles[b],
             local: link_in_body[li].translation.vector,
             colliders: cs,
+            radius_m,
         });
     }
     let state = PhysicsState {
