@@ -95,6 +95,17 @@ enum Command {
         #[arg(long)]
         fig8: Vec<String>,
     },
+    /// Copy the best converged policy of each experiment (the repeat with the highest final
+    /// evaluation) to <out>/<experiment>.yaml, for the nodes and new users.
+    ExportPolicies {
+        #[arg(long, default_value = "runs")]
+        runs: PathBuf,
+        #[arg(long, default_value = "config/policies")]
+        out: PathBuf,
+        /// Only these experiments (default: all).
+        #[arg(long)]
+        experiment: Vec<String>,
+    },
     /// Write a policy's joint trajectories, CPG outputs and RBF activations as CSV and plots.
     Trajectories {
         /// Policy file; without it, a fresh random policy (the paper's initial policy).
@@ -226,6 +237,46 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&out.result)?);
             for f in out.plots {
                 eprintln!("  wrote {}", f.display());
+            }
+            Ok(())
+        }
+        Command::ExportPolicies {
+            runs,
+            out,
+            experiment,
+        } => {
+            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+            let all = pibb_training::results::read_runs(&runs)?;
+            for e in all
+                .iter()
+                .filter(|e| experiment.is_empty() || experiment.contains(&e.experiment.name))
+            {
+                let best = e
+                    .runs
+                    .iter()
+                    .filter_map(|r| r.final_evaluation.as_ref().map(|f| (r, f)))
+                    .max_by(|a, b| a.1.mean_return.total_cmp(&b.1.mean_return));
+                let Some((run, fin)) = best else {
+                    println!("{}: no finished run, skipped", e.experiment.name);
+                    continue;
+                };
+                let mut policy = cpg_rbf::Policy::load(run.dir.join("latest_policy.yaml"))?;
+                policy.provenance.return_value = Some(fin.mean_return);
+                policy.provenance.note = Some(format!(
+                    "best of {} repeats by final evaluation ({} episodes, mean velocity {:.3} m/s); cpg-rbf export-policies",
+                    e.runs.len(),
+                    fin.episodes.len(),
+                    fin.mean_velocity_m_s
+                ));
+                let path = out.join(format!("{}.yaml", e.experiment.name));
+                policy.save(&path)?;
+                println!(
+                    "{}: seed {} return {:.3} -> {}",
+                    e.experiment.name,
+                    run.seed,
+                    fin.mean_return,
+                    path.display()
+                );
             }
             Ok(())
         }

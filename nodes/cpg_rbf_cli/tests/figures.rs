@@ -17,26 +17,68 @@ fn figures_and_table_from_two_short_runs() {
     )
     .unwrap();
     let runs = dir.path().join("runs");
-    let out = cli().args(["train", "--quiet", "--runs"]).arg(&runs).arg(&exp).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli()
+        .args(["train", "--quiet", "--runs"])
+        .arg(&runs)
+        .arg(&exp)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let figs = dir.path().join("figs");
-    let out = cli().args(["figures", "--runs"]).arg(&runs).arg("--out").arg(&figs).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli()
+        .args(["figures", "--runs"])
+        .arg(&runs)
+        .arg("--out")
+        .arg(&figs)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ["fig6_learning_curves", "fig7_sub_returns", "fig8_fig_test"] {
         for ext in ["png", "svg"] {
             let p = figs.join(format!("{f}.{ext}"));
-            assert!(std::fs::metadata(&p).map(|m| m.len() > 1000).unwrap_or(false), "{} missing or empty", p.display());
+            assert!(
+                std::fs::metadata(&p)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{} missing or empty",
+                p.display()
+            );
         }
     }
     let table = std::fs::read_to_string(figs.join("results.md")).unwrap();
     assert!(table.contains("### morf"), "{table}");
-    let row = table.lines().find(|l| l.starts_with("| s-indirect (fig_test)")).expect("a row for the experiment");
-    assert!(row.contains("| 2 (2) | 4 |"), "2 runs, both finished, 4 iterations: {row}");
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("| s-indirect (fig_test)"))
+        .expect("a row for the experiment");
+    assert!(
+        row.contains("| 2 (2) | 4 |"),
+        "2 runs, both finished, 4 iterations: {row}"
+    );
 
     let policy = runs.join("fig_test/seed_3/latest_policy.yaml");
     let plot = dir.path().join("ep");
-    let out = cli().arg("episode").arg(&policy).arg("--plot").arg(&plot).args(["--duration-s", "1"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli()
+        .arg("episode")
+        .arg(&policy)
+        .arg("--plot")
+        .arg(&plot)
+        .args(["--duration-s", "1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(json["distance_m"].as_f64().unwrap().is_finite());
     assert_eq!(json["robot"], "morf");
@@ -46,8 +88,15 @@ fn figures_and_table_from_two_short_runs() {
 #[test]
 fn figures_without_runs_says_what_to_do() {
     let dir = tempfile::tempdir().unwrap();
-    let out = cli().args(["figures", "--runs"]).arg(dir.path()).output().unwrap();
+    let out = cli()
+        .args(["figures", "--runs"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("no runs found") && err.contains("cpg-rbf train"), "{err}");
+    assert!(
+        err.contains("no runs found") && err.contains("cpg-rbf train"),
+        "{err}"
+    );
 }
