@@ -612,6 +612,68 @@ impl RosNode {
             })
     }
 
+    /// Serves service `S` on `service` (resolved) with `handler`, on a task that lives as
+    /// long as the node: every request gets `handler`'s response. For handlers that need
+    /// other state of the node, create the [`Server`] with [`RosNode::server`] instead and
+    /// poll it in the node's own loop.
+    pub fn serve<S, F>(&mut self, service: &str, mut handler: F) -> Result<()>
+    where
+        S: RosService,
+        F: FnMut(S::Request) -> S::Response + Send + 'static,
+    {
+        let server = self.server::<S>(service)?;
+        let absolute = self.resolve(service)?;
+        let task = tokio::spawn(async move {
+            let requests = server.receive_request_stream();
+            futures::pin_mut!(requests);
+            while let Some(request) = requests.next().await {
+                match request {
+                    Ok((id, req)) => {
+                        if let Err(e) = server.async_send_response(id, handler(req)).await {
+                            log::warn!("{absolute}: cannot send the reply: {e:?}");
+                        }
+                    }
+                    Err(e) => log::warn!("{absolute}: bad request: {e:?}"),
+                }
+            }
+        });
+        self.tasks.push(task);
+        Ok(())
+    }
+
+    /// Subscribes to `M` on `topic` and forwards every sample into a bounded channel (an
+    /// `Unpin` receiver that is easy to `select!` on). When the channel is full the oldest
+    /// pending samples are kept and new ones dropped, with a warning; samples that fail to
+    /// decode are dropped with a warning.
+    pub fn subscribe_channel<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+        capacity: usize,
+    ) -> Result<tokio::sync::mpsc::Receiver<M>> {
+        let sub = self.subscription::<M>(topic, qos)?;
+        let absolute = self.resolve(topic)?;
+        let (tx, rx) = tokio::sync::mpsc::channel(capacity.max(1));
+        let task = tokio::spawn(async move {
+            let stream = sub.async_stream();
+            futures::pin_mut!(stream);
+            while let Some(item) = stream.next().await {
+                match item {
+                    Ok((msg, _)) => match tx.try_send(msg) {
+                        Ok(()) => {}
+                        Err(tokio::sync::mpsc::error::TrySendError::Full(_)) => {
+                            log::warn!("{absolute}: receiver is behind, sample dropped");
+                        }
+                        Err(tokio::sync::mpsc::error::TrySendError::Closed(_)) => break,
+                    },
+                    Err(e) => log::warn!("{absolute}: undecodable sample dropped: {e:?}"),
+                }
+            }
+        });
+        self.tasks.push(task);
+        Ok(rx)
+    }
+
     /// Keeps a background task alive as long as the node (aborted when it is dropped).
     pub fn attach_task(&mut self, task: JoinHandle<()>) {
         self.tasks.push(task);

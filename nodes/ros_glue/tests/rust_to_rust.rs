@@ -247,3 +247,50 @@ async fn bad_parameter_values_are_errors_naming_parameter_and_source() {
         .expect_err("invalid node name");
     assert!(matches!(err, GlueError::BadName { .. }), "{err}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn serve_and_subscribe_channel_helpers() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut server_node = node("policy_manager", domain, &[]);
+    let mut client_node = node("controller", domain, &[]);
+    server_node
+        .serve::<SwapPolicy, _>("~/swap_policy", |req| SwapPolicyResponse {
+            success: true,
+            message: String::new(),
+            active_policy: req.name,
+        })
+        .expect("serve");
+    let client = client_node
+        .client::<SwapPolicy>("/policy_manager/swap_policy")
+        .expect("client");
+    client_node
+        .wait_for_service(&client, WAIT)
+        .await
+        .expect("found");
+    let reply = tokio::time::timeout(
+        WAIT,
+        client.async_call_service(SwapPolicyRequest {
+            name: "morf_d".into(),
+        }),
+    )
+    .await
+    .expect("in time")
+    .expect("reply");
+    assert_eq!(reply.active_policy, "morf_d");
+
+    let publisher = server_node
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let mut rx = client_node
+        .subscribe_channel::<JointTrajectory>("joint_trajectory", qos::COMMAND, 4)
+        .expect("channel");
+    server_node
+        .wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("matched");
+    publisher.publish(trajectory(0.5)).expect("publish");
+    let got = tokio::time::timeout(WAIT, rx.recv())
+        .await
+        .expect("in time");
+    assert_eq!(got, Some(trajectory(0.5)));
+}
