@@ -98,6 +98,10 @@ pub fn init_logging(default_level: Option<LevelFilter>, to_stderr: bool) {
             for t in DDS_TARGETS {
                 b.filter_module(t, LevelFilter::Error);
             }
+            // Routine on a loopback-only participant (`lo` has no multicast) and at
+            // shutdown (entities outliving the participant's event loop by a moment).
+            b.filter_module("rustdds::network::udp_listener", LevelFilter::Off);
+            b.filter_module("rustdds::dds::pubsub", LevelFilter::Off);
             if let Ok(spec) = std::env::var("RUST_LOG") {
                 b.parse_filters(&spec);
             }
