@@ -23,7 +23,7 @@ float64 alpha
 float64 phi_rad
 # CPG/controller update rate the policy was trained at, in Hz (paper: 60).
 float64 rate_hz
-# Number of RBF kernels H (paper: 20); 0 for "cpg_only".
+# Number of RBF kernels H (paper: 20); kept but unused by "cpg_only".
 uint32 rbf_kernels
 # Common RBF variance sigma^2 (dimensionless, in CPG-output units squared; paper: 0.04).
 float64 rbf_variance

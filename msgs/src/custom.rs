@@ -60,7 +60,7 @@ pub mod msg {
             pub phi_rad: f64,
             /// Update rate the policy was trained at, in Hz (paper 60).
             pub rate_hz: f64,
-            /// Number of RBF kernels H (paper 20); 0 for `cpg_only`.
+            /// Number of RBF kernels H (paper 20); kept but unused by `cpg_only`.
             pub rbf_kernels: u32,
             /// Common RBF variance sigma^2 (CPG-output units squared; paper 0.04).
             pub rbf_variance: f64,
@@ -315,7 +315,7 @@ pub mod srv {
             pub distance_m: f64,
             /// Instability term (dimensionless).
             pub instability: f64,
-            /// Collision term (dimensionless, 1 = legs never too close).
+            /// Collision term (dimensionless, 0..1; 1 = legs touching or closer than max_dist).
             pub collision: f64,
             /// Slippage: fraction of contact time a foot slid (0..1).
             pub slippage: f64,
@@ -329,7 +329,7 @@ pub mod srv {
             pub sim_time_s: f64,
             /// Wall-clock time taken, in s.
             pub wall_time_s: f64,
-            /// Why the episode ended (`duration`, `fell`, `error` ...).
+            /// Why the episode ended (`completed`, `flipped`, `non_finite`, or `error`).
             pub termination: String,
         }
     }

@@ -274,21 +274,13 @@ impl Policy {
                 ),
             ));
         }
-        if f.robot.trim().is_empty() {
-            return Err(bad("robot".into(), "is empty".into()));
-        }
         f.network.validate()?;
         let per_joint = params_per_joint(f.controller, &f.network);
-        if f.weights.is_empty() {
-            return Err(bad("weights".into(), "has no groups".into()));
-        }
-        let roles: Vec<String> = f.weights[0].keys().cloned().collect();
-        if roles.is_empty() {
-            return Err(bad(
-                format!("weights.{}", f.weights.keys()[0]),
-                "has no joints".into(),
-            ));
-        }
+        let roles: Vec<String> = f
+            .weights
+            .first()
+            .map(|(_, j)| j.keys().cloned().collect())
+            .unwrap_or_default();
         let mut params = Vec::with_capacity(f.weights.len() * roles.len() * per_joint);
         for (group, joints) in &f.weights {
             let group_roles: Vec<&String> = joints.keys().collect();
@@ -299,14 +291,13 @@ impl Policy {
                 ));
             }
             for (role, w) in joints {
-                let field = format!("weights.{group}.{role}");
                 if w.len() != per_joint {
                     let what = match f.controller {
                         Controller::CpgRbf => format!("rbf_kernels = {per_joint} weights"),
                         Controller::CpgOnly => "2 values (gain, offset_rad)".to_string(),
                     };
                     return Err(bad(
-                        field,
+                        format!("weights.{group}.{role}"),
                         format!(
                             "has {} values, {} controller needs {what}",
                             w.len(),
@@ -314,30 +305,98 @@ impl Policy {
                         ),
                     ));
                 }
-                if let Some(i) = w.iter().position(|v| !v.is_finite()) {
-                    return Err(bad(
-                        format!("{field}[{i}]"),
-                        format!("{} is not a finite number", w[i]),
-                    ));
-                }
                 params.extend_from_slice(w);
             }
         }
-        if let Some(r) = f.provenance.return_value.filter(|r| !r.is_finite()) {
+        Policy::from_parts(
+            f.robot,
+            f.controller,
+            f.encoding,
+            f.network,
+            f.weights.keys().cloned().collect(),
+            roles,
+            params,
+            f.provenance,
+        )
+    }
+
+    /// Assembles a policy from its parts (e.g. a ROS message), checking everything: a
+    /// non-empty robot, valid network settings, unique non-empty group and role names,
+    /// `groups x roles x per-joint` parameters, all finite. Errors name the field
+    /// (`weights.<group>.<role>[k]` for a bad number).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_parts(
+        robot: String,
+        controller: Controller,
+        encoding: Encoding,
+        network: NetworkSettings,
+        groups: Vec<String>,
+        roles: Vec<String>,
+        params: Vec<f64>,
+        provenance: Provenance,
+    ) -> Result<Policy, CoreError> {
+        let bad = |field: String, reason: String| CoreError::InvalidPolicy { field, reason };
+        if robot.trim().is_empty() {
+            return Err(bad("robot".into(), "is empty".into()));
+        }
+        network.validate()?;
+        let unique = |names: &[String]| {
+            names
+                .iter()
+                .enumerate()
+                .all(|(i, n)| !n.is_empty() && !names[..i].contains(n))
+        };
+        if groups.is_empty() || !unique(&groups) {
+            return Err(bad(
+                "weights".into(),
+                format!("groups {groups:?} must be non-empty and unique"),
+            ));
+        }
+        if roles.is_empty() || !unique(&roles) {
+            return Err(bad(
+                format!("weights.{}", groups[0]),
+                format!("joints {roles:?} must be non-empty and unique"),
+            ));
+        }
+        let per_joint = params_per_joint(controller, &network);
+        let expected = groups.len() * roles.len() * per_joint;
+        if params.len() != expected {
+            return Err(bad(
+                "weights".into(),
+                format!(
+                    "{} values, {} groups x {} joints x {per_joint} need {expected}",
+                    params.len(),
+                    groups.len(),
+                    roles.len()
+                ),
+            ));
+        }
+        if let Some(i) = params.iter().position(|v| !v.is_finite()) {
+            let (g, r, k) = (
+                i / (roles.len() * per_joint),
+                (i / per_joint) % roles.len(),
+                i % per_joint,
+            );
+            return Err(bad(
+                format!("weights.{}.{}[{k}]", groups[g], roles[r]),
+                format!("{} is not a finite number", params[i]),
+            ));
+        }
+        if let Some(r) = provenance.return_value.filter(|r| !r.is_finite()) {
             return Err(bad(
                 "provenance.return".into(),
                 format!("{r} is not a finite number"),
             ));
         }
         Ok(Policy {
-            robot: f.robot,
-            controller: f.controller,
-            encoding: f.encoding,
-            network: f.network,
-            groups: f.weights.keys().cloned().collect(),
+            robot,
+            controller,
+            encoding,
+            network,
+            groups,
             roles,
             params,
-            provenance: f.provenance,
+            provenance,
         })
     }
 

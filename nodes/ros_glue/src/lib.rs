@@ -32,6 +32,7 @@
 
 pub mod args;
 pub mod clock;
+pub mod convert;
 mod error;
 pub mod logging;
 pub mod names;

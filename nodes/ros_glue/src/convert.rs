@@ -1,0 +1,154 @@
+//! Between the core's types and the suite's messages: a [`Policy`] travels as
+//! `cpg_rbf_msgs/msg/Policy` (policy_manager -> controller, trainer -> sim_bridge).
+//! Converting a message back validates it exactly as a policy file is validated.
+
+use cpg_rbf::policy::Provenance;
+use cpg_rbf::{Controller, CoreError, Encoding, NetworkSettings, Policy};
+use cpg_rbf_msgs::msg;
+
+/// The message for library policy `name`.
+pub fn policy_to_msg(name: &str, p: &Policy) -> msg::Policy {
+    msg::Policy {
+        name: name.to_string(),
+        robot: p.robot.clone(),
+        controller: p.controller.as_str().to_string(),
+        encoding: p.encoding.as_str().to_string(),
+        alpha: p.network.alpha,
+        phi_rad: p.network.phi_rad,
+        rate_hz: p.network.rate_hz,
+        rbf_kernels: p.network.rbf_kernels as u32,
+        rbf_variance: p.network.rbf_variance,
+        groups: p.groups.clone(),
+        joint_roles: p.roles.clone(),
+        weights: p.params().to_vec(),
+        seed: p.provenance.seed.unwrap_or(0),
+        iteration: p.provenance.iteration.unwrap_or(0).min(u64::from(u32::MAX)) as u32,
+        return_value: p.provenance.return_value.unwrap_or(0.0),
+    }
+}
+
+/// The policy a message carries, and its name; a typed error naming the bad field
+/// otherwise (unknown controller or encoding, wrong weight count, NaN, bad settings).
+pub fn policy_from_msg(m: &msg::Policy) -> Result<(String, Policy), CoreError> {
+    let controller: Controller = m.controller.parse()?;
+    let encoding: Encoding = m.encoding.parse()?;
+    let network = NetworkSettings {
+        alpha: m.alpha,
+        phi_rad: m.phi_rad,
+        rate_hz: m.rate_hz,
+        rbf_kernels: m.rbf_kernels as usize,
+        rbf_variance: m.rbf_variance,
+    };
+    let provenance = Provenance {
+        seed: Some(m.seed),
+        iteration: Some(u64::from(m.iteration)),
+        return_value: Some(m.return_value),
+        experiment: None,
+        note: Some(format!("received as {}", m.name)),
+    };
+    let policy = Policy::from_parts(
+        m.robot.clone(),
+        controller,
+        encoding,
+        network,
+        m.groups.clone(),
+        m.joint_roles.clone(),
+        m.weights.clone(),
+        provenance,
+    )?;
+    Ok((m.name.clone(), policy))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cpg_rbf::robot::{Gait, JointSpec, LegPosition, LegSpec, RobotSpec, Side};
+
+    fn quadruped() -> RobotSpec {
+        let legs = [
+            ("LF", Side::Left, LegPosition::Front, 0),
+            ("RF", Side::Right, LegPosition::Front, 0),
+            ("LH", Side::Left, LegPosition::Hind, 1),
+            ("RH", Side::Right, LegPosition::Hind, 1),
+        ]
+        .into_iter()
+        .map(|(n, side, position, k)| LegSpec {
+            name: n.into(),
+            side,
+            position,
+            joints: ["hip", "thigh", "calf"]
+                .iter()
+                .map(|j| JointSpec {
+                    name: format!("{n}_{j}"),
+                    lower_rad: -1.0,
+                    upper_rad: 1.0,
+                    initial_rad: 0.0,
+                })
+                .collect(),
+            phase_offset: Gait::Trot.phase_offset(side, k),
+            broken_pose_rad: None,
+        })
+        .collect();
+        RobotSpec {
+            name: "quad".into(),
+            joint_roles: vec!["hip".into(), "thigh".into(), "calf".into()],
+            left_mirror_signs: vec![-1.0, 1.0, 1.0],
+            legs,
+        }
+    }
+
+    #[test]
+    fn a_policy_survives_the_message() {
+        let spec = quadruped();
+        let mut p = Policy::random(
+            &spec,
+            Controller::CpgRbf,
+            Encoding::SemiIndirect,
+            NetworkSettings::default(),
+            0.03,
+            5,
+        );
+        p.provenance.iteration = Some(17);
+        p.provenance.return_value = Some(1.25);
+        let m = policy_to_msg("quad_semi", &p);
+        assert_eq!(m.weights.len(), 2 * 3 * 20);
+        let (name, back) = policy_from_msg(&m).unwrap();
+        assert_eq!(name, "quad_semi");
+        assert_eq!(back.params(), p.params());
+        assert_eq!(
+            (back.controller, back.encoding, back.network),
+            (p.controller, p.encoding, p.network)
+        );
+        assert_eq!((&back.groups, &back.roles), (&p.groups, &p.roles));
+        back.layout_on(&spec).unwrap();
+    }
+
+    #[test]
+    fn bad_messages_name_the_field() {
+        let spec = quadruped();
+        let p = Policy::initial(
+            &spec,
+            Controller::CpgRbf,
+            Encoding::Indirect,
+            NetworkSettings::default(),
+        );
+        let good = policy_to_msg("x", &p);
+        let err = |edit: &dyn Fn(&mut msg::Policy)| {
+            let mut m = good.clone();
+            edit(&mut m);
+            policy_from_msg(&m).unwrap_err().to_string()
+        };
+        assert!(err(&|m| m.weights[7] = f64::NAN).contains("weights.all.hip[7]"));
+        assert!(
+            err(&|m| {
+                m.weights.pop();
+            })
+            .contains("59 values")
+        );
+        assert!(err(&|m| m.encoding = "mixed".into()).contains("unknown encoding"));
+        assert!(err(&|m| m.controller = "".into()).contains("unknown controller"));
+        assert!(err(&|m| m.rbf_variance = 0.0).contains("network.rbf_variance"));
+        assert!(err(&|m| m.robot = " ".into()).contains("robot"));
+        assert!(err(&|m| m.groups.push("all".into())).contains("unique"));
+    }
+}
