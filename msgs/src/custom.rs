@@ -299,6 +299,9 @@ pub mod srv {
             pub seed: u64,
             /// Episode length in simulated seconds (paper 5).
             pub duration_s: f64,
+            /// Episode, physics and CPG pre-run settings as YAML (`legged_sim::RolloutSettings`);
+            /// parts left out take the server's defaults.
+            pub settings_yaml: String,
         }
     }
 
@@ -321,8 +324,10 @@ pub mod srv {
             pub slippage: f64,
             /// Fraction of the episode the body touched the ground (0..1).
             pub body_contact: f64,
-            /// Cost of transport P / (m g v), dimensionless.
+            /// Cost of transport P / (m g v), dimensionless; NaN when the robot did not move forward.
             pub cost_of_transport: f64,
+            /// Mean mechanical power, in W.
+            pub mean_power_w: f64,
             /// Return (paper eq. 5, dimensionless).
             pub return_value: f64,
             /// Simulated time run, in s.

@@ -233,6 +233,55 @@ impl EpisodeRunner {
     }
 }
 
+/// Everything besides the policy and seed that decides a rollout's result: what a remote
+/// episode server (sim_bridge's `run_episode`) needs to reproduce an in-process rollout.
+/// Parts left out of the YAML take the defaults (`sim`: the robot's recommended settings).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RolloutSettings {
+    pub episode: EpisodeSettings,
+    pub sim: Option<SimSettings>,
+    pub prerun: crate::gait::Prerun,
+}
+
+impl RolloutSettings {
+    /// Parses the YAML form (empty text = all defaults) and validates it.
+    pub fn from_yaml(text: &str) -> Result<RolloutSettings, SimError> {
+        let s: RolloutSettings = if text.trim().is_empty() {
+            RolloutSettings::default()
+        } else {
+            serde_yaml::from_str(text).map_err(|e| SimError::InvalidSetting {
+                field: "settings_yaml".into(),
+                reason: e.to_string(),
+            })?
+        };
+        s.episode.validate()?;
+        if let Some(sim) = &s.sim {
+            sim.validate()?;
+        }
+        Ok(s)
+    }
+
+    pub fn to_yaml(&self) -> String {
+        serde_yaml::to_string(self).expect("settings serialise")
+    }
+
+    /// Runs one episode of `policy` on a fresh simulation of `model`.
+    pub fn run(
+        &self,
+        model: &RobotModel,
+        policy: &cpg_rbf::Policy,
+        seed: u64,
+    ) -> Result<EpisodeResult, SimError> {
+        let sim_settings = self
+            .sim
+            .clone()
+            .unwrap_or_else(|| SimSettings::for_robot(model));
+        let mut controller = crate::gait::NetworkController::new(model, policy, self.prerun)?;
+        run_episode(model, &sim_settings, &self.episode, &mut controller, seed)
+    }
+}
+
 /// Builds a simulation and runs one episode.
 pub fn run_episode(
     model: &RobotModel,

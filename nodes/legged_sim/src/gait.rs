@@ -20,7 +20,8 @@ pub const REFERENCE_GAIT_FILE: &str = "reference_gait.yaml";
 /// How the CPG is pre-run before an episode so that it is on its limit cycle at a random
 /// phase: `base + uniform(1..=spread)` updates, drawn from the episode seed (authors: 300
 /// and 300). `spread = 0` gives exactly `base` updates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Prerun {
     pub base: usize,
     pub spread: usize,

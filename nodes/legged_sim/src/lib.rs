@@ -24,7 +24,8 @@ pub mod sim;
 mod world;
 
 pub use episode::{
-    Controller, EpisodeResult, EpisodeRunner, EpisodeSettings, run_episode, run_parallel,
+    Controller, EpisodeResult, EpisodeRunner, EpisodeSettings, RolloutSettings, run_episode,
+    run_parallel,
 };
 pub use error::SimError;
 pub use robot_model::{self, RobotModel};

@@ -3,8 +3,10 @@
 //! Converting a message back validates it exactly as a policy file is validated.
 
 use cpg_rbf::policy::Provenance;
-use cpg_rbf::{Controller, CoreError, Encoding, NetworkSettings, Policy};
-use cpg_rbf_msgs::msg;
+use cpg_rbf::{
+    Controller, CoreError, Encoding, EpisodeScore, NetworkSettings, Policy, Termination,
+};
+use cpg_rbf_msgs::{msg, srv};
 
 /// The message for library policy `name`.
 pub fn policy_to_msg(name: &str, p: &Policy) -> msg::Policy {
@@ -57,6 +59,79 @@ pub fn policy_from_msg(m: &msg::Policy) -> Result<(String, Policy), CoreError> {
         provenance,
     )?;
     Ok((m.name.clone(), policy))
+}
+
+/// The name a termination travels under in RunEpisode responses.
+pub fn termination_name(t: &Termination) -> &'static str {
+    match t {
+        Termination::Completed => "completed",
+        Termination::Flipped { .. } => "flipped",
+        Termination::NonFinite { .. } => "non_finite",
+    }
+}
+
+/// A successful RunEpisode response for an episode's score.
+pub fn episode_response(
+    score: &EpisodeScore,
+    sim_time_s: f64,
+    wall_time_s: f64,
+) -> srv::RunEpisodeResponse {
+    srv::RunEpisodeResponse {
+        success: true,
+        message: String::new(),
+        distance_m: score.distance_m,
+        instability: score.instability,
+        collision: score.collision,
+        slippage: score.slippage,
+        body_contact: score.body_contact,
+        cost_of_transport: score.cost_of_transport.unwrap_or(f64::NAN),
+        mean_power_w: score.mean_power_w,
+        return_value: score.return_value,
+        sim_time_s,
+        wall_time_s,
+        termination: termination_name(&score.termination).to_string(),
+    }
+}
+
+/// The score (and simulated seconds) a RunEpisode response carries; `Err` with the
+/// server's message for a failed call or an unknown termination.
+pub fn episode_from_response(r: &srv::RunEpisodeResponse) -> Result<(EpisodeScore, f64), String> {
+    if !r.success {
+        return Err(format!("episode failed: {}", r.message));
+    }
+    let termination = match r.termination.as_str() {
+        "completed" => Termination::Completed,
+        "flipped" => Termination::Flipped {
+            time_s: r.sim_time_s,
+        },
+        "non_finite" => Termination::NonFinite {
+            time_s: r.sim_time_s,
+        },
+        other => return Err(format!("unknown termination {other:?}")),
+    };
+    let velocity_m_s = if r.sim_time_s > 0.0 {
+        r.distance_m / r.sim_time_s
+    } else {
+        0.0
+    };
+    Ok((
+        EpisodeScore {
+            distance_m: r.distance_m,
+            velocity_m_s,
+            instability: r.instability,
+            collision: r.collision,
+            slippage: r.slippage,
+            body_contact: r.body_contact,
+            cost_of_transport: r
+                .cost_of_transport
+                .is_finite()
+                .then_some(r.cost_of_transport),
+            mean_power_w: r.mean_power_w,
+            return_value: r.return_value,
+            termination,
+        },
+        r.sim_time_s,
+    ))
 }
 
 #[cfg(test)]
@@ -121,6 +196,30 @@ mod tests {
         );
         assert_eq!((&back.groups, &back.roles), (&p.groups, &p.roles));
         back.layout_on(&spec).unwrap();
+    }
+
+    #[test]
+    fn an_episode_score_survives_the_response() {
+        let score = EpisodeScore {
+            distance_m: 0.5,
+            velocity_m_s: 0.1,
+            instability: 0.2,
+            collision: 0.01,
+            slippage: 0.6,
+            body_contact: 0.0,
+            cost_of_transport: None,
+            mean_power_w: 3.0,
+            return_value: 0.7,
+            termination: Termination::Flipped { time_s: 5.0 },
+        };
+        let (back, sim_s) = episode_from_response(&episode_response(&score, 5.0, 0.1)).unwrap();
+        assert_eq!((back, sim_s), (score, 5.0));
+        let failed = srv::RunEpisodeResponse {
+            success: false,
+            message: "no".into(),
+            ..Default::default()
+        };
+        assert!(episode_from_response(&failed).unwrap_err().contains("no"));
     }
 
     #[test]
