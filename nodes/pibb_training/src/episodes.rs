@@ -2,9 +2,10 @@
 //! its in-process implementation on rapier, with one simulation per rollout slot reused
 //! across iterations and the slots run in parallel.
 
+use cpg_rbf::EpisodeScore;
 use cpg_rbf::Policy;
 use legged_sim::gait::NetworkController;
-use legged_sim::{EpisodeResult, EpisodeRunner, EpisodeSettings, SimSettings, Simulation};
+use legged_sim::{EpisodeRunner, EpisodeSettings, SimSettings, Simulation};
 use rayon::prelude::*;
 use robot_model::RobotModel;
 
@@ -19,10 +20,19 @@ pub struct EpisodeJob {
     pub seed: u64,
 }
 
-/// Anything that runs batches of episodes: in-process here, over DDS (the trainer node's
-/// RunEpisode service) elsewhere. Results come back in job order.
+/// What the trainer needs back from a rollout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rollout {
+    pub score: EpisodeScore,
+    /// Counted simulated time, s.
+    pub sim_time_s: f64,
+}
+
+/// Anything that runs batches of episodes: in-process ([`LocalBackend`]), or over DDS
+/// (the pibb_trainer node calling sim_bridge's RunEpisode service with the experiment's
+/// `legged_sim::RolloutSettings`). Results come back in job order.
 pub trait EpisodeBackend {
-    fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<EpisodeResult>, TrainError>;
+    fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError>;
 }
 
 struct Slot {
@@ -98,7 +108,7 @@ impl LocalBackend {
 }
 
 impl EpisodeBackend for LocalBackend {
-    fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<EpisodeResult>, TrainError> {
+    fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError> {
         self.ensure_slots(jobs.len())?;
         let model = &self.model;
         let prerun = self.prerun.to_sim();
@@ -109,7 +119,11 @@ impl EpisodeBackend for LocalBackend {
                 .zip(jobs.par_iter())
                 .map(|(slot, job)| {
                     let mut controller = NetworkController::new(model, &job.policy, prerun)?;
-                    Ok(slot.runner.run(&mut slot.sim, &mut controller, job.seed))
+                    let r = slot.runner.run(&mut slot.sim, &mut controller, job.seed);
+                    Ok(Rollout {
+                        score: r.score,
+                        sim_time_s: r.sim_time_s,
+                    })
                 })
                 .collect()
         })

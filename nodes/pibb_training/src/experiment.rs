@@ -233,6 +233,15 @@ impl Experiment {
             .unwrap_or_else(|| SimSettings::for_robot(robot))
     }
 
+    /// The settings a rollout of this experiment runs with (for a remote episode server).
+    pub fn rollout_settings(&self, robot: &RobotModel) -> legged_sim::RolloutSettings {
+        legged_sim::RolloutSettings {
+            episode: self.episode.clone(),
+            sim: Some(self.sim_settings(robot)),
+            prerun: self.prerun.to_sim(),
+        }
+    }
+
     pub fn load_robot(&self) -> Result<RobotModel, TrainError> {
         Ok(RobotModel::load_by_name(&self.robot)?)
     }

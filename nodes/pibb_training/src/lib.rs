@@ -14,7 +14,7 @@ pub mod experiment;
 pub mod results;
 pub mod run;
 
-pub use episodes::{EpisodeBackend, EpisodeJob, LocalBackend};
+pub use episodes::{EpisodeBackend, EpisodeJob, LocalBackend, Rollout};
 pub use error::TrainError;
 pub use experiment::{Experiment, InitialPolicy, Prerun};
 pub use run::{

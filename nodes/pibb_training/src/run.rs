@@ -22,10 +22,9 @@ use std::time::Instant;
 use cpg_rbf::pibb::{PiBb, derive_seed};
 use cpg_rbf::policy::write_atomically;
 use cpg_rbf::{EpisodeScore, Policy};
-use legged_sim::EpisodeResult;
 use serde::{Deserialize, Serialize};
 
-use crate::episodes::{EpisodeBackend, EpisodeJob};
+use crate::episodes::{EpisodeBackend, EpisodeJob, Rollout};
 use crate::error::TrainError;
 use crate::experiment::Experiment;
 
@@ -187,7 +186,7 @@ fn fmt_opt(v: f64) -> String {
 /// One log row.
 fn log_row(
     it: u64,
-    rollouts: &[EpisodeResult],
+    rollouts: &[Rollout],
     policy_return: Option<f64>,
     variance: f64,
     ck: &Checkpoint,

@@ -44,7 +44,7 @@ fn a_reused_simulation_gives_the_same_bits_as_a_fresh_one() {
     let mut used = backend(&robot, 1);
     used.run_batch(&[job(&robot, 1), job(&robot, 2)]).unwrap();
     let again = used.run_batch(std::slice::from_ref(&target)).unwrap();
-    assert_eq!(fresh[0].deterministic_part(), again[0].deterministic_part());
+    assert_eq!(fresh[0], again[0]);
 }
 
 #[test]
@@ -57,18 +57,41 @@ fn results_do_not_depend_on_the_thread_count() {
         let jobs: Vec<EpisodeJob> = (0..5 + batch % 2)
             .map(|s| job(&robot, 10 * batch + s))
             .collect();
-        let one: Vec<_> = b1
-            .run_batch(&jobs)
-            .unwrap()
-            .iter()
-            .map(|r| r.deterministic_part())
-            .collect();
-        let two: Vec<_> = b2
-            .run_batch(&jobs)
-            .unwrap()
-            .iter()
-            .map(|r| r.deterministic_part())
-            .collect();
+        let one: Vec<_> = b1.run_batch(&jobs).unwrap().iter().cloned().collect();
+        let two: Vec<_> = b2.run_batch(&jobs).unwrap().iter().cloned().collect();
         assert_eq!(one, two, "batch {batch}");
     }
+}
+
+#[test]
+fn a_rollout_from_its_settings_equals_the_local_backends() {
+    //! What a remote episode server computes (legged_sim::RolloutSettings::run, after a
+    //! YAML round trip of the experiment's settings) must equal the in-process rollout.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("e.yaml");
+    std::fs::write(
+        &path,
+        "name: e\nrobot: morf\ncontroller: cpg_rbf\nencoding: indirect\niterations: 1\nrepeats: 1\nseed: 1\n\
+         episode: { duration_s: 1.0, settle_s: 0.1, reward: { body_contact_weight: 2.0 } }\n",
+    )
+    .unwrap();
+    let exp = pibb_training::Experiment::load(&path).unwrap();
+    let robot = exp.load_robot().unwrap();
+    let mut local = LocalBackend::new(
+        robot.clone(),
+        exp.sim_settings(&robot),
+        exp.episode.clone(),
+        exp.prerun.clone(),
+        1,
+    )
+    .unwrap();
+    let j = job(&robot, 21);
+    let here = local.run_batch(std::slice::from_ref(&j)).unwrap().remove(0);
+    let yaml = exp.rollout_settings(&robot).to_yaml();
+    let remote = legged_sim::RolloutSettings::from_yaml(&yaml)
+        .unwrap()
+        .run(&robot, &j.policy, j.seed)
+        .unwrap();
+    assert_eq!(here.score, remote.score);
+    assert_eq!(here.sim_time_s, remote.sim_time_s);
 }
