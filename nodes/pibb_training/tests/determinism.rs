@@ -57,8 +57,8 @@ fn results_do_not_depend_on_the_thread_count() {
         let jobs: Vec<EpisodeJob> = (0..5 + batch % 2)
             .map(|s| job(&robot, 10 * batch + s))
             .collect();
-        let one: Vec<_> = b1.run_batch(&jobs).unwrap().iter().cloned().collect();
-        let two: Vec<_> = b2.run_batch(&jobs).unwrap().iter().cloned().collect();
+        let one: Vec<_> = b1.run_batch(&jobs).unwrap();
+        let two: Vec<_> = b2.run_batch(&jobs).unwrap();
         assert_eq!(one, two, "batch {batch}");
     }
 }
