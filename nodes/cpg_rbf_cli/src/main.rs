@@ -194,6 +194,7 @@ fn run(cli: Cli) -> Result<()> {
                     pibb_training::ProgressMode::Auto
                 },
                 stop_after,
+                observer: None,
             };
             for path in experiments {
                 let mut exp = pibb_training::Experiment::load(&path)?;

@@ -38,13 +38,43 @@ pub enum ProgressMode {
     Quiet,
 }
 
-#[derive(Debug, Clone)]
+/// What a finished iteration reports to an observer (e.g. the trainer node's feedback).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationEvent {
+    pub experiment: String,
+    pub seed: u64,
+    /// Iterations done (1-based).
+    pub iteration: u64,
+    pub total: u64,
+    pub mean_return: f64,
+    /// Best rollout return of the run so far.
+    pub best_return: f64,
+    /// The exploration variance the iteration sampled with.
+    pub exploration_variance: f64,
+}
+
+/// Called after every committed iteration.
+pub type Observer = std::sync::Arc<dyn Fn(&IterationEvent) + Send + Sync>;
+
+#[derive(Clone)]
 pub struct RunOptions {
     /// Where experiment folders go (default `runs/`).
     pub runs_dir: PathBuf,
     pub progress: ProgressMode,
     /// Stop (as if killed) after this many iterations of this invocation; for tests.
     pub stop_after: Option<u64>,
+    pub observer: Option<Observer>,
+}
+
+impl std::fmt::Debug for RunOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunOptions")
+            .field("runs_dir", &self.runs_dir)
+            .field("progress", &self.progress)
+            .field("stop_after", &self.stop_after)
+            .field("observer", &self.observer.is_some())
+            .finish()
+    }
 }
 
 impl Default for RunOptions {
@@ -53,6 +83,7 @@ impl Default for RunOptions {
             runs_dir: PathBuf::from("runs"),
             progress: ProgressMode::Auto,
             stop_after: None,
+            observer: None,
         }
     }
 }
@@ -488,6 +519,20 @@ pub fn train_repeat(
         )?;
         this_invocation += 1;
         progress.iteration(&label, done, total, stats.mean_return, stats.best_return);
+        if let Some(observe) = &opts.observer {
+            observe(&IterationEvent {
+                experiment: exp.name.clone(),
+                seed,
+                iteration: done,
+                total,
+                mean_return: stats.mean_return,
+                best_return: ck
+                    .best
+                    .as_ref()
+                    .map_or(stats.best_return, |b| b.return_value),
+                exploration_variance: variance,
+            });
+        }
     }
     progress.finish();
 
