@@ -18,7 +18,8 @@ pub use episodes::{EpisodeBackend, EpisodeJob, LocalBackend, Rollout};
 pub use error::TrainError;
 pub use experiment::{Experiment, InitialPolicy, Prerun};
 pub use run::{
-    Checkpoint, FinalEvaluation, ProgressMode, RunOptions, RunSummary, run_dir, train_repeat,
+    Checkpoint, FinalEvaluation, IterationEvent, Observer, ProgressMode, RunOptions, RunSummary,
+    run_dir, train_repeat,
 };
 
 /// Trains every repeat of `exp` in turn on `threads` threads (0 = all cores).
@@ -35,7 +36,17 @@ pub fn train(
         exp.prerun.clone(),
         threads,
     )?;
+    train_with(exp, &mut backend, &robot, opts)
+}
+
+/// Trains every repeat of `exp` in turn with any episode backend.
+pub fn train_with(
+    exp: &Experiment,
+    backend: &mut dyn EpisodeBackend,
+    robot: &robot_model::RobotModel,
+    opts: &RunOptions,
+) -> Result<Vec<RunSummary>, TrainError> {
     (0..exp.repeats)
-        .map(|r| train_repeat(exp, &mut backend, &robot, exp.repeat_seed(r), opts))
+        .map(|r| train_repeat(exp, backend, robot, exp.repeat_seed(r), opts))
         .collect()
 }
