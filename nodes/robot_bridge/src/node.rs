@@ -214,14 +214,14 @@ impl<S: RosService> ServiceCall<S> {
 }
 
 /// Serves `S` on `service` (resolved) from a task that forwards each request into the
-/// returned channel and sends back what the receiver replies (in request order). For
-/// handlers that live in a node's loop or need `spawn_blocking`.
+/// returned channel and sends back what the receiver replies (replies may be sent in any
+/// order). For handlers that live in a node's loop or need `spawn_blocking`.
 pub fn service_channel<S: RosService>(
     node: &mut RosNode,
     service: &str,
 ) -> Result<mpsc::Receiver<ServiceCall<S>>, BridgeError> {
     use futures::StreamExt;
-    let server = node.server::<S>(service)?;
+    let server = Arc::new(node.server::<S>(service)?);
     let absolute = node.resolve(service)?;
     let (tx, rx) = mpsc::channel::<ServiceCall<S>>(16);
     let task = tokio::spawn(async move {
@@ -241,10 +241,16 @@ pub fn service_channel<S: RosService>(
                     {
                         break;
                     }
-                    let Ok(response) = reply_rx.await else { break };
-                    if let Err(e) = server.async_send_response(id, response).await {
-                        log::warn!("{absolute}: cannot send the reply: {e:?}");
-                    }
+                    // Each reply on its own task: a slow handler (an episode) does not hold
+                    // up the next request.
+                    let server = Arc::clone(&server);
+                    let absolute = absolute.clone();
+                    tokio::spawn(async move {
+                        let Ok(response) = reply_rx.await else { return };
+                        if let Err(e) = server.async_send_response(id, response).await {
+                            log::warn!("{absolute}: cannot send the reply: {e:?}");
+                        }
+                    });
                 }
                 Err(e) => log::warn!("{absolute}: bad request: {e:?}"),
             }

@@ -1,1 +1,256 @@
-//! The sim_bridge node: the rapier simulation of a robot folder behind the robot_bridge interface
+//! The sim_bridge node: the rapier simulation of a robot folder (legged_sim) behind the
+//! robot_bridge interface, so that a controller cannot tell it from hardware_bridge.
+//!
+//! Started bare (`sim_bridge`) it runs MORF paced at 60 Hz on wall time. Parameters
+//! (`sim_bridge: ros__parameters:` in `config/sim_bridge.yaml`; all read-only):
+//!
+//! | parameter | default | meaning |
+//! |---|---|---|
+//! | `robot` | `morf` | robot folder name (`robots/<robot>`) or path |
+//! | `mode` | `paced` | `paced`: one tick per control period on wall time (real-time factor 1); `lockstep`: as fast as possible, tick n+1 once the command for tick n arrived |
+//! | `lockstep_timeout_s` | 0.5 | lockstep: tick anyway after this long (wall time) without a command |
+//! | `broken_pose_rad` | `[0.0, 1.308997, -1.0]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's, robots/morf_d/robot.yaml) |
+//! | `physics.control_hz` | 60.0 | control rate, Hz (one tick) |
+//! | `physics.substeps` | 0 | physics steps per tick; 0 = the robot folder's recommendation (`SimSettings::for_robot`); also the physics of `~/run_episode` requests whose settings give none |
+//! | `physics.solver_iterations`, `physics.pgs_iterations` | 1, 2 | rapier solver |
+//! | `physics.ground_friction` | 0.9 | Coulomb friction |
+//! | `physics.gravity_m_s2` | 9.81 | gravity |
+//! | `physics.spawn_clearance_m` | legged_sim's | clearance at spawn |
+//! | `episode.max_duration_s` | 120.0 | `~/run_episode`: longest episode a request may ask for |
+//! | `episode.workers` | 1 | `~/run_episode`: episodes run at the same time |
+//! | common bridge parameters | | `command_max_age_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
+//!
+//! Endpoints: those of [`robot_bridge::node`] (`joint_trajectory`, `joint_states`, `imu`,
+//! `odom`, `/clock` every tick in both modes, `diagnostics`, `~/reset`,
+//! `~/set_leg_broken`) plus `~/run_episode` ([`episode`]).
+//!
+//! Lockstep with `cpg_rbf_controller` (`use_sim_time: true`): the bridge publishes `/clock`
+//! = t(n) and the state of tick n; the controller ticks on that `/clock` and publishes one
+//! `JointTrajectory` stamped t(n); the bridge applies it and steps to t(n+1). A command
+//! stamped 0 also releases the tick; one stamped before t(n) (late) is applied but does
+//! not. While waiting, `/clock` is re-published every 20 ms (it is best effort).
+
+pub mod backend;
+pub mod episode;
+
+use std::time::Duration;
+
+use anyhow::Context as _;
+use legged_sim::{RobotModel, SimSettings};
+use robot_bridge::{BridgeError, BridgeSettings, Pacing, RunningBridge, spawn_bridge};
+use ros_glue::{Params, RosArgs, RosNode};
+
+pub use backend::SimBackend;
+pub use episode::EpisodeServiceSettings;
+
+/// The node's default name.
+pub const NODE_NAME: &str = "sim_bridge";
+
+/// MORF-D's held pose of its broken leg (robots/morf_d/robot.yaml), role order TC, CF, FT:
+/// femur 75 deg up, tibia 57 deg below it, the foot ~0.2 m above the ground.
+pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.308997, -1.0];
+
+/// Everything the node reads from its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimBridgeConfig {
+    pub robot: String,
+    pub pacing: Pacing,
+    pub broken_pose_rad: Vec<f64>,
+    /// As given: `substeps` 0 = the robot's recommendation.
+    pub physics: SimSettings,
+    pub episode: EpisodeServiceSettings,
+    pub bridge: BridgeSettings,
+}
+
+impl SimBridgeConfig {
+    /// Declares every parameter of the node (read-only) and checks the values.
+    pub fn declare(params: &Params) -> Result<SimBridgeConfig, BridgeError> {
+        let robot: String = params
+            .declare(
+                "robot",
+                "morf".to_string(),
+                "robot folder name (robots/<robot>) or path",
+            )
+            .read_only()
+            .get()?;
+        let mode: String = params
+            .declare(
+                "mode",
+                "paced".to_string(),
+                "paced (wall time, real-time factor 1) or lockstep (as fast as the commands come)",
+            )
+            .read_only()
+            .validate(|m: &String| match m.as_str() {
+                "paced" | "lockstep" => Ok(()),
+                _ => Err("expected paced or lockstep".into()),
+            })
+            .get()?;
+        let timeout_s: f64 = params
+            .declare(
+                "lockstep_timeout_s",
+                0.5,
+                "lockstep: tick anyway after this many wall seconds without a command",
+            )
+            .range(0.001, 3600.0)
+            .read_only()
+            .get()?;
+        let broken_pose_rad: Vec<f64> = params
+            .declare(
+                "broken_pose_rad",
+                DEFAULT_BROKEN_POSE_RAD.to_vec(),
+                "pose (rad, joint-role order) a leg broken by ~/set_leg_broken is held at",
+            )
+            .read_only()
+            .get()?;
+        let d = SimSettings::default();
+        let physics = SimSettings {
+            control_hz: params
+                .declare("physics.control_hz", d.control_hz, "control rate in Hz")
+                .range(1.0, 10_000.0)
+                .read_only()
+                .get()?,
+            substeps: params
+                .declare(
+                    "physics.substeps",
+                    0usize,
+                    "physics steps per control tick (0 = the robot folder's recommendation)",
+                )
+                .range(0.0, 64.0)
+                .read_only()
+                .get()?,
+            solver_iterations: params
+                .declare(
+                    "physics.solver_iterations",
+                    d.solver_iterations,
+                    "rapier solver iterations per physics step",
+                )
+                .range(1.0, 64.0)
+                .read_only()
+                .get()?,
+            pgs_iterations: params
+                .declare(
+                    "physics.pgs_iterations",
+                    d.pgs_iterations,
+                    "PGS sweeps per solver iteration",
+                )
+                .range(1.0, 64.0)
+                .read_only()
+                .get()?,
+            ground_friction: params
+                .declare(
+                    "physics.ground_friction",
+                    d.ground_friction,
+                    "Coulomb friction of the ground",
+                )
+                .range(0.0, 100.0)
+                .read_only()
+                .get()?,
+            gravity_m_s2: params
+                .declare("physics.gravity_m_s2", d.gravity_m_s2, "gravity in m/s^2")
+                .range(0.0, 100.0)
+                .read_only()
+                .get()?,
+            spawn_clearance_m: params
+                .declare(
+                    "physics.spawn_clearance_m",
+                    d.spawn_clearance_m,
+                    "height of the lowest collision shape above the ground at spawn, m",
+                )
+                .range(0.0, 10.0)
+                .read_only()
+                .get()?,
+        };
+        let e = EpisodeServiceSettings::default();
+        let episode = EpisodeServiceSettings {
+            physics: physics.clone(),
+            max_duration_s: params
+                .declare(
+                    "episode.max_duration_s",
+                    e.max_duration_s,
+                    "run_episode: longest episode a request may ask for, s",
+                )
+                .range(0.01, 3600.0)
+                .read_only()
+                .get()?,
+            workers: params
+                .declare(
+                    "episode.workers",
+                    e.workers,
+                    "run_episode: episodes run at the same time",
+                )
+                .range(1.0, 64.0)
+                .read_only()
+                .get()?,
+        };
+        let mut bridge = BridgeSettings::declare(params)?;
+        bridge.pacing = match mode.as_str() {
+            "lockstep" => Pacing::Lockstep {
+                timeout: Duration::from_secs_f64(timeout_s),
+            },
+            _ => Pacing::Paced,
+        };
+        Ok(SimBridgeConfig {
+            robot,
+            pacing: bridge.pacing,
+            broken_pose_rad,
+            physics,
+            episode,
+            bridge,
+        })
+    }
+}
+
+/// Loads a robot by folder name, or by path when the value contains a `/`.
+pub fn load_robot(robot: &str) -> Result<RobotModel, BridgeError> {
+    let loaded = if robot.contains('/') {
+        RobotModel::load(robot)
+    } else {
+        RobotModel::load_by_name(robot)
+    };
+    loaded.map_err(|e| BridgeError::BadParameter {
+        name: "robot".into(),
+        reason: e.to_string(),
+    })
+}
+
+/// Declares the parameters on `node`, builds the simulation and starts the bridge loop
+/// and the `~/run_episode` server. `handle_signals`: stop on SIGINT/SIGTERM (the
+/// executable); tests stop it with [`RunningBridge::stop`].
+pub fn start(mut node: RosNode, handle_signals: bool) -> Result<RunningBridge, BridgeError> {
+    let mut config = SimBridgeConfig::declare(node.params())?;
+    node.params().check_all_used()?;
+    config.bridge.handle_signals = handle_signals;
+    let model = load_robot(&config.robot)?;
+    let physics = episode::episode_sim_settings(&config.physics, &model);
+    let backend = SimBackend::new(&model, physics.clone(), config.broken_pose_rad.clone())?;
+    log::info!(
+        "{}: {} in {} mode, {} Hz control, {} physics substep(s)",
+        node.fully_qualified_name(),
+        model.spec.name,
+        config.pacing.as_str(),
+        physics.control_hz,
+        physics.substeps
+    );
+    // ros2 service call /sim_bridge/run_episode cpg_rbf_msgs/srv/RunEpisode "{...}"
+    let calls =
+        robot_bridge::service_channel::<cpg_rbf_msgs::srv::RunEpisode>(&mut node, "~/run_episode")?;
+    let task = tokio::spawn(episode::serve(calls, config.episode.clone()));
+    node.attach_task(task);
+    spawn_bridge(node, backend, config.bridge)
+}
+
+/// The node as an executable: `--ros-args` from the process's arguments; runs until
+/// SIGINT/SIGTERM.
+pub async fn run() -> anyhow::Result<()> {
+    run_with_args(RosArgs::from_env().context("reading the command line")?).await
+}
+
+/// [`run`] with the given arguments.
+pub async fn run_with_args(args: RosArgs) -> anyhow::Result<()> {
+    let node = RosNode::builder(NODE_NAME)
+        .args(args)
+        .build()
+        .context("starting the sim_bridge node")?;
+    let running = start(node, true).context("starting sim_bridge")?;
+    running.wait().await.context("sim_bridge")
+}

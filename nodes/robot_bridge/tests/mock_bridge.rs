@@ -1,0 +1,286 @@
+//! The bridge node over the mock backend, on real DDS (loopback, private domains): command
+//! checks, diagnostics counters, services with good and bad arguments, leg faults.
+
+use std::time::Duration;
+
+use cpg_rbf_msgs::{
+    builtin_interfaces::Time,
+    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
+    msg::LegFaults,
+    sensor_msgs::JointState,
+    srv::{SetLegBroken, SetLegBrokenRequest},
+    std_msgs::Header,
+    std_srvs::{Trigger, TriggerRequest},
+    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+};
+use futures::StreamExt;
+use robot_bridge::{
+    BridgeSettings, DropReason, Pacing,
+    mock::MockBackend,
+    spawn_bridge,
+    testing::{WAIT, eventually, node},
+};
+use ros_glue::{private_domain_id, qos};
+
+const DOMAIN_BASE: u16 = 120;
+
+fn traj(names: &[&str], positions: &[f64], stamp: Time) -> JointTrajectory {
+    JointTrajectory {
+        header: Header {
+            stamp,
+            frame_id: String::new(),
+        },
+        joint_names: names.iter().map(|s| s.to_string()).collect(),
+        points: vec![JointTrajectoryPoint {
+            positions: positions.to_vec(),
+            ..Default::default()
+        }],
+    }
+}
+
+fn value<'a>(s: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
+    s.values
+        .iter()
+        .find(|kv| kv.key == key)
+        .map(|kv| kv.value.as_str())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_commands_never_reach_a_joint_and_are_counted_by_reason() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let bridge_node = node("mock_bridge", domain, &["-p", "diagnostics_period_s:=0.1"]);
+    let mut settings = BridgeSettings::declare(bridge_node.params()).expect("settings");
+    settings.pacing = Pacing::Paced;
+    bridge_node.params().check_all_used().expect("params");
+    // Simulated clock: 10 ms per step, so the bridge's time is small and stamps far in the
+    // past are stale.
+    let backend = MockBackend::new(2, 2, Duration::from_millis(10), true);
+    let probe = backend.probe();
+    let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
+
+    let mut peer = node("commander", domain, &[]);
+    let publisher = peer
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let diags = peer
+        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
+        .expect("diagnostics");
+    peer.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("bridge subscribed");
+    let zero = Time::default();
+    let bad = [
+        traj(&["l1_j0", "nope"], &[0.5, 0.5], zero),
+        traj(&["l1_j0", "l1_j1"], &[0.5], zero),
+        traj(&["l1_j0", "l1_j1"], &[0.5, f64::NAN], zero),
+        traj(&["l1_j0", "l1_j0"], &[0.5, 0.5], zero),
+        traj(&[], &[], zero),
+    ];
+    for m in &bad {
+        publisher.publish(m.clone()).expect("publish");
+    }
+    // Stale: wait until the bridge's clock is past 1 s, then send a stamp of 0.1 s.
+    eventually("the bridge's clock past 1.2 s", WAIT, || {
+        (probe.lock().unwrap().steps > 120).then_some(())
+    })
+    .await;
+    publisher
+        .publish(traj(&["l2_j1"], &[0.5], Time::from_nanos(100_000_000)))
+        .expect("publish");
+    // One good command, out of order and partly out of limits.
+    publisher
+        .publish(traj(&["l2_j0", "l1_j1"], &[0.25, 7.0], zero))
+        .expect("publish");
+    let snap = eventually("six drops and one accepted", WAIT, || {
+        let s = running.monitor().snapshot();
+        (s.counters.dropped_total() >= 6 && s.counters.accepted >= 1).then_some(s)
+    })
+    .await;
+    for r in [
+        DropReason::UnknownJoint,
+        DropReason::CountMismatch,
+        DropReason::NonFinite,
+        DropReason::DuplicateJoint,
+        DropReason::NoJoints,
+        DropReason::Stale,
+    ] {
+        assert_eq!(snap.counters.dropped(r), 1, "{r}: {snap:?}");
+    }
+    assert_eq!(snap.counters.accepted, 1);
+    assert_eq!(snap.counters.clamped, 1);
+    {
+        let s = probe.lock().unwrap();
+        assert_eq!(
+            s.applied,
+            vec![vec![(2, 0.25), (1, 1.0)]],
+            "only the good command reached the backend, clamped"
+        );
+        assert_eq!(s.positions_rad, vec![0.0, 1.0, 0.25, 0.0]);
+    }
+    // The counters are on the wire too.
+    let stream = diags.async_stream();
+    futures::pin_mut!(stream);
+    let status = tokio::time::timeout(WAIT, async {
+        loop {
+            let (array, _) = stream.next().await.expect("stream").expect("sample");
+            if let Some(s) = array
+                .status
+                .iter()
+                .find(|s| s.name == "mock_bridge: commands")
+                && value(s, "dropped_total") == Some("6")
+            {
+                return s.clone();
+            }
+        }
+    })
+    .await
+    .expect("diagnostics with the counters");
+    assert_eq!(value(&status, "dropped_stale"), Some("1"));
+    assert_eq!(value(&status, "dropped_non_finite"), Some("1"));
+    assert_eq!(value(&status, "accepted"), Some("1"));
+    running.stop().await.expect("stop");
+    assert!(probe.lock().unwrap().shut_down, "backend shut down");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn services_answer_bad_arguments_with_failure_and_change_nothing() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let bridge_node = node("mock_bridge", domain, &[]);
+    let settings = BridgeSettings::declare(bridge_node.params()).expect("settings");
+    let backend = MockBackend::new(3, 2, Duration::from_millis(10), false);
+    let probe = backend.probe();
+    let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
+    let mut peer = node("caller", domain, &[]);
+    let set_leg = peer
+        .client::<SetLegBroken>("/mock_bridge/set_leg_broken")
+        .expect("client");
+    let reset = peer
+        .client::<Trigger>("/mock_bridge/reset")
+        .expect("client");
+    let estop = peer
+        .client::<Trigger>("/mock_bridge/estop")
+        .expect("client");
+    peer.wait_for_service(&set_leg, WAIT)
+        .await
+        .expect("set_leg_broken");
+    peer.wait_for_service(&reset, WAIT).await.expect("reset");
+    peer.wait_for_service(&estop, WAIT).await.expect("estop");
+
+    let call = |leg: &str, broken: bool| {
+        set_leg.async_call_service(SetLegBrokenRequest {
+            leg: leg.into(),
+            broken,
+        })
+    };
+    let r = tokio::time::timeout(WAIT, call("L9", true))
+        .await
+        .expect("in time")
+        .expect("reply");
+    assert!(!r.success, "{r:?}");
+    assert!(
+        r.message.contains("L9") && r.message.contains("L1"),
+        "{r:?}"
+    );
+    assert_eq!(
+        probe.lock().unwrap().broken,
+        vec![false; 3],
+        "nothing changed"
+    );
+    let r = tokio::time::timeout(WAIT, call("L2", true))
+        .await
+        .expect("in time")
+        .expect("reply");
+    assert!(r.success, "{r:?}");
+    assert_eq!(probe.lock().unwrap().broken, vec![false, true, false]);
+    let r = tokio::time::timeout(WAIT, reset.async_call_service(TriggerRequest::default()))
+        .await
+        .expect("in time")
+        .expect("reply");
+    assert!(r.success, "{r:?}");
+    assert_eq!(probe.lock().unwrap().resets, 1);
+    assert_eq!(
+        probe.lock().unwrap().broken,
+        vec![false; 3],
+        "reset repairs"
+    );
+    let r = tokio::time::timeout(WAIT, estop.async_call_service(TriggerRequest::default()))
+        .await
+        .expect("in time")
+        .expect("reply");
+    assert!(r.success && r.message == "estop done", "{r:?}");
+    assert_eq!(probe.lock().unwrap().triggers, vec!["estop".to_string()]);
+    running.stop().await.expect("stop");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_backend_fault_is_published_on_leg_faults_and_as_error_diagnostics() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let bridge_node = node("mock_bridge", domain, &["-p", "diagnostics_period_s:=5.0"]);
+    let settings = BridgeSettings::declare(bridge_node.params()).expect("settings");
+    let backend = MockBackend::new(3, 2, Duration::from_millis(10), false);
+    let probe = backend.probe();
+    let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
+    let mut peer = node("policy_manager_stub", domain, &[]);
+    let faults = peer
+        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
+        .expect("leg_faults");
+    let diags = peer
+        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
+        .expect("diagnostics");
+    let states = peer
+        .subscription::<JointState>("joint_states", qos::SENSOR)
+        .expect("joint_states");
+    peer.wait_for_publisher(&diags, WAIT)
+        .await
+        .expect("matched");
+    peer.wait_for_publisher(&faults, WAIT)
+        .await
+        .expect("matched");
+    let (js, _) = tokio::time::timeout(WAIT, states.async_take())
+        .await
+        .expect("joint_states in time")
+        .expect("sample");
+    assert_eq!(js.name.len(), 6);
+    assert_eq!(js.velocity.len(), 6, "velocities when every joint has one");
+    assert!(js.effort.is_empty(), "no effort when not measured");
+
+    probe
+        .lock()
+        .unwrap()
+        .faults
+        .push((2, "servo 33 (l3_j1): hardware error overload".into()));
+    let (msg, _) = tokio::time::timeout(WAIT, faults.async_take())
+        .await
+        .expect("leg_faults in time")
+        .expect("sample");
+    assert_eq!(msg.broken_legs, vec!["L3".to_string()]);
+    assert_eq!(msg.source, LegFaults::SOURCE_SERVO_ERROR);
+    let stream = diags.async_stream();
+    futures::pin_mut!(stream);
+    let status = tokio::time::timeout(WAIT, async {
+        loop {
+            let (array, _) = stream.next().await.expect("stream").expect("sample");
+            if let Some(s) = array
+                .status
+                .iter()
+                .find(|s| s.level == DiagnosticStatus::ERROR)
+            {
+                return s.clone();
+            }
+        }
+    })
+    .await
+    .expect("an ERROR status soon after the fault (not after the 5 s period)");
+    assert_eq!(status.name, "mock_bridge: leg L3");
+    assert_eq!(value(&status, "leg"), Some("L3"));
+    assert_eq!(value(&status, "source"), Some("servo_error"));
+    assert!(status.message.contains("overload"), "{status:?}");
+
+    probe.lock().unwrap().faults.clear();
+    let (msg, _) = tokio::time::timeout(WAIT, faults.async_take())
+        .await
+        .expect("leg_faults on recovery")
+        .expect("sample");
+    assert!(msg.broken_legs.is_empty(), "{msg:?}");
+    running.stop().await.expect("stop");
+}

@@ -1,0 +1,200 @@
+//! `~/run_episode` (cpg_rbf_msgs/srv/RunEpisode): one headless episode of a policy on a
+//! simulation of its own (never the live one), with legged_sim's `EpisodeRunner` and
+//! `NetworkController`, exactly as the in-process trainer runs it. This is what the PI^BB
+//! trainer node calls over DDS:
+//! `ros2 service call /sim_bridge/run_episode cpg_rbf_msgs/srv/RunEpisode "{policy: {...}, seed: 1, duration_s: 5.0}"`.
+//!
+//! The request's `settings_yaml` (legged_sim's `RolloutSettings`: `episode`, `sim`,
+//! `prerun`; parts left out take the defaults, `sim` left out = this node's `physics.*`
+//! parameters, whose `substeps` 0 is the robot's recommendation) decides the rollout, so
+//! that a DDS rollout equals the in-process one; a non-zero `duration_s` overrides the
+//! episode length. The episode's robot is the policy's (`policy.robot`, a robot folder: a
+//! `morf_d` policy runs on MORF-D whatever robot the live simulation shows). Simulations
+//! are built once per robot and physics and reset between episodes (bit-identical to a
+//! fresh build). Bad requests (policy, settings, duration) answer `success: false` with
+//! the reason and `termination: error`.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use cpg_rbf_msgs::srv::{RunEpisode, RunEpisodeRequest, RunEpisodeResponse};
+use legged_sim::{
+    EpisodeResult, EpisodeRunner, RobotModel, RolloutSettings, SimSettings, Simulation,
+    gait::NetworkController,
+};
+use robot_bridge::ServiceCall;
+use tokio::sync::{Semaphore, mpsc};
+
+/// Settings of `~/run_episode` (parameters `physics.*`, `episode.*`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeServiceSettings {
+    /// Physics when a request's settings give no `sim` part: the live simulation's,
+    /// `substeps` 0 = the episode robot's recommendation.
+    pub physics: SimSettings,
+    /// Longest episode a request may ask for, s (keeps one request from holding the
+    /// server for hours).
+    pub max_duration_s: f64,
+    /// Episodes run at the same time (each on its own thread and simulation).
+    pub workers: usize,
+}
+
+impl Default for EpisodeServiceSettings {
+    fn default() -> Self {
+        EpisodeServiceSettings {
+            physics: SimSettings {
+                substeps: 0,
+                ..SimSettings::default()
+            },
+            max_duration_s: 120.0,
+            workers: 1,
+        }
+    }
+}
+
+/// Models and simulations reused across episodes (keyed by robot and physics).
+#[derive(Default)]
+struct Pool {
+    models: HashMap<String, RobotModel>,
+    sims: HashMap<String, Vec<Simulation>>,
+}
+
+/// The rollout settings of a request: its `settings_yaml` (legged_sim::RolloutSettings:
+/// `episode`, `sim`, `prerun`; empty = defaults), `duration_s` overriding the episode
+/// length unless 0.
+pub fn request_settings(
+    request: &RunEpisodeRequest,
+    max_duration_s: f64,
+) -> Result<RolloutSettings, String> {
+    let mut settings =
+        RolloutSettings::from_yaml(&request.settings_yaml).map_err(|e| e.to_string())?;
+    if request.duration_s != 0.0 {
+        if !(request.duration_s.is_finite() && request.duration_s > 0.0) {
+            return Err(format!(
+                "duration_s {} must be > 0 (or 0: as in settings_yaml)",
+                request.duration_s
+            ));
+        }
+        settings.episode.duration_s = request.duration_s;
+    }
+    if settings.episode.duration_s > max_duration_s {
+        return Err(format!(
+            "duration_s {} is longer than this server's limit {max_duration_s} s (parameter episode.max_duration_s)",
+            settings.episode.duration_s
+        ));
+    }
+    settings.episode.validate().map_err(|e| e.to_string())?;
+    Ok(settings)
+}
+
+/// Runs one episode for a request; `Err` is the reason for `success: false`.
+fn run_one(
+    pool: &Mutex<Pool>,
+    service: &EpisodeServiceSettings,
+    request: &RunEpisodeRequest,
+) -> Result<EpisodeResult, String> {
+    let settings = request_settings(request, service.max_duration_s)?;
+    let (name, policy) = ros_glue::convert::policy_from_msg(&request.policy)
+        .map_err(|e| format!("policy `{}`: {e}", request.policy.name))?;
+    let robot = policy.robot.clone();
+    let model = {
+        let mut p = pool.lock().unwrap_or_else(|e| e.into_inner());
+        match p.models.get(&robot) {
+            Some(m) => m.clone(),
+            None => {
+                let m = RobotModel::load_by_name(&robot)
+                    .map_err(|e| format!("policy `{name}` is for robot `{robot}`: {e}"))?;
+                p.models.insert(robot.clone(), m.clone());
+                m
+            }
+        }
+    };
+    let mut controller = NetworkController::new(&model, &policy, settings.prerun)
+        .map_err(|e| format!("policy `{name}` does not fit robot `{robot}`: {e}"))?;
+    let sim_settings = match &settings.sim {
+        Some(s) => s.clone(),
+        None => episode_sim_settings(&service.physics, &model),
+    };
+    let key = format!("{robot} {sim_settings:?}");
+    let pooled = pool
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .sims
+        .get_mut(&key)
+        .and_then(Vec::pop);
+    let mut sim = match pooled {
+        Some(s) => s,
+        None => Simulation::new(&model, sim_settings).map_err(|e| e.to_string())?,
+    };
+    let result = EpisodeRunner::new(&sim, settings.episode)
+        .map(|mut runner| runner.run(&mut sim, &mut controller, request.seed))
+        .map_err(|e| e.to_string());
+    pool.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .sims
+        .entry(key)
+        .or_default()
+        .push(sim);
+    result
+}
+
+/// The physics an episode of `model` runs with: the node's, with `substeps` 0 replaced by
+/// the robot's recommendation (as `SimSettings::for_robot`).
+pub fn episode_sim_settings(physics: &SimSettings, model: &RobotModel) -> SimSettings {
+    let mut s = physics.clone();
+    if s.substeps == 0 {
+        s.substeps = SimSettings::for_robot(model).substeps;
+    }
+    s
+}
+
+/// The response for a result (ros_glue's conversion, with a summary message).
+pub fn response(result: &EpisodeResult) -> RunEpisodeResponse {
+    let s = &result.score;
+    let mut r = ros_glue::convert::episode_response(s, result.sim_time_s, result.wall_time_s);
+    r.message = format!(
+        "{}: {:.3} m in {:.2} s, return {:.4} ({})",
+        result.robot, s.distance_m, result.sim_time_s, s.return_value, r.termination
+    );
+    r
+}
+
+fn failure(message: String) -> RunEpisodeResponse {
+    RunEpisodeResponse {
+        success: false,
+        message,
+        termination: "error".into(),
+        ..RunEpisodeResponse::default()
+    }
+}
+
+/// Serves the calls arriving on `calls` until the channel closes: each on a blocking
+/// thread, at most `settings.workers` at once.
+pub async fn serve(
+    mut calls: mpsc::Receiver<ServiceCall<RunEpisode>>,
+    settings: EpisodeServiceSettings,
+) {
+    let pool = Arc::new(Mutex::new(Pool::default()));
+    let settings = Arc::new(settings);
+    let permits = Arc::new(Semaphore::new(settings.workers.max(1)));
+    while let Some(call) = calls.recv().await {
+        let Ok(permit) = Arc::clone(&permits).acquire_owned().await else {
+            break;
+        };
+        let (pool, settings) = (Arc::clone(&pool), Arc::clone(&settings));
+        tokio::spawn(async move {
+            let request = call.request.clone();
+            let outcome =
+                tokio::task::spawn_blocking(move || run_one(&pool, &settings, &request)).await;
+            drop(permit);
+            let response = match outcome {
+                Ok(Ok(result)) => response(&result),
+                Ok(Err(reason)) => {
+                    log::warn!("run_episode refused: {reason}");
+                    failure(reason)
+                }
+                Err(e) => failure(format!("the episode failed: {e}")),
+            };
+            call.reply(response);
+        });
+    }
+}

@@ -1,0 +1,574 @@
+//! sim_bridge on real DDS (loopback, private domains), with Rust peers: state topics of a
+//! standing robot, a network command stream walking MORF in lockstep, bad commands,
+//! services with good and bad arguments, run_episode against legged_sim, the shipped
+//! config file.
+
+use std::time::Duration;
+
+use cpg_rbf::{LocomotionNetwork, Policy};
+use cpg_rbf_msgs::{
+    builtin_interfaces::Time,
+    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
+    nav_msgs::Odometry,
+    rosgraph_msgs::Clock,
+    sensor_msgs::{Imu, JointState},
+    srv::{RunEpisode, RunEpisodeRequest, SetLegBroken, SetLegBrokenRequest},
+    std_msgs::Header,
+    std_srvs::{Trigger, TriggerRequest},
+    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+};
+use futures::StreamExt;
+use legged_sim::{RobotModel, RolloutSettings, gait};
+use robot_bridge::{
+    DropReason, RunningBridge,
+    testing::{WAIT, eventually, node, repo_root},
+};
+use ros_glue::{RosNode, convert::policy_to_msg, private_domain_id, qos, ros2_client};
+
+const DOMAIN_BASE: u16 = 20;
+
+fn start_sim(domain: u16, extra: &[&str]) -> RunningBridge {
+    sim_bridge::start(node("sim_bridge", domain, extra), false).expect("sim_bridge starts")
+}
+
+fn morf() -> RobotModel {
+    RobotModel::load_by_name("morf").expect("morf")
+}
+
+/// The first sample on `sub` for which `keep` holds.
+async fn first_where<M: 'static + ros2_client::Message>(
+    sub: &ros2_client::Subscription<M>,
+    what: &str,
+    mut keep: impl FnMut(&M) -> bool,
+) -> M {
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    tokio::time::timeout(WAIT, async {
+        loop {
+            let (m, _) = stream.next().await.expect("stream").expect("sample");
+            if keep(&m) {
+                return m;
+            }
+        }
+    })
+    .await
+    .unwrap_or_else(|_| panic!("timed out waiting for {what}"))
+}
+
+fn value<'a>(s: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
+    s.values
+        .iter()
+        .find(|kv| kv.key == key)
+        .map(|kv| kv.value.as_str())
+}
+
+fn traj(names: &[String], positions: &[f64], stamp: Time) -> JointTrajectory {
+    JointTrajectory {
+        header: Header {
+            stamp,
+            frame_id: String::new(),
+        },
+        joint_names: names.to_vec(),
+        points: vec![JointTrajectoryPoint {
+            positions: positions.to_vec(),
+            ..Default::default()
+        }],
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn standing_morf_publishes_joint_states_imu_odom_and_clock() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &[]);
+    let mut peer = node("listener", domain, &[]);
+    let clock = peer
+        .subscription::<Clock>("/clock", qos::CLOCK)
+        .expect("clock");
+    let js = peer
+        .subscription::<JointState>("joint_states", qos::SENSOR)
+        .expect("joint_states");
+    let imu = peer.subscription::<Imu>("imu", qos::SENSOR).expect("imu");
+    let odom = peer
+        .subscription::<Odometry>("odom", qos::SENSOR)
+        .expect("odom");
+
+    let c1 = first_where(&clock, "/clock", |_| true).await.clock;
+    let c2 = first_where(&clock, "a later /clock", |c| c.clock > c1)
+        .await
+        .clock;
+    assert!(c2 > c1);
+    // Settled: 1 s of sim time in the initial pose.
+    let settled = Time { sec: 1, nanosec: 0 };
+    let state = first_where(&js, "joint_states after 1 s", |m| m.header.stamp >= settled).await;
+    let model = morf();
+    let names: Vec<String> = model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(state.name, names, "URDF joint names, robot.yaml order");
+    assert_eq!(state.velocity.len(), 18);
+    assert_eq!(state.effort.len(), 18);
+    for ((name, &p), q0) in names
+        .iter()
+        .zip(&state.position)
+        .zip(model.spec.initial_pose_rad())
+    {
+        assert!(
+            (p - q0).abs() < 0.05,
+            "{name}: {p} rad, initial pose {q0} rad"
+        );
+    }
+    for (name, &v) in names.iter().zip(&state.velocity) {
+        assert!(v.abs() < 0.2, "{name}: {v} rad/s while standing");
+    }
+    let i = first_where(&imu, "imu after 1 s", |m| m.header.stamp >= settled).await;
+    assert_eq!(i.header.frame_id, "base_link");
+    let a = i.linear_acceleration;
+    assert!(
+        (a.z - 9.81).abs() < 0.3 && a.x.abs() < 0.3 && a.y.abs() < 0.3,
+        "specific force at rest is +g along z: {a:?}"
+    );
+    assert!((i.orientation.w.abs() - 1.0).abs() < 0.01, "upright");
+    let o = first_where(&odom, "odom after 1 s", |m| m.header.stamp >= settled).await;
+    assert_eq!(
+        (o.header.frame_id.as_str(), o.child_frame_id.as_str()),
+        ("odom", "base_link")
+    );
+    let p = o.pose.pose.position;
+    assert!(p.z > 0.05 && p.z < 0.3, "standing height {p:?}");
+    assert!(p.x.abs() < 0.01 && p.y.abs() < 0.01, "standing still {p:?}");
+    assert!(o.twist.twist.linear.x.abs() < 0.05);
+    running.stop().await.expect("stop");
+}
+
+/// Emulates cpg_rbf_controller with use_sim_time: ticks on /clock at 60 Hz and publishes
+/// one JointTrajectory per tick from the core's network running `policy`.
+async fn network_controller(mut node: RosNode, policy: Policy, ticks: usize) {
+    let model = morf();
+    let mut net = LocomotionNetwork::new(&model.spec, &policy).expect("network");
+    net.prerun(300);
+    let names: Vec<String> = model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let publisher = node
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    node.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("bridge subscribed");
+    let mut ticker = node.clock().ticker(Duration::from_secs_f64(1.0 / 60.0));
+    let mut targets = vec![0.0; names.len()];
+    for _ in 0..ticks {
+        let stamp = tokio::time::timeout(WAIT, ticker.tick())
+            .await
+            .expect("a /clock tick")
+            .expect("tick");
+        net.step(&mut targets);
+        publisher
+            .publish(traj(&names, &targets, stamp))
+            .expect("publish");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_network_command_stream_walks_morf_forward_in_lockstep() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &["-p", "mode:=lockstep"]);
+    let mut peer = node("odom_listener", domain, &[]);
+    let odom = peer
+        .subscription::<Odometry>("odom", qos::SENSOR)
+        .expect("odom");
+    let model = morf();
+    let policy = Policy::load_for(gait::reference_gait_path(&model), &model.spec).expect("policy");
+    let controller = node("cpg_rbf_controller", domain, &["-p", "use_sim_time:=true"]);
+    let ticks = 240;
+    let drive = tokio::spawn(network_controller(controller, policy, ticks));
+    let start = first_where(&odom, "odom", |_| true).await;
+    drive.await.expect("controller ran");
+    let after = running.monitor().snapshot();
+    assert!(
+        after.counters.accepted >= ticks as u64 - 5,
+        "the controller's commands were applied: {after:?}"
+    );
+    let later = Time::from_nanos(start.header.stamp.to_nanos() + 3_000_000_000);
+    let end = first_where(&odom, "odom 3 s of sim time later", |m| {
+        m.header.stamp >= later
+    })
+    .await;
+    let dx = end.pose.pose.position.x - start.pose.pose.position.x;
+    let dy = end.pose.pose.position.y - start.pose.pose.position.y;
+    eprintln!(
+        "lockstep walk: dx {dx:.3} m, dy {dy:.3} m in 3 s; {} commands applied, {} ticks, {} lockstep timeouts",
+        after.counters.accepted, after.ticks, after.lockstep_timeouts
+    );
+    assert!(
+        dx > 0.15 && dx > 3.0 * dy.abs(),
+        "MORF walks forward in 3 s of lockstep: dx {dx:.3} m, dy {dy:.3} m"
+    );
+    running.stop().await.expect("stop");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &["-p", "diagnostics_period_s:=0.2"]);
+    let mut peer = node("bad_controller", domain, &[]);
+    let publisher = peer
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let js = peer
+        .subscription::<JointState>("joint_states", qos::SENSOR)
+        .expect("joint_states");
+    let diags = peer
+        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
+        .expect("diagnostics");
+    peer.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("bridge subscribed");
+    let model = morf();
+    let names: Vec<String> = model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    // Every bad command asks for a pose far from the initial one.
+    let far = vec![0.3; 18];
+    let mut wrong_name = names.clone();
+    wrong_name[4] = "l2_knee".into();
+    let mut nan = far.clone();
+    nan[7] = f64::NAN;
+    let zero = Time::default();
+    // Stale: wait until the sim is past 1 s, then send a stamp of 0.1 s.
+    first_where(&js, "joint_states after 1 s", |m| m.header.stamp.sec >= 1).await;
+    for m in [
+        traj(&wrong_name, &far, zero),
+        traj(&names, &far[..17], zero),
+        traj(&names, &nan, zero),
+        traj(&names, &far, Time::from_nanos(100_000_000)),
+    ] {
+        publisher.publish(m).expect("publish");
+    }
+    let snap = eventually("four drops", WAIT, || {
+        let s = running.monitor().snapshot();
+        (s.counters.dropped_total() >= 4).then_some(s)
+    })
+    .await;
+    for r in [
+        DropReason::UnknownJoint,
+        DropReason::CountMismatch,
+        DropReason::NonFinite,
+        DropReason::Stale,
+    ] {
+        assert_eq!(snap.counters.dropped(r), 1, "{r}: {snap:?}");
+    }
+    assert_eq!(snap.counters.accepted, 0);
+    assert!(
+        running
+            .monitor()
+            .last_targets_rad()
+            .iter()
+            .all(|v| v.is_nan()),
+        "no target was ever handed to the simulation"
+    );
+    let status = first_where(&diags, "diagnostics with the drops", |a| {
+        a.status
+            .iter()
+            .any(|s| s.name == "sim_bridge: commands" && value(s, "dropped_total") == Some("4"))
+    })
+    .await;
+    let s = status
+        .status
+        .iter()
+        .find(|s| s.name == "sim_bridge: commands")
+        .expect("commands status");
+    assert_eq!(value(s, "dropped_unknown_joint"), Some("1"));
+    assert_eq!(value(s, "dropped_count_mismatch"), Some("1"));
+    assert_eq!(value(s, "dropped_non_finite"), Some("1"));
+    assert_eq!(value(s, "dropped_stale"), Some("1"));
+    // 0.5 s later the joints are still at the initial pose.
+    let later = Time::from_nanos(snap.ticks as i64 * 16_666_667 + 500_000_000);
+    let state = first_where(&js, "joint_states 0.5 s later", |m| m.header.stamp >= later).await;
+    for ((name, &p), q0) in names
+        .iter()
+        .zip(&state.position)
+        .zip(model.spec.initial_pose_rad())
+    {
+        assert!((p - q0).abs() < 0.05, "{name}: {p} rad, initial {q0} rad");
+    }
+    running.stop().await.expect("stop");
+}
+
+async fn call<S>(
+    client: &ros2_client::Client<S::Request, S::Response>,
+    request: S::Request,
+) -> S::Response
+where
+    S: cpg_rbf_msgs::RosService,
+{
+    tokio::time::timeout(WAIT, client.async_call_service(request))
+        .await
+        .expect("reply in time")
+        .expect("call succeeds")
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &["-p", "diagnostics_period_s:=0.1"]);
+    let mut peer = node("caller", domain, &[]);
+    let set_leg = peer
+        .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
+        .expect("client");
+    let reset = peer.client::<Trigger>("/sim_bridge/reset").expect("client");
+    let js = peer
+        .subscription::<JointState>("joint_states", qos::SENSOR)
+        .expect("joint_states");
+    let diags = peer
+        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
+        .expect("diagnostics");
+    peer.wait_for_service(&set_leg, WAIT)
+        .await
+        .expect("service");
+    peer.wait_for_service(&reset, WAIT).await.expect("service");
+    let broken_legs = |a: &DiagnosticArray| {
+        a.status
+            .iter()
+            .find(|s| s.name == "sim_bridge: loop")
+            .and_then(|s| value(s, "broken_legs"))
+            .map(str::to_string)
+    };
+
+    let r = call::<SetLegBroken>(
+        &set_leg,
+        SetLegBrokenRequest {
+            leg: "L2".into(),
+            broken: true,
+        },
+    )
+    .await;
+    assert!(r.success, "{r:?}");
+    let t_break = first_where(&js, "joint_states", |_| true)
+        .await
+        .header
+        .stamp;
+    let held_after = Time::from_nanos(t_break.to_nanos() + 2_000_000_000);
+    let state = first_where(&js, "joint_states 2 s after the break", |m| {
+        m.header.stamp >= held_after
+    })
+    .await;
+    for (k, target) in sim_bridge::DEFAULT_BROKEN_POSE_RAD.iter().enumerate() {
+        let p = state.position[3 + k];
+        assert!(
+            (p - target).abs() < 0.1,
+            "{}: {p} rad, held at {target} rad",
+            state.name[3 + k]
+        );
+    }
+    first_where(&diags, "broken_legs L2 in diagnostics", |a| {
+        broken_legs(a).as_deref() == Some("L2")
+    })
+    .await;
+
+    for leg in ["L7", "", "l2"] {
+        let r = call::<SetLegBroken>(
+            &set_leg,
+            SetLegBrokenRequest {
+                leg: leg.into(),
+                broken: true,
+            },
+        )
+        .await;
+        assert!(!r.success, "leg {leg:?}: {r:?}");
+        assert!(r.message.contains("unknown leg"), "{r:?}");
+    }
+    let r = call::<SetLegBroken>(
+        &set_leg,
+        SetLegBrokenRequest {
+            leg: "R5".into(),
+            broken: false,
+        },
+    )
+    .await;
+    assert!(!r.success, "{r:?}");
+    let a = first_where(&diags, "a fresh diagnostics array", |_| true).await;
+    let a = first_where(&diags, "the next diagnostics array", |b| {
+        b.header.stamp > a.header.stamp
+    })
+    .await;
+    assert_eq!(
+        broken_legs(&a).as_deref(),
+        Some("L2"),
+        "bad calls changed nothing"
+    );
+
+    let before = first_where(&js, "joint_states", |_| true)
+        .await
+        .header
+        .stamp;
+    let r = call::<Trigger>(&reset, TriggerRequest::default()).await;
+    assert!(r.success, "{r:?}");
+    first_where(&diags, "no broken legs after reset", |a| {
+        broken_legs(a).as_deref() == Some("")
+    })
+    .await;
+    let after = first_where(&js, "joint_states after reset", |_| true)
+        .await
+        .header
+        .stamp;
+    assert!(
+        after >= before,
+        "sim time never goes back: {before:?} -> {after:?}"
+    );
+    running.stop().await.expect("stop");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn run_episode_returns_what_legged_sim_computes_for_the_same_policy_and_seed() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &[]);
+    let mut peer = node("trainer", domain, &[]);
+    let client = peer
+        .client::<RunEpisode>("/sim_bridge/run_episode")
+        .expect("client");
+    peer.wait_for_service(&client, WAIT).await.expect("service");
+    let model = morf();
+    let policy = Policy::load_for(gait::reference_gait_path(&model), &model.spec).expect("policy");
+    let settings_yaml =
+        "episode: { duration_s: 1.0, settle_s: 0.1 }\nprerun: { base: 50, spread: 40 }\n";
+    let seed = 7;
+    let response = call::<RunEpisode>(
+        &client,
+        RunEpisodeRequest {
+            policy: policy_to_msg("reference", &policy),
+            seed,
+            duration_s: 0.0,
+            settings_yaml: settings_yaml.into(),
+        },
+    )
+    .await;
+    assert!(response.success, "{response:?}");
+    let local = RolloutSettings::from_yaml(settings_yaml)
+        .expect("settings")
+        .run(&model, &policy, seed)
+        .expect("local episode");
+    let s = &local.score;
+    assert_eq!(response.termination, "completed");
+    assert_eq!(
+        response.distance_m.to_bits(),
+        s.distance_m.to_bits(),
+        "{response:?} vs {s:?}"
+    );
+    assert_eq!(response.return_value.to_bits(), s.return_value.to_bits());
+    assert_eq!(response.instability.to_bits(), s.instability.to_bits());
+    assert_eq!(response.collision.to_bits(), s.collision.to_bits());
+    assert_eq!(response.slippage.to_bits(), s.slippage.to_bits());
+    assert_eq!(response.body_contact.to_bits(), s.body_contact.to_bits());
+    assert_eq!(response.mean_power_w.to_bits(), s.mean_power_w.to_bits());
+    assert_eq!(response.sim_time_s, local.sim_time_s);
+    assert!(s.distance_m > 0.02, "the reference gait moves: {s:?}");
+
+    // duration_s overrides the settings; a second call on the reused simulation agrees.
+    let again = call::<RunEpisode>(
+        &client,
+        RunEpisodeRequest {
+            policy: policy_to_msg("reference", &policy),
+            seed,
+            duration_s: 1.0,
+            settings_yaml: settings_yaml.into(),
+        },
+    )
+    .await;
+    assert_eq!(
+        again.return_value.to_bits(),
+        response.return_value.to_bits()
+    );
+
+    // Bad requests: the reason, success false.
+    let mut bad_policy = policy_to_msg("reference", &policy);
+    bad_policy.weights[3] = f64::NAN;
+    let mut other_robot = policy_to_msg("reference", &policy);
+    other_robot.robot = "no_such_robot".into();
+    for (what, request, needle) in [
+        (
+            "NaN weight",
+            RunEpisodeRequest {
+                policy: bad_policy,
+                seed,
+                duration_s: 1.0,
+                settings_yaml: String::new(),
+            },
+            "weights",
+        ),
+        (
+            "unknown robot",
+            RunEpisodeRequest {
+                policy: other_robot,
+                seed,
+                duration_s: 1.0,
+                settings_yaml: String::new(),
+            },
+            "no_such_robot",
+        ),
+        (
+            "bad settings",
+            RunEpisodeRequest {
+                policy: policy_to_msg("reference", &policy),
+                seed,
+                duration_s: 1.0,
+                settings_yaml: "episode: { wobble: 3 }".into(),
+            },
+            "wobble",
+        ),
+        (
+            "negative duration",
+            RunEpisodeRequest {
+                policy: policy_to_msg("reference", &policy),
+                seed,
+                duration_s: -1.0,
+                settings_yaml: String::new(),
+            },
+            "duration_s",
+        ),
+        (
+            "too long",
+            RunEpisodeRequest {
+                policy: policy_to_msg("reference", &policy),
+                seed,
+                duration_s: 1e6,
+                settings_yaml: String::new(),
+            },
+            "episode.max_duration_s",
+        ),
+    ] {
+        let r = call::<RunEpisode>(&client, request).await;
+        assert!(!r.success, "{what}: {r:?}");
+        assert_eq!(r.termination, "error", "{what}");
+        assert!(r.message.contains(needle), "{what}: {:?}", r.message);
+    }
+    running.stop().await.expect("stop");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_shipped_config_file_is_valid_and_complete() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let file = repo_root().join("config/sim_bridge.yaml");
+    let file = file.to_str().expect("utf-8 path");
+    // A typo in the file would fail here (every parameter must be declared by the node).
+    let running = start_sim(domain, &["--params-file", file]);
+    running.stop().await.expect("stop");
+    let bad = sim_bridge::start(node("sim_bridge", domain, &["-p", "mode:=fast"]), false)
+        .expect_err("mode must be paced or lockstep");
+    assert!(bad.to_string().contains("mode"), "{bad}");
+    let bad = sim_bridge::start(
+        node("sim_bridge", domain, &["-p", "robot:=no_such_robot"]),
+        false,
+    )
+    .expect_err("unknown robot");
+    assert!(bad.to_string().contains("robot"), "{bad}");
+}
