@@ -1,0 +1,33 @@
+# Parameters of the policy_manager node (nodes/policy_manager). Every value here is also the
+# node's built-in default, so the node started bare behaves the same.
+#   cargo run --bin policy_manager -- --ros-args --params-file config/policy_manager.yaml
+policy_manager:
+  ros__parameters:
+    # Robot folder under robots/: the legs and joints faults and policies refer to.
+    robot: morf
+    # Policy library: one policy per *.yaml, named by its file stem. Empty: the environment
+    # variable CPG_RBF_POLICY_DIR, else config/policies of the workspace. Re-read every
+    # rescan_s seconds and on every request (training adds files while the node runs).
+    policy_dir: ""
+    rescan_s: 2.0
+    # Active at start. Empty: the fault_policies entry for `none`.
+    initial_policy: ""
+    # Policy per set of broken legs ("<legs>=<policy>", legs `none` or comma-separated leg
+    # names). A set not listed keeps the running policy. MORF-D is MORF with R2 broken; a
+    # broken L2 needs a policy trained for that damage (robots/morf_d broken_legs: L2).
+    fault_policies: ["none=morf_indirect", "R2=morf_d_semi_indirect"]
+    # Automatic detection: a joint further than tolerance_rad from its command on
+    # joint_trajectory for time_s seconds (joint_states) makes its leg faulty. Commands older
+    # than stale_s are not compared. Tracking faults are cleared by the service or topic only.
+    tracking:
+      enabled: true
+      tolerance_rad: 0.35
+      time_s: 0.5
+      stale_s: 0.5
+    # Servo errors from the hardware bridge on `diagnostics`: a DiagnosticStatus of level
+    # ERROR with a value key "leg" (leg name) or "joint" (URDF joint name) breaks that leg;
+    # level OK clears it again if recover_on_ok.
+    diagnostics:
+      enabled: true
+      recover_on_ok: true
+    use_sim_time: false

@@ -1,0 +1,252 @@
+//! The node's parameters, declared and validated in one place
+//! (`config/policy_manager.yaml` holds the shipped values).
+
+use std::path::{Path, PathBuf};
+
+use ros_glue::{GlueError, Params};
+
+use crate::tracking::TrackingSettings;
+
+/// Environment variable naming the policy folder (parameter `policy_dir` overrides it).
+pub const ENV_POLICY_DIR: &str = "CPG_RBF_POLICY_DIR";
+
+/// Parameter names.
+pub mod names {
+    /// Robot folder name.
+    pub const ROBOT: &str = "robot";
+    /// Policy folder.
+    pub const POLICY_DIR: &str = "policy_dir";
+    /// Policy active at start.
+    pub const INITIAL_POLICY: &str = "initial_policy";
+    /// Fault map entries.
+    pub const FAULT_POLICIES: &str = "fault_policies";
+    /// Rescan period.
+    pub const RESCAN_S: &str = "rescan_s";
+    /// Tracking detection on/off.
+    pub const TRACKING_ENABLED: &str = "tracking.enabled";
+    /// Tracking tolerance.
+    pub const TRACKING_TOLERANCE_RAD: &str = "tracking.tolerance_rad";
+    /// Tracking time.
+    pub const TRACKING_TIME_S: &str = "tracking.time_s";
+    /// Tracking staleness.
+    pub const TRACKING_STALE_S: &str = "tracking.stale_s";
+    /// Servo-error detection on/off.
+    pub const DIAGNOSTICS_ENABLED: &str = "diagnostics.enabled";
+    /// Servo OK recovers the leg.
+    pub const DIAGNOSTICS_RECOVER_ON_OK: &str = "diagnostics.recover_on_ok";
+}
+
+/// The default fault map: MORF's right middle leg broken -> the MORF-D policy (MORF-D is
+/// MORF with R2 broken, robots/morf_d); healthy -> the MORF indirect policy (the paper's
+/// experiment VI-B-3).
+pub fn default_fault_policies() -> Vec<String> {
+    vec![
+        "none=morf_indirect".to_string(),
+        "R2=morf_d_semi_indirect".to_string(),
+    ]
+}
+
+/// Everything the node reads from its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManagerConfig {
+    /// `robot` (read-only, `morf`): legs and joints the faults and policies refer to.
+    pub robot: String,
+    /// `policy_dir` (read-only, "" = `$CPG_RBF_POLICY_DIR`, else the workspace's
+    /// `config/policies`): the policy library, one policy per `*.yaml`, named by stem.
+    pub policy_dir: PathBuf,
+    /// `initial_policy` (read-only, "" = the fault map's entry for `none`).
+    pub initial_policy: String,
+    /// `fault_policies` (read-only): `"<legs>=<policy>"` entries, see [`crate::FaultMap`].
+    pub fault_policies: Vec<String>,
+    /// `rescan_s` (2.0; 0 = only on requests): period of re-reading the policy folder, s.
+    pub rescan_s: f64,
+    /// `tracking.enabled` (true): detect faults from joint_states vs joint_trajectory.
+    pub tracking_enabled: bool,
+    /// `tracking.tolerance_rad`, `tracking.time_s`, `tracking.stale_s` (live).
+    pub tracking: TrackingSettings,
+    /// `diagnostics.enabled` (true): detect faults from servo errors on `diagnostics`.
+    pub diagnostics_enabled: bool,
+    /// `diagnostics.recover_on_ok` (true, live): a servo OK recovers a leg a servo error broke.
+    pub recover_on_ok: bool,
+}
+
+/// The workspace root (the folder holding `config/` and `robots/`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The policy folder when parameter `policy_dir` is empty: `$CPG_RBF_POLICY_DIR`, else
+/// `./config/policies` if it exists, else the workspace's `config/policies`.
+pub fn default_policy_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os(ENV_POLICY_DIR).filter(|d| !d.is_empty()) {
+        return PathBuf::from(d);
+    }
+    let local = PathBuf::from("config/policies");
+    if local.is_dir() {
+        return local;
+    }
+    workspace_root().join("config/policies")
+}
+
+impl ManagerConfig {
+    /// Declares every parameter on `params` and checks that no other was given.
+    pub fn declare(params: &Params) -> Result<ManagerConfig, GlueError> {
+        let not_blank = |what: &'static str| {
+            move |s: &String| {
+                if s.trim().is_empty() {
+                    Err(format!("must name {what}"))
+                } else {
+                    Ok(())
+                }
+            }
+        };
+        let robot: String = params
+            .declare(
+                names::ROBOT,
+                "morf".to_string(),
+                "robot folder under robots/ (legs and joints of faults and policies)",
+            )
+            .read_only()
+            .validate(not_blank("a robot folder, e.g. morf"))
+            .get()?;
+        let policy_dir: String = params
+            .declare(
+                names::POLICY_DIR,
+                String::new(),
+                "policy library folder (one policy per *.yaml, named by file stem); empty = $CPG_RBF_POLICY_DIR or the workspace's config/policies",
+            )
+            .read_only()
+            .get()?;
+        let initial_policy: String = params
+            .declare(
+                names::INITIAL_POLICY,
+                String::new(),
+                "policy active at start; empty = the fault_policies entry for none",
+            )
+            .read_only()
+            .get()?;
+        let fault_policies: Vec<String> = params
+            .declare(
+                names::FAULT_POLICIES,
+                default_fault_policies(),
+                "policy per set of broken legs: entries <legs>=<policy>, legs `none` or comma-separated (R2, L2,R2)",
+            )
+            .read_only()
+            .get()?;
+        let rescan_s: f64 = params
+            .declare(
+                names::RESCAN_S,
+                2.0,
+                "period of re-reading the policy folder in s (0 = only on requests)",
+            )
+            .read_only()
+            .range(0.0, 3600.0)
+            .get()?;
+        let tracking_enabled: bool = params
+            .declare(
+                names::TRACKING_ENABLED,
+                true,
+                "detect leg faults from joint_states vs the commands on joint_trajectory",
+            )
+            .read_only()
+            .get()?;
+        let d = TrackingSettings::default();
+        let tolerance_rad: f64 = params
+            .declare(
+                names::TRACKING_TOLERANCE_RAD,
+                d.tolerance_rad,
+                "largest tolerated |measured - commanded| joint position in rad",
+            )
+            .range(0.01, 3.2)
+            .get()?;
+        let time_s: f64 = params
+            .declare(
+                names::TRACKING_TIME_S,
+                d.time_s,
+                "a joint off its command for this long (s) makes its leg faulty",
+            )
+            .range(0.01, 60.0)
+            .get()?;
+        let stale_s: f64 = params
+            .declare(
+                names::TRACKING_STALE_S,
+                d.stale_s,
+                "commands older than this (s) are not compared",
+            )
+            .range(0.01, 10.0)
+            .get()?;
+        let diagnostics_enabled: bool = params
+            .declare(
+                names::DIAGNOSTICS_ENABLED,
+                true,
+                "detect leg faults from servo errors on diagnostics (status ERROR with key leg or joint)",
+            )
+            .read_only()
+            .get()?;
+        let recover_on_ok: bool = params
+            .declare(
+                names::DIAGNOSTICS_RECOVER_ON_OK,
+                true,
+                "a status OK naming a leg recovers it if a servo error broke it",
+            )
+            .get()?;
+        params.check_all_used()?;
+        Ok(ManagerConfig {
+            robot,
+            policy_dir: if policy_dir.trim().is_empty() {
+                default_policy_dir()
+            } else {
+                PathBuf::from(policy_dir)
+            },
+            initial_policy: initial_policy.trim().to_string(),
+            fault_policies,
+            rescan_s,
+            tracking_enabled,
+            tracking: TrackingSettings {
+                tolerance_rad,
+                time_s,
+                stale_s,
+            },
+            diagnostics_enabled,
+            recover_on_ok,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::FaultMap;
+    use ros_glue::params::read_params_file;
+
+    fn with_builder_params(params: &Params) {
+        // Declared by the node builder (ros_glue) before the node's own parameters.
+        let _: bool = params.declare("use_sim_time", false, "").get().unwrap();
+    }
+
+    #[test]
+    fn defaults_run_bare() {
+        let p = Params::new("/policy_manager", vec![]);
+        with_builder_params(&p);
+        let c = ManagerConfig::declare(&p).unwrap();
+        assert_eq!(c.robot, "morf");
+        assert!(
+            c.policy_dir.ends_with("config/policies"),
+            "{}",
+            c.policy_dir.display()
+        );
+        assert_eq!(c.fault_policies, default_fault_policies());
+    }
+
+    #[test]
+    fn the_shipped_config_file_parses_and_validates() {
+        let path = workspace_root().join("config/policy_manager.yaml");
+        let overrides = read_params_file(&path, "/policy_manager").expect("params file");
+        assert!(!overrides.is_empty());
+        let p = Params::new("/policy_manager", overrides);
+        with_builder_params(&p);
+        let c = ManagerConfig::declare(&p).expect("valid");
+        let robot = robot_model::RobotModel::load_by_name(&c.robot).expect("its robot");
+        FaultMap::parse(&c.fault_policies, &robot.spec).expect("its fault map");
+    }
+}

@@ -1,0 +1,440 @@
+//! The node: parameters, endpoints and the event loop around a [`ManagerCore`].
+
+use std::{future::Future, time::Duration};
+
+use anyhow::Context as _;
+use cpg_rbf_msgs::{
+    builtin_interfaces::Time,
+    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
+    msg::{LegFaults, Policy as PolicyMsg},
+    sensor_msgs::JointState,
+    srv::{
+        ListPolicies, ListPoliciesResponse, SetLegFault, SetLegFaultResponse, SwapPolicy,
+        SwapPolicyResponse,
+    },
+    std_msgs::Header,
+    trajectory_msgs::JointTrajectory,
+};
+use futures::StreamExt;
+use robot_model::RobotModel;
+use ros_glue::{
+    NodeBuilder, ParamValue, RosNode, convert, qos,
+    ros2_client::{Publisher, QosProfile, qos::History},
+};
+use tokio::sync::mpsc;
+
+use crate::{
+    config::{ManagerConfig, names},
+    error::ManagerError,
+    faults::{FaultMap, FaultSource, format_legs, leg_reports},
+    library::{PolicyLibrary, ScanReport},
+    manager::{ManagerCore, Outcome},
+    tracking::TrackingMonitor,
+};
+
+/// The node's default name.
+pub const NODE_NAME: &str = "policy_manager";
+
+/// QoS of the monitoring subscriptions (`joint_states`, `joint_trajectory`,
+/// `diagnostics`): best effort, so that they match reliable and best-effort writers alike,
+/// keep last 20.
+pub const MONITOR_QOS: QosProfile = qos::SENSOR.history(History::KeepLast { depth: 20 });
+
+/// A builder for this node with its default name (add `.args(..)`, `.domain_id(..)`...).
+pub fn builder() -> NodeBuilder {
+    RosNode::builder(NODE_NAME)
+}
+
+/// Runs the node (built from `builder`) until Ctrl-C.
+pub async fn run(builder: NodeBuilder) -> anyhow::Result<()> {
+    run_until(builder, async {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+        log::info!("Ctrl-C, stopping");
+    })
+    .await
+}
+
+async fn recv_opt<T>(rx: &mut Option<mpsc::Receiver<T>>) -> Option<T> {
+    match rx {
+        Some(rx) => rx.recv().await,
+        None => std::future::pending().await,
+    }
+}
+
+struct Outputs {
+    policy: Publisher<PolicyMsg>,
+    faults: Publisher<LegFaults>,
+    diagnostics: Publisher<DiagnosticArray>,
+    fqn: String,
+}
+
+impl Outputs {
+    fn publish_policy(&self, core: &ManagerCore) {
+        if let Some((name, policy)) = core.active() {
+            if let Err(e) = self.policy.publish(convert::policy_to_msg(name, policy)) {
+                log::warn!("active_policy: {e:?}");
+            }
+        }
+    }
+
+    fn publish_faults(&self, core: &ManagerCore, stamp: Time, source: &str) {
+        let msg = LegFaults {
+            header: Header {
+                stamp,
+                frame_id: String::new(),
+            },
+            broken_legs: core.broken_legs().into_iter().collect(),
+            source: source.to_string(),
+        };
+        if let Err(e) = self.faults.publish(msg) {
+            log::warn!("leg_faults: {e:?}");
+        }
+    }
+
+    fn publish_status(&self, core: &ManagerCore, stamp: Time) {
+        let kv = |key: &str, value: String| KeyValue {
+            key: key.to_string(),
+            value,
+        };
+        let lib = core.library();
+        let failures = lib.failures();
+        let mut values = vec![
+            kv("active_policy", core.active_name().to_string()),
+            kv("broken_legs", format_legs(&core.broken_legs())),
+            kv("policy_dir", lib.dir().display().to_string()),
+            kv("policies", lib.names().join(",")),
+            kv("pending_policy", core.pending().unwrap_or("").to_string()),
+            kv("failed_files", failures.len().to_string()),
+        ];
+        for f in &failures {
+            values.push(kv(
+                &format!("failed: {}", f.path.display()),
+                f.error.clone(),
+            ));
+        }
+        let (level, message) = if core.active_name().is_empty() {
+            (DiagnosticStatus::WARN, "no active policy".to_string())
+        } else if core.pending().is_some() || !failures.is_empty() {
+            (
+                DiagnosticStatus::WARN,
+                format!(
+                    "active {}; {} bad policy file(s); pending {:?}",
+                    core.active_name(),
+                    failures.len(),
+                    core.pending().unwrap_or("")
+                ),
+            )
+        } else {
+            (
+                DiagnosticStatus::OK,
+                format!("active {}", core.active_name()),
+            )
+        };
+        let msg = DiagnosticArray {
+            header: Header {
+                stamp,
+                frame_id: String::new(),
+            },
+            status: vec![DiagnosticStatus {
+                level,
+                name: format!("{}: library", self.fqn),
+                message,
+                hardware_id: String::new(),
+                values,
+            }],
+        };
+        if let Err(e) = self.diagnostics.publish(msg) {
+            log::warn!("diagnostics: {e:?}");
+        }
+    }
+
+    /// Publishes what an outcome changed and logs it.
+    fn apply(&self, core: &ManagerCore, o: &Outcome, stamp: Time, source: FaultSource, what: &str) {
+        if o.policy_changed || o.faults_changed {
+            log::info!("{what}: {}", o.message);
+        } else if !o.success {
+            log::warn!("{what} refused: {}", o.message);
+        }
+        if o.policy_changed {
+            self.publish_policy(core);
+        }
+        if o.faults_changed {
+            self.publish_faults(core, stamp, source.as_str());
+        }
+        if o.policy_changed || o.faults_changed {
+            self.publish_status(core, stamp);
+        }
+    }
+}
+
+fn log_scan(report: &ScanReport) {
+    if let Some(e) = &report.dir_error {
+        log::warn!("{e}");
+    }
+    for name in &report.added {
+        log::info!("policy library: added {name}");
+    }
+    for name in &report.updated {
+        log::info!(
+            "policy library: reloaded {name} (changed on disk; swap to it again to run the new version)"
+        );
+    }
+    for name in &report.removed {
+        log::warn!("policy library: {name} is gone");
+    }
+    for f in &report.failed {
+        log::warn!("policy library: skipped {}: {}", f.path.display(), f.error);
+    }
+}
+
+/// Runs the node until `shutdown` completes. Start-up errors (parameters, robot, fault
+/// map) are returned; at run time bad requests are answered and bad input logged.
+pub async fn run_until(
+    builder: NodeBuilder,
+    shutdown: impl Future<Output = ()>,
+) -> anyhow::Result<()> {
+    let mut node = builder.build().context("starting the node")?;
+    let config = ManagerConfig::declare(node.params()).context("reading the parameters")?;
+    let robot = RobotModel::load_by_name(&config.robot).map_err(|source| ManagerError::Robot {
+        name: config.robot.clone(),
+        source,
+    })?;
+    if config.policy_dir.exists() && !config.policy_dir.is_dir() {
+        return Err(ManagerError::PolicyDir {
+            path: config.policy_dir.clone(),
+        }
+        .into());
+    }
+    let fault_map = FaultMap::parse(&config.fault_policies, &robot.spec)?;
+    let mut core = ManagerCore::new(
+        robot.spec.clone(),
+        PolicyLibrary::new(&config.policy_dir),
+        fault_map,
+    );
+    let (report, _) = core.rescan();
+    log_scan(&report);
+    for (legs, name) in core.fault_map().entries() {
+        if core.library().get(name).is_none() {
+            log::warn!(
+                "fault_policies: {}={name} is not in the library (yet)",
+                format_legs(legs)
+            );
+        }
+    }
+    let started = core.start(&config.initial_policy);
+    if started.success {
+        log::info!("{}", started.message);
+    } else {
+        log::warn!("{}", started.message);
+    }
+    let fqn = node.fully_qualified_name().to_string();
+    let clock = node.clock().clone();
+
+    let out = Outputs {
+        // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /active_policy
+        policy: node.publisher::<PolicyMsg>("active_policy", qos::LATCHED)?,
+        // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /leg_faults
+        faults: node.publisher::<LegFaults>("leg_faults", qos::LATCHED)?,
+        // ros2 topic echo /diagnostics
+        diagnostics: node.publisher::<DiagnosticArray>("diagnostics", qos::STATE)?,
+        fqn: fqn.clone(),
+    };
+    // ros2 service call /policy_manager/swap_policy cpg_rbf_msgs/srv/SwapPolicy "{name: morf_d_semi_indirect}"
+    let swap_srv = node.server::<SwapPolicy>("~/swap_policy")?;
+    // ros2 service call /policy_manager/list_policies cpg_rbf_msgs/srv/ListPolicies
+    let list_srv = node.server::<ListPolicies>("~/list_policies")?;
+    // ros2 service call /policy_manager/set_leg_fault cpg_rbf_msgs/srv/SetLegFault "{legs: [R2], broken: true}"
+    let fault_srv = node.server::<SetLegFault>("~/set_leg_fault")?;
+    // ros2 topic pub --once --qos-durability transient_local /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2], source: topic}"
+    let faults_in = node.subscription::<LegFaults>("leg_faults", qos::LATCHED)?;
+    let own_faults = out.faults.gid();
+    // ros2 topic pub /joint_states sensor_msgs/msg/JointState "{...}" (from the robot bridge)
+    let mut joint_states = if config.tracking_enabled {
+        Some(node.subscribe_channel::<JointState>("joint_states", MONITOR_QOS, 64)?)
+    } else {
+        None
+    };
+    // the controller's commands, as on `ros2 topic echo /joint_trajectory`
+    let mut commands = if config.tracking_enabled {
+        Some(node.subscribe_channel::<JointTrajectory>("joint_trajectory", MONITOR_QOS, 64)?)
+    } else {
+        None
+    };
+    // servo errors: ros2 topic pub --once /diagnostics diagnostic_msgs/msg/DiagnosticArray "{...}"
+    let mut diagnostics = if config.diagnostics_enabled {
+        Some(node.subscribe_channel::<DiagnosticArray>("diagnostics", MONITOR_QOS, 64)?)
+    } else {
+        None
+    };
+    // ros2 param set /policy_manager tracking.tolerance_rad 0.5
+    let params = node.params().clone();
+    let mut param_changes = params.subscribe();
+    let mut monitor = TrackingMonitor::new(&robot.spec, config.tracking);
+    let mut recover_on_ok = config.recover_on_ok;
+    let mut rescan = tokio::time::interval(Duration::from_secs_f64(if config.rescan_s > 0.0 {
+        config.rescan_s
+    } else {
+        3600.0
+    }));
+    rescan.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    rescan.tick().await; // the first tick is immediate: the library was just read
+
+    out.publish_policy(&core);
+    out.publish_faults(&core, clock.now(), "");
+    out.publish_status(&core, clock.now());
+    log::info!(
+        "{fqn} up: robot {}, library {} ({} policies), active {:?}, fault map {:?}",
+        config.robot,
+        config.policy_dir.display(),
+        core.library().len(),
+        core.active_name(),
+        config.fault_policies
+    );
+
+    let swap_requests = swap_srv.receive_request_stream();
+    let list_requests = list_srv.receive_request_stream();
+    let fault_requests = fault_srv.receive_request_stream();
+    let faults_stream = faults_in.async_stream();
+    futures::pin_mut!(swap_requests, list_requests, fault_requests, faults_stream);
+    tokio::pin!(shutdown);
+    let now_s = |clock: &ros_glue::RosClock| clock.now().as_secs_f64();
+
+    loop {
+        tokio::select! {
+            Some(req) = swap_requests.next() => match req {
+                Ok((id, req)) => {
+                    rescan_now(&mut core, &out, &clock);
+                    let o = core.swap(&req.name);
+                    out.apply(&core, &o, clock.now(), core.last_source(), &format!("swap_policy {:?}", req.name));
+                    let reply = SwapPolicyResponse {
+                        success: o.success,
+                        message: o.message,
+                        active_policy: o.active_policy,
+                    };
+                    if let Err(e) = swap_srv.async_send_response(id, reply).await {
+                        log::warn!("swap_policy reply: {e:?}");
+                    }
+                }
+                Err(e) => log::warn!("swap_policy: bad request: {e:?}"),
+            },
+            Some(req) = list_requests.next() => match req {
+                Ok((id, _)) => {
+                    rescan_now(&mut core, &out, &clock);
+                    let l = core.list();
+                    let reply = ListPoliciesResponse {
+                        names: l.names,
+                        robots: l.robots,
+                        encodings: l.encodings,
+                        active_policy: l.active_policy,
+                    };
+                    if let Err(e) = list_srv.async_send_response(id, reply).await {
+                        log::warn!("list_policies reply: {e:?}");
+                    }
+                }
+                Err(e) => log::warn!("list_policies: bad request: {e:?}"),
+            },
+            Some(req) = fault_requests.next() => match req {
+                Ok((id, req)) => {
+                    rescan_now(&mut core, &out, &clock);
+                    let o = core.set_leg_fault(&req.legs, req.broken, FaultSource::Service);
+                    out.apply(&core, &o, clock.now(), FaultSource::Service,
+                        &format!("set_leg_fault {:?} broken={}", req.legs, req.broken));
+                    let reply = SetLegFaultResponse {
+                        success: o.success,
+                        message: o.message,
+                        active_policy: o.active_policy,
+                    };
+                    if let Err(e) = fault_srv.async_send_response(id, reply).await {
+                        log::warn!("set_leg_fault reply: {e:?}");
+                    }
+                }
+                Err(e) => log::warn!("set_leg_fault: bad request: {e:?}"),
+            },
+            Some(item) = faults_stream.next() => match item {
+                Ok((msg, info)) => {
+                    if info.publisher_gid() == own_faults {
+                        continue; // our own latched state
+                    }
+                    let o = core.set_broken_legs(&msg.broken_legs, FaultSource::Topic);
+                    out.apply(&core, &o, clock.now(), FaultSource::Topic,
+                        &format!("leg_faults {:?} from {:?}", msg.broken_legs, msg.source));
+                }
+                Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
+            },
+            Some(cmd) = recv_opt(&mut commands) => {
+                if let Some(point) = cmd.points.first() {
+                    monitor.on_command(&cmd.joint_names, &point.positions, now_s(&clock));
+                }
+            }
+            Some(js) = recv_opt(&mut joint_states) => {
+                let faults = monitor.on_state(&js.name, &js.position, now_s(&clock), &core.broken_legs());
+                for f in faults {
+                    log::warn!(
+                        "joint {} of leg {} was {:.3} rad off its command for {:.2} s: leg faulty",
+                        f.joint, f.leg, f.error_rad, f.for_s
+                    );
+                    let o = core.set_leg_fault(std::slice::from_ref(&f.leg), true, FaultSource::JointTracking);
+                    out.apply(&core, &o, clock.now(), FaultSource::JointTracking, "joint tracking");
+                }
+            }
+            Some(d) = recv_opt(&mut diagnostics) => {
+                let (reports, warnings) = leg_reports(&d, core.robot());
+                for w in warnings {
+                    log::warn!("{w}");
+                }
+                let broken: Vec<String> = reports.iter().filter(|r| r.broken).map(|r| r.leg.clone()).collect();
+                if !broken.is_empty() {
+                    let o = core.set_leg_fault(&broken, true, FaultSource::ServoError);
+                    if o.faults_changed {
+                        for r in reports.iter().filter(|r| r.broken) {
+                            log::warn!("servo error on leg {}: {}", r.leg, r.what);
+                        }
+                    }
+                    out.apply(&core, &o, clock.now(), FaultSource::ServoError, "servo error");
+                }
+                let cleared: Vec<String> = reports.iter().filter(|r| !r.broken).map(|r| r.leg.clone()).collect();
+                if recover_on_ok && !cleared.is_empty()
+                    && let Some(o) = core.clear_servo_faults(&cleared)
+                {
+                    out.apply(&core, &o, clock.now(), FaultSource::ServoError, "servo fault cleared");
+                }
+            }
+            _ = rescan.tick(), if config.rescan_s > 0.0 => {
+                rescan_now(&mut core, &out, &clock);
+                out.publish_status(&core, clock.now());
+            }
+            change = param_changes.recv() => match change {
+                Ok(change) => match (change.name.as_str(), &change.value) {
+                    (names::TRACKING_TOLERANCE_RAD | names::TRACKING_TIME_S | names::TRACKING_STALE_S, ParamValue::Double(_)) => {
+                        let mut s = monitor.settings();
+                        s.tolerance_rad = params.get(names::TRACKING_TOLERANCE_RAD).unwrap_or(s.tolerance_rad);
+                        s.time_s = params.get(names::TRACKING_TIME_S).unwrap_or(s.time_s);
+                        s.stale_s = params.get(names::TRACKING_STALE_S).unwrap_or(s.stale_s);
+                        monitor.set_settings(s);
+                        log::info!("tracking settings now {s:?}");
+                    }
+                    (names::DIAGNOSTICS_RECOVER_ON_OK, ParamValue::Bool(b)) => recover_on_ok = *b,
+                    _ => {}
+                },
+                Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {}
+                Err(tokio::sync::broadcast::error::RecvError::Closed) => param_changes = params.subscribe(),
+            },
+            () = &mut shutdown => {
+                log::info!("{fqn} stopping");
+                return Ok(());
+            }
+        }
+    }
+}
+
+/// Re-reads the policy folder, logs what changed, publishes a pending policy that just
+/// became active.
+fn rescan_now(core: &mut ManagerCore, out: &Outputs, clock: &ros_glue::RosClock) {
+    let (report, outcome) = core.rescan();
+    log_scan(&report);
+    if let Some(o) = outcome {
+        out.apply(core, &o, clock.now(), core.last_source(), "library rescan");
+    }
+}
