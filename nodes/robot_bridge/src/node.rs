@@ -63,7 +63,10 @@ use cpg_rbf_msgs::{
     std_srvs::{Trigger, TriggerResponse},
     trajectory_msgs::JointTrajectory,
 };
-use ros_glue::{Params, RosNode, qos, ros2_client::Publisher};
+use ros_glue::{
+    Params, RosNode, qos,
+    ros2_client::{Publisher, Subscription},
+};
 use tokio::sync::{Notify, mpsc, oneshot};
 
 use crate::backend::{Level, RobotBackend, SignalStop, StatusReport};
@@ -378,8 +381,8 @@ pub fn spawn_bridge<B: RobotBackend>(
     settings: BridgeSettings,
 ) -> Result<RunningBridge, BridgeError> {
     // ros2 topic pub /joint_trajectory trajectory_msgs/msg/JointTrajectory "{...}"
-    let commands =
-        node.subscribe_channel::<JointTrajectory>("joint_trajectory", qos::COMMAND, 128)?;
+    // Polled directly by the loop (no forwarding task: one scheduling hop less per command).
+    let commands = node.subscription::<JointTrajectory>("joint_trajectory", qos::COMMAND)?;
     // ros2 topic echo /joint_states
     let joint_states = node.publisher::<JointState>("joint_states", qos::SENSOR)?;
     // ros2 topic echo /imu
@@ -510,7 +513,7 @@ struct Endpoints {
 }
 
 struct Inputs {
-    commands: mpsc::Receiver<JointTrajectory>,
+    commands: Subscription<JointTrajectory>,
     reset: mpsc::Receiver<ServiceCall<Trigger>>,
     set_leg: mpsc::Receiver<ServiceCall<SetLegBroken>>,
     triggers: mpsc::Receiver<(usize, ServiceCall<Trigger>)>,
@@ -588,6 +591,9 @@ impl<B: RobotBackend> Bridge<B> {
         mut inputs: Inputs,
         stop: Arc<Notify>,
     ) -> Result<(), BridgeError> {
+        use futures::StreamExt;
+        let commands = inputs.commands.async_stream();
+        futures::pin_mut!(commands);
         self.blocking = self.backend_blocks();
         let period = self.backend.period();
         let mut ticker = match self.settings.pacing {
@@ -634,12 +640,15 @@ impl<B: RobotBackend> Bridge<B> {
                         last_tick_at = Some(now);
                         break Wake::Tick;
                     }
-                    Some(msg) = inputs.commands.recv() => {
-                        let releases = self.on_command(&node, &msg, tick_time);
-                        if releases && lockstep_deadline.is_some() {
-                            break Wake::Tick;
+                    Some(item) = commands.next() => match item {
+                        Ok((msg, _)) => {
+                            let releases = self.on_command(&node, &msg, tick_time);
+                            if releases && lockstep_deadline.is_some() {
+                                break Wake::Tick;
+                            }
                         }
-                    }
+                        Err(e) => log::warn!("joint_trajectory: undecodable sample dropped: {e:?}"),
+                    },
                     _ = sleep_until_opt(lockstep_deadline) => {
                         self.monitor.lock().lockstep_timeouts += 1;
                         break Wake::Tick;

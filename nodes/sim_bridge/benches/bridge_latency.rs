@@ -1,1 +1,236 @@
-fn main() {}
+//! Controller -> sim_bridge over real DDS (loopback, one process, a private domain):
+//!
+//! 1. paced mode: a controller-like publisher sends one 18-joint JointTrajectory per
+//!    1/60 s stamped with the system clock; latency = system time when the bridge applied
+//!    it (handed it to the simulation) minus the stamp;
+//! 2. paced mode, same run: the bridge's tick jitter (lateness of each tick after its
+//!    scheduled instant, and |tick interval - period|);
+//! 3. lockstep mode: round trip command for tick n -> joint_states of tick n+1 (what a
+//!    closed loop on /clock costs per tick), and the resulting lockstep tick rate.
+//!
+//! `cargo bench -p sim_bridge --bench bridge_latency` (`--profile dev` avoids a release
+//! build of every dependency; the dev profile optimises dependencies at opt-level 3).
+//! `BENCH_SAMPLES` (default 1000) samples after 100 warm-up ones.
+
+use std::time::{Duration, Instant};
+
+use cpg_rbf_msgs::{
+    builtin_interfaces::Time,
+    sensor_msgs::JointState,
+    std_msgs::Header,
+    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+};
+use futures::StreamExt;
+use legged_sim::RobotModel;
+use robot_bridge::testing::{WAIT, node};
+use ros_glue::{private_domain_id, qos};
+
+fn percentiles(label: &str, mut v: Vec<f64>, unit: &str, scale: f64) {
+    if v.is_empty() {
+        println!("{label}: no samples");
+        return;
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize] * scale;
+    println!(
+        "{label:<58} n {:>5}  p50 {:>8.1} {unit}  p90 {:>8.1} {unit}  p99 {:>8.1} {unit}  max {:>8.1} {unit}",
+        v.len(),
+        at(0.5),
+        at(0.9),
+        at(0.99),
+        at(1.0)
+    );
+}
+
+fn unix_now() -> Time {
+    let d = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .expect("clock after 1970");
+    Time::from_nanos(d.as_nanos() as i64)
+}
+
+/// A command near `pose_rad`; build it before taking the stamp.
+fn trajectory(names: &[String], pose_rad: &[f64], stamp: Time, k: usize) -> JointTrajectory {
+    let q = pose_rad;
+    let wiggle = 0.05 * (k as f64 * 0.1).sin();
+    JointTrajectory {
+        header: Header {
+            stamp,
+            frame_id: String::new(),
+        },
+        joint_names: names.to_vec(),
+        points: vec![JointTrajectoryPoint {
+            positions: q.iter().map(|v| v + wiggle).collect(),
+            ..Default::default()
+        }],
+    }
+}
+
+async fn paced(samples: usize, names: &[String], pose: &[f64]) {
+    let domain = private_domain_id(150);
+    let running = sim_bridge::start(node("sim_bridge", domain, &[]), false).expect("sim_bridge");
+    let mut peer = node("controller", domain, &[]);
+    let publisher = peer
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    peer.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("matched");
+    let period = Duration::from_secs_f64(1.0 / 60.0);
+    let warmup = 100;
+    let mut next = Instant::now();
+    for k in 0..warmup + samples {
+        if k == warmup {
+            running.monitor().start_recording();
+        }
+        next += period;
+        tokio::time::sleep_until(next.into()).await;
+        let mut msg = trajectory(names, pose, Time::default(), k);
+        msg.header.stamp = unix_now();
+        publisher.publish(msg).expect("publish");
+    }
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let rec = running.monitor().take_recording();
+    let lat: Vec<f64> = rec
+        .applied
+        .iter()
+        .map(|(stamp, applied_ns)| (applied_ns - stamp.to_nanos()) as f64)
+        .collect();
+    percentiles(
+        "paced: JointTrajectory stamp -> applied (one way)",
+        lat,
+        "us",
+        1e-3,
+    );
+    percentiles(
+        "paced 60 Hz: tick lateness after its scheduled instant",
+        rec.tick_lateness
+            .iter()
+            .map(|d| d.as_nanos() as f64)
+            .collect(),
+        "us",
+        1e-3,
+    );
+    percentiles(
+        "paced 60 Hz: |tick interval - 16.667 ms| (jitter)",
+        rec.tick_intervals
+            .iter()
+            .map(|d| (d.as_secs_f64() - period.as_secs_f64()).abs() * 1e9)
+            .collect(),
+        "us",
+        1e-3,
+    );
+    let snap = running.monitor().snapshot();
+    println!(
+        "paced: {} commands applied, {} ticks, {} missed ticks",
+        snap.counters.accepted, snap.ticks, snap.missed_ticks
+    );
+    running.stop().await.expect("stop");
+}
+
+async fn lockstep(samples: usize, names: &[String], pose: &[f64]) {
+    let domain = private_domain_id(150);
+    let running = sim_bridge::start(node("sim_bridge", domain, &["-p", "mode:=lockstep"]), false)
+        .expect("sim_bridge");
+    let mut peer = node("controller", domain, &[]);
+    let publisher = peer
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let states = peer
+        .subscription::<JointState>("joint_states", qos::SENSOR)
+        .expect("joint_states");
+    peer.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("matched");
+    peer.wait_for_publisher(&states, WAIT)
+        .await
+        .expect("matched");
+    let stream = states.async_stream();
+    futures::pin_mut!(stream);
+    // The tick we are at: the latest joint_states stamp.
+    let mut t = loop {
+        let (s, _) = stream.next().await.expect("stream").expect("sample");
+        break s.header.stamp;
+    };
+    let warmup = 100;
+    let mut rtt = Vec::with_capacity(samples);
+    let t0 = Instant::now();
+    let mut timeouts = 0;
+    for k in 0..warmup + samples {
+        if k == warmup {
+            running.monitor().start_recording();
+        }
+        let msg = trajectory(names, pose, t, k);
+        let sent = Instant::now();
+        publisher.publish(msg).expect("publish");
+        let next = tokio::time::timeout(Duration::from_secs(2), async {
+            loop {
+                let (s, _) = stream.next().await.expect("stream").expect("sample");
+                if s.header.stamp > t {
+                    return s.header.stamp;
+                }
+            }
+        })
+        .await;
+        match next {
+            Ok(stamp) => {
+                if k >= warmup {
+                    rtt.push(sent.elapsed().as_nanos() as f64);
+                }
+                t = stamp;
+            }
+            Err(_) => timeouts += 1,
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    percentiles(
+        "lockstep: command(t_n) -> joint_states(t_n+1) round trip",
+        rtt,
+        "us",
+        1e-3,
+    );
+    let snap = running.monitor().snapshot();
+    println!(
+        "lockstep: {:.0} ticks/s closed loop ({} ticks in {wall:.2} s), {} bridge timeouts, {timeouts} lost round trips",
+        (warmup + samples) as f64 / wall,
+        snap.ticks,
+        snap.lockstep_timeouts
+    );
+    running.stop().await.expect("stop");
+}
+
+fn main() {
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
+    let samples: usize = std::env::var("BENCH_SAMPLES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1000);
+    quiet_logging();
+    let model = RobotModel::load_by_name("morf").expect("morf");
+    let names: Vec<String> = model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let pose = model.spec.initial_pose_rad();
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .expect("runtime");
+    println!(
+        "sim_bridge over DDS (loopback, reliable JointTrajectory of 18 joints), {samples} samples after 100 warm-up"
+    );
+    rt.block_on(paced(samples, &names, &pose));
+    rt.block_on(lockstep(samples, &names, &pose));
+}
+
+/// Quiet logs unless RUST_LOG says otherwise (the bench prints a table).
+fn quiet_logging() {
+    if std::env::var_os("RUST_LOG").is_none() {
+        ros_glue::logging::init_logging(Some(log::LevelFilter::Warn), true);
+    }
+}
