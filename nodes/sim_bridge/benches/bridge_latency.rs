@@ -148,10 +148,8 @@ async fn lockstep(samples: usize, names: &[String], pose: &[f64]) {
     let stream = states.async_stream();
     futures::pin_mut!(stream);
     // The tick we are at: the latest joint_states stamp.
-    let mut t = loop {
-        let (s, _) = stream.next().await.expect("stream").expect("sample");
-        break s.header.stamp;
-    };
+    let (first, _) = stream.next().await.expect("stream").expect("sample");
+    let mut t = first.header.stamp;
     let warmup = 100;
     let mut rtt = Vec::with_capacity(samples);
     let t0 = Instant::now();
