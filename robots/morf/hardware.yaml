@@ -19,8 +19,21 @@
 #   mirrored: left-side coxa angles are sign-flipped), TC middle -22..22 deg.
 #   TC hind is not published: taken as the fore-aft mirror of the front legs
 #   (left -22..110, right -110..22). Check these signs against the URDF's TC axes.
-# With direction 1 and offset 0 every limit is well inside the servo's 0..4095 ticks
-# (-110 deg = 796 ticks, 130 deg = 3527 ticks); the bridge refuses limits that are not.
+# FT EXCEPTION (decided by the lead): FT is widened to -175..0 deg (-3.054326..0 rad), the
+#   URDF's and the simulation's range. The published -80..0 deg limiter cannot hold the
+#   pose every policy is trained from (robots/morf/robot.yaml stands at FT -100 deg, so
+#   activate() refused it), and the shipped policies (config/policies) drive FT over the
+#   whole simulated range: measured in 5-s episodes, morf_indirect -142..0 deg,
+#   morf_d_semi_indirect -132..0, morf_semi_indirect/morf_direct/morf_d_direct -175..0,
+#   the reference gaits -106..-57. Commands cannot go beyond the URDF range, so there is no
+#   margin to add past it. The published -80..0 deg range probably uses another zero (e.g.
+#   the tibia measured from the femur's perpendicular); it MUST be confirmed by calibration
+#   on the robot (zero_offset_ticks / direction, and this range) before the first run with
+#   torque on: -175 deg folds the tibia against the femur.
+# With direction 1 and offset 0 every limit is inside the servo's 0..4095 ticks
+# (-175 deg = 57 ticks, -110 deg = 796 ticks, 130 deg = 3527 ticks); the bridge refuses
+# limits that are not (so a calibration offset that pushes FT -175 deg out of range is an
+# error naming the joint, not a silent clamp).
 
 port: /dev/ttyUSB0
 baud_rate: 1000000
@@ -54,24 +67,24 @@ joints:
   # left front
   - { name: l1_tc, id: 11, direction: 1, zero_offset_ticks: 0, min_rad: -1.919862, max_rad: 0.383972 }
   - { name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
-  - { name: l1_ft, id: 13, direction: 1, zero_offset_ticks: 0, min_rad: -1.396263, max_rad: 0.0 }
+  - { name: l1_ft, id: 13, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # left middle
   - { name: l2_tc, id: 21, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 0.383972 }
   - { name: l2_cf, id: 22, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
-  - { name: l2_ft, id: 23, direction: 1, zero_offset_ticks: 0, min_rad: -1.396263, max_rad: 0.0 }
+  - { name: l2_ft, id: 23, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # left hind
   - { name: l3_tc, id: 31, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 1.919862 }
   - { name: l3_cf, id: 32, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
-  - { name: l3_ft, id: 33, direction: 1, zero_offset_ticks: 0, min_rad: -1.396263, max_rad: 0.0 }
+  - { name: l3_ft, id: 33, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # right front
   - { name: r1_tc, id: 41, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 1.919862 }
   - { name: r1_cf, id: 42, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
-  - { name: r1_ft, id: 43, direction: 1, zero_offset_ticks: 0, min_rad: -1.396263, max_rad: 0.0 }
+  - { name: r1_ft, id: 43, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # right middle
   - { name: r2_tc, id: 51, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 0.383972 }
   - { name: r2_cf, id: 52, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
-  - { name: r2_ft, id: 53, direction: 1, zero_offset_ticks: 0, min_rad: -1.396263, max_rad: 0.0 }
+  - { name: r2_ft, id: 53, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # right hind
   - { name: r3_tc, id: 61, direction: 1, zero_offset_ticks: 0, min_rad: -1.919862, max_rad: 0.383972 }
   - { name: r3_cf, id: 62, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
-  - { name: r3_ft, id: 63, direction: 1, zero_offset_ticks: 0, min_rad: -1.396263, max_rad: 0.0 }
+  - { name: r3_ft, id: 63, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
