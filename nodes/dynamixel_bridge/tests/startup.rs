@@ -275,7 +275,7 @@ fn activate_refuses_an_initial_pose_outside_the_limits() {
     let (_emu, mut bridge) = morf_bridge();
     bridge.configure().expect("configure");
     let mut pose = morf_pose();
-    pose[2] = -1.745329; // l1_ft at -100 deg: beyond the real robot's -80 deg
+    pose[2] = 0.3; // l1_ft at +17 deg: past its 0 deg limit (folded the wrong way)
     let e = bridge.activate(&pose, Instant::now()).expect_err("refused");
     assert!(
         matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"),
