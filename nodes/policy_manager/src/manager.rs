@@ -180,6 +180,14 @@ impl ManagerCore {
     /// (nothing changes). `Ok(false)`: it was active already, unchanged.
     fn activate(&mut self, name: &str) -> Result<bool, String> {
         let Some(entry) = self.library.get(name) else {
+            if let Some(f) = self
+                .library
+                .failures()
+                .into_iter()
+                .find(|f| f.path.file_stem().is_some_and(|s| s == name))
+            {
+                return Err(format!("policy `{name}` failed to load: {}", f.error));
+            }
             let known = self.library.names();
             return Err(format!(
                 "no policy `{name}` in {} (available: {})",
