@@ -1,0 +1,204 @@
+//! The node suite as a user runs it: the real executables, started with `--ros-args`, on a
+//! private ROS_DOMAIN_ID over loopback DDS. sim_bridge (lockstep, publishing /clock) +
+//! cpg_rbf_controller (use_sim_time) + policy_manager (the shipped policy library) walk
+//! MORF forward; breaking its middle leg R2 in the simulation and reporting the fault swaps
+//! to the MORF-D policy, and MORF keeps walking.
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cpg_rbf_msgs::msg::Policy;
+use cpg_rbf_msgs::nav_msgs::Odometry;
+use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault, SetLegFaultRequest};
+use futures::StreamExt;
+use ros_glue::{RosNode, qos};
+
+/// A node executable that is killed when the test ends; its output goes to a log file.
+struct NodeProcess {
+    child: Child,
+    log: PathBuf,
+}
+
+impl NodeProcess {
+    fn start(exe: &str, domain: u16, args: &[&str], logs: &std::path::Path) -> NodeProcess {
+        let name = std::path::Path::new(exe)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        let log = logs.join(format!("{name}.log"));
+        let out = std::fs::File::create(&log).unwrap();
+        let child = Command::new(exe)
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("RUST_LOG", "info")
+            .stdout(out.try_clone().unwrap())
+            .stderr(out)
+            .stdin(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting {exe}: {e}"));
+        NodeProcess { child, log }
+    }
+
+    /// Panics with the node's log if it has exited.
+    fn assert_running(&mut self) {
+        if let Some(status) = self.child.try_wait().unwrap() {
+            let log = std::fs::read_to_string(&self.log).unwrap_or_default();
+            panic!("{} exited ({status}):\n{log}", self.log.display());
+        }
+    }
+}
+
+impl Drop for NodeProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
+/// returns (x in m, sim time in s) of that sample.
+async fn walk<S, I, E>(
+    odom: &mut S,
+    from_x: f64,
+    metres: f64,
+    wall_limit: Duration,
+    nodes: &mut [&mut NodeProcess],
+) -> (f64, f64)
+where
+    S: futures::Stream<Item = Result<(Odometry, I), E>> + Unpin,
+{
+    let start = Instant::now();
+    let mut last = (from_x, 0.0);
+    while start.elapsed() < wall_limit {
+        for n in nodes.iter_mut() {
+            n.assert_running();
+        }
+        if let Ok(Some(Ok((o, _)))) =
+            tokio::time::timeout(Duration::from_secs(1), odom.next()).await
+        {
+            let t = o.header.stamp.sec as f64 + o.header.stamp.nanosec as f64 * 1e-9;
+            last = (o.pose.pose.position.x, t);
+            if last.0 - from_x >= metres {
+                return last;
+            }
+        }
+    }
+    panic!(
+        "MORF moved only {:.3} m of {metres} m in {wall_limit:?} (sim time {:.1} s)",
+        last.0 - from_x,
+        last.1
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks() {
+    let logs = tempfile::tempdir().unwrap();
+    let domain = ros_glue::private_domain_id(20);
+    let mut sim = NodeProcess::start(
+        env!("CARGO_BIN_EXE_sim_bridge"),
+        domain,
+        &["--ros-args", "-p", "mode:=lockstep"],
+        logs.path(),
+    );
+    let mut controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        &["--ros-args", "-p", "use_sim_time:=true"],
+        logs.path(),
+    );
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &[],
+        logs.path(),
+    );
+
+    let mut me = RosNode::builder("suite_test")
+        .domain_id(domain)
+        .build()
+        .unwrap();
+    let odom = me.subscription::<Odometry>("odom", qos::SENSOR).unwrap();
+    let active = me
+        .subscription::<Policy>("active_policy", qos::LATCHED)
+        .unwrap();
+    let odom = odom.async_stream();
+    let active = active.async_stream();
+    futures::pin_mut!(odom, active);
+
+    // The manager starts with the no-fault policy of its fault map.
+    let first = tokio::time::timeout(Duration::from_secs(30), active.next())
+        .await
+        .expect("an active policy is latched");
+    let (first, _) = first.unwrap().unwrap();
+    assert_eq!(first.name, "morf_indirect");
+
+    // Any first sample (moved at least -inf metres) gives the start.
+    let (x0, t0) = walk(
+        &mut odom,
+        0.0,
+        f64::NEG_INFINITY,
+        Duration::from_secs(60),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    let (x1, t1) = walk(
+        &mut odom,
+        x0,
+        0.3,
+        Duration::from_secs(240),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    eprintln!("six legs: {:.3} m in {:.1} s of sim time", x1 - x0, t1 - t0);
+
+    // Break R2 in the simulation and tell the manager, as a user (or the detector) would.
+    let broken = me
+        .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
+        .unwrap();
+    me.wait_for_service(&broken, Duration::from_secs(30))
+        .await
+        .unwrap();
+    let r = broken
+        .async_call_service(SetLegBrokenRequest {
+            leg: "R2".into(),
+            broken: true,
+        })
+        .await
+        .unwrap();
+    assert!(r.success, "{}", r.message);
+    let fault = me
+        .client::<SetLegFault>("/policy_manager/set_leg_fault")
+        .unwrap();
+    me.wait_for_service(&fault, Duration::from_secs(30))
+        .await
+        .unwrap();
+    let r = fault
+        .async_call_service(SetLegFaultRequest {
+            legs: vec!["R2".into()],
+            broken: true,
+        })
+        .await
+        .unwrap();
+    assert!(r.success, "{}", r.message);
+    assert_eq!(r.active_policy, "morf_d_semi_indirect");
+    let swapped = tokio::time::timeout(Duration::from_secs(30), active.next())
+        .await
+        .expect("the swap is latched");
+    assert_eq!(swapped.unwrap().unwrap().0.name, "morf_d_semi_indirect");
+
+    let (x2, t2) = walk(
+        &mut odom,
+        x1,
+        0.3,
+        Duration::from_secs(240),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    eprintln!(
+        "R2 broken, MORF-D policy: {:.3} m in {:.1} s of sim time",
+        x2 - x1,
+        t2 - t1
+    );
+}
