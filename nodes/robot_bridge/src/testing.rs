@@ -162,3 +162,45 @@ impl Drop for Peer {
         let _ = self.child.wait();
     }
 }
+
+/// The first sample on `sub` for which `keep` holds, within [`WAIT`]; panics naming
+/// `what`.
+pub async fn first_where<M: ros_glue::ros2_client::Message + 'static>(
+    sub: &ros_glue::ros2_client::Subscription<M>,
+    what: &str,
+    mut keep: impl FnMut(&M) -> bool,
+) -> M {
+    use futures::StreamExt;
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    tokio::time::timeout(WAIT, async {
+        loop {
+            let (m, _) = stream.next().await.expect("stream").expect("sample");
+            if keep(&m) {
+                return m;
+            }
+        }
+    })
+    .await
+    .unwrap_or_else(|_| panic!("timed out after {WAIT:?} waiting for {what}"))
+}
+
+/// The value of `key` in a diagnostic status.
+pub fn diag_value<'a>(
+    status: &'a cpg_rbf_msgs::diagnostic_msgs::DiagnosticStatus,
+    key: &str,
+) -> Option<&'a str> {
+    status
+        .values
+        .iter()
+        .find(|kv| kv.key == key)
+        .map(|kv| kv.value.as_str())
+}
+
+/// The status named `name` in a diagnostics array.
+pub fn diag_status<'a>(
+    array: &'a cpg_rbf_msgs::diagnostic_msgs::DiagnosticArray,
+    name: &str,
+) -> Option<&'a cpg_rbf_msgs::diagnostic_msgs::DiagnosticStatus> {
+    array.status.iter().find(|s| s.name == name)
+}
