@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Starts the node suite on the REAL MORF: hardware_bridge (18 Dynamixel servos on one
+# Protocol 2.0 bus) + cpg_rbf_controller + policy_manager, each with its config/ params
+# file. The simulated suite is launch_scripts/sim.sh: only the bridge differs (same topics
+# and services), so the controller and the policy manager run unchanged.
+#
+#   launch_scripts/morf_hardware.sh [PORT] [-- extra ROS args for every node]
+#     PORT   serial port of the USB adapter (default: hardware.yaml's, /dev/ttyUSB0)
+#   e.g.  launch_scripts/morf_hardware.sh /dev/ttyUSB1
+#
+# Before the first run read robots/morf/hardware.yaml (IDs, baud, latency timer and the
+# CALIBRATION of every servo; FT limits must be confirmed on the robot). hardware_bridge
+# stands MORF up slowly to its initial pose, holds it until the controller's first
+# command, holds then turns torque off when commands stop (watchdog), and turns torque off
+# on Ctrl-C / SIGTERM. E-stop at any time:
+#   ros2 service call /hardware_bridge/estop std_srvs/srv/Trigger
+# Try it on the servo-bus emulator first:  servo_bus_emulator   (prints a pty path)
+#   launch_scripts/morf_hardware.sh /dev/pts/N
+#
+# Binaries come from $CPG_RBF_BIN_DIR (default target/release; build them with
+# `cargo build --release -p cpg_rbf_nodes --bins`). The bridge is required; a missing
+# controller or policy manager is reported and skipped. When one node exits, the others
+# are stopped too (the bridge turns torque off).
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$repo"
+
+positional=()
+while [[ $# -gt 0 && $1 != -- ]]; do
+    positional+=("$1")
+    shift
+done
+[[ $# -gt 0 ]] && shift
+extra=("$@")
+port="${positional[0]:-}"
+if [[ ${#positional[@]} -gt 1 ]]; then
+    echo "morf_hardware.sh: usage: morf_hardware.sh [PORT] [-- ROS args]" >&2
+    exit 2
+fi
+if [[ -n "$port" && ! -e "$port" ]]; then
+    echo "morf_hardware.sh: no serial port $port" >&2
+    exit 2
+fi
+
+bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
+if [[ ! -x "$bin/hardware_bridge" ]]; then
+    echo "morf_hardware.sh: $bin/hardware_bridge not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    exit 1
+fi
+
+pids=()
+stop_all() {
+    trap - INT TERM
+    for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+    wait "${pids[@]}" 2>/dev/null || true
+}
+trap 'stop_all; exit 130' INT
+trap 'stop_all; exit 143' TERM
+
+# start NAME ARGS...: the executable with its params file (if the repository has one).
+start() {
+    local name="$1"
+    shift
+    if [[ ! -x "$bin/$name" ]]; then
+        echo "morf_hardware.sh: $bin/$name not found, not started" >&2
+        return 0
+    fi
+    local params=()
+    [[ -f "config/$name.yaml" ]] && params=(--params-file "config/$name.yaml")
+    echo "morf_hardware.sh: $name --ros-args ${params[*]} $* ${extra[*]}" >&2
+    "$bin/$name" --ros-args "${params[@]}" "$@" "${extra[@]}" &
+    pids+=("$!")
+}
+
+bridge_args=(-p robot:=morf)
+[[ -n "$port" ]] && bridge_args+=(-p "port:=$port")
+start hardware_bridge "${bridge_args[@]}"
+start cpg_rbf_controller -p robot:=morf -p use_sim_time:=false
+start policy_manager -p robot:=morf -p use_sim_time:=false
+
+# When one node ends, stop the others.
+wait -n "${pids[@]}" || true
+stop_all

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# Starts the node suite on the SIMULATED robot: sim_bridge + cpg_rbf_controller +
+# policy_manager, each with its config/ params file. The same suite on the real robot is
+# launch_scripts/morf_hardware.sh: only the bridge differs (same topics and services).
+#
+#   launch_scripts/sim.sh [ROBOT] [paced|lockstep] [-- extra ROS args for every node]
+#     ROBOT    robot folder under robots/ (default morf)
+#     mode     paced (default: real time, 60 Hz on wall time) or lockstep (as fast as the
+#              controller answers; the controller ticks on /clock)
+#   e.g.  launch_scripts/sim.sh morf lockstep -- --log-level warn
+#
+# sim_bridge is the clock: it publishes /clock in both modes, and the controller and the
+# policy manager run with use_sim_time:=true. Binaries come from $CPG_RBF_BIN_DIR (default
+# target/release; build them with `cargo build --release -p cpg_rbf_nodes --bins`). The
+# bridge is required; a missing controller or policy manager is reported and skipped.
+# Ctrl-C (or SIGTERM) stops every node; when one node exits, the others are stopped too.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$repo"
+
+positional=()
+while [[ $# -gt 0 && $1 != -- ]]; do
+    positional+=("$1")
+    shift
+done
+[[ $# -gt 0 ]] && shift
+extra=("$@")
+robot="${positional[0]:-morf}"
+mode="${positional[1]:-paced}"
+if [[ ${#positional[@]} -gt 2 ]]; then
+    echo "sim.sh: usage: sim.sh [ROBOT] [paced|lockstep] [-- ROS args]" >&2
+    exit 2
+fi
+case "$mode" in
+    paced | lockstep) ;;
+    *) echo "sim.sh: mode must be paced or lockstep, not '$mode'" >&2; exit 2 ;;
+esac
+if [[ ! -f "robots/$robot/robot.yaml" ]]; then
+    echo "sim.sh: no robot folder robots/$robot (robots: $(ls robots | tr '\n' ' '))" >&2
+    exit 2
+fi
+
+bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
+if [[ ! -x "$bin/sim_bridge" ]]; then
+    echo "sim.sh: $bin/sim_bridge not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    exit 1
+fi
+
+pids=()
+stop_all() {
+    trap - INT TERM
+    for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+    wait "${pids[@]}" 2>/dev/null || true
+}
+trap 'stop_all; exit 130' INT
+trap 'stop_all; exit 143' TERM
+
+# start NAME ARGS...: the executable with its params file (if the repository has one).
+start() {
+    local name="$1"
+    shift
+    if [[ ! -x "$bin/$name" ]]; then
+        echo "sim.sh: $bin/$name not found, not started" >&2
+        return 0
+    fi
+    local params=()
+    [[ -f "config/$name.yaml" ]] && params=(--params-file "config/$name.yaml")
+    echo "sim.sh: $name --ros-args ${params[*]} $* ${extra[*]}" >&2
+    "$bin/$name" --ros-args "${params[@]}" "$@" "${extra[@]}" &
+    pids+=("$!")
+}
+
+start sim_bridge -p "robot:=$robot" -p "mode:=$mode"
+start cpg_rbf_controller -p "robot:=$robot" -p use_sim_time:=true
+start policy_manager -p "robot:=$robot" -p use_sim_time:=true
+
+# When one node ends, stop the others.
+wait -n "${pids[@]}" || true
+stop_all
