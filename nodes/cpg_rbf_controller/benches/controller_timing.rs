@@ -1,1 +1,337 @@
-fn main() {}
+//! Controller timing over real DDS on loopback (a measurement, not a test):
+//!
+//! 1. 60 Hz tick jitter: the error of the interval between consecutive `joint_trajectory`
+//!    messages against 1/60 s, measured at a subscriber (arrival, steady clock) and at the
+//!    publisher (the header stamps, the node clock at each tick).
+//! 2. Swap latency: from a `~/swap_policy` request to policy_manager to the first
+//!    controller tick on the new policy, in ticks (state.tick of that tick minus the last
+//!    tick seen before the request) and in ms (request sent -> that tick's `~/state`
+//!    received).
+//!
+//! 3. The machine's floor, measured at the same time: a bare thread sleeping to 60 Hz
+//!    deadlines (no DDS, no tokio), like `cyclictest` — its wake-up error is what no node
+//!    on this machine can do better than.
+//!
+//! `cargo bench -p cpg_rbf_controller --bench controller_timing` (env `TICKS`, `SWAPS`).
+//! Run it under `chrt -f 50` to see the effect of real-time scheduling.
+
+use std::{
+    sync::{Arc, Mutex},
+    time::{Duration, Instant},
+};
+
+use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
+use cpg_rbf_msgs::{
+    msg::{ControllerState, Policy as PolicyMsg},
+    srv::{SwapPolicy, SwapPolicyRequest},
+    trajectory_msgs::JointTrajectory,
+};
+use futures::StreamExt;
+use ros_glue::{RosArgs, RosNode, private_domain_id, qos};
+use tokio::sync::oneshot;
+
+const WAIT: Duration = Duration::from_secs(30);
+
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn args(extra: &[&str]) -> RosArgs {
+    let mut a = vec![
+        "bench".to_string(),
+        "--ros-args".to_string(),
+        "--log-level".into(),
+        "warn".into(),
+    ];
+    a.extend(extra.iter().map(|s| s.to_string()));
+    RosArgs::parse(a).expect("args")
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[i]
+}
+
+fn summary(name: &str, unit: &str, mut v: Vec<f64>) {
+    v.sort_by(f64::total_cmp);
+    println!(
+        "{name:<58} n={:<5} p50 {:>8.3} {unit}  p90 {:>8.3}  p99 {:>8.3}  max {:>8.3}",
+        v.len(),
+        percentile(&v, 0.5),
+        percentile(&v, 0.9),
+        percentile(&v, 0.99),
+        v.last().copied().unwrap_or(f64::NAN)
+    );
+}
+
+#[derive(Clone, Debug)]
+struct StateSeen {
+    at: Instant,
+    tick: u64,
+    active: String,
+}
+
+fn main() -> anyhow::Result<()> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    rt.block_on(bench())
+}
+
+async fn bench() -> anyhow::Result<()> {
+    let ticks = env_usize("TICKS", 1200);
+    let swaps = env_usize("SWAPS", 40);
+    let domain = private_domain_id(180);
+    let lo: std::net::IpAddr = "127.0.0.1".parse()?;
+    let dir = tempfile::tempdir()?;
+    let n = NetworkSettings::default();
+    let morf = robot_model::RobotModel::load_by_name("morf")?;
+    let morf_d = robot_model::RobotModel::load_by_name("morf_d")?;
+    Policy::random(
+        &morf.spec,
+        Controller::CpgRbf,
+        Encoding::Indirect,
+        n,
+        0.01,
+        1,
+    )
+    .save(dir.path().join("morf_indirect.yaml"))?;
+    Policy::random(
+        &morf_d.spec,
+        Controller::CpgRbf,
+        Encoding::SemiIndirect,
+        n,
+        0.01,
+        2,
+    )
+    .save(dir.path().join("morf_d_semi_indirect.yaml"))?;
+
+    let mut probe = RosNode::builder("bench_probe")
+        .args(args(&[]))
+        .domain_id(domain)
+        .interfaces([lo])
+        .build()?;
+    let traj_sub = probe.subscription::<JointTrajectory>("joint_trajectory", qos::COMMAND)?;
+    let state_sub =
+        probe.subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)?;
+    let swap = probe.client::<SwapPolicy>("/policy_manager/swap_policy")?;
+    let policy_sub = probe.subscription::<PolicyMsg>("active_policy", qos::LATCHED)?;
+    let policies: Arc<Mutex<Vec<(Instant, String)>>> = Arc::default();
+    let rec = policies.clone();
+    let policy_task = tokio::spawn(async move {
+        let s = policy_sub.async_stream();
+        futures::pin_mut!(s);
+        while let Some(Ok((m, _))) = s.next().await {
+            rec.lock().unwrap().push((Instant::now(), m.name));
+        }
+    });
+
+    let arrivals: Arc<Mutex<Vec<(Instant, i64)>>> = Arc::default();
+    let states: Arc<Mutex<Vec<StateSeen>>> = Arc::default();
+    let rec = arrivals.clone();
+    let traj_task = tokio::spawn(async move {
+        let s = traj_sub.async_stream();
+        futures::pin_mut!(s);
+        while let Some(Ok((m, _))) = s.next().await {
+            let at = Instant::now();
+            rec.lock().unwrap().push((at, m.header.stamp.to_nanos()));
+        }
+    });
+    let rec = states.clone();
+    let state_task = tokio::spawn(async move {
+        let s = state_sub.async_stream();
+        futures::pin_mut!(s);
+        while let Some(Ok((m, _))) = s.next().await {
+            let at = Instant::now();
+            rec.lock().unwrap().push(StateSeen {
+                at,
+                tick: m.tick,
+                active: m.active_policy,
+            });
+        }
+    });
+
+    let (stop_m, rx_m) = oneshot::channel::<()>();
+    let (stop_c, rx_c) = oneshot::channel::<()>();
+    let mgr = tokio::spawn(policy_manager::run_until(
+        policy_manager::builder()
+            .args(args(&[
+                "-p",
+                &format!("policy_dir:={}", dir.path().display()),
+                "-p",
+                "rescan_s:=0.0",
+            ]))
+            .domain_id(domain)
+            .interfaces([lo]),
+        async {
+            let _ = rx_m.await;
+        },
+    ));
+    let ctl = tokio::spawn(cpg_rbf_controller::run_until(
+        cpg_rbf_controller::builder()
+            .args(args(&[]))
+            .domain_id(domain)
+            .interfaces([lo]),
+        async {
+            let _ = rx_c.await;
+        },
+    ));
+
+    // Warm-up: discovery, the initial policy, 2 s of ticks.
+    let t0 = Instant::now();
+    while states
+        .lock()
+        .unwrap()
+        .last()
+        .is_none_or(|s| s.active != "morf_indirect")
+    {
+        anyhow::ensure!(t0.elapsed() < WAIT, "no controller state on morf_indirect");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    tokio::time::sleep(Duration::from_secs(2)).await;
+
+    // 1. Jitter, and the floor: a bare 60 Hz sleep loop in its own thread meanwhile.
+    let floor_n = ticks;
+    let floor = std::thread::spawn(move || {
+        let period = Duration::from_secs_f64(1.0 / 60.0);
+        let mut next = Instant::now() + period;
+        let mut wake_ms = Vec::with_capacity(floor_n + 1);
+        for _ in 0..=floor_n {
+            let now = Instant::now();
+            if next > now {
+                std::thread::sleep(next - now);
+            }
+            wake_ms.push(Instant::now());
+            next += period;
+        }
+        wake_ms
+    });
+    let start = arrivals.lock().unwrap().len();
+    println!(
+        "collecting {ticks} intervals at 60 Hz ({:.0} s)...",
+        ticks as f64 / 60.0
+    );
+    while arrivals.lock().unwrap().len() < start + ticks + 1 {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let period_ms = 1000.0 / 60.0;
+    let a: Vec<(Instant, i64)> = arrivals.lock().unwrap()[start..start + ticks + 1].to_vec();
+    let gaps = a
+        .windows(2)
+        .filter(|w| w[1].1 - w[0].1 > (1.5 * period_ms * 1e6) as i64)
+        .count();
+    let sub_err: Vec<f64> = a
+        .windows(2)
+        .map(|w| ((w[1].0 - w[0].0).as_secs_f64() * 1e3 - period_ms).abs())
+        .collect();
+    let pub_err: Vec<f64> = a
+        .windows(2)
+        .map(|w| ((w[1].1 - w[0].1) as f64 / 1e6 - period_ms).abs())
+        .collect();
+    summary(
+        "tick interval error at the subscriber (arrival)",
+        "ms",
+        sub_err,
+    );
+    summary(
+        "tick interval error at the publisher (header stamps)",
+        "ms",
+        pub_err,
+    );
+    println!("missed ticks (stamp gaps > 1.5 periods): {gaps}");
+    let wakes = floor.join().expect("floor thread");
+    let floor_err: Vec<f64> = wakes
+        .windows(2)
+        .map(|w| ((w[1] - w[0]).as_secs_f64() * 1e3 - period_ms).abs())
+        .collect();
+    summary(
+        "floor: bare sleep-loop interval error, same time",
+        "ms",
+        floor_err,
+    );
+
+    // 2. Swap latency.
+    probe.wait_for_service(&swap, WAIT).await?;
+    let mut lat_ms = Vec::new();
+    let mut lat_ticks = Vec::new();
+    let mut publish_ms = Vec::new();
+    let targets = ["morf_d_semi_indirect", "morf_indirect"];
+    for k in 0..swaps {
+        // A random-ish phase relative to the tick.
+        tokio::time::sleep(Duration::from_millis(300 + (k as u64 * 37) % 170)).await;
+        let target = targets[k % 2];
+        let before = states.lock().unwrap().last().map(|s| s.tick).unwrap_or(0);
+        let sent = Instant::now();
+        let reply = tokio::time::timeout(
+            Duration::from_secs(5),
+            swap.async_call_service(SwapPolicyRequest {
+                name: target.into(),
+            }),
+        )
+        .await;
+        let reply = match reply {
+            Ok(Ok(r)) => r,
+            other => {
+                println!("swap {k}: no reply ({other:?}); skipped");
+                continue;
+            }
+        };
+        anyhow::ensure!(reply.success, "swap refused: {reply:?}");
+        let deadline = Instant::now() + WAIT;
+        let first = loop {
+            let seen = states
+                .lock()
+                .unwrap()
+                .iter()
+                .rev()
+                .take_while(|s| s.at >= sent)
+                .filter(|s| s.active == target)
+                .map(|s| (s.at, s.tick))
+                .min_by_key(|(_, t)| *t);
+            if let Some(f) = seen {
+                break f;
+            }
+            anyhow::ensure!(Instant::now() < deadline, "no tick on {target}");
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        };
+        lat_ms.push((first.0 - sent).as_secs_f64() * 1e3);
+        if let Some((at, _)) = policies
+            .lock()
+            .unwrap()
+            .iter()
+            .find(|(at, name)| *at >= sent && name == target)
+        {
+            publish_ms.push((*at - sent).as_secs_f64() * 1e3);
+        }
+        lat_ticks.push((first.1 - before) as f64);
+    }
+    let within_one = lat_ticks.iter().filter(|t| **t <= 1.0).count();
+    summary(
+        "swap request -> active_policy sample at a subscriber",
+        "ms",
+        publish_ms,
+    );
+    summary("swap request -> first tick on the new policy", "ms", lat_ms);
+    summary(
+        "swap request -> first tick on the new policy",
+        "ticks",
+        lat_ticks.clone(),
+    );
+    println!("swaps within one tick: {within_one} of {}", lat_ticks.len());
+
+    let _ = stop_c.send(());
+    let _ = stop_m.send(());
+    ctl.await??;
+    mgr.await??;
+    traj_task.abort();
+    policy_task.abort();
+    state_task.abort();
+    Ok(())
+}

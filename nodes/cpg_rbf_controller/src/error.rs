@@ -14,7 +14,7 @@ pub enum ControllerError {
         name: String,
         /// What robot_model said.
         #[source]
-        source: robot_model::ModelError,
+        source: Box<robot_model::ModelError>,
     },
     /// The policy file of parameter `policy_file` could not be loaded.
     #[error("parameter policy_file: {source}")]

@@ -74,7 +74,7 @@ impl Specs {
         }
         let model = RobotModel::load_by_name(name).map_err(|source| ControllerError::Robot {
             name: name.to_string(),
-            source,
+            source: Box::new(source),
         })?;
         self.0.insert(name.to_string(), model.spec.clone());
         Ok(model.spec)
@@ -99,7 +99,7 @@ pub async fn run_until(
     let robot =
         RobotModel::load_by_name(&config.robot).map_err(|source| ControllerError::Robot {
             name: config.robot.clone(),
-            source,
+            source: Box::new(source),
         })?;
     let mut runner = PolicyRunner::new(&robot, config.runner)?;
     let mut specs = Specs(HashMap::from([(

@@ -30,18 +30,31 @@ async fn joint_trajectory_equals_the_core_network_tick_by_tick_on_sim_time() {
     let mut probe = Probe::new(domain);
     let mut ctl = start_controller(
         domain,
-        &["-p", "use_sim_time:=true", "-p", &format!("policy_file:={}", file.display())],
+        &[
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            &format!("policy_file:={}", file.display()),
+        ],
     );
     let mut sim = SimDriver::new(&mut probe, 100, 60.0);
     let mut core = LocomotionNetwork::new(&robot.spec, &policy).unwrap();
     let mut want = vec![0.0; 18];
-    let names: Vec<String> = robot.spec.joint_names().iter().map(|s| s.to_string()).collect();
+    let names: Vec<String> = robot
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let mut steps = 0u64;
     let mut last_tick = None;
     for _ in 0..120 {
         let tick = sim.step(&mut probe, &mut ctl).await;
         let t = &tick.traj;
-        assert_eq!(t.joint_names, names, "joint names from the URDF, in robot order");
+        assert_eq!(
+            t.joint_names, names,
+            "joint names from the URDF, in robot order"
+        );
         assert_eq!(t.points.len(), 1, "one point per tick");
         assert_eq!(
             t.points[0].time_from_start.to_nanos(),
@@ -57,7 +70,12 @@ async fn joint_trajectory_equals_the_core_network_tick_by_tick_on_sim_time() {
             core.step(&mut want);
             steps += 1;
         }
-        assert_eq!(positions(&tick), want.as_slice(), "tick {}", tick.state.tick);
+        assert_eq!(
+            positions(&tick),
+            want.as_slice(),
+            "tick {}",
+            tick.state.tick
+        );
         assert_eq!(tick.state.phase_rad, core.cpg().phase_rad());
         assert_eq!(tick.state.cpg_outputs, core.cpg().outputs());
         assert_eq!(tick.state.phi_rad, policy.network.phi_rad);
@@ -79,12 +97,18 @@ async fn started_bare_it_stands_in_the_initial_pose_at_about_the_rate() {
     let mut stamps = vec![first.header.stamp.to_nanos()];
     while stamps.len() < 61 {
         let t = next_matching(&mut probe.traj, "joint_trajectory", |_| true).await;
-        assert_eq!(t.points[0].positions, pose, "standing still before any policy");
+        assert_eq!(
+            t.points[0].positions, pose,
+            "standing still before any policy"
+        );
         stamps.push(t.header.stamp.to_nanos());
     }
     let state = next_matching(&mut probe.state, "state", |_| true).await;
     assert_eq!(state.active_policy, "", "no policy yet");
-    let mut dt_ms: Vec<f64> = stamps.windows(2).map(|w| (w[1] - w[0]) as f64 / 1e6).collect();
+    let mut dt_ms: Vec<f64> = stamps
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as f64 / 1e6)
+        .collect();
     dt_ms.sort_by(f64::total_cmp);
     let median = dt_ms[dt_ms.len() / 2];
     assert!(
@@ -107,11 +131,23 @@ async fn a_swap_to_morf_d_keeps_the_phase_and_never_exceeds_speed_times_dt() {
     let policy_pub = probe.publisher::<PolicyMsg>("active_policy", qos::LATCHED);
     let mut ctl = start_controller(
         domain,
-        &["-p", "use_sim_time:=true", "-p", &format!("policy_file:={}", file.display())],
+        &[
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            &format!("policy_file:={}", file.display()),
+        ],
     );
     let mut sim = SimDriver::new(&mut probe, 50, 60.0);
-    let max_step: Vec<f64> = robot.actuators.iter().map(|a| a.speed_limit_rad_s / 60.0).collect();
-    let mut cpg = LocomotionNetwork::new(&robot.spec, &a).unwrap().cpg().clone();
+    let max_step: Vec<f64> = robot
+        .actuators
+        .iter()
+        .map(|a| a.speed_limit_rad_s / 60.0)
+        .collect();
+    let mut cpg = LocomotionNetwork::new(&robot.spec, &a)
+        .unwrap()
+        .cpg()
+        .clone();
     let mut steps = 0;
     let mut last: Option<Vec<f64>> = None;
     let mut swapped_at = None;
@@ -151,7 +187,12 @@ async fn a_swap_to_morf_d_keeps_the_phase_and_never_exceeds_speed_times_dt() {
             cpg.step();
             steps += 1;
         }
-        assert_eq!(tick.state.phase_rad, cpg.phase_rad(), "tick {}", tick.state.tick);
+        assert_eq!(
+            tick.state.phase_rad,
+            cpg.phase_rad(),
+            "tick {}",
+            tick.state.tick
+        );
         if tick.state.active_policy == "b" && swapped_at.is_none() {
             swapped_at = Some(tick.state.tick);
             assert!(tick.state.blending, "blending right after the swap");
@@ -188,7 +229,12 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
         .unwrap();
     let mut ctl = start_controller(
         domain,
-        &["-p", "use_sim_time:=true", "-p", &format!("policy_file:={}", file.display())],
+        &[
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            &format!("policy_file:={}", file.display()),
+        ],
     );
     let mut sim = SimDriver::new(&mut probe, 10, 60.0);
     let mut core = LocomotionNetwork::new(&robot.spec, &a).unwrap();
@@ -201,7 +247,10 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
     let mut ghost = policy_to_msg("ghost", &a);
     ghost.robot = "no_such_robot".into();
     let misfits = [
-        (policy_to_msg("laikago", &gentle(&laikago.spec, Encoding::Indirect, 32)), "joints"),
+        (
+            policy_to_msg("laikago", &gentle(&laikago.spec, Encoding::Indirect, 32)),
+            "joints",
+        ),
         (policy_to_msg("fast", &fast), "rate_hz"),
         (nan, "weights"),
         (ghost, "no_such_robot"),
@@ -217,11 +266,20 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
                 core.step(&mut want);
                 steps += 1;
             }
-            assert_eq!(positions(&tick), want.as_slice(), "a refused policy changed the output");
+            assert_eq!(
+                positions(&tick),
+                want.as_slice(),
+                "a refused policy changed the output"
+            );
             assert_eq!(tick.state.active_policy, "a");
             while let Ok(d) = diag.try_recv() {
                 let s = &d.status[0];
-                let value = |k: &str| s.values.iter().find(|kv| kv.key == k).map(|kv| kv.value.clone());
+                let value = |k: &str| {
+                    s.values
+                        .iter()
+                        .find(|kv| kv.key == k)
+                        .map(|kv| kv.value.clone())
+                };
                 if value("last_refused_policy").as_deref() == Some(name.as_str()) {
                     refused = Some((s.level, value("last_refusal").unwrap_or_default()));
                 }
@@ -243,15 +301,38 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     let dir = tempfile::tempdir().unwrap();
     let (robot, robot_d) = (morf(), morf_d());
     let n = NetworkSettings::default();
-    let indirect = Policy::random(&robot.spec, cpg_rbf::Controller::CpgRbf, Encoding::Indirect, n, 0.01, 41);
-    let semi_d = Policy::random(&robot_d.spec, cpg_rbf::Controller::CpgRbf, Encoding::SemiIndirect, n, 0.01, 42);
+    let indirect = Policy::random(
+        &robot.spec,
+        cpg_rbf::Controller::CpgRbf,
+        Encoding::Indirect,
+        n,
+        0.01,
+        41,
+    );
+    let semi_d = Policy::random(
+        &robot_d.spec,
+        cpg_rbf::Controller::CpgRbf,
+        Encoding::SemiIndirect,
+        n,
+        0.01,
+        42,
+    );
     save(dir.path(), "morf_indirect", &indirect);
     save(dir.path(), "morf_d_semi_indirect", &semi_d);
-    save(dir.path(), "morf_semi", &gentle(&robot.spec, Encoding::SemiIndirect, 43));
+    save(
+        dir.path(),
+        "morf_semi",
+        &gentle(&robot.spec, Encoding::SemiIndirect, 43),
+    );
     let mut probe = Probe::new(domain);
     let mut mgr = start_manager(
         domain,
-        &["-p", &format!("policy_dir:={}", dir.path().display()), "-p", "tracking.enabled:=false"],
+        &[
+            "-p",
+            &format!("policy_dir:={}", dir.path().display()),
+            "-p",
+            "tracking.enabled:=false",
+        ],
     );
     let mut ctl = start_controller(domain, &["-p", "blend_s:=0.5"]);
     let st = next_matching(&mut probe.state, "state on morf_indirect", |s| {
@@ -261,11 +342,17 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     assert!(st.tick > 0);
     mgr.assert_running().await;
 
-    let fault = probe.node.client::<SetLegFault>("/policy_manager/set_leg_fault").unwrap();
+    let fault = probe
+        .node
+        .client::<SetLegFault>("/policy_manager/set_leg_fault")
+        .unwrap();
     let reply = call::<SetLegFault>(
         &probe.node,
         &fault,
-        SetLegFaultRequest { legs: vec!["R2".into()], broken: true },
+        SetLegFaultRequest {
+            legs: vec!["R2".into()],
+            broken: true,
+        },
     )
     .await;
     assert!(reply.success, "{reply:?}");
@@ -283,16 +370,38 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     let reply = call::<SetLegFault>(
         &probe.node,
         &fault,
-        SetLegFaultRequest { legs: vec!["R2".into()], broken: false },
+        SetLegFaultRequest {
+            legs: vec!["R2".into()],
+            broken: false,
+        },
     )
     .await;
-    assert!(reply.success && reply.active_policy == "morf_indirect", "{reply:?}");
-    next_matching(&mut probe.state, "back on morf_indirect", |s| s.active_policy == "morf_indirect").await;
+    assert!(
+        reply.success && reply.active_policy == "morf_indirect",
+        "{reply:?}"
+    );
+    next_matching(&mut probe.state, "back on morf_indirect", |s| {
+        s.active_policy == "morf_indirect"
+    })
+    .await;
 
-    let swap = probe.node.client::<SwapPolicy>("/policy_manager/swap_policy").unwrap();
-    let reply = call::<SwapPolicy>(&probe.node, &swap, SwapPolicyRequest { name: "morf_semi".into() }).await;
+    let swap = probe
+        .node
+        .client::<SwapPolicy>("/policy_manager/swap_policy")
+        .unwrap();
+    let reply = call::<SwapPolicy>(
+        &probe.node,
+        &swap,
+        SwapPolicyRequest {
+            name: "morf_semi".into(),
+        },
+    )
+    .await;
     assert!(reply.success, "{reply:?}");
-    next_matching(&mut probe.state, "on morf_semi", |s| s.active_policy == "morf_semi").await;
+    next_matching(&mut probe.state, "on morf_semi", |s| {
+        s.active_policy == "morf_semi"
+    })
+    .await;
     ctl.assert_running().await;
     ctl.stop().await;
     mgr.stop().await;

@@ -14,7 +14,7 @@ pub enum ManagerError {
         name: String,
         /// What robot_model said.
         #[source]
-        source: robot_model::ModelError,
+        source: Box<robot_model::ModelError>,
     },
     /// An entry of parameter `fault_policies` is malformed or names an unknown leg.
     #[error("parameter fault_policies[{index}] `{entry}`: {reason}")]

@@ -16,7 +16,8 @@
 //! | endpoint | type | QoS | `ros2` CLI |
 //! |---|---|---|---|
 //! | `active_policy` (pub) | cpg_rbf_msgs/Policy | reliable, transient local, depth 1 | `ros2 topic echo --qos-durability transient_local --qos-reliability reliable /active_policy` |
-//! | `leg_faults` (pub and sub) | cpg_rbf_msgs/LegFaults | reliable, transient local, depth 1 | `ros2 topic pub --once --qos-durability transient_local /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2]}"` |
+//! | `leg_faults` (pub) | cpg_rbf_msgs/LegFaults | reliable, transient local, depth 1 | `ros2 topic echo --qos-durability transient_local --qos-reliability reliable /leg_faults` |
+//! | `leg_faults` (sub) | cpg_rbf_msgs/LegFaults | reliable, volatile, depth 10 (matches volatile and latched publishers) | `ros2 topic pub --once /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2], source: topic}"` |
 //! | `~/swap_policy` | cpg_rbf_msgs/SwapPolicy | reliable, depth 10 | `ros2 service call /policy_manager/swap_policy cpg_rbf_msgs/srv/SwapPolicy "{name: morf_d_semi_indirect}"` |
 //! | `~/list_policies` | cpg_rbf_msgs/ListPolicies | reliable, depth 10 | `ros2 service call /policy_manager/list_policies cpg_rbf_msgs/srv/ListPolicies` |
 //! | `~/set_leg_fault` | cpg_rbf_msgs/SetLegFault | reliable, depth 10 | `ros2 service call /policy_manager/set_leg_fault cpg_rbf_msgs/srv/SetLegFault "{legs: [R2], broken: true}"` |

@@ -72,10 +72,10 @@ struct Outputs {
 
 impl Outputs {
     fn publish_policy(&self, core: &ManagerCore) {
-        if let Some((name, policy)) = core.active() {
-            if let Err(e) = self.policy.publish(convert::policy_to_msg(name, policy)) {
-                log::warn!("active_policy: {e:?}");
-            }
+        if let Some((name, policy)) = core.active()
+            && let Err(e) = self.policy.publish(convert::policy_to_msg(name, policy))
+        {
+            log::warn!("active_policy: {e:?}");
         }
     }
 
@@ -199,7 +199,7 @@ pub async fn run_until(
     let config = ManagerConfig::declare(node.params()).context("reading the parameters")?;
     let robot = RobotModel::load_by_name(&config.robot).map_err(|source| ManagerError::Robot {
         name: config.robot.clone(),
-        source,
+        source: Box::new(source),
     })?;
     if config.policy_dir.exists() && !config.policy_dir.is_dir() {
         return Err(ManagerError::PolicyDir {
@@ -247,8 +247,10 @@ pub async fn run_until(
     let list_srv = node.server::<ListPolicies>("~/list_policies")?;
     // ros2 service call /policy_manager/set_leg_fault cpg_rbf_msgs/srv/SetLegFault "{legs: [R2], broken: true}"
     let fault_srv = node.server::<SetLegFault>("~/set_leg_fault")?;
-    // ros2 topic pub --once --qos-durability transient_local /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2], source: topic}"
-    let faults_in = node.subscription::<LegFaults>("leg_faults", qos::LATCHED)?;
+    // ros2 topic pub --once /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2], source: topic}"
+    // Reliable and volatile, so that it matches volatile (`ros2 topic pub`) and latched
+    // publishers alike (a transient-local reader would not match a volatile writer).
+    let faults_in = node.subscription::<LegFaults>("leg_faults", qos::COMMAND)?;
     let own_faults = out.faults.gid();
     // ros2 topic pub /joint_states sensor_msgs/msg/JointState "{...}" (from the robot bridge)
     let mut joint_states = if config.tracking_enabled {

@@ -20,14 +20,39 @@ const DOMAIN_BASE: u16 = 40;
 fn library(dir: &Path) -> Policy {
     let n = NetworkSettings::default();
     let spec = |r: &str| robot_model::RobotModel::load_by_name(r).unwrap().spec;
-    let healthy = Policy::random(&spec("morf"), Controller::CpgRbf, Encoding::Indirect, n, 0.01, 1);
+    let healthy = Policy::random(
+        &spec("morf"),
+        Controller::CpgRbf,
+        Encoding::Indirect,
+        n,
+        0.01,
+        1,
+    );
     save(dir, "morf_indirect", &healthy);
     save(
         dir,
         "morf_d_semi_indirect",
-        &Policy::random(&spec("morf_d"), Controller::CpgRbf, Encoding::SemiIndirect, n, 0.01, 2),
+        &Policy::random(
+            &spec("morf_d"),
+            Controller::CpgRbf,
+            Encoding::SemiIndirect,
+            n,
+            0.01,
+            2,
+        ),
     );
-    save(dir, "laikago_indirect", &Policy::random(&spec("laikago"), Controller::CpgRbf, Encoding::Indirect, n, 0.01, 3));
+    save(
+        dir,
+        "laikago_indirect",
+        &Policy::random(
+            &spec("laikago"),
+            Controller::CpgRbf,
+            Encoding::Indirect,
+            n,
+            0.01,
+            3,
+        ),
+    );
     healthy
 }
 
@@ -48,13 +73,24 @@ async fn a_cyclone_client_calls_swap_list_and_set_leg_fault_like_rmw_cyclonedds(
     let domain = private_domain_id(DOMAIN_BASE);
     let dir = tempfile::tempdir().unwrap();
     let healthy = library(dir.path());
-    let mut mgr = start_manager(domain, &["-p", &format!("policy_dir:={}", dir.path().display())]);
+    let mut mgr = start_manager(
+        domain,
+        &["-p", &format!("policy_dir:={}", dir.path().display())],
+    );
 
     // ros2 topic echo --qos-durability transient_local /active_policy, from Cyclone.
     let latched = tokio::task::spawn_blocking(move || {
         let mut peer = Peer::spawn(
             domain,
-            &["--durability", "transient_local", "--depth", "1", "sub", "/active_policy", "cpg_rbf_msgs/msg/Policy"],
+            &[
+                "--durability",
+                "transient_local",
+                "--depth",
+                "1",
+                "sub",
+                "/active_policy",
+                "cpg_rbf_msgs/msg/Policy",
+            ],
         );
         peer.wait_ready(WAIT);
         peer.next_json(WAIT)["sample"].clone()
@@ -64,9 +100,19 @@ async fn a_cyclone_client_calls_swap_list_and_set_leg_fault_like_rmw_cyclonedds(
     assert_eq!(latched["name"], json!("morf_indirect"));
     assert_eq!(latched["robot"], json!("morf"));
     assert_eq!(latched["encoding"], json!("indirect"));
-    assert_eq!(latched["weights"], json!(healthy.params()), "weights exactly as in the file");
+    assert_eq!(
+        latched["weights"],
+        json!(healthy.params()),
+        "weights exactly as in the file"
+    );
 
-    let list = cyclone_call(domain, "/policy_manager/list_policies", "cpg_rbf_msgs/srv/ListPolicies", json!({})).await;
+    let list = cyclone_call(
+        domain,
+        "/policy_manager/list_policies",
+        "cpg_rbf_msgs/srv/ListPolicies",
+        json!({}),
+    )
+    .await;
     assert_eq!(
         list,
         json!({
@@ -83,18 +129,44 @@ async fn a_cyclone_client_calls_swap_list_and_set_leg_fault_like_rmw_cyclonedds(
         ("", false, "morf_indirect"),
         ("morf_d_semi_indirect", true, "morf_d_semi_indirect"),
     ] {
-        let r = cyclone_call(domain, "/policy_manager/swap_policy", swap, json!({"name": name})).await;
+        let r = cyclone_call(
+            domain,
+            "/policy_manager/swap_policy",
+            swap,
+            json!({"name": name}),
+        )
+        .await;
         assert_eq!(r["success"], json!(ok), "swap {name:?}: {r}");
         assert_eq!(r["active_policy"], json!(active), "swap {name:?}: {r}");
         assert!(r["message"].as_str().is_some_and(|m| !m.is_empty()), "{r}");
     }
     let fault = "cpg_rbf_msgs/srv/SetLegFault";
     for (req, ok, active) in [
-        (json!({"legs": [], "broken": true}), false, "morf_d_semi_indirect"),
-        (json!({"legs": ["R7"], "broken": false}), false, "morf_d_semi_indirect"),
-        (json!({"legs": [""], "broken": true}), false, "morf_d_semi_indirect"),
-        (json!({"legs": ["R2"], "broken": true}), true, "morf_d_semi_indirect"),
-        (json!({"legs": ["R2"], "broken": false}), true, "morf_indirect"),
+        (
+            json!({"legs": [], "broken": true}),
+            false,
+            "morf_d_semi_indirect",
+        ),
+        (
+            json!({"legs": ["R7"], "broken": false}),
+            false,
+            "morf_d_semi_indirect",
+        ),
+        (
+            json!({"legs": [""], "broken": true}),
+            false,
+            "morf_d_semi_indirect",
+        ),
+        (
+            json!({"legs": ["R2"], "broken": true}),
+            true,
+            "morf_d_semi_indirect",
+        ),
+        (
+            json!({"legs": ["R2"], "broken": false}),
+            true,
+            "morf_indirect",
+        ),
     ] {
         let r = cyclone_call(domain, "/policy_manager/set_leg_fault", fault, req.clone()).await;
         assert_eq!(r["success"], json!(ok), "{req}: {r}");
@@ -110,9 +182,17 @@ async fn a_cyclone_servo_error_diagnostic_breaks_the_leg() {
     let dir = tempfile::tempdir().unwrap();
     library(dir.path());
     let mut probe = node("probe", domain, &[]);
-    let mut faults = probe.subscribe_channel::<LegFaults>("leg_faults", qos::LATCHED, 100).unwrap();
-    let mut mgr = start_manager(domain, &["-p", &format!("policy_dir:={}", dir.path().display())]);
-    next_matching(&mut faults, "the initial leg_faults", |f| f.broken_legs.is_empty()).await;
+    let mut faults = probe
+        .subscribe_channel::<LegFaults>("leg_faults", qos::LATCHED, 100)
+        .unwrap();
+    let mut mgr = start_manager(
+        domain,
+        &["-p", &format!("policy_dir:={}", dir.path().display())],
+    );
+    next_matching(&mut faults, "the initial leg_faults", |f| {
+        f.broken_legs.is_empty()
+    })
+    .await;
     // What the hardware bridge publishes on a servo overload of R2's femur (1 Hz or so).
     let status = json!({"status": [{
         "level": 2, "name": "hardware_bridge: servo 52", "message": "overload error",
@@ -121,14 +201,26 @@ async fn a_cyclone_servo_error_diagnostic_breaks_the_leg() {
     let peer = tokio::task::spawn_blocking(move || {
         let mut peer = Peer::spawn(
             domain,
-            &["pub", "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", &status.to_string(), "--count", "100", "--rate", "10"],
+            &[
+                "pub",
+                "/diagnostics",
+                "diagnostic_msgs/msg/DiagnosticArray",
+                &status.to_string(),
+                "--count",
+                "100",
+                "--rate",
+                "10",
+            ],
         );
         peer.wait_ready(WAIT);
         peer
     })
     .await
     .unwrap();
-    let f = next_matching(&mut faults, "R2 broken by the servo error", |f| !f.broken_legs.is_empty()).await;
+    let f = next_matching(&mut faults, "R2 broken by the servo error", |f| {
+        !f.broken_legs.is_empty()
+    })
+    .await;
     assert_eq!(f.broken_legs, ["R2"]);
     assert_eq!(f.source, "servo_error");
     drop(peer);

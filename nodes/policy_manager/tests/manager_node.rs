@@ -29,13 +29,42 @@ const DOMAIN_BASE: u16 = 20;
 fn library(dir: &Path) {
     let n = NetworkSettings::default();
     let spec = |r: &str| robot_model::RobotModel::load_by_name(r).unwrap().spec;
-    save(dir, "morf_indirect", &Policy::random(&spec("morf"), Controller::CpgRbf, Encoding::Indirect, n, 0.01, 1));
+    save(
+        dir,
+        "morf_indirect",
+        &Policy::random(
+            &spec("morf"),
+            Controller::CpgRbf,
+            Encoding::Indirect,
+            n,
+            0.01,
+            1,
+        ),
+    );
     save(
         dir,
         "morf_d_semi_indirect",
-        &Policy::random(&spec("morf_d"), Controller::CpgRbf, Encoding::SemiIndirect, n, 0.01, 2),
+        &Policy::random(
+            &spec("morf_d"),
+            Controller::CpgRbf,
+            Encoding::SemiIndirect,
+            n,
+            0.01,
+            2,
+        ),
     );
-    save(dir, "laikago_indirect", &Policy::random(&spec("laikago"), Controller::CpgRbf, Encoding::Indirect, n, 0.01, 3));
+    save(
+        dir,
+        "laikago_indirect",
+        &Policy::random(
+            &spec("laikago"),
+            Controller::CpgRbf,
+            Encoding::Indirect,
+            n,
+            0.01,
+            3,
+        ),
+    );
     std::fs::write(dir.join("broken_file.yaml"), "version: 1\nrobot: morf\n").unwrap();
 }
 
@@ -51,16 +80,38 @@ struct Client_ {
 impl Client_ {
     fn new(domain: u16) -> Client_ {
         let mut node = node("client", domain, &[]);
-        let active = node.subscribe_channel::<PolicyMsg>("active_policy", qos::LATCHED, 100).unwrap();
-        let faults = node.subscribe_channel::<LegFaults>("leg_faults", qos::LATCHED, 100).unwrap();
-        let swap = node.client::<SwapPolicy>("/policy_manager/swap_policy").unwrap();
-        let list = node.client::<ListPolicies>("/policy_manager/list_policies").unwrap();
-        let fault = node.client::<SetLegFault>("/policy_manager/set_leg_fault").unwrap();
-        Client_ { node, active, faults, swap, list, fault }
+        let active = node
+            .subscribe_channel::<PolicyMsg>("active_policy", qos::LATCHED, 100)
+            .unwrap();
+        let faults = node
+            .subscribe_channel::<LegFaults>("leg_faults", qos::LATCHED, 100)
+            .unwrap();
+        let swap = node
+            .client::<SwapPolicy>("/policy_manager/swap_policy")
+            .unwrap();
+        let list = node
+            .client::<ListPolicies>("/policy_manager/list_policies")
+            .unwrap();
+        let fault = node
+            .client::<SetLegFault>("/policy_manager/set_leg_fault")
+            .unwrap();
+        Client_ {
+            node,
+            active,
+            faults,
+            swap,
+            list,
+            fault,
+        }
     }
 
     async fn swap(&self, name: &str) -> cpg_rbf_msgs::srv::SwapPolicyResponse {
-        call::<SwapPolicy>(&self.node, &self.swap, SwapPolicyRequest { name: name.into() }).await
+        call::<SwapPolicy>(
+            &self.node,
+            &self.swap,
+            SwapPolicyRequest { name: name.into() },
+        )
+        .await
     }
 
     async fn set(&self, legs: &[&str], broken: bool) -> cpg_rbf_msgs::srv::SetLegFaultResponse {
@@ -95,18 +146,31 @@ async fn services_answer_right_and_every_bad_call_changes_nothing() {
 
     let first = c.next_active().await;
     let on_disk = Policy::load(dir.path().join("morf_indirect.yaml")).unwrap();
-    assert_eq!(first, policy_to_msg("morf_indirect", &on_disk), "the healthy policy, latched");
+    assert_eq!(
+        first,
+        policy_to_msg("morf_indirect", &on_disk),
+        "the healthy policy, latched"
+    );
     let faults = c.next_faults().await;
     assert!(faults.broken_legs.is_empty(), "{faults:?}");
     mgr.assert_running().await;
 
     let l = c.list().await;
-    assert_eq!(l.names, ["laikago_indirect", "morf_d_semi_indirect", "morf_indirect"], "the bad file is skipped");
+    assert_eq!(
+        l.names,
+        ["laikago_indirect", "morf_d_semi_indirect", "morf_indirect"],
+        "the bad file is skipped"
+    );
     assert_eq!(l.robots, ["laikago", "morf_d", "morf"]);
     assert_eq!(l.encodings, ["indirect", "semi_indirect", "indirect"]);
     assert_eq!(l.active_policy, "morf_indirect");
 
-    for (name, why) in [("", "empty"), ("nope", "no policy `nope`"), ("laikago_indirect", "robot laikago"), ("broken_file", "failed to load")] {
+    for (name, why) in [
+        ("", "empty"),
+        ("nope", "no policy `nope`"),
+        ("laikago_indirect", "robot laikago"),
+        ("broken_file", "failed to load"),
+    ] {
         let r = c.swap(name).await;
         assert!(!r.success, "swap {name:?}: {r:?}");
         assert!(r.message.contains(why), "swap {name:?}: {}", r.message);
@@ -121,12 +185,21 @@ async fn services_answer_right_and_every_bad_call_changes_nothing() {
     }
     // Nothing was published by the bad calls: the next samples are the good calls' ones.
     let r = c.swap("morf_d_semi_indirect").await;
-    assert!(r.success && r.active_policy == "morf_d_semi_indirect", "{r:?}");
+    assert!(
+        r.success && r.active_policy == "morf_d_semi_indirect",
+        "{r:?}"
+    );
     assert_eq!(c.next_active().await.name, "morf_d_semi_indirect");
     let r = c.set(&["R2"], true).await;
-    assert!(r.success && r.active_policy == "morf_d_semi_indirect", "{r:?}");
+    assert!(
+        r.success && r.active_policy == "morf_d_semi_indirect",
+        "{r:?}"
+    );
     let f = c.next_faults().await;
-    assert_eq!((f.broken_legs.as_slice(), f.source.as_str()), (&["R2".to_string()][..], "service"));
+    assert_eq!(
+        (f.broken_legs.as_slice(), f.source.as_str()),
+        (&["R2".to_string()][..], "service")
+    );
     let r = c.set(&["R2"], false).await;
     assert!(r.success && r.active_policy == "morf_indirect", "{r:?}");
     assert_eq!(c.next_active().await.name, "morf_indirect");
@@ -145,7 +218,11 @@ async fn a_leg_faults_sample_from_another_node_swaps_to_the_mapped_policy() {
     let dir = tempfile::tempdir().unwrap();
     library(dir.path());
     let mut c = Client_::new(domain);
-    let faults_pub = c.node.publisher::<LegFaults>("leg_faults", qos::LATCHED).unwrap();
+    // As `ros2 topic pub /leg_faults ...` does: reliable, volatile.
+    let faults_pub = c
+        .node
+        .publisher::<LegFaults>("leg_faults", qos::COMMAND)
+        .unwrap();
     let mut mgr = start_manager(domain, &["-p", &dir_arg(dir.path())]);
     assert_eq!(c.next_active().await.name, "morf_indirect");
     let sample = |legs: &[&str]| LegFaults {
@@ -153,12 +230,16 @@ async fn a_leg_faults_sample_from_another_node_swaps_to_the_mapped_policy() {
         broken_legs: legs.iter().map(|s| s.to_string()).collect(),
         source: "topic".into(),
     };
+    c.node.wait_for_subscriber(&faults_pub, WAIT).await.unwrap();
     // Unknown legs: ignored (no swap); the following valid sample is what swaps.
     faults_pub.publish(sample(&["Z1"])).unwrap();
     faults_pub.publish(sample(&["R2"])).unwrap();
     let a = next_matching(&mut c.active, "a swap", |_| true).await;
     assert_eq!(a.name, "morf_d_semi_indirect");
-    next_matching(&mut c.faults, "leg_faults R2", |f| f.broken_legs == ["R2"] && f.source == "topic").await;
+    next_matching(&mut c.faults, "leg_faults R2", |f| {
+        f.broken_legs == ["R2"] && f.source == "topic"
+    })
+    .await;
     faults_pub.publish(sample(&[])).unwrap();
     assert_eq!(c.next_active().await.name, "morf_indirect");
     mgr.assert_running().await;
@@ -169,8 +250,12 @@ async fn a_leg_faults_sample_from_another_node_swaps_to_the_mapped_policy() {
 /// 60 Hz until dropped.
 fn stuck_leg_bridge(domain: u16) -> tokio::task::JoinHandle<()> {
     let mut n = node("bridge", domain, &[]);
-    let cmd = n.publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND).unwrap();
-    let js = n.publisher::<JointState>("joint_states", qos::SENSOR).unwrap();
+    let cmd = n
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .unwrap();
+    let js = n
+        .publisher::<JointState>("joint_states", qos::SENSOR)
+        .unwrap();
     let spec = morf().spec;
     let names: Vec<String> = spec.joint_names().iter().map(|s| s.to_string()).collect();
     let pose = spec.initial_pose_rad();
@@ -184,7 +269,10 @@ fn stuck_leg_bridge(domain: u16) -> tokio::task::JoinHandle<()> {
             let _ = cmd.publish(JointTrajectory {
                 header: Header::default(),
                 joint_names: names.clone(),
-                points: vec![JointTrajectoryPoint { positions: pose.clone(), ..Default::default() }],
+                points: vec![JointTrajectoryPoint {
+                    positions: pose.clone(),
+                    ..Default::default()
+                }],
             });
             let _ = js.publish(JointState {
                 header: Header::default(),
@@ -203,10 +291,16 @@ async fn a_joint_that_does_not_follow_its_command_breaks_its_leg_and_swaps() {
     let dir = tempfile::tempdir().unwrap();
     library(dir.path());
     let mut c = Client_::new(domain);
-    let mut mgr = start_manager(domain, &["-p", &dir_arg(dir.path()), "-p", "tracking.time_s:=0.3"]);
+    let mut mgr = start_manager(
+        domain,
+        &["-p", &dir_arg(dir.path()), "-p", "tracking.time_s:=0.3"],
+    );
     assert_eq!(c.next_active().await.name, "morf_indirect");
     let bridge = stuck_leg_bridge(domain);
-    let f = next_matching(&mut c.faults, "a tracking fault", |f| !f.broken_legs.is_empty()).await;
+    let f = next_matching(&mut c.faults, "a tracking fault", |f| {
+        !f.broken_legs.is_empty()
+    })
+    .await;
     assert_eq!(f.broken_legs, ["R2"]);
     assert_eq!(f.source, "joint_tracking");
     assert_eq!(c.next_active().await.name, "morf_d_semi_indirect");
@@ -228,12 +322,16 @@ async fn publish_until(
     let deadline = std::time::Instant::now() + WAIT;
     loop {
         diag.publish(msg.clone()).unwrap();
-        if let Ok(Some(f)) = tokio::time::timeout(std::time::Duration::from_millis(100), faults.recv()).await
+        if let Ok(Some(f)) =
+            tokio::time::timeout(std::time::Duration::from_millis(100), faults.recv()).await
             && f.broken_legs == want
         {
             return f;
         }
-        assert!(std::time::Instant::now() < deadline, "no leg_faults {want:?}");
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no leg_faults {want:?}"
+        );
     }
 }
 
@@ -243,9 +341,16 @@ fn servo_status(level: u8, key: &str, value: &str) -> DiagnosticArray {
         status: vec![DiagnosticStatus {
             level,
             name: "hardware_bridge: servo 52".into(),
-            message: if level == DiagnosticStatus::OK { "ok".into() } else { "overload error".into() },
+            message: if level == DiagnosticStatus::OK {
+                "ok".into()
+            } else {
+                "overload error".into()
+            },
             hardware_id: "dxl:52".into(),
-            values: vec![KeyValue { key: key.into(), value: value.into() }],
+            values: vec![KeyValue {
+                key: key.into(),
+                value: value.into(),
+            }],
         }],
     }
 }
@@ -256,17 +361,38 @@ async fn a_servo_error_on_diagnostics_breaks_its_leg_and_ok_recovers_it() {
     let dir = tempfile::tempdir().unwrap();
     library(dir.path());
     let mut c = Client_::new(domain);
-    let diag = c.node.publisher::<DiagnosticArray>("diagnostics", qos::STATE).unwrap();
+    let diag = c
+        .node
+        .publisher::<DiagnosticArray>("diagnostics", qos::STATE)
+        .unwrap();
     let mut mgr = start_manager(domain, &["-p", &dir_arg(dir.path())]);
     assert_eq!(c.next_active().await.name, "morf_indirect");
     c.node.wait_for_subscriber(&diag, WAIT).await.unwrap();
-    let f = publish_until(&diag, &mut c.faults, servo_status(DiagnosticStatus::ERROR, "leg", "R2"), &["R2"]).await;
+    let f = publish_until(
+        &diag,
+        &mut c.faults,
+        servo_status(DiagnosticStatus::ERROR, "leg", "R2"),
+        &["R2"],
+    )
+    .await;
     assert_eq!(f.source, "servo_error");
     assert_eq!(c.next_active().await.name, "morf_d_semi_indirect");
-    let f = publish_until(&diag, &mut c.faults, servo_status(DiagnosticStatus::OK, "leg", "R2"), &[]).await;
+    let f = publish_until(
+        &diag,
+        &mut c.faults,
+        servo_status(DiagnosticStatus::OK, "leg", "R2"),
+        &[],
+    )
+    .await;
     assert_eq!(f.source, "servo_error");
     assert_eq!(c.next_active().await.name, "morf_indirect");
-    let f = publish_until(&diag, &mut c.faults, servo_status(DiagnosticStatus::ERROR, "joint", "r2_ft"), &["R2"]).await;
+    let f = publish_until(
+        &diag,
+        &mut c.faults,
+        servo_status(DiagnosticStatus::ERROR, "joint", "r2_ft"),
+        &["R2"],
+    )
+    .await;
     assert_eq!(f.source, "servo_error");
     mgr.assert_running().await;
     mgr.stop().await;
@@ -288,7 +414,11 @@ async fn policies_written_while_it_runs_are_picked_up() {
     save(dir.path(), "morf_indirect", &p);
     let a = c.next_active().await;
     assert_eq!(a, policy_to_msg("morf_indirect", &p));
-    assert_eq!(c.list().await.names, ["morf_indirect"], "the half-written file is skipped");
+    assert_eq!(
+        c.list().await.names,
+        ["morf_indirect"],
+        "the half-written file is skipped"
+    );
     mgr.assert_running().await;
     mgr.stop().await;
 }

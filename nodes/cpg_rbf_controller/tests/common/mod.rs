@@ -15,10 +15,7 @@ use std::{
 
 use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
 use cpg_rbf_msgs::{
-    RosMessage, RosService,
-    builtin_interfaces::Time,
-    msg::ControllerState,
-    rosgraph_msgs::Clock,
+    RosMessage, RosService, builtin_interfaces::Time, msg::ControllerState, rosgraph_msgs::Clock,
     trajectory_msgs::JointTrajectory,
 };
 use ros_glue::{NodeBuilder, RosArgs, RosNode, qos, ros2_client::Publisher};
@@ -146,10 +143,17 @@ pub async fn call<S: RosService>(
 where
     S::Request: Clone,
 {
-    node.wait_for_service(client, WAIT).await.expect("service found");
+    node.wait_for_service(client, WAIT)
+        .await
+        .expect("service found");
     let deadline = Instant::now() + WAIT;
     loop {
-        match tokio::time::timeout(Duration::from_secs(2), client.async_call_service(request.clone())).await {
+        match tokio::time::timeout(
+            Duration::from_secs(2),
+            client.async_call_service(request.clone()),
+        )
+        .await
+        {
             Ok(Ok(r)) => return r,
             Ok(Err(e)) => panic!("service call failed: {e:?}"),
             Err(_) => assert!(Instant::now() < deadline, "no reply within {WAIT:?}"),
@@ -168,12 +172,26 @@ pub fn morf_d() -> robot_model::RobotModel {
 /// Small weights (~0.01 rad offsets): the rate limiter never acts, outputs are exactly
 /// the core network's.
 pub fn gentle(spec: &cpg_rbf::RobotSpec, encoding: Encoding, seed: u64) -> Policy {
-    Policy::random(spec, Controller::CpgRbf, encoding, NetworkSettings::default(), 1e-5, seed)
+    Policy::random(
+        spec,
+        Controller::CpgRbf,
+        encoding,
+        NetworkSettings::default(),
+        1e-5,
+        seed,
+    )
 }
 
 /// Large weights: joints would jump without the rate limiter.
 pub fn wild(spec: &cpg_rbf::RobotSpec, encoding: Encoding, seed: u64) -> Policy {
-    Policy::random(spec, Controller::CpgRbf, encoding, NetworkSettings::default(), 0.5, seed)
+    Policy::random(
+        spec,
+        Controller::CpgRbf,
+        encoding,
+        NetworkSettings::default(),
+        0.5,
+        seed,
+    )
 }
 
 pub fn save(dir: &Path, name: &str, p: &Policy) -> PathBuf {
@@ -206,7 +224,11 @@ impl Probe {
         Probe { node, traj, state }
     }
 
-    pub fn publisher<M: RosMessage>(&mut self, topic: &str, q: ros_glue::ros2_client::QosProfile) -> Publisher<M> {
+    pub fn publisher<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        q: ros_glue::ros2_client::QosProfile,
+    ) -> Publisher<M> {
         self.node.publisher::<M>(topic, q).expect("publisher")
     }
 }
@@ -246,7 +268,9 @@ impl SimDriver {
             let mut traj: Option<JointTrajectory> = None;
             let mut state: Option<ControllerState> = None;
             while tried.elapsed() < Duration::from_millis(if self.started { 10_000 } else { 150 }) {
-                self.clock.publish(Clock { clock: t }).expect("publish /clock");
+                self.clock
+                    .publish(Clock { clock: t })
+                    .expect("publish /clock");
                 let wait = tokio::time::sleep(Duration::from_millis(10));
                 tokio::pin!(wait);
                 loop {
@@ -271,7 +295,10 @@ impl SimDriver {
                 }
             }
             running.assert_running().await;
-            assert!(Instant::now() < deadline, "no tick at sim time {t:?} within {WAIT:?}");
+            assert!(
+                Instant::now() < deadline,
+                "no tick at sim time {t:?} within {WAIT:?}"
+            );
             if self.started {
                 panic!("the tick at {t:?} was lost (state or command) after the first tick");
             }
@@ -348,7 +375,9 @@ impl Peer {
     fn stderr_text(&mut self) -> String {
         let _ = self.child.kill();
         let _ = self.child.wait();
-        self.stderr.recv_timeout(Duration::from_secs(2)).unwrap_or_default()
+        self.stderr
+            .recv_timeout(Duration::from_secs(2))
+            .unwrap_or_default()
     }
 
     /// The next JSON line, or a panic naming the peer and its stderr. Blocks the thread:
@@ -371,7 +400,12 @@ impl Peer {
     /// Waits for `{"ready": true}`.
     pub fn wait_ready(&mut self, timeout: Duration) {
         let v = self.next_json(timeout);
-        assert_eq!(v["ready"], Value::Bool(true), "{}: expected ready, got {v}", self.what);
+        assert_eq!(
+            v["ready"],
+            Value::Bool(true),
+            "{}: expected ready, got {v}",
+            self.what
+        );
     }
 }
 

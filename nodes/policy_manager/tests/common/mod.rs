@@ -127,10 +127,17 @@ pub async fn call<S: RosService>(
 where
     S::Request: Clone,
 {
-    node.wait_for_service(client, WAIT).await.expect("service found");
+    node.wait_for_service(client, WAIT)
+        .await
+        .expect("service found");
     let deadline = Instant::now() + WAIT;
     loop {
-        match tokio::time::timeout(Duration::from_secs(2), client.async_call_service(request.clone())).await {
+        match tokio::time::timeout(
+            Duration::from_secs(2),
+            client.async_call_service(request.clone()),
+        )
+        .await
+        {
             Ok(Ok(r)) => return r,
             Ok(Err(e)) => panic!("service call failed: {e:?}"),
             Err(_) => assert!(Instant::now() < deadline, "no reply within {WAIT:?}"),
@@ -149,12 +156,26 @@ pub fn morf_d() -> robot_model::RobotModel {
 /// Small weights (~0.01 rad offsets): the rate limiter never acts, outputs are exactly
 /// the core network's.
 pub fn gentle(spec: &cpg_rbf::RobotSpec, encoding: Encoding, seed: u64) -> Policy {
-    Policy::random(spec, Controller::CpgRbf, encoding, NetworkSettings::default(), 1e-5, seed)
+    Policy::random(
+        spec,
+        Controller::CpgRbf,
+        encoding,
+        NetworkSettings::default(),
+        1e-5,
+        seed,
+    )
 }
 
 /// Large weights: joints would jump without the rate limiter.
 pub fn wild(spec: &cpg_rbf::RobotSpec, encoding: Encoding, seed: u64) -> Policy {
-    Policy::random(spec, Controller::CpgRbf, encoding, NetworkSettings::default(), 0.5, seed)
+    Policy::random(
+        spec,
+        Controller::CpgRbf,
+        encoding,
+        NetworkSettings::default(),
+        0.5,
+        seed,
+    )
 }
 
 pub fn save(dir: &Path, name: &str, p: &Policy) -> PathBuf {
@@ -231,7 +252,9 @@ impl Peer {
     fn stderr_text(&mut self) -> String {
         let _ = self.child.kill();
         let _ = self.child.wait();
-        self.stderr.recv_timeout(Duration::from_secs(2)).unwrap_or_default()
+        self.stderr
+            .recv_timeout(Duration::from_secs(2))
+            .unwrap_or_default()
     }
 
     /// The next JSON line, or a panic naming the peer and its stderr. Blocks the thread:
@@ -254,7 +277,12 @@ impl Peer {
     /// Waits for `{"ready": true}`.
     pub fn wait_ready(&mut self, timeout: Duration) {
         let v = self.next_json(timeout);
-        assert_eq!(v["ready"], Value::Bool(true), "{}: expected ready, got {v}", self.what);
+        assert_eq!(
+            v["ready"],
+            Value::Bool(true),
+            "{}: expected ready, got {v}",
+            self.what
+        );
     }
 }
 
