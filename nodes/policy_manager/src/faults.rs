@@ -31,6 +31,17 @@ pub enum FaultSource {
 }
 
 impl FaultSource {
+    /// The source a `LegFaults.source` text names; anything unknown (or empty) is
+    /// [`FaultSource::Topic`].
+    pub fn from_msg(text: &str) -> FaultSource {
+        match text {
+            LegFaults::SOURCE_SERVICE => FaultSource::Service,
+            LegFaults::SOURCE_JOINT_TRACKING => FaultSource::JointTracking,
+            LegFaults::SOURCE_SERVO_ERROR => FaultSource::ServoError,
+            _ => FaultSource::Topic,
+        }
+    }
+
     /// The `LegFaults.source` text.
     pub fn as_str(self) -> &'static str {
         match self {

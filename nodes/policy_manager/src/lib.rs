@@ -26,8 +26,11 @@
 //! | `diagnostics` (sub) | diagnostic_msgs/DiagnosticArray | best effort, depth 20 | see [`faults::DIAG_KEY_LEG`] |
 //! | `diagnostics` (pub, on changes and every `rescan_s`) | diagnostic_msgs/DiagnosticArray | reliable, depth 10 | `ros2 topic echo /diagnostics` |
 //!
-//! `leg_faults` carries the whole set of broken legs: a sample received from another
-//! publisher replaces the set (legs not named recover); the node ignores its own samples.
+//! `leg_faults` carries a whole set of broken legs. The node publishes its own (all broken
+//! legs, the source of the latest change). A sample from another publisher (e.g. the robot
+//! bridge, source `servo_error`) is the complete set *that source* considers broken: its
+//! legs break, legs that source had broken and no longer names recover, legs broken by
+//! other sources (the service, joint tracking) stay. The node ignores its own samples.
 
 pub mod config;
 pub mod error;

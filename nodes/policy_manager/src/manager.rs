@@ -347,8 +347,12 @@ impl ManagerCore {
         self.apply_faults(next, source)
     }
 
-    /// A full set of broken legs (`leg_faults` input): legs not named recover. Unknown leg
-    /// names refuse the whole sample.
+    /// A `leg_faults` sample from another node: the complete set of legs that `source`
+    /// (the sample's `source` field) considers broken. Legs it names become broken
+    /// (attributed to `source` unless already broken); legs attributed to `source` that it
+    /// does not name recover; legs broken by other sources are left alone (a bridge
+    /// reporting "no servo errors" does not undo a fault declared on the service). Unknown
+    /// leg names refuse the whole sample.
     pub fn set_broken_legs(&mut self, legs: &[String], source: FaultSource) -> Outcome {
         let set = if legs.is_empty() {
             LegSet::new()
@@ -358,13 +362,11 @@ impl ManagerCore {
                 Err(reason) => return Outcome::refused(self, reason),
             }
         };
-        let next = set
-            .into_iter()
-            .map(|l| {
-                let s = self.broken.get(&l).copied().unwrap_or(source);
-                (l, s)
-            })
-            .collect();
+        let mut next = self.broken.clone();
+        next.retain(|l, s| *s != source || set.contains(l));
+        for leg in set {
+            next.entry(leg).or_insert(source);
+        }
         self.apply_faults(next, source)
     }
 
@@ -455,6 +457,10 @@ mod tests {
     }
 
     fn s(v: &[&str]) -> Vec<String> {
+        v.iter().map(|x| x.to_string()).collect()
+    }
+
+    fn legs(v: &[&str]) -> LegSet {
         v.iter().map(|x| x.to_string()).collect()
     }
 
@@ -634,17 +640,21 @@ mod tests {
         );
         let o = m.clear_servo_faults(&s(&["R2"])).expect("R2 cleared");
         assert!(o.faults_changed);
-        assert_eq!(m.broken_legs(), ["L1".to_string()].into());
-        // {L1} and {L1, R2} are unmapped: morf_d_semi_indirect (for R2) stayed active.
-        let o = m.set_broken_legs(&s(&["R2"]), FaultSource::Topic);
-        assert!(o.success && o.faults_changed && !o.policy_changed, "{o:?}");
-        assert_eq!(m.broken_legs(), ["R2".to_string()].into());
+        assert_eq!(m.broken_legs(), legs(&["L1"]));
+        // A bridge's leg_faults sample speaks for its source only: {R2} from servo_error
+        // adds R2, L1 (declared on the service) stays broken.
+        let o = m.set_broken_legs(&s(&["R2"]), FaultSource::ServoError);
+        assert!(o.success && o.faults_changed, "{o:?}");
+        assert_eq!(m.broken_legs(), legs(&["L1", "R2"]));
+        let o = m.set_leg_fault(&s(&["L1"]), false, FaultSource::Service);
+        assert!(o.success && !o.policy_changed, "{o:?}");
         assert_eq!(m.active_name(), "morf_d_semi_indirect");
         let o = m.set_broken_legs(&s(&["R2", "Q"]), FaultSource::Topic);
         assert!(!o.success);
-        assert_eq!(m.broken_legs(), ["R2".to_string()].into());
-        let o = m.set_broken_legs(&[], FaultSource::Topic);
-        assert!(o.success && o.policy_changed);
+        assert_eq!(m.broken_legs(), legs(&["R2"]));
+        // "No servo errors" recovers what servo errors broke.
+        let o = m.set_broken_legs(&[], FaultSource::ServoError);
+        assert!(o.success && o.policy_changed, "{o:?}");
         assert_eq!(m.active_name(), "morf_indirect");
     }
 }

@@ -359,8 +359,9 @@ pub async fn run_until(
                     if info.publisher_gid() == own_faults {
                         continue; // our own latched state
                     }
-                    let o = core.set_broken_legs(&msg.broken_legs, FaultSource::Topic);
-                    out.apply(&core, &o, clock.now(), FaultSource::Topic,
+                    let source = FaultSource::from_msg(&msg.source);
+                    let o = core.set_broken_legs(&msg.broken_legs, source);
+                    out.apply(&core, &o, clock.now(), source,
                         &format!("leg_faults {:?} from {:?}", msg.broken_legs, msg.source));
                 }
                 Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),

@@ -242,6 +242,31 @@ async fn a_leg_faults_sample_from_another_node_swaps_to_the_mapped_policy() {
     .await;
     faults_pub.publish(sample(&[])).unwrap();
     assert_eq!(c.next_active().await.name, "morf_indirect");
+
+    // Regression: a robot bridge's `leg_faults` sample (source servo_error, the bridge's
+    // complete set) recovered legs that were declared broken on the service.
+    let r = c.set(&["L1"], true).await;
+    assert!(r.success, "{r:?}");
+    next_matching(&mut c.faults, "L1 from the service", |f| {
+        f.broken_legs == ["L1"]
+    })
+    .await;
+    let bridge = |legs: &[&str]| LegFaults {
+        source: "servo_error".into(),
+        ..sample(legs)
+    };
+    faults_pub.publish(bridge(&[])).unwrap();
+    faults_pub.publish(bridge(&["R2"])).unwrap();
+    let f = next_matching(&mut c.faults, "R2 from the bridge", |f| {
+        f.broken_legs.contains(&"R2".to_string())
+    })
+    .await;
+    assert_eq!(
+        f.broken_legs,
+        ["L1", "R2"],
+        "the bridge's empty set left L1 broken"
+    );
+    assert_eq!(f.source, "servo_error");
     mgr.assert_running().await;
     mgr.stop().await;
 }
