@@ -668,8 +668,14 @@ impl<B: RobotBackend> Bridge<B> {
             }
             let now = Instant::now();
             let step = self.call(|b| b.step(now));
-            if let Err(e) = step {
-                log::error!("{}: tick failed: {e}", node.fully_qualified_name());
+            if let Err(e) = step
+                && let Some(n) = self.warnings.should_warn("tick_failed", now)
+            {
+                log::error!(
+                    "{}: tick failed: {e}{}",
+                    node.fully_qualified_name(),
+                    suppressed(n)
+                );
             }
             self.monitor.lock().ticks += 1;
             self.publish_state(&node);
