@@ -877,7 +877,10 @@ impl<B: RobotBackend> Bridge<B> {
                 .map(|&i| readings[i].effort_nm.unwrap_or(f64::NAN))
                 .collect();
         }
-        if let Err(e) = self.endpoints.joint_states.publish(msg) {
+        // Nothing measured yet (hardware before its first cycle): no message.
+        if !msg.name.is_empty()
+            && let Err(e) = self.endpoints.joint_states.publish(msg)
+        {
             log::debug!("joint_states: {e:?}");
         }
         if let (Some(p), Some(imu)) = (&self.endpoints.imu, self.backend.imu()) {
