@@ -5,6 +5,8 @@
 //!    it (handed it to the simulation) minus the stamp;
 //! 2. paced mode, same run: the bridge's tick jitter (lateness of each tick after its
 //!    scheduled instant, and |tick interval - period|);
+//!    For reference, the machine's noise floor: a bare thread sleeping to the same
+//!    deadlines, in the same run;
 //! 3. lockstep mode: round trip command for tick n -> joint_states of tick n+1 (what a
 //!    closed loop on /clock costs per tick), and the resulting lockstep tick rate.
 //!
@@ -78,6 +80,20 @@ async fn paced(samples: usize, names: &[String], pose: &[f64]) {
         .expect("matched");
     let period = Duration::from_secs_f64(1.0 / 60.0);
     let warmup = 100;
+    // The machine's noise floor: a bare thread sleeping to the same 60-Hz deadlines.
+    let floor = std::thread::spawn(move || {
+        let start = Instant::now();
+        (1..=(warmup + samples) as u32)
+            .map(|k| {
+                let due = start + period * k;
+                if let Some(d) = due.checked_duration_since(Instant::now()) {
+                    std::thread::sleep(d);
+                }
+                Instant::now().saturating_duration_since(due).as_nanos() as f64
+            })
+            .skip(warmup)
+            .collect::<Vec<f64>>()
+    });
     let mut next = Instant::now();
     for k in 0..warmup + samples {
         if k == warmup {
@@ -117,6 +133,12 @@ async fn paced(samples: usize, names: &[String], pose: &[f64]) {
             .iter()
             .map(|d| (d.as_secs_f64() - period.as_secs_f64()).abs() * 1e9)
             .collect(),
+        "us",
+        1e-3,
+    );
+    percentiles(
+        "noise floor: a bare thread's lateness after 60-Hz sleeps",
+        floor.join().expect("floor thread"),
         "us",
         1e-3,
     );
