@@ -25,4 +25,4 @@ fi
 export CPG_RBF_VENV="$venv"
 export PYTHON="$venv/bin/python"
 
-cargo test --workspace "$@"
+cargo test --workspace --no-fail-fast "$@"

@@ -3,7 +3,10 @@
 //! (`joint_trajectory`) for a configured time makes its leg faulty.
 //!
 //! Only fresh data is compared: a command older than `stale_s` (no controller running) is
-//! not. Legs already broken are not watched (their joints are held, and may legitimately
+//! not. A joint is watched only once it has followed its command (error within the
+//! tolerance) at least once: while a bridge is still moving the robot into its initial
+//! pose and refusing commands (the hardware bridge's start-up), joints are far from the
+//! controller's commands without being faulty. Legs already broken are not watched (their joints are held, and may legitimately
 //! not follow). A detected fault is never cleared by tracking: once the controller runs a
 //! policy holding the leg, the leg would "follow" again and swapping back would make it
 //! fail again. Recovery comes from the service, the topic or a servo OK on diagnostics.
@@ -53,6 +56,8 @@ struct JointWatch {
     leg: String,
     command_rad: Option<(f64, f64)>,
     off_since_s: Option<f64>,
+    /// Has followed its command at least once.
+    armed: bool,
 }
 
 /// Compares commands with measurements, joint by joint (pure: times are given).
@@ -134,6 +139,10 @@ impl TrackingMonitor {
             let error = (measured - command).abs();
             if error <= s.tolerance_rad {
                 w.off_since_s = None;
+                w.armed = true;
+                continue;
+            }
+            if !w.armed {
                 continue;
             }
             let since = *w.off_since_s.get_or_insert(now_s);
@@ -176,6 +185,9 @@ mod tests {
         let mut stuck = pose.clone();
         stuck[13] += 0.8; // r2_cf
         let none = LegSet::new();
+        // It follows first, then gets stuck.
+        m.on_command(&n, &pose, -0.1);
+        assert!(m.on_state(&n, &pose, -0.095, &none).is_empty());
         let mut found = Vec::new();
         for k in 0..60 {
             let t = f64::from(k) / 60.0;
@@ -190,6 +202,38 @@ mod tests {
         assert_eq!(found[0].leg, "R2");
         assert_eq!(found[0].joint, "r2_cf");
         assert!((found[0].error_rad - 0.8).abs() < 1e-9);
+    }
+
+    /// Regression: during the hardware bridge's start-up move (commands refused, joints
+    /// still far from the controller's pose) every leg was found faulty.
+    #[test]
+    fn joints_that_have_not_yet_followed_are_not_faulty() {
+        let spec = morf();
+        let n = names(&spec);
+        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
+        let pose = spec.initial_pose_rad();
+        let none = LegSet::new();
+        // Six seconds of moving in from far away: nothing found.
+        for k in 0..360 {
+            let t = f64::from(k) / 60.0;
+            let far: Vec<f64> = pose.iter().map(|p| p + 1.0 * (1.0 - t / 6.0)).collect();
+            m.on_command(&n, &pose, t);
+            assert!(
+                m.on_state(&n, &far, t + 0.005, &none).is_empty(),
+                "fault at {t} s of the start-up"
+            );
+        }
+        // Arrived and following; then r2_cf sticks: found.
+        let mut stuck = pose.clone();
+        m.on_command(&n, &pose, 6.0);
+        assert!(m.on_state(&n, &pose, 6.005, &none).is_empty());
+        stuck[13] += 0.8;
+        let found = (1..60).find_map(|k| {
+            let t = 6.0 + f64::from(k) / 60.0;
+            m.on_command(&n, &pose, t);
+            m.on_state(&n, &stuck, t + 0.005, &none).into_iter().next()
+        });
+        assert_eq!(found.map(|f| f.leg), Some("R2".to_string()));
     }
 
     #[test]

@@ -286,11 +286,14 @@ fn stuck_leg_bridge(domain: u16) -> tokio::task::JoinHandle<()> {
     let pose = spec.initial_pose_rad();
     tokio::spawn(async move {
         let _keep = n;
-        let mut measured = pose.clone();
-        measured[13] += 0.8;
+        let mut stuck = pose.clone();
+        stuck[13] += 0.8;
         let mut every = tokio::time::interval(std::time::Duration::from_millis(16));
-        loop {
+        // R2's CF follows for the first second, then sticks 0.8 rad off (tracking only
+        // watches joints that have followed once).
+        for tick in 0u32.. {
             every.tick().await;
+            let measured = if tick < 60 { &pose } else { &stuck };
             let _ = cmd.publish(JointTrajectory {
                 header: Header::default(),
                 joint_names: names.clone(),
