@@ -24,6 +24,9 @@ policy_manager:
       tolerance_rad: 0.35
       time_s: 0.5
       stale_s: 0.5
+      # Compare only while a bridge says on diagnostics that it follows commands
+      # (follows_commands=true; sim_bridge always, hardware_bridge once standing with torque on).
+      needs_bridge_report: true
     # Servo errors from the hardware bridge on `diagnostics`: a DiagnosticStatus of level
     # ERROR with a value key "leg" (leg name) or "joint" (URDF joint name) breaks that leg;
     # level OK clears it again if recover_on_ok.

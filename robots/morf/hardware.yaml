@@ -30,6 +30,11 @@
 #   the tibia measured from the femur's perpendicular); it MUST be confirmed by calibration
 #   on the robot (zero_offset_ticks / direction, and this range) before the first run with
 #   torque on: -175 deg folds the tibia against the femur.
+# CF EXCEPTION, for the same reason: CF is widened to the simulated -60..130 deg
+#   (-1.047198..2.268928 rad). The shipped policies command CF down to -60 deg; with the
+#   published -5 deg the bridge would clamp them, the gait on the robot would not be the
+#   one learned in simulation, and policy_manager's joint tracking would see every leg
+#   "not following". The published -5 deg limiter MUST be checked on the robot too.
 # With direction 1 and offset 0 every limit is inside the servo's 0..4095 ticks
 # (-175 deg = 57 ticks, -110 deg = 796 ticks, 130 deg = 3527 ticks); the bridge refuses
 # limits that are not (so a calibration offset that pushes FT -175 deg out of range is an
@@ -66,25 +71,25 @@ id_scheme:
 joints:
   # left front
   - { name: l1_tc, id: 11, direction: 1, zero_offset_ticks: 0, min_rad: -1.919862, max_rad: 0.383972 }
-  - { name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
+  - { name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928 }
   - { name: l1_ft, id: 13, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # left middle
   - { name: l2_tc, id: 21, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 0.383972 }
-  - { name: l2_cf, id: 22, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
+  - { name: l2_cf, id: 22, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928 }
   - { name: l2_ft, id: 23, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # left hind
   - { name: l3_tc, id: 31, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 1.919862 }
-  - { name: l3_cf, id: 32, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
+  - { name: l3_cf, id: 32, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928 }
   - { name: l3_ft, id: 33, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # right front
   - { name: r1_tc, id: 41, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 1.919862 }
-  - { name: r1_cf, id: 42, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
+  - { name: r1_cf, id: 42, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928 }
   - { name: r1_ft, id: 43, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # right middle
   - { name: r2_tc, id: 51, direction: 1, zero_offset_ticks: 0, min_rad: -0.383972, max_rad: 0.383972 }
-  - { name: r2_cf, id: 52, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
+  - { name: r2_cf, id: 52, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928 }
   - { name: r2_ft, id: 53, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }
   # right hind
   - { name: r3_tc, id: 61, direction: 1, zero_offset_ticks: 0, min_rad: -1.919862, max_rad: 0.383972 }
-  - { name: r3_cf, id: 62, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928 }
+  - { name: r3_cf, id: 62, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928 }
   - { name: r3_ft, id: 63, direction: 1, zero_offset_ticks: 0, min_rad: -3.054326, max_rad: 0.0 }

@@ -4,58 +4,17 @@
 //! MORF forward; breaking its middle leg R2 in the simulation and reporting the fault swaps
 //! to the MORF-D policy, and MORF keeps walking.
 
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+mod common;
+
 use std::time::{Duration, Instant};
+
+use common::NodeProcess;
 
 use cpg_rbf_msgs::msg::Policy;
 use cpg_rbf_msgs::nav_msgs::Odometry;
 use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault, SetLegFaultRequest};
 use futures::StreamExt;
 use ros_glue::{RosNode, qos};
-
-/// A node executable that is killed when the test ends; its output goes to a log file.
-struct NodeProcess {
-    child: Child,
-    log: PathBuf,
-}
-
-impl NodeProcess {
-    fn start(exe: &str, domain: u16, args: &[&str], logs: &std::path::Path) -> NodeProcess {
-        let name = std::path::Path::new(exe)
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .to_string();
-        let log = logs.join(format!("{name}.log"));
-        let out = std::fs::File::create(&log).unwrap();
-        let child = Command::new(exe)
-            .args(args)
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .env("RUST_LOG", "info")
-            .stdout(out.try_clone().unwrap())
-            .stderr(out)
-            .stdin(Stdio::null())
-            .spawn()
-            .unwrap_or_else(|e| panic!("starting {exe}: {e}"));
-        NodeProcess { child, log }
-    }
-
-    /// Panics with the node's log if it has exited.
-    fn assert_running(&mut self) {
-        if let Some(status) = self.child.try_wait().unwrap() {
-            let log = std::fs::read_to_string(&self.log).unwrap_or_default();
-            panic!("{} exited ({status}):\n{log}", self.log.display());
-        }
-    }
-}
-
-impl Drop for NodeProcess {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 /// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
 /// returns (x in m, sim time in s) of that sample.

@@ -110,8 +110,8 @@ fn limit_outside_servo_range_names_file_and_field() {
     // 3.5 rad from the centre is 2282 ticks past 2048: beyond 4095.
     let e = load_modified(|t| {
         t.replace(
-            "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 2.268928",
-            "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -0.087266, max_rad: 3.5",
+            "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928",
+            "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 3.5",
         )
     });
     let msg = e.to_string();

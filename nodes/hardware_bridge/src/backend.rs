@@ -508,6 +508,12 @@ impl RobotBackend for HardwareBackend {
         out
     }
 
+    fn follows_commands(&self) -> bool {
+        self.bridge.state() == BridgeState::Active
+            && self.bridge.watchdog() != WatchdogState::TorqueOff
+            && self.last_error.is_none()
+    }
+
     fn status(&self) -> Vec<StatusReport> {
         let state = self.bridge.state();
         let watchdog = self.bridge.watchdog();

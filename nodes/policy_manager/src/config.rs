@@ -30,6 +30,8 @@ pub mod names {
     pub const TRACKING_TIME_S: &str = "tracking.time_s";
     /// Tracking staleness.
     pub const TRACKING_STALE_S: &str = "tracking.stale_s";
+    /// Track only while a bridge reports `follows_commands=true` on diagnostics.
+    pub const TRACKING_NEEDS_BRIDGE_REPORT: &str = "tracking.needs_bridge_report";
     /// Servo-error detection on/off.
     pub const DIAGNOSTICS_ENABLED: &str = "diagnostics.enabled";
     /// Servo OK recovers the leg.
@@ -64,6 +66,10 @@ pub struct ManagerConfig {
     pub tracking_enabled: bool,
     /// `tracking.tolerance_rad`, `tracking.time_s`, `tracking.stale_s` (live).
     pub tracking: TrackingSettings,
+    /// `tracking.needs_bridge_report` (true): compare only once a bridge has said on
+    /// `diagnostics` that it follows commands (both shipped bridges do; a bridge that is
+    /// standing up or has torque off says it does not). false: track from the start.
+    pub tracking_needs_bridge_report: bool,
     /// `diagnostics.enabled` (true): detect faults from servo errors on `diagnostics`.
     pub diagnostics_enabled: bool,
     /// `diagnostics.recover_on_ok` (true, live): a servo OK recovers a leg a servo error broke.
@@ -175,6 +181,14 @@ impl ManagerConfig {
             )
             .range(0.01, 10.0)
             .get()?;
+        let tracking_needs_bridge_report: bool = params
+            .declare(
+                names::TRACKING_NEEDS_BRIDGE_REPORT,
+                true,
+                "compare only while a bridge reports follows_commands=true on diagnostics",
+            )
+            .read_only()
+            .get()?;
         let diagnostics_enabled: bool = params
             .declare(
                 names::DIAGNOSTICS_ENABLED,
@@ -207,6 +221,7 @@ impl ManagerConfig {
                 time_s,
                 stale_s,
             },
+            tracking_needs_bridge_report,
             diagnostics_enabled,
             recover_on_ok,
         })

@@ -156,6 +156,23 @@ pub fn leg_names(spec: &RobotSpec) -> Vec<String> {
 ///   "{status: [{level: 2, name: 'hardware_bridge: servo 52', message: overload, values: [{key: leg, value: R2}]}]}"
 /// ```
 pub const DIAG_KEY_LEG: &str = "leg";
+/// Key of a bridge's diagnostics value `true`/`false`: whether the robot follows its
+/// commands now (robot_bridge's `"<node>: loop"` status). Joint tracking is suspended while
+/// a bridge says `false` (standing up, torque off, e-stop) and re-armed afterwards.
+pub const DIAG_KEY_FOLLOWS_COMMANDS: &str = "follows_commands";
+
+/// What the bridges' statuses in `a` say about following commands: `Some(false)` if any
+/// says `false`, `Some(true)` if some say `true` and none `false`, `None` if none says.
+pub fn bridge_follows_commands(a: &DiagnosticArray) -> Option<bool> {
+    let mut seen = None;
+    for kv in a.status.iter().flat_map(|s| s.values.iter()) {
+        if kv.key == DIAG_KEY_FOLLOWS_COMMANDS {
+            let follows = kv.value == "true";
+            seen = Some(seen.unwrap_or(true) && follows);
+        }
+    }
+    seen
+}
 /// See [`DIAG_KEY_LEG`]: a joint name whose leg the status is about.
 pub const DIAG_KEY_JOINT: &str = "joint";
 
@@ -324,5 +341,43 @@ mod tests {
             [("R2", true), ("L3", false)]
         );
         assert_eq!(warnings.len(), 2, "{warnings:?}");
+    }
+}
+
+#[cfg(test)]
+mod follows_tests {
+    use super::*;
+    use cpg_rbf_msgs::diagnostic_msgs::{DiagnosticStatus, KeyValue};
+
+    fn status(value: Option<&str>) -> DiagnosticStatus {
+        DiagnosticStatus {
+            name: "bridge: loop".into(),
+            values: value
+                .map(|v| {
+                    vec![KeyValue {
+                        key: DIAG_KEY_FOLLOWS_COMMANDS.into(),
+                        value: v.into(),
+                    }]
+                })
+                .unwrap_or_default(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn any_bridge_not_following_suspends_tracking() {
+        let a = |v: Vec<Option<&str>>| DiagnosticArray {
+            status: v.into_iter().map(status).collect(),
+            ..Default::default()
+        };
+        assert_eq!(bridge_follows_commands(&a(vec![None])), None);
+        assert_eq!(
+            bridge_follows_commands(&a(vec![Some("true"), None])),
+            Some(true)
+        );
+        assert_eq!(
+            bridge_follows_commands(&a(vec![Some("true"), Some("false")])),
+            Some(false)
+        );
     }
 }

@@ -26,7 +26,7 @@ use tokio::sync::mpsc;
 use crate::{
     config::{ManagerConfig, names},
     error::ManagerError,
-    faults::{FaultMap, FaultSource, format_legs, leg_reports},
+    faults::{FaultMap, FaultSource, bridge_follows_commands, format_legs, leg_reports},
     library::{PolicyLibrary, ScanReport},
     manager::{ManagerCore, Outcome},
     tracking::TrackingMonitor,
@@ -274,6 +274,9 @@ pub async fn run_until(
     let params = node.params().clone();
     let mut param_changes = params.subscribe();
     let mut monitor = TrackingMonitor::new(&robot.spec, config.tracking);
+    // What the bridges last said in `diagnostics` (follows_commands); until they say,
+    // tracking waits unless told not to (tracking.needs_bridge_report).
+    let mut bridge_follows = !(config.tracking_needs_bridge_report && config.diagnostics_enabled);
     let mut recover_on_ok = config.recover_on_ok;
     let mut rescan = tokio::time::interval(Duration::from_secs_f64(if config.rescan_s > 0.0 {
         config.rescan_s
@@ -372,7 +375,13 @@ pub async fn run_until(
                 }
             }
             Some(js) = recv_opt(&mut joint_states) => {
-                let faults = monitor.on_state(&js.name, &js.position, now_s(&clock), &core.broken_legs());
+                // Joints that do not follow are no fault while the bridge is not following
+                // commands at all (standing up, torque off, e-stop).
+                let faults = if bridge_follows {
+                    monitor.on_state(&js.name, &js.position, now_s(&clock), &core.broken_legs())
+                } else {
+                    Vec::new()
+                };
                 for f in faults {
                     log::warn!(
                         "joint {} of leg {} was {:.3} rad off its command for {:.2} s: leg faulty",
@@ -383,6 +392,12 @@ pub async fn run_until(
                 }
             }
             Some(d) = recv_opt(&mut diagnostics) => {
+                if let Some(follows) = bridge_follows_commands(&d) {
+                    if bridge_follows && !follows {
+                        monitor.disarm();
+                    }
+                    bridge_follows = follows;
+                }
                 let (reports, warnings) = leg_reports(&d, core.robot());
                 for w in warnings {
                     log::warn!("{w}");

@@ -98,6 +98,15 @@ impl TrackingMonitor {
         self.settings
     }
 
+    /// Forgets that joints have followed (and any running timer): after a bridge stopped
+    /// following commands, each joint must follow once again before it is watched.
+    pub fn disarm(&mut self) {
+        for w in self.joints.values_mut() {
+            w.armed = false;
+            w.off_since_s = None;
+        }
+    }
+
     /// Records the commanded positions (rad) of named joints at time `now_s`. Unknown
     /// names, missing or non-finite values are skipped.
     pub fn on_command(&mut self, names: &[String], positions_rad: &[f64], now_s: f64) {

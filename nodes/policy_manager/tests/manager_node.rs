@@ -321,7 +321,15 @@ async fn a_joint_that_does_not_follow_its_command_breaks_its_leg_and_swaps() {
     let mut c = Client_::new(domain);
     let mut mgr = start_manager(
         domain,
-        &["-p", &dir_arg(dir.path()), "-p", "tracking.time_s:=0.3"],
+        // The fake bridge publishes no diagnostics: track without its report.
+        &[
+            "-p",
+            &dir_arg(dir.path()),
+            "-p",
+            "tracking.time_s:=0.3",
+            "-p",
+            "tracking.needs_bridge_report:=false",
+        ],
     );
     assert_eq!(c.next_active().await.name, "morf_indirect");
     let bridge = stuck_leg_bridge(domain);

@@ -215,6 +215,15 @@ pub trait RobotBackend: Send + 'static {
     /// Backend statuses for `diagnostics` (at least one, named `backend`).
     fn status(&self) -> Vec<StatusReport>;
 
+    /// Whether the robot follows the commands it is sent right now (a simulation always;
+    /// hardware only once active, torque on, no e-stop). Published as
+    /// `follows_commands=true|false` in the `"<node>: loop"` status, at once when it
+    /// changes, so that joint tracking elsewhere (policy_manager) is not fooled by a robot
+    /// that is still standing up or has torque off. Default: true.
+    fn follows_commands(&self) -> bool {
+        true
+    }
+
     /// Backend-specific trigger services (`~/<name>`, std_srvs/srv/Trigger).
     fn triggers(&self) -> Vec<TriggerSpec> {
         Vec::new()

@@ -39,6 +39,6 @@ pub use backend::{
 pub use command::{CommandChecker, DropReason, InputCounters};
 pub use error::BridgeError;
 pub use node::{
-    BridgeMonitor, BridgeSettings, MonitorSnapshot, Pacing, Recording, RunningBridge, ServiceCall,
-    service_channel, spawn_bridge,
+    BridgeMonitor, BridgeSettings, DIAG_KEY_FOLLOWS_COMMANDS, MonitorSnapshot, Pacing, Recording,
+    RunningBridge, ServiceCall, service_channel, spawn_bridge,
 };

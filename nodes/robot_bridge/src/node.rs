@@ -459,6 +459,7 @@ pub fn spawn_bridge<B: RobotBackend>(
         monitor: monitor.clone(),
         drops_at_last_diagnostics: 0,
         published_faults: Vec::new(),
+        published_follows: None,
         blocking: false,
     };
     let task = tokio::spawn(bridge.run(
@@ -532,6 +533,8 @@ struct Bridge<B> {
     monitor: BridgeMonitor,
     drops_at_last_diagnostics: u64,
     published_faults: Vec<String>,
+    /// `follows_commands` as last published in diagnostics.
+    published_follows: Option<bool>,
     blocking: bool,
 }
 
@@ -944,6 +947,11 @@ impl<B: RobotBackend> Bridge<B> {
             .collect();
         now_faulty.sort();
         now_faulty.dedup();
+        let follows = self.backend.follows_commands();
+        if self.published_follows != Some(follows) {
+            self.published_follows = Some(follows);
+            self.publish_diagnostics(node);
+        }
         if now_faulty == self.published_faults {
             return;
         }
@@ -1066,6 +1074,10 @@ impl<B: RobotBackend> Bridge<B> {
                 ),
                 ("time_s".into(), format!("{time_s:.6}")),
                 ("broken_legs".into(), broken.join(",")),
+                (
+                    DIAG_KEY_FOLLOWS_COMMANDS.into(),
+                    self.backend.follows_commands().to_string(),
+                ),
             ],
         ));
         for s in self.backend.status() {
@@ -1105,6 +1117,10 @@ impl<B: RobotBackend> Bridge<B> {
         }
     }
 }
+
+/// Key of the `"<node>: loop"` diagnostics value saying whether the robot follows its
+/// commands now (`true`/`false`); see [`RobotBackend::follows_commands`].
+pub const DIAG_KEY_FOLLOWS_COMMANDS: &str = "follows_commands";
 
 async fn sleep_until_opt(deadline: Option<tokio::time::Instant>) {
     match deadline {

@@ -1,0 +1,48 @@
+//! Running the node executables in tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+
+/// A node executable that is killed when the test ends; its output goes to a log file.
+pub struct NodeProcess {
+    child: Child,
+    log: PathBuf,
+}
+
+impl NodeProcess {
+    pub fn start(exe: &str, domain: u16, args: &[&str], logs: &std::path::Path) -> NodeProcess {
+        let name = std::path::Path::new(exe)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        let log = logs.join(format!("{name}.log"));
+        let out = std::fs::File::create(&log).unwrap();
+        let child = Command::new(exe)
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("RUST_LOG", "info")
+            .stdout(out.try_clone().unwrap())
+            .stderr(out)
+            .stdin(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting {exe}: {e}"));
+        NodeProcess { child, log }
+    }
+
+    /// Panics with the node's log if it has exited.
+    pub fn assert_running(&mut self) {
+        if let Some(status) = self.child.try_wait().unwrap() {
+            let log = std::fs::read_to_string(&self.log).unwrap_or_default();
+            panic!("{} exited ({status}):\n{log}", self.log.display());
+        }
+    }
+}
+
+impl Drop for NodeProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
