@@ -6,18 +6,18 @@
 #![allow(dead_code)]
 
 use std::{
-    io::{BufRead, BufReader, Read},
     path::{Path, PathBuf},
-    process::{Child, Command, Stdio},
-    sync::mpsc as std_mpsc,
     time::{Duration, Instant},
 };
 
 use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
 use cpg_rbf_msgs::RosService;
 use ros_glue::{NodeBuilder, RosArgs, RosNode};
-use serde_json::Value;
 use tokio::sync::{mpsc, oneshot};
+
+/// The Cyclone DDS peer process (shared by every crate's real-peer tests).
+#[allow(unused_imports)]
+pub use cyclone_peer::Peer;
 
 /// A bound for every wait (discovery takes 0.1-0.3 s; the machine is noisy).
 pub const WAIT: Duration = Duration::from_secs(30);
@@ -182,113 +182,4 @@ pub fn save(dir: &Path, name: &str, p: &Policy) -> PathBuf {
     let path = dir.join(format!("{name}.yaml"));
     p.save(&path).expect("save policy");
     path
-}
-
-/// The venv's python: `$CPG_RBF_VENV/bin/python` or `<repo>/.venv/bin/python`.
-pub fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("CPG_RBF_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo_root().join(".venv"));
-    let python = venv.join("bin/python");
-    assert!(
-        python.exists(),
-        "the Cyclone DDS test peer needs the Python venv {}: run tests/python/setup.sh first",
-        venv.display()
-    );
-    python
-}
-
-/// A running `cyclone_peer.py`; killed when dropped.
-pub struct Peer {
-    child: Child,
-    lines: std_mpsc::Receiver<String>,
-    stderr: std_mpsc::Receiver<String>,
-    what: String,
-}
-
-impl Peer {
-    /// Starts `cyclone_peer.py --domain <domain> <args...>` (with the rcl_interfaces
-    /// definitions of ros_glue's tests, for `ros2 param` calls).
-    pub fn spawn(domain: u16, args: &[&str]) -> Peer {
-        let python = venv_python();
-        let script = repo_root().join("tests/python/cyclone_peer.py");
-        let interfaces = repo_root().join("nodes/ros_glue/tests/interfaces");
-        let mut child = Command::new(&python)
-            .arg(&script)
-            .arg("--domain")
-            .arg(domain.to_string())
-            .arg("--root")
-            .arg(&interfaces)
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap_or_else(|e| panic!("cannot start {}: {e}", python.display()));
-        let (tx, lines) = std_mpsc::channel();
-        let stdout = child.stdout.take().expect("stdout");
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if tx.send(line).is_err() {
-                    break;
-                }
-            }
-        });
-        let (etx, stderr) = std_mpsc::channel();
-        let mut err = child.stderr.take().expect("stderr");
-        std::thread::spawn(move || {
-            let mut text = String::new();
-            let _ = err.read_to_string(&mut text);
-            let _ = etx.send(text);
-        });
-        Peer {
-            child,
-            lines,
-            stderr,
-            what: format!("cyclone_peer {}", args.join(" ")),
-        }
-    }
-
-    fn stderr_text(&mut self) -> String {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-        self.stderr
-            .recv_timeout(Duration::from_secs(2))
-            .unwrap_or_default()
-    }
-
-    /// The next JSON line, or a panic naming the peer and its stderr. Blocks the thread:
-    /// call it from `spawn_blocking` or a multi-thread runtime.
-    pub fn next_json(&mut self, timeout: Duration) -> Value {
-        match self.lines.recv_timeout(timeout) {
-            Ok(line) => serde_json::from_str(&line)
-                .unwrap_or_else(|e| panic!("{}: bad JSON line {line:?}: {e}", self.what)),
-            Err(_) => {
-                let err = self.stderr_text();
-                panic!(
-                    "{}: nothing printed within {:.1} s; stderr:\n{err}",
-                    self.what,
-                    timeout.as_secs_f64()
-                )
-            }
-        }
-    }
-
-    /// Waits for `{"ready": true}`.
-    pub fn wait_ready(&mut self, timeout: Duration) {
-        let v = self.next_json(timeout);
-        assert_eq!(
-            v["ready"],
-            Value::Bool(true),
-            "{}: expected ready, got {v}",
-            self.what
-        );
-    }
-}
-
-impl Drop for Peer {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
 }
