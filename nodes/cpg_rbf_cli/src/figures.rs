@@ -44,6 +44,19 @@ fn color_of(label: &str) -> plotters::style::RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// A category label that fits under its bar: full names up to four bars a panel, short
+/// ones beyond (MORF-D's panels have five).
+fn bar_label(label: &str, bars_in_panel: usize) -> String {
+    if bars_in_panel <= 4 {
+        return label.to_string();
+    }
+    label
+        .replace("s-indirect", "s-ind.")
+        .replace("indirect", "ind.")
+        .replace(" + prior", "+prior")
+        .replace("cpg only", "cpg")
+}
+
 fn fig6(experiments: &[ExperimentData], out: &Path) -> Result<Vec<PathBuf>> {
     let mut fig = Figure::new("Mean return ± standard error per iteration (Fig. 6)", 2);
     for robot in robots(experiments) {
@@ -104,7 +117,7 @@ fn fig7(experiments: &[ExperimentData], out: &Path) -> Result<Vec<PathBuf>> {
                     })
                     .collect();
                 let (m, se) = mean_se(&per_run);
-                bars.categories.push(e.label().replace(" + prior", "+p"));
+                bars.categories.push(bar_label(&e.label(), list.len()));
                 bars.values.push(m);
                 bars.errors.push(se);
                 bars.colors.push(color_of(&e.label()));
