@@ -51,9 +51,9 @@ fn bar_label(label: &str, bars_in_panel: usize) -> String {
         return label.to_string();
     }
     label
+        .replace("s-indirect + prior", "prior")
         .replace("s-indirect", "s-ind.")
         .replace("indirect", "ind.")
-        .replace(" + prior", "+prior")
         .replace("cpg only", "cpg")
 }
 

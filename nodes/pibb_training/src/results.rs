@@ -246,13 +246,100 @@ pub fn iterations_to_90(log: &[LogRow]) -> Option<u64> {
     if end <= start {
         return None;
     }
-    let target = start + 0.9 * (end - start);
+    first_iteration_reaching(log, start + 0.9 * (end - start))
+}
+
+/// First iteration at which a run's curve (moving average over 5 iterations) reaches
+/// `target_return`.
+pub fn first_iteration_reaching(log: &[LogRow], target_return: f64) -> Option<u64> {
+    let r: Vec<f64> = log.iter().map(|l| l.mean_return).collect();
     (0..r.len())
         .find(|&i| {
             let w = &r[i.saturating_sub(4)..=i];
-            w.iter().sum::<f64>() / w.len() as f64 >= target
+            w.iter().sum::<f64>() / w.len() as f64 >= target_return
         })
         .map(|i| log[i].iteration)
+}
+
+/// How much faster a run started from prior knowledge (a policy file) gets to where the same
+/// experiment from a random start ends (paper VI-B-2, MORF-D from MORF's policy).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PriorSpeedup {
+    pub prior: String,
+    pub scratch: String,
+    /// 90 % of the way from the from-scratch runs' first iteration to their final level
+    /// (mean of the last 10 iterations), averaged over the from-scratch runs.
+    pub target_return: f64,
+    /// Per run, the first iteration reaching the target (None: never).
+    pub prior_iterations: Vec<Option<u64>>,
+    pub scratch_iterations: Vec<Option<u64>>,
+}
+
+impl PriorSpeedup {
+    /// Median iterations from scratch / median iterations with the prior (runs that never
+    /// reach the target count as their full length).
+    pub fn ratio_of_medians(&self, prior_len: u64, scratch_len: u64) -> f64 {
+        let median = |v: &[Option<u64>], len: u64| -> f64 {
+            let mut x: Vec<f64> = v.iter().map(|i| i.unwrap_or(len) as f64).collect();
+            x.sort_by(f64::total_cmp);
+            match x.len() {
+                0 => f64::NAN,
+                n if n % 2 == 1 => x[n / 2],
+                n => 0.5 * (x[n / 2 - 1] + x[n / 2]),
+            }
+        };
+        median(&self.scratch_iterations, scratch_len) / median(&self.prior_iterations, prior_len)
+    }
+}
+
+/// Pairs every prior-knowledge experiment with its from-scratch twin (same robot,
+/// controller and encoding, random start) and measures the speed-up.
+pub fn prior_speedups(experiments: &[ExperimentData]) -> Vec<PriorSpeedup> {
+    let mut out = Vec::new();
+    for p in experiments {
+        let pe = &p.experiment;
+        if !matches!(pe.initial_policy, InitialPolicy::File(_)) {
+            continue;
+        }
+        let Some(s) = experiments.iter().find(|s| {
+            let se = &s.experiment;
+            matches!(se.initial_policy, InitialPolicy::Random)
+                && se.robot == pe.robot
+                && se.controller == pe.controller
+                && se.encoding == pe.encoding
+        }) else {
+            continue;
+        };
+        let levels: Vec<f64> = s
+            .runs
+            .iter()
+            .filter(|r| r.log.len() >= 2)
+            .map(|r| {
+                let start = r.log[0].mean_return;
+                let tail = &r.log[r.log.len().saturating_sub(10)..];
+                let end = tail.iter().map(|l| l.mean_return).sum::<f64>() / tail.len() as f64;
+                start + 0.9 * (end - start)
+            })
+            .collect();
+        if levels.is_empty() {
+            continue;
+        }
+        let target_return = levels.iter().sum::<f64>() / levels.len() as f64;
+        let reach = |e: &ExperimentData| -> Vec<Option<u64>> {
+            e.runs
+                .iter()
+                .map(|r| first_iteration_reaching(&r.log, target_return))
+                .collect()
+        };
+        out.push(PriorSpeedup {
+            prior: pe.name.clone(),
+            scratch: s.experiment.name.clone(),
+            target_return,
+            prior_iterations: reach(p),
+            scratch_iterations: reach(s),
+        });
+    }
+    out
 }
 
 pub fn summarize(e: &ExperimentData) -> Summary {
@@ -366,6 +453,44 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
         }
         s.push('\n');
     }
+    let speedups = prior_speedups(experiments);
+    if !speedups.is_empty() {
+        writeln!(
+            s,
+            "### Prior knowledge\n\nIterations until the 5-iteration moving average reaches the \
+             from-scratch runs' 90 % level (90 % of the way from their iteration 1 to their \
+             final level), per repeat; \"-\": not reached.\n\n\
+             | prior-knowledge run | from scratch | target return | iterations, prior | \
+             iterations, from scratch | speed-up (ratio of medians) |\n|---|---|---|---|---|---|"
+        )
+        .expect("string");
+        let len = |name: &str| {
+            experiments
+                .iter()
+                .find(|e| e.experiment.name == name)
+                .map_or(0, |e| e.common_iterations() as u64)
+        };
+        let list = |v: &[Option<u64>]| {
+            v.iter()
+                .map(|i| i.map_or("-".to_string(), |i| i.to_string()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        for p in speedups {
+            writeln!(
+                s,
+                "| {} | {} | {:.3} | {} | {} | {:.1}x |",
+                p.prior,
+                p.scratch,
+                p.target_return,
+                list(&p.prior_iterations),
+                list(&p.scratch_iterations),
+                p.ratio_of_medians(len(&p.prior), len(&p.scratch))
+            )
+            .expect("string");
+        }
+        s.push('\n');
+    }
     s
 }
 
@@ -382,6 +507,23 @@ mod tests {
             sim_time_s: 0.0,
             wall_time_s: 0.0,
         }
+    }
+
+    #[test]
+    fn speed_up_is_the_ratio_of_median_iterations() {
+        let p = PriorSpeedup {
+            prior: "p".into(),
+            scratch: "s".into(),
+            target_return: 1.0,
+            prior_iterations: vec![Some(10), Some(30), None],
+            scratch_iterations: vec![Some(90), Some(60), Some(120)],
+        };
+        // medians: prior 30 (None counts as its 50 iterations), scratch 90
+        assert_eq!(p.ratio_of_medians(50, 350), 3.0);
+        let log: Vec<LogRow> = (1..=20).map(|i| row(i, i as f64)).collect();
+        // moving average of 5 reaches 10 at iteration 12 (mean of 8..=12)
+        assert_eq!(first_iteration_reaching(&log, 10.0), Some(12));
+        assert_eq!(first_iteration_reaching(&log, 100.0), None);
     }
 
     #[test]
