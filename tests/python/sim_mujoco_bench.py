@@ -11,7 +11,7 @@ file that the bench writes:
      "friction": 0.9,
      "feet": ["l1_foot", ...], "dts": [0.004166, 0.008333], "repeats": 5}
 
-and prints one JSON object: per physics dt, the best wall time of a whole episode (settle
+and prints one JSON object: per physics dt, the median wall time of a whole episode (settle
 included) run in C by mujoco.rollout (the rate-limited servo commands depend on the targets
 only, so they are precomputed per physics step), the real-time factor of episodes rolled out
 in parallel on all cores, the mj_step rate alone, and the distance walked along x. Needs only `mujoco` and `numpy` (see
@@ -23,6 +23,7 @@ is not reproduced here: only the stall-torque limit (actuator force range).
 """
 
 import json
+import statistics
 import sys
 import time
 
@@ -155,7 +156,7 @@ def main():
         for _ in range(job.get("repeats", 5)):
             wall, steps, distance, z, model, data, state0, control = run(job, dt)
             walls.append(wall)
-        wall = min(walls)  # best of N, as the Rust side
+        wall = statistics.median(walls)  # median of N, as the Rust side
         sim_s = steps * dt
         out["runs"].append(
             {

@@ -6,7 +6,7 @@
 //! Environment: `CPG_RBF_SIM_PYTHON` (default `<repo>/.venv-sim/bin/python`, then `python3`)
 //! must import `mujoco` and `numpy` (tests/python/sim_requirements.txt), else the MuJoCo columns
 //! are skipped. `BENCH_ROBOTS=morf,laikago` picks robots, `BENCH_EPISODES=N` the episodes timed
-//! per configuration (the best is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared.
+//! per configuration (the median is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -67,8 +67,10 @@ fn rapier_serial(model: &RobotModel, settings: &SimSettings, episodes: usize) ->
             "episodes must repeat"
         );
     }
-    // Best of N: the machine is shared, interference only ever adds time.
-    let wall = walls.iter().copied().fold(f64::INFINITY, f64::min);
+    // Median of N: robust to the other work on a shared machine, and the figure the
+    // project reports (the MuJoCo script takes the median too).
+    walls.sort_by(f64::total_cmp);
+    let wall = walls[walls.len() / 2];
     // settle + episode physics steps
     let steps = (EpisodeSettings::default().settle_s + 5.0)
         * settings.control_hz
@@ -272,6 +274,6 @@ fn main() {
         }
     }
     println!(
-        "RTF = simulated s per wall s of a 5.25-s episode (settle included), best of the episodes timed (both engines)."
+        "RTF = simulated s per wall s of a 5.25-s episode (settle included), median of the episodes timed (both engines)."
     );
 }
