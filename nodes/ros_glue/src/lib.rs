@@ -40,6 +40,8 @@ pub mod node;
 pub mod param_services;
 pub mod params;
 pub mod qos;
+#[cfg(feature = "testing")]
+pub mod testing;
 
 pub use args::RosArgs;
 pub use clock::{RosClock, Ticker};
