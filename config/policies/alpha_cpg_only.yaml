@@ -11,17 +11,17 @@ network:
 weights:
   all:
     TC:
-    - 2.4329164448719784
-    - -0.3750213596255591
+    - 2.8817827543688432
+    - -0.17350663911182587
     CF:
-    - 0.7991113561752887
-    - -0.6069205359310536
+    - 1.8166680953682117
+    - -0.7208307486148493
     FT:
-    - 1.2885470235348049
-    - 1.2371235585125802
+    - 1.0053271302599058
+    - 3.1102802550277504
 provenance:
   seed: 3
-  iteration: 100
-  return: 0.8333091180051144
+  iteration: 350
+  return: 1.0917200090442107
   experiment: alpha_cpg_only
-  note: best of 3 repeats by final evaluation (4 episodes, mean velocity 0.118 m/s); cpg-rbf export-policies
+  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.158 m/s); cpg-rbf export-policies

@@ -11,17 +11,17 @@ network:
 weights:
   all:
     hip:
-    - 1.044379995960437
-    - -0.24899072483271262
+    - -1.445433791857146
+    - -0.4503470380074188
     thigh:
-    - -0.486105994127454
-    - 0.10456290728263316
+    - 1.7929133376960256
+    - 0.8590433235939868
     calf:
-    - 0.9293298546159839
-    - 0.05666940668889096
+    - 3.1681661312794893
+    - -0.6682261518361194
 provenance:
-  seed: 1
-  iteration: 100
-  return: -0.5534290826933833
+  seed: 2
+  iteration: 350
+  return: 2.639405891808159
   experiment: laikago_cpg_only
-  note: best of 3 repeats by final evaluation (4 episodes, mean velocity -0.001 m/s); cpg-rbf export-policies
+  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.274 m/s); cpg-rbf export-policies

@@ -11,17 +11,17 @@ network:
 weights:
   all:
     TC:
-    - 1.6411515223888926
-    - 0.029032554603040786
+    - 1.4890060358005994
+    - -0.0707697577833904
     CF:
-    - 1.3351645818510134
-    - -0.2046764751076494
+    - 1.9625391963320618
+    - -0.12811651163180485
     FT:
-    - 0.10859703749059349
-    - 0.9188797316584267
+    - 0.11245799151812869
+    - 0.8562992376282703
 provenance:
   seed: 3
-  iteration: 100
-  return: 0.6662602268525155
+  iteration: 350
+  return: 0.7333381502233931
   experiment: morf_cpg_only
-  note: best of 3 repeats by final evaluation (4 episodes, mean velocity 0.080 m/s); cpg-rbf export-policies
+  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.080 m/s); cpg-rbf export-policies

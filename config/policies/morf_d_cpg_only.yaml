@@ -11,17 +11,17 @@ network:
 weights:
   all:
     TC:
-    - 0.24780069710693806
-    - -0.5007560056065942
+    - 0.0006266145225269845
+    - -0.7781171489855472
     CF:
-    - 0.3423894581826157
-    - -0.18049695541313776
+    - -0.09394302929455045
+    - 0.6583975171925707
     FT:
-    - -0.33260299436103224
-    - 0.23690009363261394
+    - 0.09541804144000242
+    - -0.431289616922065
 provenance:
-  seed: 3
-  iteration: 100
-  return: 0.1089452828462144
+  seed: 4
+  iteration: 350
+  return: 0.209740491900415
   experiment: morf_d_cpg_only
-  note: best of 3 repeats by final evaluation (4 episodes, mean velocity 0.014 m/s); cpg-rbf export-policies
+  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.018 m/s); cpg-rbf export-policies
