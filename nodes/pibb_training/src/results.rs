@@ -233,20 +233,26 @@ pub struct Summary {
     pub wall_s_per_iteration: f64,
 }
 
-/// First iteration at which a run's curve (moving average over 5 iterations) reaches 90 %
-/// of the way from its first iteration to its final level (mean of the last 10).
-pub fn iterations_to_90(log: &[LogRow]) -> Option<u64> {
+/// The return 90 % of the way from a run's first iteration to its final level (mean of the
+/// last 10 iterations), with that final level; None for fewer than 2 iterations.
+fn ninety_percent_level(log: &[LogRow]) -> Option<(f64, f64)> {
     if log.len() < 2 {
         return None;
     }
-    let r: Vec<f64> = log.iter().map(|l| l.mean_return).collect();
-    let start = r[0];
-    let tail = &r[r.len().saturating_sub(10)..];
-    let end = tail.iter().sum::<f64>() / tail.len() as f64;
-    if end <= start {
+    let start = log[0].mean_return;
+    let tail = &log[log.len().saturating_sub(10)..];
+    let end = tail.iter().map(|l| l.mean_return).sum::<f64>() / tail.len() as f64;
+    Some((start + 0.9 * (end - start), end - start))
+}
+
+/// First iteration at which a run's curve (moving average over 5 iterations) reaches 90 %
+/// of the way from its first iteration to its final level (mean of the last 10).
+pub fn iterations_to_90(log: &[LogRow]) -> Option<u64> {
+    let (level, gain) = ninety_percent_level(log)?;
+    if gain <= 0.0 {
         return None;
     }
-    first_iteration_reaching(log, start + 0.9 * (end - start))
+    first_iteration_reaching(log, level)
 }
 
 /// First iteration at which a run's curve (moving average over 5 iterations) reaches
@@ -313,13 +319,7 @@ pub fn prior_speedups(experiments: &[ExperimentData]) -> Vec<PriorSpeedup> {
         let levels: Vec<f64> = s
             .runs
             .iter()
-            .filter(|r| r.log.len() >= 2)
-            .map(|r| {
-                let start = r.log[0].mean_return;
-                let tail = &r.log[r.log.len().saturating_sub(10)..];
-                let end = tail.iter().map(|l| l.mean_return).sum::<f64>() / tail.len() as f64;
-                start + 0.9 * (end - start)
-            })
+            .filter_map(|r| ninety_percent_level(&r.log).map(|(level, _)| level))
             .collect();
         if levels.is_empty() {
             continue;
