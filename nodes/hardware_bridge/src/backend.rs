@@ -243,34 +243,6 @@ impl HardwareBackend {
         }
     }
 
-    fn check_broken_pose(&self, leg: usize) -> Result<(), BridgeError> {
-        let l = &self.legs[leg];
-        let pose = &self.options.broken_pose_rad;
-        if pose.len() != l.joints.len() {
-            return Err(BridgeError::Leg {
-                leg: l.name.clone(),
-                reason: format!(
-                    "parameter broken_pose_rad has {} angles, the leg has {} joints",
-                    pose.len(),
-                    l.joints.len()
-                ),
-            });
-        }
-        for (&j, &v) in l.joints.iter().zip(pose) {
-            let ji = &self.joints[j];
-            if !(v.is_finite() && (ji.lower_rad..=ji.upper_rad).contains(&v)) {
-                return Err(BridgeError::Leg {
-                    leg: l.name.clone(),
-                    reason: format!(
-                        "broken_pose_rad {v} rad is outside joint {}'s limits [{}, {}]",
-                        ji.name, ji.lower_rad, ji.upper_rad
-                    ),
-                });
-            }
-        }
-        Ok(())
-    }
-
     fn all_joints(&self) -> Vec<usize> {
         (0..self.joints.len()).collect()
     }
@@ -439,7 +411,7 @@ impl RobotBackend for HardwareBackend {
             self.virtually_broken[leg] = false;
             return Ok(format!("leg {name} repaired: follows the commands again"));
         }
-        self.check_broken_pose(leg)?;
+        self.legs[leg].check_broken_pose(&self.joints, &self.options.broken_pose_rad)?;
         self.virtually_broken[leg] = true;
         self.apply_broken_poses();
         if self.bridge.state() == BridgeState::Active {

@@ -35,6 +35,38 @@ pub struct LegInfo {
     pub joints: Vec<usize>,
 }
 
+impl LegInfo {
+    /// Checks the `broken_pose_rad` parameter for this leg: one finite angle per joint,
+    /// each within its joint's limits (`joints` is the backend's joint vector).
+    pub fn check_broken_pose(
+        &self,
+        joints: &[JointInfo],
+        pose_rad: &[f64],
+    ) -> Result<(), BridgeError> {
+        let refuse = |reason: String| BridgeError::Leg {
+            leg: self.name.clone(),
+            reason,
+        };
+        if pose_rad.len() != self.joints.len() {
+            return Err(refuse(format!(
+                "parameter broken_pose_rad has {} angles, the leg has {} joints",
+                pose_rad.len(),
+                self.joints.len()
+            )));
+        }
+        for (&j, &v) in self.joints.iter().zip(pose_rad) {
+            let ji = &joints[j];
+            if !(v.is_finite() && (ji.lower_rad..=ji.upper_rad).contains(&v)) {
+                return Err(refuse(format!(
+                    "broken_pose_rad {v} rad is outside joint {}'s limits [{}, {}]",
+                    ji.name, ji.lower_rad, ji.upper_rad
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The measured state of one joint; `None` where it is not measured (or not read this
 /// cycle).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -251,5 +283,38 @@ pub trait RobotBackend: Send + 'static {
     /// Called once when the node stops (hardware: torque off, close the port).
     fn shutdown(&mut self) -> Result<String, BridgeError> {
         Ok("stopped".into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_broken_pose_needs_one_angle_per_joint_within_its_limits() {
+        let joints: Vec<JointInfo> = ["r2_tc", "r2_cf"]
+            .iter()
+            .map(|n| JointInfo {
+                name: n.to_string(),
+                lower_rad: -1.0,
+                upper_rad: 1.0,
+                leg: 0,
+            })
+            .collect();
+        let leg = LegInfo {
+            name: "R2".into(),
+            joints: vec![0, 1],
+        };
+        assert!(leg.check_broken_pose(&joints, &[0.0, 1.0]).is_ok());
+        let reason = |pose: &[f64]| match leg.check_broken_pose(&joints, pose) {
+            Err(BridgeError::Leg { leg, reason }) => {
+                assert_eq!(leg, "R2");
+                reason
+            }
+            other => panic!("{other:?}"),
+        };
+        assert!(reason(&[0.0]).contains("has 1 angles, the leg has 2 joints"));
+        assert!(reason(&[0.0, 1.5]).contains("outside joint r2_cf's limits"));
+        assert!(reason(&[f64::NAN, 0.0]).contains("r2_tc"));
     }
 }

@@ -88,34 +88,6 @@ impl SimBackend {
     pub fn simulation(&self) -> &Simulation {
         &self.sim
     }
-
-    fn check_broken_pose(&self, leg: usize) -> Result<(), BridgeError> {
-        let l = &self.legs[leg];
-        let pose = &self.broken_pose_rad;
-        if pose.len() != l.joints.len() {
-            return Err(BridgeError::Leg {
-                leg: l.name.clone(),
-                reason: format!(
-                    "parameter broken_pose_rad has {} angles, the leg has {} joints",
-                    pose.len(),
-                    l.joints.len()
-                ),
-            });
-        }
-        for (&j, &v) in l.joints.iter().zip(pose) {
-            let ji = &self.joints[j];
-            if !(v.is_finite() && (ji.lower_rad..=ji.upper_rad).contains(&v)) {
-                return Err(BridgeError::Leg {
-                    leg: l.name.clone(),
-                    reason: format!(
-                        "broken_pose_rad {v} rad is outside joint {}'s limits [{}, {}]",
-                        ji.name, ji.lower_rad, ji.upper_rad
-                    ),
-                });
-            }
-        }
-        Ok(())
-    }
 }
 
 /// `v` rotated by the inverse of unit quaternion `q` (x, y, z, w): world -> body.
@@ -243,7 +215,7 @@ impl RobotBackend for SimBackend {
     ) -> Result<String, BridgeError> {
         let name = self.legs[leg].name.clone();
         if broken {
-            self.check_broken_pose(leg)?;
+            self.legs[leg].check_broken_pose(&self.joints, &self.broken_pose_rad)?;
             let pose = self.broken_pose_rad.clone();
             self.sim
                 .set_leg_broken(leg, Some(&pose))
