@@ -48,29 +48,9 @@ if [[ ! -x "$bin/hardware_bridge" ]]; then
     exit 1
 fi
 
-pids=()
-stop_all() {
-    trap - INT TERM
-    for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-    wait "${pids[@]}" 2>/dev/null || true
-}
-trap 'stop_all; exit 130' INT
-trap 'stop_all; exit 143' TERM
-
-# start NAME ARGS...: the executable with its params file (if the repository has one).
-start() {
-    local name="$1"
-    shift
-    if [[ ! -x "$bin/$name" ]]; then
-        echo "morf_hardware.sh: $bin/$name not found, not started" >&2
-        return 0
-    fi
-    local params=()
-    [[ -f "config/$name.yaml" ]] && params=(--params-file "config/$name.yaml")
-    echo "morf_hardware.sh: $name --ros-args ${params[*]} $* ${extra[*]}" >&2
-    "$bin/$name" --ros-args "${params[@]}" "$@" "${extra[@]}" &
-    pids+=("$!")
-}
+me=morf_hardware.sh
+# shellcheck source=lib/suite.sh
+source "$repo/launch_scripts/lib/suite.sh"
 
 bridge_args=(-p robot:=morf)
 [[ -n "$port" ]] && bridge_args+=(-p "port:=$port")
@@ -78,6 +58,4 @@ start hardware_bridge "${bridge_args[@]}"
 start cpg_rbf_controller -p robot:=morf -p use_sim_time:=false
 start policy_manager -p robot:=morf -p use_sim_time:=false
 
-# When one node ends, stop the others.
-wait -n "${pids[@]}" || true
-stop_all
+wait_any_then_stop_all

@@ -46,34 +46,12 @@ if [[ ! -x "$bin/sim_bridge" ]]; then
     exit 1
 fi
 
-pids=()
-stop_all() {
-    trap - INT TERM
-    for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-    wait "${pids[@]}" 2>/dev/null || true
-}
-trap 'stop_all; exit 130' INT
-trap 'stop_all; exit 143' TERM
-
-# start NAME ARGS...: the executable with its params file (if the repository has one).
-start() {
-    local name="$1"
-    shift
-    if [[ ! -x "$bin/$name" ]]; then
-        echo "sim.sh: $bin/$name not found, not started" >&2
-        return 0
-    fi
-    local params=()
-    [[ -f "config/$name.yaml" ]] && params=(--params-file "config/$name.yaml")
-    echo "sim.sh: $name --ros-args ${params[*]} $* ${extra[*]}" >&2
-    "$bin/$name" --ros-args "${params[@]}" "$@" "${extra[@]}" &
-    pids+=("$!")
-}
+me=sim.sh
+# shellcheck source=lib/suite.sh
+source "$repo/launch_scripts/lib/suite.sh"
 
 start sim_bridge -p "robot:=$robot" -p "mode:=$mode"
 start cpg_rbf_controller -p "robot:=$robot" -p use_sim_time:=true
 start policy_manager -p "robot:=$robot" -p use_sim_time:=true
 
-# When one node ends, stop the others.
-wait -n "${pids[@]}" || true
-stop_all
+wait_any_then_stop_all
