@@ -16,13 +16,19 @@ policy_manager:
     # names). A set not listed keeps the running policy. MORF-D is MORF with R2 broken; a
     # broken L2 needs a policy trained for that damage (robots/morf_d broken_legs: L2).
     fault_policies: ["none=morf_indirect", "R2=morf_d_semi_indirect"]
-    # Automatic detection: a joint further than tolerance_rad from its command on
-    # joint_trajectory for time_s seconds (joint_states) makes its leg faulty. Commands older
-    # than stale_s are not compared. Tracking faults are cleared by the service or topic only.
+    # Automatic detection from joint_states vs the commands on joint_trajectory, judged per
+    # joint over a sliding window of time_s seconds: a mean |measured - commanded| above
+    # tolerance_rad, or a joint commanded to sweep >= 0.1 rad that moves less than
+    # follow_ratio of it, makes its leg faulty. A window, not a per-sample rule, because
+    # healthy MORF middle legs lag their targets by up to 1.1 rad for half a second at a
+    # time in rapier (over 2 s: mean error <= 0.62 rad, moving >= 0.59 of the command; a
+    # broken R2: 1.65 rad, 0.01). Commands older than stale_s are not compared. Tracking
+    # faults are cleared by the service or topic only.
     tracking:
       enabled: true
-      tolerance_rad: 0.35
-      time_s: 0.5
+      tolerance_rad: 0.8
+      time_s: 2.0
+      follow_ratio: 0.25
       stale_s: 0.5
       # Compare only while a bridge says on diagnostics that it follows commands
       # (follows_commands=true; sim_bridge always, hardware_bridge once standing with torque on).

@@ -24,10 +24,12 @@ pub mod names {
     pub const RESCAN_S: &str = "rescan_s";
     /// Tracking detection on/off.
     pub const TRACKING_ENABLED: &str = "tracking.enabled";
-    /// Tracking tolerance.
+    /// Tracking tolerance (mean error over the window).
     pub const TRACKING_TOLERANCE_RAD: &str = "tracking.tolerance_rad";
-    /// Tracking time.
+    /// Tracking window.
     pub const TRACKING_TIME_S: &str = "tracking.time_s";
+    /// Smallest measured / commanded sweep over the window.
+    pub const TRACKING_FOLLOW_RATIO: &str = "tracking.follow_ratio";
     /// Tracking staleness.
     pub const TRACKING_STALE_S: &str = "tracking.stale_s";
     /// Track only while a bridge reports `follows_commands=true` on diagnostics.
@@ -64,7 +66,8 @@ pub struct ManagerConfig {
     pub rescan_s: f64,
     /// `tracking.enabled` (true): detect faults from joint_states vs joint_trajectory.
     pub tracking_enabled: bool,
-    /// `tracking.tolerance_rad`, `tracking.time_s`, `tracking.stale_s` (live).
+    /// `tracking.tolerance_rad`, `tracking.time_s`, `tracking.follow_ratio`,
+    /// `tracking.stale_s` (live).
     pub tracking: TrackingSettings,
     /// `tracking.needs_bridge_report` (true): compare only once a bridge has said on
     /// `diagnostics` that it follows commands (both shipped bridges do; a bridge that is
@@ -161,7 +164,7 @@ impl ManagerConfig {
             .declare(
                 names::TRACKING_TOLERANCE_RAD,
                 d.tolerance_rad,
-                "largest tolerated |measured - commanded| joint position in rad",
+                "largest tolerated mean |measured - commanded| joint position over the window in rad",
             )
             .range(0.01, 3.2)
             .get()?;
@@ -169,9 +172,17 @@ impl ManagerConfig {
             .declare(
                 names::TRACKING_TIME_S,
                 d.time_s,
-                "a joint off its command for this long (s) makes its leg faulty",
+                "window (s) a joint is judged over: off its command or not moving with it for this long makes its leg faulty",
             )
             .range(0.01, 60.0)
+            .get()?;
+        let follow_ratio: f64 = params
+            .declare(
+                names::TRACKING_FOLLOW_RATIO,
+                d.follow_ratio,
+                "a joint commanded to sweep >= 0.1 rad over the window that moves less than this fraction of it is faulty (0 = off)",
+            )
+            .range(0.0, 1.0)
             .get()?;
         let stale_s: f64 = params
             .declare(
@@ -219,6 +230,7 @@ impl ManagerConfig {
             tracking: TrackingSettings {
                 tolerance_rad,
                 time_s,
+                follow_ratio,
                 stale_s,
             },
             tracking_needs_bridge_report,

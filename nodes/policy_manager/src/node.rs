@@ -383,10 +383,7 @@ pub async fn run_until(
                     Vec::new()
                 };
                 for f in faults {
-                    log::warn!(
-                        "joint {} of leg {} was {:.3} rad off its command for {:.2} s: leg faulty",
-                        f.joint, f.leg, f.error_rad, f.for_s
-                    );
+                    log::warn!("{f}: leg faulty");
                     let o = core.set_leg_fault(std::slice::from_ref(&f.leg), true, FaultSource::JointTracking);
                     out.apply(&core, &o, clock.now(), FaultSource::JointTracking, "joint tracking");
                 }
@@ -425,10 +422,11 @@ pub async fn run_until(
             }
             change = param_changes.recv() => match change {
                 Ok(change) => match (change.name.as_str(), &change.value) {
-                    (names::TRACKING_TOLERANCE_RAD | names::TRACKING_TIME_S | names::TRACKING_STALE_S, ParamValue::Double(_)) => {
+                    (names::TRACKING_TOLERANCE_RAD | names::TRACKING_TIME_S | names::TRACKING_FOLLOW_RATIO | names::TRACKING_STALE_S, ParamValue::Double(_)) => {
                         let mut s = monitor.settings();
                         s.tolerance_rad = params.get(names::TRACKING_TOLERANCE_RAD).unwrap_or(s.tolerance_rad);
                         s.time_s = params.get(names::TRACKING_TIME_S).unwrap_or(s.time_s);
+                        s.follow_ratio = params.get(names::TRACKING_FOLLOW_RATIO).unwrap_or(s.follow_ratio);
                         s.stale_s = params.get(names::TRACKING_STALE_S).unwrap_or(s.stale_s);
                         monitor.set_settings(s);
                         log::info!("tracking settings now {s:?}");

@@ -1,29 +1,51 @@
-//! Automatic leg-fault detection from joint tracking: a joint whose measured position
-//! (`joint_states`) stays further than a tolerance from its latest command
-//! (`joint_trajectory`) for a configured time makes its leg faulty.
+//! Automatic leg-fault detection from joint tracking: each joint's measured position
+//! (`joint_states`) is compared with its latest command (`joint_trajectory`) over a sliding
+//! window of `time_s`, and its leg is faulty when, over a full window,
+//!
+//! - the mean |measured - commanded| is above `tolerance_rad` (the joint is off its
+//!   command: stuck, jammed, pushed away), or
+//! - the command swept at least [`MIN_EXCURSION_RAD`] but the joint moved less than
+//!   `follow_ratio` of that sweep (the joint does not move: a held or dead leg).
+//!
+//! Judging a window rather than each sample is what lets a healthy leg lag: in rapier, the
+//! middle-leg CF/FT joints of the shipped MORF policies are 0.6-1.1 rad behind their
+//! targets for half a second at a time under load, yet over two seconds their mean error
+//! stays below 0.65 rad and they move at least 0.59 of what they are commanded to; a
+//! virtually broken R2 has a mean CF error of 1.65 rad and moves 0.01 of it
+//! (`tests/tracking_in_sim.rs` measures both).
 //!
 //! Only fresh data is compared: a command older than `stale_s` (no controller running) is
-//! not. A joint is watched only once it has followed its command (error within the
-//! tolerance) at least once: while a bridge is still moving the robot into its initial
-//! pose and refusing commands (the hardware bridge's start-up), joints are far from the
-//! controller's commands without being faulty. Legs already broken are not watched (their joints are held, and may legitimately
-//! not follow). A detected fault is never cleared by tracking: once the controller runs a
-//! policy holding the leg, the leg would "follow" again and swapping back would make it
-//! fail again. Recovery comes from the service, the topic or a servo OK on diagnostics.
+//! not, and breaks the window. A joint is watched only once it has followed its command
+//! (error within the tolerance) at least once: while a bridge is still moving the robot
+//! into its initial pose and refusing commands (the hardware bridge's start-up), joints are
+//! far from the controller's commands without being faulty. Legs already broken are not
+//! watched (their joints are held, and may legitimately not follow). A detected fault is
+//! never cleared by tracking: once the controller runs a policy holding the leg, the leg
+//! would "follow" again and swapping back would make it fail again. Recovery comes from the
+//! service, the topic or a servo OK on diagnostics.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
+use std::fmt;
 
 use cpg_rbf::RobotSpec;
 
 use crate::faults::LegSet;
 
+/// Smallest commanded sweep (max - min over the window, rad) for which a joint is required
+/// to move (`follow_ratio`); below it (a pose held still) only the mean error is judged.
+pub const MIN_EXCURSION_RAD: f64 = 0.1;
+
 /// Settings of a [`TrackingMonitor`] (parameters `tracking.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingSettings {
-    /// Largest tolerated |measured - commanded|, rad.
+    /// Largest tolerated mean |measured - commanded| over the window, rad.
     pub tolerance_rad: f64,
-    /// How long the error must stay above the tolerance, s.
+    /// Length of the window a joint is judged over, s: a fault needs this long of fresh
+    /// comparisons.
     pub time_s: f64,
+    /// Smallest tolerated (measured sweep / commanded sweep) over the window when the
+    /// command sweeps at least [`MIN_EXCURSION_RAD`]; 0 turns this test off.
+    pub follow_ratio: f64,
     /// Commands older than this are not compared, s.
     pub stale_s: f64,
 }
@@ -31,11 +53,21 @@ pub struct TrackingSettings {
 impl Default for TrackingSettings {
     fn default() -> Self {
         TrackingSettings {
-            tolerance_rad: 0.35,
-            time_s: 0.5,
+            tolerance_rad: 0.8,
+            time_s: 2.0,
+            follow_ratio: 0.25,
             stale_s: 0.5,
         }
     }
+}
+
+/// Why a joint was found not to follow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrackingFaultKind {
+    /// Mean error over the window above the tolerance.
+    OffCommand,
+    /// Commanded to move, moved less than `follow_ratio` of it.
+    NotMoving,
 }
 
 /// A leg found faulty.
@@ -45,19 +77,132 @@ pub struct TrackingFault {
     pub leg: String,
     /// The joint that did not follow.
     pub joint: String,
-    /// Its last tracking error, rad.
-    pub error_rad: f64,
-    /// For how long it was above the tolerance, s.
-    pub for_s: f64,
+    /// Why.
+    pub kind: TrackingFaultKind,
+    /// Mean |measured - commanded| over the window, rad.
+    pub mean_error_rad: f64,
+    /// Commanded sweep (max - min) over the window, rad.
+    pub commanded_sweep_rad: f64,
+    /// Measured sweep over the window, rad.
+    pub measured_sweep_rad: f64,
+    /// Length of the window judged, s.
+    pub window_s: f64,
+}
+
+impl fmt::Display for TrackingFault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.kind {
+            TrackingFaultKind::OffCommand => "was off its command",
+            TrackingFaultKind::NotMoving => "did not move with its command",
+        };
+        write!(
+            f,
+            "joint {} of leg {} {what} over {:.2} s (mean error {:.3} rad, moved {:.3} rad of \
+             {:.3} rad commanded)",
+            self.joint,
+            self.leg,
+            self.window_s,
+            self.mean_error_rad,
+            self.measured_sweep_rad,
+            self.commanded_sweep_rad
+        )
+    }
+}
+
+/// One comparison: time (s), commanded and measured position (rad).
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    t_s: f64,
+    command_rad: f64,
+    measured_rad: f64,
 }
 
 #[derive(Debug, Clone, Default)]
 struct JointWatch {
     leg: String,
     command_rad: Option<(f64, f64)>,
-    off_since_s: Option<f64>,
+    /// Comparisons of the last `time_s`.
+    window: VecDeque<Sample>,
+    /// Start of the current unbroken run of comparisons.
+    since_s: Option<f64>,
     /// Has followed its command at least once.
     armed: bool,
+}
+
+impl JointWatch {
+    fn restart(&mut self) {
+        self.window.clear();
+        self.since_s = None;
+    }
+
+    /// Adds a comparison at `now_s` and judges the window once it is full.
+    fn judge(
+        &mut self,
+        joint: &str,
+        now_s: f64,
+        command_rad: f64,
+        measured_rad: f64,
+        s: &TrackingSettings,
+    ) -> Option<TrackingFault> {
+        if self.window.back().is_some_and(|b| now_s < b.t_s) {
+            // Time went back (a simulation reset): start again.
+            self.restart();
+        }
+        let since = *self.since_s.get_or_insert(now_s);
+        self.window.push_back(Sample {
+            t_s: now_s,
+            command_rad,
+            measured_rad,
+        });
+        while self
+            .window
+            .front()
+            .is_some_and(|f| f.t_s < now_s - s.time_s)
+        {
+            self.window.pop_front();
+        }
+        if now_s - since < s.time_s {
+            return None;
+        }
+        let n = self.window.len() as f64;
+        let mean_error = self
+            .window
+            .iter()
+            .map(|x| (x.measured_rad - x.command_rad).abs())
+            .sum::<f64>()
+            / n;
+        let sweep = |f: fn(&Sample) -> f64| {
+            let (lo, hi) = self
+                .window
+                .iter()
+                .map(f)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                });
+            hi - lo
+        };
+        let commanded = sweep(|x| x.command_rad);
+        let measured = sweep(|x| x.measured_rad);
+        let kind = if mean_error > s.tolerance_rad {
+            TrackingFaultKind::OffCommand
+        } else if s.follow_ratio > 0.0
+            && commanded >= MIN_EXCURSION_RAD
+            && measured < s.follow_ratio * commanded
+        {
+            TrackingFaultKind::NotMoving
+        } else {
+            return None;
+        };
+        Some(TrackingFault {
+            leg: self.leg.clone(),
+            joint: joint.to_string(),
+            kind,
+            mean_error_rad: mean_error,
+            commanded_sweep_rad: commanded,
+            measured_sweep_rad: measured,
+            window_s: now_s - self.window[0].t_s,
+        })
+    }
 }
 
 /// Compares commands with measurements, joint by joint (pure: times are given).
@@ -88,7 +233,7 @@ impl TrackingMonitor {
         TrackingMonitor { settings, joints }
     }
 
-    /// Changes the settings (timers carry on).
+    /// Changes the settings (windows carry on; a longer window fills up first).
     pub fn set_settings(&mut self, settings: TrackingSettings) {
         self.settings = settings;
     }
@@ -98,12 +243,12 @@ impl TrackingMonitor {
         self.settings
     }
 
-    /// Forgets that joints have followed (and any running timer): after a bridge stopped
+    /// Forgets that joints have followed (and their windows): after a bridge stopped
     /// following commands, each joint must follow once again before it is watched.
     pub fn disarm(&mut self) {
         for w in self.joints.values_mut() {
             w.armed = false;
-            w.off_since_s = None;
+            w.restart();
         }
     }
 
@@ -138,35 +283,28 @@ impl TrackingMonitor {
                 .command_rad
                 .filter(|(_, t)| now_s - t <= s.stale_s && now_s >= *t - s.stale_s);
             let (Some((command, _)), true) = (fresh, measured.is_finite()) else {
-                w.off_since_s = None;
+                w.restart();
                 continue;
             };
             if ignore.contains(&w.leg) {
-                w.off_since_s = None;
+                w.restart();
                 continue;
             }
-            let error = (measured - command).abs();
-            if error <= s.tolerance_rad {
-                w.off_since_s = None;
+            if (measured - command).abs() <= s.tolerance_rad {
                 w.armed = true;
-                continue;
             }
             if !w.armed {
                 continue;
             }
-            let since = *w.off_since_s.get_or_insert(now_s);
-            if now_s - since >= s.time_s && !faults.iter().any(|f| f.leg == w.leg) {
-                faults.push(TrackingFault {
-                    leg: w.leg.clone(),
-                    joint: name.clone(),
-                    error_rad: error,
-                    for_s: now_s - since,
-                });
+            if let Some(f) = w.judge(name, now_s, command, *measured, &s)
+                && !faults.iter().any(|g| g.leg == f.leg)
+            {
+                faults.push(f);
             }
         }
         for f in &faults {
             for w in self.joints.values_mut().filter(|w| w.leg == f.leg) {
-                w.off_since_s = None;
+                w.restart();
             }
         }
         faults
@@ -177,6 +315,8 @@ impl TrackingMonitor {
 mod tests {
     use super::*;
 
+    const R2_CF: usize = 13;
+
     fn morf() -> RobotSpec {
         robot_model::RobotModel::load_by_name("morf").unwrap().spec
     }
@@ -185,32 +325,112 @@ mod tests {
         spec.joint_names().into_iter().map(String::from).collect()
     }
 
+    /// Runs `monitor` at 60 Hz from `from_s` to `to_s` with the command and measurement
+    /// given by `at(t)`; returns the first fault and its time.
+    fn run(
+        m: &mut TrackingMonitor,
+        n: &[String],
+        (from_s, to_s): (f64, f64),
+        ignore: &LegSet,
+        at: impl Fn(f64) -> (Vec<f64>, Vec<f64>),
+    ) -> Option<(f64, TrackingFault)> {
+        let ticks = ((to_s - from_s) * 60.0).round() as u32;
+        (0..ticks).find_map(|k| {
+            let t = from_s + f64::from(k) / 60.0;
+            let (command, measured) = at(t);
+            m.on_command(n, &command, t);
+            let found = m.on_state(n, &measured, t + 0.005, ignore);
+            assert!(found.len() <= 1, "{found:?}");
+            found.into_iter().next().map(|f| (t, f))
+        })
+    }
+
     #[test]
-    fn a_joint_that_does_not_follow_for_the_time_makes_its_leg_faulty() {
+    fn a_joint_off_its_command_over_the_window_makes_its_leg_faulty() {
         let spec = morf();
         let n = names(&spec);
         let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
         let pose = spec.initial_pose_rad();
-        let mut stuck = pose.clone();
-        stuck[13] += 0.8; // r2_cf
         let none = LegSet::new();
-        // It follows first, then gets stuck.
-        m.on_command(&n, &pose, -0.1);
-        assert!(m.on_state(&n, &pose, -0.095, &none).is_empty());
-        let mut found = Vec::new();
-        for k in 0..60 {
-            let t = f64::from(k) / 60.0;
-            m.on_command(&n, &pose, t);
-            found = m.on_state(&n, &stuck, t + 0.005, &none);
-            if !found.is_empty() {
-                assert!(t >= 0.5, "faulty after only {t} s");
-                break;
+        // Three seconds following, then r2_cf sticks 1.2 rad off: the 2 s window's mean
+        // error passes 0.8 rad once two thirds of it are stuck, 1.33 s later.
+        let found = run(&mut m, &n, (0.0, 6.0), &none, |t| {
+            let mut measured = pose.clone();
+            if t >= 3.0 {
+                measured[R2_CF] += 1.2;
             }
+            (pose.clone(), measured)
+        });
+        let (t, f) = found.expect("R2 found faulty");
+        assert!((4.25..4.45).contains(&t), "found at {t} s");
+        assert_eq!((f.leg.as_str(), f.joint.as_str()), ("R2", "r2_cf"));
+        assert_eq!(f.kind, TrackingFaultKind::OffCommand);
+        assert!(f.mean_error_rad > 0.8 && f.mean_error_rad < 0.85, "{f:?}");
+        assert!((f.window_s - 2.0).abs() < 0.02, "{f:?}");
+        assert!(
+            f.to_string()
+                .contains("r2_cf of leg R2 was off its command"),
+            "{f}"
+        );
+    }
+
+    #[test]
+    fn a_joint_that_does_not_move_with_its_command_makes_its_leg_faulty() {
+        let spec = morf();
+        let n = names(&spec);
+        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
+        let pose = spec.initial_pose_rad();
+        let none = LegSet::new();
+        let w = std::f64::consts::TAU / 3.33;
+        // Every joint swings +-0.5 rad; r2_cf follows for 4 s, then stays at the middle of
+        // its swing: its mean error (0.32 rad) is within the tolerance, but it does not move.
+        let found = run(&mut m, &n, (0.0, 8.0), &none, |t| {
+            let command: Vec<f64> = pose.iter().map(|p| p + 0.5 * (w * t).sin()).collect();
+            let mut measured = command.clone();
+            if t >= 4.0 {
+                measured[R2_CF] = pose[R2_CF];
+            }
+            (command, measured)
+        });
+        let (t, f) = found.expect("R2 found faulty");
+        assert!((5.5..6.05).contains(&t), "found at {t} s");
+        assert_eq!((f.leg.as_str(), f.joint.as_str()), ("R2", "r2_cf"));
+        assert_eq!(f.kind, TrackingFaultKind::NotMoving);
+        assert!(f.mean_error_rad < 0.8, "{f:?}");
+        assert!(f.measured_sweep_rad < 0.25 * f.commanded_sweep_rad, "{f:?}");
+    }
+
+    /// Regression: the shipped policies' middle legs lag their targets by up to 1.1 rad for
+    /// half a second at a time in rapier, and a per-sample rule (0.35 rad for 0.5 s) found
+    /// every middle leg faulty within seconds of walking.
+    #[test]
+    fn a_healthy_joint_that_lags_and_undershoots_is_no_fault() {
+        let spec = morf();
+        let n = names(&spec);
+        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
+        let pose = spec.initial_pose_rad();
+        let none = LegSet::new();
+        let w = std::f64::consts::TAU / 3.33;
+        let at = |t: f64| {
+            let command: Vec<f64> = pose.iter().map(|p| p + 1.2 * (w * t).sin()).collect();
+            let measured: Vec<f64> = pose.iter().map(|p| p + 0.8 * (w * t - 0.8).sin()).collect();
+            (command, measured)
+        };
+        // Far off for long stretches, sample by sample ...
+        let (mut worst_rad, mut off_s, mut longest_off_s) = (0.0_f64, 0.0, 0.0_f64);
+        for k in 0..600 {
+            let (c, me) = at(f64::from(k) / 60.0);
+            let e = (c[R2_CF] - me[R2_CF]).abs();
+            worst_rad = worst_rad.max(e);
+            off_s = if e > 0.35 { off_s + 1.0 / 60.0 } else { 0.0 };
+            longest_off_s = longest_off_s.max(off_s);
         }
-        assert_eq!(found.len(), 1, "R2 found faulty within 1 s");
-        assert_eq!(found[0].leg, "R2");
-        assert_eq!(found[0].joint, "r2_cf");
-        assert!((found[0].error_rad - 0.8).abs() < 1e-9);
+        assert!(
+            worst_rad > 0.85 && longest_off_s > 0.8,
+            "{worst_rad} {longest_off_s}"
+        );
+        // ... but following over each window.
+        assert_eq!(run(&mut m, &n, (0.0, 20.0), &none, at), None);
     }
 
     /// Regression: during the hardware bridge's start-up move (commands refused, joints
@@ -223,65 +443,67 @@ mod tests {
         let pose = spec.initial_pose_rad();
         let none = LegSet::new();
         // Six seconds of moving in from far away: nothing found.
-        for k in 0..360 {
-            let t = f64::from(k) / 60.0;
-            let far: Vec<f64> = pose.iter().map(|p| p + 1.0 * (1.0 - t / 6.0)).collect();
-            m.on_command(&n, &pose, t);
-            assert!(
-                m.on_state(&n, &far, t + 0.005, &none).is_empty(),
-                "fault at {t} s of the start-up"
-            );
-        }
-        // Arrived and following; then r2_cf sticks: found.
-        let mut stuck = pose.clone();
-        m.on_command(&n, &pose, 6.0);
-        assert!(m.on_state(&n, &pose, 6.005, &none).is_empty());
-        stuck[13] += 0.8;
-        let found = (1..60).find_map(|k| {
-            let t = 6.0 + f64::from(k) / 60.0;
-            m.on_command(&n, &pose, t);
-            m.on_state(&n, &stuck, t + 0.005, &none).into_iter().next()
+        let start_up = run(&mut m, &n, (0.0, 6.0), &none, |t| {
+            let far: Vec<f64> = pose.iter().map(|p| p + 1.5 * (1.0 - t / 6.0)).collect();
+            (pose.clone(), far)
         });
-        assert_eq!(found.map(|f| f.leg), Some("R2".to_string()));
+        assert_eq!(start_up, None);
+        // Arrived and following; then r2_cf sticks: found.
+        let found = run(&mut m, &n, (6.0, 12.0), &none, |t| {
+            let mut measured = pose.clone();
+            if t >= 7.0 {
+                measured[R2_CF] += 1.2;
+            }
+            (pose.clone(), measured)
+        });
+        assert_eq!(found.map(|(_, f)| f.leg), Some("R2".to_string()));
     }
 
     #[test]
-    fn small_errors_short_glitches_stale_commands_and_ignored_legs_are_no_fault() {
+    fn small_errors_glitches_held_poses_stale_commands_and_ignored_legs_are_no_fault() {
         let spec = morf();
         let n = names(&spec);
-        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
         let pose = spec.initial_pose_rad();
         let none = LegSet::new();
-        for k in 0..120 {
-            let t = f64::from(k) / 60.0;
-            m.on_command(&n, &pose, t);
-            let mut meas = pose.clone();
-            meas[0] += 0.3; // l1_tc: within tolerance
-            if k % 2 == 0 {
-                meas[4] += 1.0; // l2_cf: a glitch every other sample, never 0.5 s in a row
-            }
-            assert!(m.on_state(&n, &meas, t, &none).is_empty(), "tick {k}");
-        }
-        // Stale command: nothing compared.
         let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
-        m.on_command(&n, &pose, 0.0);
-        for k in 0..120 {
+        // A held pose (nothing to sweep), one joint 0.3 rad off, another glitching 1.5 rad
+        // every other sample (mean 0.75 rad).
+        let found = run(&mut m, &n, (0.0, 10.0), &none, |t| {
+            let mut measured = pose.clone();
+            measured[0] += 0.3;
+            if (t * 60.0).round() as i64 % 2 == 0 {
+                measured[4] += 1.5;
+            }
+            (pose.clone(), measured)
+        });
+        assert_eq!(found, None);
+        // Followed, then the commands stop (stale) while r2_cf drifts away: not compared.
+        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
+        assert_eq!(
+            run(&mut m, &n, (0.0, 1.0), &none, |_| (
+                pose.clone(),
+                pose.clone()
+            )),
+            None
+        );
+        for k in 0..300 {
             let mut far = pose.clone();
-            far[13] += 1.0;
+            far[R2_CF] += 1.2;
             assert!(
                 m.on_state(&n, &far, 1.0 + f64::from(k) / 60.0, &none)
                     .is_empty()
             );
         }
-        // Ignored (already broken) leg.
+        // An ignored (already broken) leg.
         let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
         let r2: LegSet = ["R2".to_string()].into();
-        for k in 0..120 {
-            let t = f64::from(k) / 60.0;
-            m.on_command(&n, &pose, t);
-            let mut far = pose.clone();
-            far[13] += 1.0;
-            assert!(m.on_state(&n, &far, t, &r2).is_empty());
-        }
+        let found = run(&mut m, &n, (0.0, 10.0), &r2, |t| {
+            let mut measured = pose.clone();
+            if t >= 1.0 {
+                measured[R2_CF] += 1.2;
+            }
+            (pose.clone(), measured)
+        });
+        assert_eq!(found, None);
     }
 }

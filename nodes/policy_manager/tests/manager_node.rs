@@ -271,7 +271,7 @@ async fn a_leg_faults_sample_from_another_node_swaps_to_the_mapped_policy() {
     mgr.stop().await;
 }
 
-/// Publishes commands (the initial pose) and joint states (R2's CF stuck 0.8 rad away) at
+/// Publishes commands (the initial pose) and joint states (R2's CF stuck 1.2 rad away) at
 /// 60 Hz until dropped.
 fn stuck_leg_bridge(domain: u16) -> tokio::task::JoinHandle<()> {
     let mut n = node("bridge", domain, &[]);
@@ -287,9 +287,9 @@ fn stuck_leg_bridge(domain: u16) -> tokio::task::JoinHandle<()> {
     tokio::spawn(async move {
         let _keep = n;
         let mut stuck = pose.clone();
-        stuck[13] += 0.8;
+        stuck[13] += 1.2;
         let mut every = tokio::time::interval(std::time::Duration::from_millis(16));
-        // R2's CF follows for the first second, then sticks 0.8 rad off (tracking only
+        // R2's CF follows for the first second, then sticks 1.2 rad off (tracking only
         // watches joints that have followed once).
         for tick in 0u32.. {
             every.tick().await;
