@@ -1,8 +1,9 @@
 //! The node suite as a user runs it: the real executables, started with `--ros-args`, on a
 //! private ROS_DOMAIN_ID over loopback DDS. sim_bridge (lockstep, publishing /clock) +
 //! cpg_rbf_controller (use_sim_time) + policy_manager (the shipped policy library) walk
-//! MORF forward; breaking its middle leg R2 in the simulation and reporting the fault swaps
-//! to the MORF-D policy, and MORF keeps walking.
+//! MORF forward with no leg found faulty; breaking its middle leg R2 in the simulation is
+//! found by policy_manager's joint tracking, which swaps to the MORF-D policy, and MORF keeps
+//! walking.
 
 mod common;
 
@@ -10,10 +11,10 @@ use std::time::{Duration, Instant};
 
 use common::NodeProcess;
 
-use cpg_rbf_msgs::msg::Policy;
+use cpg_rbf_msgs::msg::{LegFaults, Policy};
 use cpg_rbf_msgs::nav_msgs::Odometry;
-use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault, SetLegFaultRequest};
-use futures::StreamExt;
+use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest};
+use futures::{FutureExt, StreamExt};
 use ros_glue::{RosNode, qos};
 
 /// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
@@ -70,7 +71,7 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     let mut manager = NodeProcess::start(
         env!("CARGO_BIN_EXE_policy_manager"),
         domain,
-        &[],
+        &["--ros-args", "-p", "use_sim_time:=true"],
         logs.path(),
     );
 
@@ -82,9 +83,13 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     let active = me
         .subscription::<Policy>("active_policy", qos::LATCHED)
         .unwrap();
+    let faults = me
+        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
+        .unwrap();
     let odom = odom.async_stream();
     let active = active.async_stream();
-    futures::pin_mut!(odom, active);
+    let faults = faults.async_stream();
+    futures::pin_mut!(odom, active, faults);
 
     // The manager starts with the no-fault policy of its fault map.
     let first = tokio::time::timeout(Duration::from_secs(30), active.next())
@@ -102,17 +107,26 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
         &mut [&mut sim, &mut controller, &mut manager],
     )
     .await;
+    // One metre: several 2 s windows of joint tracking on every healthy leg.
     let (x1, t1) = walk(
         &mut odom,
         x0,
-        0.3,
+        1.0,
         Duration::from_secs(240),
         &mut [&mut sim, &mut controller, &mut manager],
     )
     .await;
     eprintln!("six legs: {:.3} m in {:.1} s of sim time", x1 - x0, t1 - t0);
 
-    // Break R2 in the simulation and tell the manager, as a user (or the detector) would.
+    // Walking on six healthy legs, no leg was found faulty.
+    while let Some(Some(Ok((f, _)))) = faults.next().now_or_never() {
+        assert!(
+            f.broken_legs.is_empty(),
+            "a healthy leg found faulty while walking: {f:?}"
+        );
+    }
+
+    // Break R2 in the simulation only: policy_manager's joint tracking finds it and swaps.
     let broken = me
         .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
         .unwrap();
@@ -127,21 +141,20 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
         .await
         .unwrap();
     assert!(r.success, "{}", r.message);
-    let fault = me
-        .client::<SetLegFault>("/policy_manager/set_leg_fault")
-        .unwrap();
-    me.wait_for_service(&fault, Duration::from_secs(30))
-        .await
-        .unwrap();
-    let r = fault
-        .async_call_service(SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: true,
-        })
-        .await
-        .unwrap();
-    assert!(r.success, "{}", r.message);
-    assert_eq!(r.active_policy, "morf_d_semi_indirect");
+    let found = tokio::time::timeout(Duration::from_secs(120), async {
+        loop {
+            let (f, _) = faults.next().await.unwrap().unwrap();
+            if !f.broken_legs.is_empty() {
+                return f;
+            }
+        }
+    })
+    .await
+    .expect("the broken leg is found by joint tracking");
+    assert_eq!(found.broken_legs, ["R2"]);
+    assert_eq!(found.source, LegFaults::SOURCE_JOINT_TRACKING);
+    let found_s = found.header.stamp.sec as f64 + found.header.stamp.nanosec as f64 * 1e-9;
+    eprintln!("R2 broken at sim time ~{t1:.1} s, found at {found_s:.1} s");
     let swapped = tokio::time::timeout(Duration::from_secs(30), active.next())
         .await
         .expect("the swap is latched");
