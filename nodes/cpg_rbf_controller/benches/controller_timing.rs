@@ -4,9 +4,10 @@
 //!    messages against 1/60 s, measured at a subscriber (arrival, steady clock) and at the
 //!    publisher (the header stamps, the node clock at each tick).
 //! 2. Swap latency: from a `~/swap_policy` request to policy_manager to the first
-//!    controller tick on the new policy, in ticks (state.tick of that tick minus the last
-//!    tick seen before the request) and in ms (request sent -> that tick's `~/state`
-//!    received).
+//!    controller tick on the new policy, in ticks (1 + the ticks that started after the
+//!    request, by their header stamps, and still ran the old policy), in ms to the start of
+//!    that tick (its stamp; the bench and the nodes share the system clock) and in ms to
+//!    that tick's `~/state` received.
 //!
 //! 3. The machine's floor, measured at the same time: a bare thread sleeping to 60 Hz
 //!    deadlines (no DDS, no tokio), like `cyclictest` — its wake-up error is what no node
@@ -58,6 +59,13 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
+/// System time, ns since the epoch (the clock of the nodes' header stamps).
+fn now_ns() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as i64)
+}
+
 fn summary(name: &str, unit: &str, mut v: Vec<f64>) {
     v.sort_by(f64::total_cmp);
     println!(
@@ -73,6 +81,8 @@ fn summary(name: &str, unit: &str, mut v: Vec<f64>) {
 #[derive(Clone, Debug)]
 struct StateSeen {
     at: Instant,
+    /// The tick's header stamp (the controller's clock, system time), ns.
+    stamp_ns: i64,
     tick: u64,
     active: String,
 }
@@ -152,6 +162,7 @@ async fn bench() -> anyhow::Result<()> {
             let at = Instant::now();
             rec.lock().unwrap().push(StateSeen {
                 at,
+                stamp_ns: m.header.stamp.to_nanos(),
                 tick: m.tick,
                 active: m.active_policy,
             });
@@ -262,13 +273,14 @@ async fn bench() -> anyhow::Result<()> {
     let mut lat_ms = Vec::new();
     let mut lat_ticks = Vec::new();
     let mut publish_ms = Vec::new();
+    let mut effect_ms = Vec::new();
     let targets = ["morf_d_semi_indirect", "morf_indirect"];
     for k in 0..swaps {
         // A random-ish phase relative to the tick.
         tokio::time::sleep(Duration::from_millis(300 + (k as u64 * 37) % 170)).await;
         let target = targets[k % 2];
-        let before = states.lock().unwrap().last().map(|s| s.tick).unwrap_or(0);
         let sent = Instant::now();
+        let sent_ns = now_ns();
         let reply = tokio::time::timeout(
             Duration::from_secs(5),
             swap.async_call_service(SwapPolicyRequest {
@@ -293,8 +305,8 @@ async fn bench() -> anyhow::Result<()> {
                 .rev()
                 .take_while(|s| s.at >= sent)
                 .filter(|s| s.active == target)
-                .map(|s| (s.at, s.tick))
-                .min_by_key(|(_, t)| *t);
+                .map(|s| (s.at, s.tick, s.stamp_ns))
+                .min_by_key(|(_, t, _)| *t);
             if let Some(f) = seen {
                 break f;
             }
@@ -310,9 +322,24 @@ async fn bench() -> anyhow::Result<()> {
         {
             publish_ms.push((*at - sent).as_secs_f64() * 1e3);
         }
-        lat_ticks.push((first.1 - before) as f64);
+        let old_after = states
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|s| s.stamp_ns > sent_ns && s.tick < first.1)
+            .count();
+        lat_ticks.push((1 + old_after) as f64);
+        effect_ms.push((first.2 - sent_ns) as f64 * 1e-6);
     }
     let within_one = lat_ticks.iter().filter(|t| **t <= 1.0).count();
+    let period_ms = 1e3 / 60.0;
+    let within_period = effect_ms.iter().filter(|t| **t <= period_ms).count();
+    let n_effect = effect_ms.len();
+    summary(
+        "swap request -> start of the first tick on the new policy (stamps)",
+        "ms",
+        effect_ms,
+    );
     summary(
         "swap request -> active_policy sample at a subscriber",
         "ms",
@@ -324,7 +351,11 @@ async fn bench() -> anyhow::Result<()> {
         "ticks",
         lat_ticks.clone(),
     );
-    println!("swaps within one tick: {within_one} of {}", lat_ticks.len());
+    println!(
+        "swaps on the first tick after the request: {within_one} of {}; new policy running \
+         within one tick period ({period_ms:.1} ms) of the request: {within_period} of {n_effect}",
+        lat_ticks.len()
+    );
 
     let _ = stop_c.send(());
     let _ = stop_m.send(());
