@@ -133,13 +133,13 @@ async fn bench() -> anyhow::Result<()> {
         probe.subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)?;
     let swap = probe.client::<SwapPolicy>("/policy_manager/swap_policy")?;
     let policy_sub = probe.subscription::<PolicyMsg>("active_policy", qos::LATCHED)?;
-    let policies: Arc<Mutex<Vec<(Instant, String)>>> = Arc::default();
+    let policies: Arc<Mutex<Vec<(Instant, i64, String)>>> = Arc::default();
     let rec = policies.clone();
     let policy_task = tokio::spawn(async move {
         let s = policy_sub.async_stream();
         futures::pin_mut!(s);
         while let Some(Ok((m, _))) = s.next().await {
-            rec.lock().unwrap().push((Instant::now(), m.name));
+            rec.lock().unwrap().push((Instant::now(), now_ns(), m.name));
         }
     });
 
@@ -274,6 +274,7 @@ async fn bench() -> anyhow::Result<()> {
     let mut lat_ticks = Vec::new();
     let mut publish_ms = Vec::new();
     let mut effect_ms = Vec::new();
+    let mut stale_ticks = 0usize;
     let targets = ["morf_d_semi_indirect", "morf_indirect"];
     for k in 0..swaps {
         // A random-ish phase relative to the tick.
@@ -314,20 +315,29 @@ async fn bench() -> anyhow::Result<()> {
             tokio::time::sleep(Duration::from_millis(5)).await;
         };
         lat_ms.push((first.0 - sent).as_secs_f64() * 1e3);
-        if let Some((at, _)) = policies
+        let arrived_ns = policies
             .lock()
             .unwrap()
             .iter()
-            .find(|(at, name)| *at >= sent && name == target)
-        {
-            publish_ms.push((*at - sent).as_secs_f64() * 1e3);
-        }
-        let old_after = states
-            .lock()
-            .unwrap()
+            .find(|(at, _, name)| *at >= sent && name == target)
+            .map(|(at, ns, _)| {
+                publish_ms.push((*at - sent).as_secs_f64() * 1e3);
+                *ns
+            });
+        let states_now = states.lock().unwrap();
+        let old_after = states_now
             .iter()
             .filter(|s| s.stamp_ns > sent_ns && s.tick < first.1)
             .count();
+        // Old-policy ticks that started after the new policy had reached a subscriber in
+        // this process (the controller's own subscription gets it at the same moment).
+        if let Some(arrived_ns) = arrived_ns {
+            stale_ticks += states_now
+                .iter()
+                .filter(|s| s.stamp_ns > arrived_ns && s.tick < first.1)
+                .count();
+        }
+        drop(states_now);
         lat_ticks.push((1 + old_after) as f64);
         effect_ms.push((first.2 - sent_ns) as f64 * 1e-6);
     }
@@ -355,6 +365,10 @@ async fn bench() -> anyhow::Result<()> {
         "swaps on the first tick after the request: {within_one} of {}; new policy running \
          within one tick period ({period_ms:.1} ms) of the request: {within_period} of {n_effect}",
         lat_ticks.len()
+    );
+    println!(
+        "ticks run on the old policy after the new one had arrived (at a subscriber in this \
+         process): {stale_ticks}"
     );
 
     let _ = stop_c.send(());
