@@ -263,6 +263,28 @@ mod tests {
             c.policy_dir.display()
         );
         assert_eq!(c.fault_policies, default_fault_policies());
+        assert_eq!(c.tracking, TrackingSettings::default());
+    }
+
+    #[test]
+    fn a_tracking_setting_out_of_range_is_refused_by_name() {
+        for (name, value) in [
+            (names::TRACKING_FOLLOW_RATIO, 1.5),
+            (names::TRACKING_TIME_S, 0.0),
+            (names::TRACKING_TOLERANCE_RAD, f64::NAN),
+        ] {
+            let p = Params::new(
+                "/policy_manager",
+                vec![ros_glue::params::ParamOverride {
+                    name: name.to_string(),
+                    value: ros_glue::params::ParamValue::Double(value),
+                    source: ros_glue::ParamSource::CommandLine,
+                }],
+            );
+            with_builder_params(&p);
+            let err = ManagerConfig::declare(&p).expect_err(name).to_string();
+            assert!(err.contains(name), "{name}: {err}");
+        }
     }
 
     #[test]
@@ -273,6 +295,8 @@ mod tests {
         let p = Params::new("/policy_manager", overrides);
         with_builder_params(&p);
         let c = ManagerConfig::declare(&p).expect("valid");
+        // The file states the code's defaults (its comments quote their measurements).
+        assert_eq!(c.tracking, TrackingSettings::default());
         let robot = robot_model::RobotModel::load_by_name(&c.robot).expect("its robot");
         FaultMap::parse(&c.fault_policies, &robot.spec).expect("its fault map");
     }
