@@ -6,7 +6,10 @@
 //! Environment: `CPG_RBF_SIM_PYTHON` (default `<repo>/.venv-sim/bin/python`, then `python3`)
 //! must import `mujoco` and `numpy` (tests/python/sim_requirements.txt), else the MuJoCo columns
 //! are skipped. `BENCH_ROBOTS=morf,laikago` picks robots, `BENCH_EPISODES=N` the episodes timed
-//! per configuration (the median is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared.
+//! per configuration (the median is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared,
+//! `BENCH_SOLVER_ITERATIONS=1,2` rapier's solver iterations per physics step (its own
+//! substeps of the constraint solve; collision detection and multibody dynamics run once per
+//! physics step) compared.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -149,6 +152,15 @@ fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
     })
 }
 
+/// "rapier", or "rapier/N" for N solver iterations per physics step.
+fn engine_label(solver_iterations: usize) -> String {
+    if solver_iterations == 1 {
+        "rapier".to_string()
+    } else {
+        format!("rapier/{solver_iterations}")
+    }
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; ignore arguments.
     let robots = env_list("BENCH_ROBOTS", "morf,morf_d,laikago,alpha");
@@ -157,6 +169,10 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(9);
     let substeps: Vec<usize> = env_list("BENCH_SUBSTEPS", "1,2,4")
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let solver_iterations: Vec<usize> = env_list("BENCH_SOLVER_ITERATIONS", "1")
         .iter()
         .map(|s| s.parse().unwrap())
         .collect();
@@ -209,19 +225,23 @@ fn main() {
             println!("{name:<8} build a simulation {build_ms:.3} ms, reset it {reset_ms:.3} ms");
         }
         let mut rapier_rtf = Vec::new();
-        for &sub in &substeps {
+        for (&sub, &its) in substeps
+            .iter()
+            .flat_map(|s| solver_iterations.iter().map(move |i| (s, i)))
+        {
             let settings = SimSettings {
                 substeps: sub,
+                solver_iterations: its,
                 ..SimSettings::default()
             };
             let s = rapier_serial(&model, &settings, episodes);
             let (threads, rtf_all) = rapier_parallel(&model, &settings, 2 * episodes);
             let dt = settings.physics_dt_s();
-            rapier_rtf.push((dt, s.rtf));
+            rapier_rtf.push((dt, its, s.rtf));
             println!(
                 "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}{}",
                 name,
-                "rapier",
+                engine_label(its),
                 format!("1/{:.0}", 1.0 / dt),
                 s.steps_per_s,
                 s.episode_wall_s * 1e3,
@@ -247,7 +267,7 @@ fn main() {
                 r["mj_step_per_s"].as_f64().unwrap()
             );
         }
-        for (dt, rtf) in &rapier_rtf {
+        for (dt, its, rtf) in &rapier_rtf {
             let ratios: Vec<String> = mj_runs
                 .iter()
                 .map(|r| {
@@ -259,14 +279,18 @@ fn main() {
                 })
                 .collect();
             if !ratios.is_empty() {
-                let mark = if (*dt - SimSettings::for_robot(&model).physics_dt_s()).abs() < 1e-12 {
+                let ours = SimSettings::for_robot(&model);
+                let mark = if (*dt - ours.physics_dt_s()).abs() < 1e-12
+                    && *its == ours.solver_iterations
+                {
                     " (the robot's physics_substeps)"
                 } else {
                     ""
                 };
                 println!(
-                    "{:<8} rapier 1/{:.0}{mark} per core: {}",
+                    "{:<8} {} 1/{:.0}{mark} per core: {}",
                     name,
+                    engine_label(*its),
                     1.0 / dt,
                     ratios.join(", ")
                 );

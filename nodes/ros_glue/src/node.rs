@@ -572,9 +572,9 @@ impl RosNode {
         publisher: &Publisher<M>,
         timeout: Duration,
     ) -> Result<()> {
-        tokio::time::timeout(timeout, publisher.wait_for_subscription(&self.node))
+        wait_rechecking(timeout, || publisher.wait_for_subscription(&self.node))
             .await
-            .map_err(|_| GlueError::Timeout {
+            .ok_or_else(|| GlueError::Timeout {
                 what: "a subscriber".into(),
                 seconds: timeout.as_secs_f64(),
             })
@@ -586,9 +586,9 @@ impl RosNode {
         subscription: &Subscription<M>,
         timeout: Duration,
     ) -> Result<()> {
-        tokio::time::timeout(timeout, subscription.wait_for_publisher(&self.node))
+        wait_rechecking(timeout, || subscription.wait_for_publisher(&self.node))
             .await
-            .map_err(|_| GlueError::Timeout {
+            .ok_or_else(|| GlueError::Timeout {
                 what: "a publisher".into(),
                 seconds: timeout.as_secs_f64(),
             })
@@ -604,9 +604,9 @@ impl RosNode {
         Req: ros2_client::Message + Clone + 'static,
         Resp: ros2_client::Message + 'static,
     {
-        tokio::time::timeout(timeout, client.wait_for_service(&self.node))
+        wait_rechecking(timeout, || client.wait_for_service(&self.node))
             .await
-            .map_err(|_| GlueError::Timeout {
+            .ok_or_else(|| GlueError::Timeout {
                 what: "the service server".into(),
                 seconds: timeout.as_secs_f64(),
             })
@@ -683,9 +683,69 @@ impl RosNode {
 /// Shared handle type used by nodes that serve requests from several tasks.
 pub type SharedParams = Arc<Params>;
 
+/// How often a discovery wait re-reads the match state.
+const RECHECK: Duration = Duration::from_millis(250);
+
+/// Runs a ros2-client discovery wait (`wait_for_service`, `wait_for_subscription`,
+/// `wait_for_publisher`) for at most `timeout`, restarting it every [`RECHECK`]. Those waits
+/// read the match state once, then resolve only on a later discovery event that finds the
+/// match recorded; a match recorded after its event (the spinner maps DDS events to graph
+/// events) is then never seen and the wait hangs. In one CI run a 30 s wait for a running
+/// node's service timed out this way, once in ~300 tests. A restarted wait reads the match
+/// state first. `None` on timeout.
+async fn wait_rechecking<F, Fut>(timeout: Duration, mut wait: F) -> Option<()>
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = ()>,
+{
+    let deadline = tokio::time::Instant::now() + timeout;
+    loop {
+        let left = deadline.saturating_duration_since(tokio::time::Instant::now());
+        if left.is_zero() {
+            return None;
+        }
+        if tokio::time::timeout(left.min(RECHECK), wait())
+            .await
+            .is_ok()
+        {
+            return Some(());
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[tokio::test]
+    async fn a_wait_that_missed_its_event_is_restarted_and_resolves() {
+        // The first wait never resolves (its event was missed); the restarted one sees the
+        // match at once.
+        let calls = std::cell::Cell::new(0);
+        let t = std::time::Instant::now();
+        let r = wait_rechecking(Duration::from_secs(5), || {
+            calls.set(calls.get() + 1);
+            let ready = calls.get() > 1;
+            async move {
+                if !ready {
+                    std::future::pending::<()>().await;
+                }
+            }
+        })
+        .await;
+        assert_eq!(r, Some(()));
+        assert_eq!(calls.get(), 2);
+        assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
+        // A wait that never resolves times out.
+        let t = std::time::Instant::now();
+        let r = wait_rechecking(Duration::from_millis(600), std::future::pending::<()>).await;
+        assert_eq!(r, None);
+        assert!(
+            t.elapsed() >= Duration::from_millis(600),
+            "{:?}",
+            t.elapsed()
+        );
+    }
 
     #[test]
     fn service_mapping_names() {
