@@ -9,13 +9,14 @@ file that the bench writes:
      "base_z_m": 0.1037, "joints": ["l1_tc", ...], "initial_rad": [...], "targets_rad": [[...], ...],
      "kp": [...], "kd": [...], "torque_nm": [...], "speed_rad_s": [...], "armature_kg_m2": [...],
      "friction": 0.9,
-     "feet": ["l1_foot", ...], "dts": [0.004166, 0.008333], "repeats": 5}
+     "feet": ["l1_foot", ...], "dts": [0.004166, 0.008333], "repeats": 5, "quick": false}
 
 and prints one JSON object: per physics dt, the median wall time of a whole episode (settle
 included) run in C by mujoco.rollout (the rate-limited servo commands depend on the targets
 only, so they are precomputed per physics step), the real-time factor of episodes rolled out
 in parallel on all cores, the mj_step rate alone, and the distance walked along x. Needs only `mujoco` and `numpy` (see
-sim_requirements.txt). The URDF is loaded by MuJoCo's own URDF importer (MjSpec); what a URDF
+sim_requirements.txt). With "quick": true only the serial episodes are timed (the others
+null). The URDF is loaded by MuJoCo's own URDF importer (MjSpec); what a URDF
 cannot say is added here: a floor, a free joint on the base, position actuators.
 
 The torque-speed envelope of the Rust servo model (torque falling to 0 at the no-load speed)
@@ -151,6 +152,8 @@ def main():
     job = json.load(open(sys.argv[1]))
     out = {"mujoco_version": mujoco.__version__, "runs": []}
     threads = os.cpu_count() or 1
+    # "quick": serial episodes only (the paired rounds of the Rust bench).
+    quick = job.get("quick", False)
     for dt in job["dts"]:
         walls = []
         for _ in range(job.get("repeats", 5)):
@@ -163,9 +166,9 @@ def main():
                 "dt_s": dt,
                 "episode_wall_s": wall,
                 "steps_per_s": steps / wall,
-                "mj_step_per_s": step_rate(model, data),
+                "mj_step_per_s": None if quick else step_rate(model, data),
                 "real_time_factor": sim_s / wall,
-                "real_time_factor_all_cores": parallel_rtf(model, state0, control, dt, threads),
+                "real_time_factor_all_cores": None if quick else parallel_rtf(model, state0, control, dt, threads),
                 "threads": threads,
                 "distance_m": distance,
                 "final_body_z_m": z,

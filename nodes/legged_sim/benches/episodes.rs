@@ -9,7 +9,9 @@
 //! per configuration (the median is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared,
 //! `BENCH_SOLVER_ITERATIONS=1,2` rapier's solver iterations per physics step (its own
 //! substeps of the constraint solve; collision detection and multibody dynamics run once per
-//! physics step) compared.
+//! physics step) compared, `BENCH_ROUNDS=N` (default 5) the paired rounds: rapier at the
+//! robot's settings and MuJoCo at dt 1/240 timed back to back, alternating which goes first,
+//! the ratio taken per round (the machine's slow periods then hit both engines of a round).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -152,6 +154,53 @@ fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
     })
 }
 
+/// MuJoCo's serial real-time factor at `dt_s` for `episodes` episodes (median), from the
+/// Python side's quick mode.
+fn mujoco_rtf(model: &RobotModel, py: &Path, script: &Path, dt_s: f64, episodes: usize) -> f64 {
+    let mut job = mujoco_job(model, &SimSettings::default());
+    job["dts"] = json!([dt_s]);
+    job["repeats"] = json!(episodes);
+    job["quick"] = json!(true);
+    let path =
+        std::env::temp_dir().join(format!("legged_sim_bench_{}_quick.json", model.spec.name));
+    std::fs::write(&path, job.to_string()).unwrap();
+    let out = Command::new(py).arg(script).arg(&path).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}: {}",
+        script.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["runs"][0]["real_time_factor"].as_f64().unwrap()
+}
+
+/// Paired rounds: rapier at the robot's settings and MuJoCo at dt 1/240 back to back, the
+/// order alternating; prints each round's ratio and their median.
+fn paired_rounds(model: &RobotModel, py: &Path, script: &Path, rounds: usize, episodes: usize) {
+    let settings = SimSettings::for_robot(model);
+    let mut ratios = Vec::new();
+    for round in 0..rounds {
+        let (r, m) = if round % 2 == 0 {
+            let r = rapier_serial(model, &settings, episodes).rtf;
+            (r, mujoco_rtf(model, py, script, 1.0 / 240.0, episodes))
+        } else {
+            let m = mujoco_rtf(model, py, script, 1.0 / 240.0, episodes);
+            (rapier_serial(model, &settings, episodes).rtf, m)
+        };
+        ratios.push(r / m);
+    }
+    let shown: Vec<String> = ratios.iter().map(|x| format!("{x:.2}")).collect();
+    ratios.sort_by(f64::total_cmp);
+    println!(
+        "{:<8} paired rounds, rapier 1/{:.0} vs MuJoCo 1/240 per core: {} -> median {:.2}x",
+        model.spec.name,
+        1.0 / settings.physics_dt_s(),
+        shown.join(" "),
+        ratios[ratios.len() / 2]
+    );
+}
+
 /// "rapier", or "rapier/N" for N solver iterations per physics step.
 fn engine_label(solver_iterations: usize) -> String {
     if solver_iterations == 1 {
@@ -176,6 +225,10 @@ fn main() {
         .iter()
         .map(|s| s.parse().unwrap())
         .collect();
+    let rounds: usize = std::env::var("BENCH_ROUNDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5);
     let py = python();
     let script =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/python/sim_mujoco_bench.py");
@@ -295,6 +348,9 @@ fn main() {
                     ratios.join(", ")
                 );
             }
+        }
+        if let Some(py) = &py {
+            paired_rounds(&model, py, &script, rounds, episodes);
         }
     }
     println!(
