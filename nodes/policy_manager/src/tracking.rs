@@ -325,6 +325,27 @@ mod tests {
         spec.joint_names().into_iter().map(String::from).collect()
     }
 
+    /// MORF, its joint names, a monitor on the default settings, the initial pose (rad), no
+    /// ignored leg.
+    struct Fixture {
+        spec: RobotSpec,
+        n: Vec<String>,
+        m: TrackingMonitor,
+        pose: Vec<f64>,
+        none: LegSet,
+    }
+
+    fn fixture() -> Fixture {
+        let spec = morf();
+        Fixture {
+            n: names(&spec),
+            m: TrackingMonitor::new(&spec, TrackingSettings::default()),
+            pose: spec.initial_pose_rad(),
+            none: LegSet::new(),
+            spec,
+        }
+    }
+
     /// Runs `monitor` at 60 Hz from `from_s` to `to_s` with the command and measurement
     /// given by `at(t)`; returns the first fault and its time.
     fn run(
@@ -347,11 +368,13 @@ mod tests {
 
     #[test]
     fn a_joint_off_its_command_over_the_window_makes_its_leg_faulty() {
-        let spec = morf();
-        let n = names(&spec);
-        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
-        let pose = spec.initial_pose_rad();
-        let none = LegSet::new();
+        let Fixture {
+            n,
+            mut m,
+            pose,
+            none,
+            ..
+        } = fixture();
         // Three seconds following, then r2_cf sticks 1.2 rad off: the 2 s window's mean
         // error passes 0.8 rad once two thirds of it are stuck, 1.33 s later.
         let found = run(&mut m, &n, (0.0, 6.0), &none, |t| {
@@ -376,11 +399,13 @@ mod tests {
 
     #[test]
     fn a_joint_that_does_not_move_with_its_command_makes_its_leg_faulty() {
-        let spec = morf();
-        let n = names(&spec);
-        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
-        let pose = spec.initial_pose_rad();
-        let none = LegSet::new();
+        let Fixture {
+            n,
+            mut m,
+            pose,
+            none,
+            ..
+        } = fixture();
         let w = std::f64::consts::TAU / 3.33;
         // Every joint swings +-0.5 rad; r2_cf follows for 4 s, then stays at the middle of
         // its swing: its mean error (0.32 rad) is within the tolerance, but it does not move.
@@ -405,11 +430,13 @@ mod tests {
     /// every middle leg faulty within seconds of walking.
     #[test]
     fn a_healthy_joint_that_lags_and_undershoots_is_no_fault() {
-        let spec = morf();
-        let n = names(&spec);
-        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
-        let pose = spec.initial_pose_rad();
-        let none = LegSet::new();
+        let Fixture {
+            n,
+            mut m,
+            pose,
+            none,
+            ..
+        } = fixture();
         let w = std::f64::consts::TAU / 3.33;
         let at = |t: f64| {
             let command: Vec<f64> = pose.iter().map(|p| p + 1.2 * (w * t).sin()).collect();
@@ -437,11 +464,13 @@ mod tests {
     /// still far from the controller's pose) every leg was found faulty.
     #[test]
     fn joints_that_have_not_yet_followed_are_not_faulty() {
-        let spec = morf();
-        let n = names(&spec);
-        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
-        let pose = spec.initial_pose_rad();
-        let none = LegSet::new();
+        let Fixture {
+            n,
+            mut m,
+            pose,
+            none,
+            ..
+        } = fixture();
         // Six seconds of moving in from far away: nothing found.
         let start_up = run(&mut m, &n, (0.0, 6.0), &none, |t| {
             let far: Vec<f64> = pose.iter().map(|p| p + 1.5 * (1.0 - t / 6.0)).collect();
@@ -461,11 +490,13 @@ mod tests {
 
     #[test]
     fn small_errors_glitches_held_poses_stale_commands_and_ignored_legs_are_no_fault() {
-        let spec = morf();
-        let n = names(&spec);
-        let pose = spec.initial_pose_rad();
-        let none = LegSet::new();
-        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
+        let Fixture {
+            spec,
+            n,
+            mut m,
+            pose,
+            none,
+        } = fixture();
         // A held pose (nothing to sweep), one joint 0.3 rad off, another glitching 1.5 rad
         // every other sample (mean 0.75 rad).
         let found = run(&mut m, &n, (0.0, 10.0), &none, |t| {
