@@ -3,7 +3,7 @@
 //! cpg_rbf_controller (use_sim_time) + policy_manager (the shipped policy library) walk
 //! MORF forward with no leg found faulty; breaking its middle leg R2 in the simulation is
 //! found by policy_manager's joint tracking, which swaps to the MORF-D policy, and MORF keeps
-//! walking.
+//! walking; repaired and cleared, it swaps back and walks on MORF's policy with no new fault.
 
 mod common;
 
@@ -13,9 +13,9 @@ use common::NodeProcess;
 
 use cpg_rbf_msgs::msg::{LegFaults, Policy};
 use cpg_rbf_msgs::nav_msgs::Odometry;
-use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest};
+use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault, SetLegFaultRequest};
 use futures::{FutureExt, StreamExt};
-use ros_glue::{RosNode, qos};
+use ros_glue::{RosNode, qos, testing::call};
 
 /// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
 /// returns (x in m, sim time in s) of that sample.
@@ -133,13 +133,15 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     me.wait_for_service(&broken, Duration::from_secs(30))
         .await
         .unwrap();
-    let r = broken
-        .async_call_service(SetLegBrokenRequest {
+    let r = call::<SetLegBroken>(
+        &me,
+        &broken,
+        SetLegBrokenRequest {
             leg: "R2".into(),
             broken: true,
-        })
-        .await
-        .unwrap();
+        },
+    )
+    .await;
     assert!(r.success, "{}", r.message);
     let found = tokio::time::timeout(Duration::from_secs(120), async {
         loop {
@@ -173,4 +175,50 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
         x2 - x1,
         t2 - t1
     );
+
+    // Repair R2 in the simulation, then clear the fault: back to MORF's policy, and the
+    // repaired leg is not found faulty again.
+    let r = call::<SetLegBroken>(
+        &me,
+        &broken,
+        SetLegBrokenRequest {
+            leg: "R2".into(),
+            broken: false,
+        },
+    )
+    .await;
+    assert!(r.success, "{}", r.message);
+    let fault = me
+        .client::<SetLegFault>("/policy_manager/set_leg_fault")
+        .unwrap();
+    let r = call::<SetLegFault>(
+        &me,
+        &fault,
+        SetLegFaultRequest {
+            legs: vec!["R2".into()],
+            broken: false,
+        },
+    )
+    .await;
+    assert!(r.success, "{}", r.message);
+    assert_eq!(r.active_policy, "morf_indirect");
+    let (x3, t3) = walk(
+        &mut odom,
+        x2,
+        0.3,
+        Duration::from_secs(240),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    eprintln!(
+        "R2 repaired, MORF policy: {:.3} m in {:.1} s of sim time",
+        x3 - x2,
+        t3 - t2
+    );
+    while let Some(Some(Ok((f, _)))) = faults.next().now_or_never() {
+        assert!(
+            f.broken_legs.is_empty(),
+            "a leg found faulty after the repair: {f:?}"
+        );
+    }
 }

@@ -627,9 +627,16 @@ impl<B: RobotBackend> Bridge<B> {
             };
             let mut clock_again = tokio::time::Instant::now() + CLOCK_REPUBLISH;
             let wake = loop {
+                // Services and diagnostics before commands: they are rare and cheap, and in
+                // lockstep a command can be ready at every poll (the controller answers each
+                // tick at once), which would starve whatever is polled after it.
                 tokio::select! {
                     biased;
                     _ = stop.notified() => break Wake::Stop,
+                    Some(call) = inputs.reset.recv() => self.on_reset(call),
+                    Some(call) = inputs.set_leg.recv() => self.on_set_leg(call),
+                    Some((k, call)) = inputs.triggers.recv() => self.on_trigger(k, call),
+                    _ = diag.tick() => self.publish_diagnostics(&node),
                     Some(scheduled) = async { ticker.as_mut()?.recv().await }, if ticker.is_some() => {
                         let now = Instant::now();
                         if let Some(r) = self.monitor.lock().recording.as_mut()
@@ -660,10 +667,6 @@ impl<B: RobotBackend> Bridge<B> {
                         self.publish_clock();
                         clock_again = tokio::time::Instant::now() + CLOCK_REPUBLISH;
                     }
-                    Some(call) = inputs.reset.recv() => self.on_reset(call),
-                    Some(call) = inputs.set_leg.recv() => self.on_set_leg(call),
-                    Some((k, call)) = inputs.triggers.recv() => self.on_trigger(k, call),
-                    _ = diag.tick() => self.publish_diagnostics(&node),
                 }
             };
             if matches!(wake, Wake::Stop) {

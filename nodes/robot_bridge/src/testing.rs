@@ -4,7 +4,7 @@
 use ros_glue::RosNode;
 
 pub use ros_glue::testing::{
-    Peer, WAIT, eventually, first_where, on_domain, repo_root, ros_args, venv_python,
+    Peer, WAIT, call, eventually, first_where, on_domain, repo_root, ros_args, venv_python,
 };
 
 /// A node on `domain`, loopback only, with `extra` ROS arguments (e.g. `-p x:=1`), not

@@ -317,6 +317,54 @@ where
         .expect("call succeeds")
 }
 
+/// Services are served while a controller drives the bridge in lockstep as fast as it can
+/// (a command can be ready at every poll of the bridge's loop; services come first in it).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn services_answer_at_once_while_a_controller_drives_lockstep() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &["-p", "mode:=lockstep"]);
+    let mut peer = node("service_caller", domain, &[]);
+    let set_leg = peer
+        .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
+        .expect("client");
+    let reset = peer.client::<Trigger>("/sim_bridge/reset").expect("client");
+    peer.wait_for_service(&set_leg, WAIT)
+        .await
+        .expect("service");
+    peer.wait_for_service(&reset, WAIT).await.expect("service");
+    let model = morf();
+    let policy = Policy::load_for(gait::reference_gait_path(&model), &model.spec).expect("policy");
+    let controller = node("cpg_rbf_controller", domain, &["-p", "use_sim_time:=true"]);
+    let drive = tokio::spawn(network_controller(controller, policy, 1_000_000));
+    eventually("the controller driving the bridge", WAIT, || {
+        (running.monitor().snapshot().counters.accepted > 120).then_some(())
+    })
+    .await;
+    // `call` retries after 2 s (a reply sent before the server matched our reader is lost).
+    for broken in [true, false] {
+        let r = robot_bridge::testing::call::<SetLegBroken>(
+            &peer,
+            &set_leg,
+            SetLegBrokenRequest {
+                leg: "R2".into(),
+                broken,
+            },
+        )
+        .await;
+        assert!(r.success, "{r:?}");
+    }
+    let r = robot_bridge::testing::call::<Trigger>(&peer, &reset, TriggerRequest::default()).await;
+    assert!(r.success, "{r:?}");
+    let before = running.monitor().snapshot().counters.accepted;
+    assert!(!drive.is_finished(), "the controller still drives");
+    eventually("commands still applied after the calls", WAIT, || {
+        (running.monitor().snapshot().counters.accepted > before + 60).then_some(())
+    })
+    .await;
+    drive.abort();
+    running.stop().await.expect("stop");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
     let domain = private_domain_id(DOMAIN_BASE);
