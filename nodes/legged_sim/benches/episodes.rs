@@ -154,15 +154,9 @@ fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
     })
 }
 
-/// MuJoCo's serial real-time factor at `dt_s` for `episodes` episodes (median), from the
-/// Python side's quick mode.
-fn mujoco_rtf(model: &RobotModel, py: &Path, script: &Path, dt_s: f64, episodes: usize) -> f64 {
-    let mut job = mujoco_job(model, &SimSettings::default());
-    job["dts"] = json!([dt_s]);
-    job["repeats"] = json!(episodes);
-    job["quick"] = json!(true);
-    let path =
-        std::env::temp_dir().join(format!("legged_sim_bench_{}_quick.json", model.spec.name));
+/// Runs the MuJoCo side on `job` (written to a temp file named after `tag`); its JSON.
+fn run_mujoco(py: &Path, script: &Path, job: &Value, tag: &str) -> Value {
+    let path = std::env::temp_dir().join(format!("legged_sim_bench_{tag}.json"));
     std::fs::write(&path, job.to_string()).unwrap();
     let out = Command::new(py).arg(script).arg(&path).output().unwrap();
     assert!(
@@ -171,7 +165,17 @@ fn mujoco_rtf(model: &RobotModel, py: &Path, script: &Path, dt_s: f64, episodes:
         script.display(),
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// MuJoCo's serial real-time factor at `dt_s` for `episodes` episodes (median), from the
+/// Python side's quick mode.
+fn mujoco_rtf(model: &RobotModel, py: &Path, script: &Path, dt_s: f64, episodes: usize) -> f64 {
+    let mut job = mujoco_job(model, &SimSettings::default());
+    job["dts"] = json!([dt_s]);
+    job["repeats"] = json!(episodes);
+    job["quick"] = json!(true);
+    let v = run_mujoco(py, script, &job, &format!("{}_quick", model.spec.name));
     v["runs"][0]["real_time_factor"].as_f64().unwrap()
 }
 
@@ -244,18 +248,12 @@ fn main() {
     for name in &robots {
         let model = RobotModel::load_by_name(name).unwrap();
         let mj: Option<Value> = py.as_ref().map(|py| {
-            let job = mujoco_job(&model, &SimSettings::default());
-            let path = std::env::temp_dir().join(format!("legged_sim_bench_{name}.json"));
-            std::fs::write(&path, job.to_string()).unwrap();
-            let out = Command::new(py).arg(&script).arg(&path).output().unwrap();
-            if !out.status.success() {
-                panic!(
-                    "{}: {}",
-                    script.display(),
-                    String::from_utf8_lossy(&out.stderr)
-                );
-            }
-            serde_json::from_slice(&out.stdout).unwrap()
+            run_mujoco(
+                py,
+                &script,
+                &mujoco_job(&model, &SimSettings::default()),
+                name,
+            )
         });
         let mj_runs: Vec<Value> = mj
             .as_ref()

@@ -690,9 +690,9 @@ const RECHECK: Duration = Duration::from_millis(250);
 /// `wait_for_publisher`) for at most `timeout`, restarting it every [`RECHECK`]. Those waits
 /// read the match state once, then resolve only on a later discovery event that finds the
 /// match recorded; a match recorded after its event (the spinner maps DDS events to graph
-/// events) is then never seen and the wait hangs. In one CI run a 30 s wait for a running
-/// node's service timed out this way, once in ~300 tests. A restarted wait reads the match
-/// state first. `None` on timeout.
+/// events) is then never seen and the wait hangs (read in ros2-client 0.12.1's source; in
+/// one CI run a 30 s wait for a running node's service timed out, most likely so). A
+/// restarted wait reads the match state first. `None` on timeout.
 async fn wait_rechecking<F, Fut>(timeout: Duration, mut wait: F) -> Option<()>
 where
     F: FnMut() -> Fut,
