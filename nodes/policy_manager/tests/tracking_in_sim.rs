@@ -38,7 +38,8 @@ struct Run {
 }
 
 /// Walks `policy` (a stem in config/policies) for `secs` on the robot it runs on (MORF for
-/// MORF-D policies), breaking leg `break_leg` of that robot at `break_at_s`.
+/// MORF-D policies), breaking leg `break_leg.0` of that robot at `break_leg.1` s (held at
+/// MORF-D's broken pose).
 fn walk(policy: &str, secs: f64, break_leg: Option<(&str, f64)>) -> Run {
     let p = Policy::load(policies_dir().join(format!("{policy}.yaml"))).unwrap();
     let policy_spec: RobotSpec = RobotModel::load_by_name(&p.robot).unwrap().spec;
