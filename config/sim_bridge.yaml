@@ -16,10 +16,11 @@ sim_bridge:
     broken_pose_rad: [0.0, 1.308997, -1.0]
     physics:
       control_hz: 60.0
-      # 0 = the robot folder's physics_substeps (MORF: 1, Laikago: 2)
+      # 0 = the robot folder's physics_substeps (MORF, Laikago: 1)
       substeps: 0
       solver_iterations: 1
-      pgs_iterations: 2
+      # 0 = the robot folder's physics_pgs_iterations (MORF: 2, Laikago: 16)
+      pgs_iterations: 0
       ground_friction: 0.9
       gravity_m_s2: 9.81
       spawn_clearance_m: 0.002

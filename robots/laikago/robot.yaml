@@ -22,10 +22,15 @@ servo:
   damping_nm_s_per_rad: 8.0
   speed_limit_rad_s: 4.0
   # Reflected rotor inertia of the geared motors (chosen; the usual 0.01 kg m^2 of MuJoCo
-  # models of Unitree legs): it also lets the stiff servos run at dt 1/120 s.
+  # models of Unitree legs): without it the stiff servos tipped the trot
+  # over at dt 1/60 s (measured with 2 Gauss-Seidel sweeps).
   armature_kg_m2: 0.01
 collision_max_dist_m: 0.05
-# Physics steps per 60-Hz control tick that a simulator should use: at dt 1/120 s the
-# reference trot walks within 10 % of its distance at 1/480 s, as MuJoCo does at 1/240 s
-# (legged_sim BENCHMARK.md); at 1/60 s it is 35 % short.
-physics_substeps: 2
+# Physics per 60-Hz control tick that a simulator should use: one step (dt 1/60 s) with 16
+# Gauss-Seidel sweeps (contacts, friction and the stiff servos are solved together; with
+# the 2 the other robots use the trot walks 35 % short at 1/60 s). Over the reference trot and the shipped
+# policies, 5 seeds each, this walks within a median 10 % of its distance at dt 1/480 s (the
+# accuracy of 2 steps with 2 sweeps, and of MuJoCo at 1/240 s) at half their cost, and its
+# mean power is within 3.5 % instead of 11 % (legged_sim BENCHMARK.md).
+physics_substeps: 1
+physics_pgs_iterations: 16

@@ -9,16 +9,20 @@
 //! per configuration (the median is reported), `BENCH_SUBSTEPS=2,4` the rapier substeps compared,
 //! `BENCH_SOLVER_ITERATIONS=1,2` rapier's solver iterations per physics step (its own
 //! substeps of the constraint solve; collision detection and multibody dynamics run once per
-//! physics step) compared, `BENCH_ROUNDS=N` (default 5) the paired rounds: rapier at the
+//! physics step) compared, `BENCH_PGS_ITERATIONS=2,16` the PGS sweeps per solver iteration
+//! compared (default: 2 and the robot's `physics_pgs_iterations`), `BENCH_ROUNDS=N` (default 5) the paired rounds: rapier at the
 //! robot's settings and MuJoCo at dt 1/240 timed back to back, alternating which goes first,
 //! the ratio taken per round (the machine's slow periods then hit both engines of a round).
+//! Then the walking accuracy of rapier at dt 1/60 and 1/120 with 2 PGS sweeps and at the
+//! robot's settings, against dt 1/480 with 16 sweeps, over the reference gait and the robot's
+//! shipped policies (config/policies) with 5 seeds each (`BENCH_ACCURACY=0` skips it).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use legged_sim::gait::reference_gait;
+use legged_sim::gait::{NetworkController, Prerun, reference_gait};
 use legged_sim::{
     Controller, EpisodeRunner, EpisodeSettings, RobotModel, SimSettings, Simulation, run_parallel,
 };
@@ -197,21 +201,122 @@ fn paired_rounds(model: &RobotModel, py: &Path, script: &Path, rounds: usize, ep
     let shown: Vec<String> = ratios.iter().map(|x| format!("{x:.2}")).collect();
     ratios.sort_by(f64::total_cmp);
     println!(
-        "{:<8} paired rounds, rapier 1/{:.0} vs MuJoCo 1/240 per core: {} -> median {:.2}x",
+        "{:<8} paired rounds, {} 1/{:.0} vs MuJoCo 1/240 per core: {} -> median {:.2}x",
         model.spec.name,
+        engine_label(settings.solver_iterations, settings.pgs_iterations),
         1.0 / settings.physics_dt_s(),
         shown.join(" "),
         ratios[ratios.len() / 2]
     );
 }
 
-/// "rapier", or "rapier/N" for N solver iterations per physics step.
-fn engine_label(solver_iterations: usize) -> String {
-    if solver_iterations == 1 {
-        "rapier".to_string()
-    } else {
-        format!("rapier/{solver_iterations}")
+/// The robot's shipped policies (config/policies/<robot>_*.yaml), for the accuracy check.
+fn shipped_policies(model: &RobotModel) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/policies");
+    let prefix = format!("{}_", model.spec.name);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|d| d.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    // morf_d_* files are MORF-D's, not MORF's.
+    files.retain(|p| {
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        name.starts_with(&prefix)
+            && name.ends_with(".yaml")
+            && !(model.spec.name == "morf" && name.starts_with("morf_d_"))
+    });
+    files.sort();
+    files
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Walking accuracy of rapier settings, against dt 1/480 with 16 PGS sweeps: the reference
+/// gait and every shipped policy of the robot, seeds 0-4 (the CPG pre-run phase), episodes in
+/// parallel; prints the median relative error of distance and mean power and the median
+/// |return difference|.
+fn accuracy(model: &RobotModel, configs: &[(usize, usize)]) {
+    const SEEDS: u64 = 5;
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let policies = shipped_policies(model);
+    let jobs = || -> Vec<(NetworkController, u64)> {
+        let mut jobs = Vec::new();
+        for seed in 0..SEEDS {
+            jobs.push((reference_gait(model).unwrap(), seed));
+            for p in &policies {
+                jobs.push((
+                    NetworkController::from_file(model, p, Prerun::default()).unwrap(),
+                    seed,
+                ));
+            }
+        }
+        jobs
+    };
+    let run = |substeps: usize, pgs_iterations: usize| {
+        let settings = SimSettings {
+            substeps,
+            pgs_iterations,
+            ..SimSettings::for_robot(model)
+        };
+        run_parallel(
+            model,
+            &settings,
+            &EpisodeSettings::default(),
+            jobs(),
+            threads,
+        )
+        .unwrap()
+    };
+    let reference = run(8, 16);
+    for &(sub, pgs) in configs {
+        let results = run(sub, pgs);
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-9);
+        let pairs = results.iter().zip(&reference);
+        let dist = median(
+            pairs
+                .clone()
+                .map(|(r, f)| rel(r.score.distance_m, f.score.distance_m))
+                .collect(),
+        );
+        let power = median(
+            pairs
+                .clone()
+                .map(|(r, f)| rel(r.score.mean_power_w, f.score.mean_power_w))
+                .collect(),
+        );
+        let ret = median(
+            pairs
+                .map(|(r, f)| (r.score.return_value - f.score.return_value).abs())
+                .collect(),
+        );
+        println!(
+            "{:<8} accuracy, {} 1/{:.0} vs rapier p16 1/480 ({} gaits x {SEEDS} seeds): distance {:.1} %, mean power {:.1} %, |return diff| {:.3} (medians)",
+            model.spec.name,
+            engine_label(1, pgs),
+            60.0 * sub as f64,
+            policies.len() + 1,
+            100.0 * dist,
+            100.0 * power,
+            ret
+        );
     }
+}
+
+/// "rapier", "rapier/N" for N solver iterations per physics step, " pM" for M PGS sweeps
+/// other than the default.
+fn engine_label(solver_iterations: usize, pgs_iterations: usize) -> String {
+    let mut label = "rapier".to_string();
+    if solver_iterations != 1 {
+        label += &format!("/{solver_iterations}");
+    }
+    if pgs_iterations != SimSettings::default().pgs_iterations {
+        label += &format!(" p{pgs_iterations}");
+    }
+    label
 }
 
 fn main() {
@@ -229,6 +334,12 @@ fn main() {
         .iter()
         .map(|s| s.parse().unwrap())
         .collect();
+    let pgs_iterations: Option<Vec<usize>> = std::env::var("BENCH_PGS_ITERATIONS").ok().map(|_| {
+        env_list("BENCH_PGS_ITERATIONS", "")
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect()
+    });
     let rounds: usize = std::env::var("BENCH_ROUNDS")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -242,7 +353,7 @@ fn main() {
         );
     }
     println!(
-        "{:<8} {:<7} {:>8} {:>10} {:>11} {:>8} {:>13} {:>9}",
+        "{:<8} {:<11} {:>8} {:>10} {:>11} {:>8} {:>13} {:>9}",
         "robot", "engine", "dt", "steps/s", "episode ms", "RTF 1c", "RTF all cores", "dist m"
     );
     for name in &robots {
@@ -275,24 +386,33 @@ fn main() {
             let reset_ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
             println!("{name:<8} build a simulation {build_ms:.3} ms, reset it {reset_ms:.3} ms");
         }
+        let ours = SimSettings::for_robot(&model);
+        let pgs = pgs_iterations.clone().unwrap_or_else(|| {
+            let mut v = vec![SimSettings::default().pgs_iterations, ours.pgs_iterations];
+            v.dedup();
+            v
+        });
         let mut rapier_rtf = Vec::new();
-        for (&sub, &its) in substeps
-            .iter()
-            .flat_map(|s| solver_iterations.iter().map(move |i| (s, i)))
-        {
+        for (sub, its, p) in substeps.iter().flat_map(|&s| {
+            let pgs = &pgs;
+            solver_iterations
+                .iter()
+                .flat_map(move |&i| pgs.iter().map(move |&p| (s, i, p)))
+        }) {
             let settings = SimSettings {
                 substeps: sub,
                 solver_iterations: its,
+                pgs_iterations: p,
                 ..SimSettings::default()
             };
             let s = rapier_serial(&model, &settings, episodes);
             let (threads, rtf_all) = rapier_parallel(&model, &settings, 2 * episodes);
             let dt = settings.physics_dt_s();
-            rapier_rtf.push((dt, its, s.rtf));
+            rapier_rtf.push((settings, s.rtf));
             println!(
-                "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}{}",
+                "{:<8} {:<11} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}{}",
                 name,
-                engine_label(its),
+                engine_label(its, p),
                 format!("1/{:.0}", 1.0 / dt),
                 s.steps_per_s,
                 s.episode_wall_s * 1e3,
@@ -305,7 +425,7 @@ fn main() {
         }
         for r in &mj_runs {
             println!(
-                "{:<8} {:<7} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}   (mj_step alone {:.0}/s)",
+                "{:<8} {:<11} {:>8} {:>10.0} {:>11.1} {:>8.0} {:>8.0} ({}t) {:>9.3}   (mj_step alone {:.0}/s)",
                 name,
                 "mujoco",
                 format!("1/{:.0}", 1.0 / r["dt_s"].as_f64().unwrap()),
@@ -318,7 +438,7 @@ fn main() {
                 r["mj_step_per_s"].as_f64().unwrap()
             );
         }
-        for (dt, its, rtf) in &rapier_rtf {
+        for (settings, rtf) in &rapier_rtf {
             let ratios: Vec<String> = mj_runs
                 .iter()
                 .map(|r| {
@@ -330,22 +450,27 @@ fn main() {
                 })
                 .collect();
             if !ratios.is_empty() {
-                let ours = SimSettings::for_robot(&model);
-                let mark = if (*dt - ours.physics_dt_s()).abs() < 1e-12
-                    && *its == ours.solver_iterations
+                let mark = if settings.substeps == ours.substeps
+                    && settings.solver_iterations == ours.solver_iterations
+                    && settings.pgs_iterations == ours.pgs_iterations
                 {
-                    " (the robot's physics_substeps)"
+                    " (the robot's physics settings)"
                 } else {
                     ""
                 };
                 println!(
                     "{:<8} {} 1/{:.0}{mark} per core: {}",
                     name,
-                    engine_label(*its),
-                    1.0 / dt,
+                    engine_label(settings.solver_iterations, settings.pgs_iterations),
+                    1.0 / settings.physics_dt_s(),
                     ratios.join(", ")
                 );
             }
+        }
+        if std::env::var("BENCH_ACCURACY").map_or(true, |v| v != "0") {
+            let mut configs = vec![(1, 2), (2, 2), (ours.substeps, ours.pgs_iterations)];
+            configs.dedup();
+            accuracy(&model, &configs);
         }
         if let Some(py) = &py {
             paired_rounds(&model, py, &script, rounds, episodes);

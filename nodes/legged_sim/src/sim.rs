@@ -16,12 +16,14 @@ pub struct SimSettings {
     /// Control rate, Hz (paper: 60).
     pub control_hz: f64,
     /// Physics steps per control tick (2 at 60 Hz = dt 1/120 s). [`SimSettings::for_robot`]
-    /// takes the robot folder's recommendation (MORF, MORF-D, Alpha: 1; Laikago: 2; see the
+    /// takes the robot folder's recommendation (every shipped robot: 1; see the
     /// legged_sim README's benchmark).
     pub substeps: usize,
     /// rapier solver iterations (its substeps) per physics step (1 is enough for multibody joints).
     pub solver_iterations: usize,
-    /// Projected Gauss-Seidel sweeps per solver iteration (contacts and friction).
+    /// Projected Gauss-Seidel sweeps per solver iteration (contacts, friction and the servo
+    /// motors, solved together). [`SimSettings::for_robot`] takes the robot folder's
+    /// `physics_pgs_iterations` (Laikago: 16).
     pub pgs_iterations: usize,
     /// Coulomb friction coefficient of feet, legs and body on the ground.
     pub ground_friction: f64,
@@ -46,14 +48,14 @@ impl Default for SimSettings {
 }
 
 impl SimSettings {
-    /// The defaults with the robot folder's recommended `physics_substeps` (robot.yaml), if
-    /// it gives one.
+    /// The defaults with the robot folder's recommended `physics_substeps` and
+    /// `physics_pgs_iterations` (robot.yaml), where it gives them.
     pub fn for_robot(model: &RobotModel) -> SimSettings {
+        let d = SimSettings::default();
         SimSettings {
-            substeps: model
-                .physics_substeps
-                .unwrap_or(SimSettings::default().substeps),
-            ..SimSettings::default()
+            substeps: model.physics_substeps.unwrap_or(d.substeps),
+            pgs_iterations: model.physics_pgs_iterations.unwrap_or(d.pgs_iterations),
+            ..d
         }
     }
 

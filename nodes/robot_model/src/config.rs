@@ -89,6 +89,9 @@ pub struct RobotFile {
     /// Physics steps per 60-Hz control tick this robot needs for an accurate simulation
     /// (a hint for simulators, like an MJCF file's timestep). Default: none given.
     pub physics_substeps: Option<usize>,
+    /// Projected Gauss-Seidel sweeps per solver iteration this robot needs (contacts, friction
+    /// and servos solved together; a hint like `physics_substeps`). Default: none given.
+    pub physics_pgs_iterations: Option<usize>,
 }
 
 impl RobotFile {
@@ -157,6 +160,7 @@ impl RobotFile {
             collision_max_dist_m: self.collision_max_dist_m.or(base.collision_max_dist_m),
             mass_kg: self.mass_kg.or(base.mass_kg),
             physics_substeps: self.physics_substeps.or(base.physics_substeps),
+            physics_pgs_iterations: self.physics_pgs_iterations.or(base.physics_pgs_iterations),
         }
     }
 }

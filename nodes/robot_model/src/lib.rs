@@ -65,6 +65,8 @@ pub struct RobotModel {
     pub mass_kg: f64,
     /// Physics steps per 60-Hz control tick the robot's folder recommends, if any.
     pub physics_substeps: Option<usize>,
+    /// Projected Gauss-Seidel sweeps per solver iteration the robot's folder recommends, if any.
+    pub physics_pgs_iterations: Option<usize>,
 }
 
 impl RobotModel {
@@ -450,17 +452,23 @@ fn build(path: &Path, file: RobotFile) -> Result<RobotModel, ModelError> {
         Some(m) => positive(path, "mass_kg", m)?,
         None => urdf.links.iter().map(|l| l.inertial.mass.value).sum(),
     };
-    if let Some(n) = file.physics_substeps
-        && !(1..=64).contains(&n)
-    {
-        return Err(ModelError::invalid(
-            path,
-            "physics_substeps",
-            format!("{n} must be in 1..=64"),
-        ));
+    for (field, value) in [
+        ("physics_substeps", file.physics_substeps),
+        ("physics_pgs_iterations", file.physics_pgs_iterations),
+    ] {
+        if let Some(n) = value
+            && !(1..=64).contains(&n)
+        {
+            return Err(ModelError::invalid(
+                path,
+                field,
+                format!("{n} must be in 1..=64"),
+            ));
+        }
     }
     Ok(RobotModel {
         physics_substeps: file.physics_substeps,
+        physics_pgs_iterations: file.physics_pgs_iterations,
         spec,
         config_path: path.to_path_buf(),
         urdf_path,

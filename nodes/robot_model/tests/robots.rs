@@ -333,3 +333,34 @@ fn extends_overrides_and_detects_loops() {
     let e = RobotModel::load(dir.path()).unwrap_err().to_string();
     assert!(e.contains("extends"), "{e}");
 }
+
+#[test]
+fn physics_hints_are_read_inherited_and_range_checked() {
+    let laikago = RobotModel::load_by_name("laikago").unwrap();
+    assert_eq!(
+        (laikago.physics_substeps, laikago.physics_pgs_iterations),
+        (Some(1), Some(16))
+    );
+    let morf_d = RobotModel::load_by_name("morf_d").unwrap();
+    let morf = RobotModel::load_by_name("morf").unwrap();
+    assert_eq!(
+        (morf_d.physics_substeps, morf_d.physics_pgs_iterations),
+        (morf.physics_substeps, morf.physics_pgs_iterations),
+        "extends inherits the hints"
+    );
+    for (field, edit) in [
+        (
+            "physics_pgs_iterations",
+            "physics_substeps: 1\nphysics_pgs_iterations: 0",
+        ),
+        ("physics_substeps", "physics_substeps: 65"),
+    ] {
+        let dir = edited_morf(|y| y.replace("physics_substeps: 1", edit), |u| u);
+        let (e, s) = load_err(&dir);
+        assert!(matches!(e, ModelError::InvalidValue { .. }), "{e:?}");
+        assert!(
+            s.contains("robot.yaml") && s.contains(field) && s.contains("1..=64"),
+            "{s}"
+        );
+    }
+}

@@ -273,6 +273,10 @@ impl RobotBackend for SimBackend {
                 ("control_hz".into(), settings.control_hz.to_string()),
                 ("physics_substeps".into(), settings.substeps.to_string()),
                 (
+                    "physics_pgs_iterations".into(),
+                    settings.pgs_iterations.to_string(),
+                ),
+                (
                     "physics_dt_s".into(),
                     format!("{:.6}", settings.physics_dt_s()),
                 ),

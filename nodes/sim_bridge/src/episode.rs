@@ -6,7 +6,7 @@
 //!
 //! The request's `settings_yaml` (legged_sim's `RolloutSettings`: `episode`, `sim`,
 //! `prerun`; parts left out take the defaults, `sim` left out = this node's `physics.*`
-//! parameters, whose `substeps` 0 is the robot's recommendation) decides the rollout, so
+//! parameters, whose `substeps` and `pgs_iterations` 0 are the robot's recommendation) decides the rollout, so
 //! that a DDS rollout equals the in-process one; a non-zero `duration_s` overrides the
 //! episode length. The episode's robot is the policy's (`policy.robot`, a robot folder: a
 //! `morf_d` policy runs on MORF-D whatever robot the live simulation shows). Simulations
@@ -29,7 +29,7 @@ use tokio::sync::{Semaphore, mpsc};
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeServiceSettings {
     /// Physics when a request's settings give no `sim` part: the live simulation's,
-    /// `substeps` 0 = the episode robot's recommendation.
+    /// `substeps` and `pgs_iterations` 0 = the episode robot's recommendation.
     pub physics: SimSettings,
     /// Longest episode a request may ask for, s (keeps one request from holding the
     /// server for hours).
@@ -43,6 +43,7 @@ impl Default for EpisodeServiceSettings {
         EpisodeServiceSettings {
             physics: SimSettings {
                 substeps: 0,
+                pgs_iterations: 0,
                 ..SimSettings::default()
             },
             max_duration_s: 120.0,
@@ -137,12 +138,16 @@ fn run_one(
     result
 }
 
-/// The physics an episode of `model` runs with: the node's, with `substeps` 0 replaced by
-/// the robot's recommendation (as `SimSettings::for_robot`).
+/// The physics an episode of `model` runs with: the node's, with `substeps` and
+/// `pgs_iterations` 0 replaced by the robot's recommendation (as `SimSettings::for_robot`).
 pub fn episode_sim_settings(physics: &SimSettings, model: &RobotModel) -> SimSettings {
     let mut s = physics.clone();
+    let recommended = SimSettings::for_robot(model);
     if s.substeps == 0 {
-        s.substeps = SimSettings::for_robot(model).substeps;
+        s.substeps = recommended.substeps;
+    }
+    if s.pgs_iterations == 0 {
+        s.pgs_iterations = recommended.pgs_iterations;
     }
     s
 }
@@ -196,5 +201,25 @@ pub async fn serve(
             };
             call.reply(response);
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_substeps_and_sweeps_take_the_robots_recommendation_others_are_kept() {
+        let laikago = RobotModel::load_by_name("laikago").expect("shipped robot");
+        let node_default = EpisodeServiceSettings::default().physics;
+        let s = episode_sim_settings(&node_default, &laikago);
+        assert_eq!(s, SimSettings::for_robot(&laikago));
+        assert_eq!((s.substeps, s.pgs_iterations), (1, 16));
+        let given = SimSettings {
+            substeps: 4,
+            pgs_iterations: 3,
+            ..SimSettings::default()
+        };
+        assert_eq!(episode_sim_settings(&given, &laikago), given);
     }
 }

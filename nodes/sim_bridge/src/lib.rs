@@ -12,7 +12,8 @@
 //! | `broken_pose_rad` | `[0.0, 1.308997, -1.0]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's, robots/morf_d/robot.yaml) |
 //! | `physics.control_hz` | 60.0 | control rate, Hz (one tick) |
 //! | `physics.substeps` | 0 | physics steps per tick; 0 = the robot folder's recommendation (`SimSettings::for_robot`); also the physics of `~/run_episode` requests whose settings give none |
-//! | `physics.solver_iterations`, `physics.pgs_iterations` | 1, 2 | rapier solver |
+//! | `physics.pgs_iterations` | 0 | Gauss-Seidel sweeps per solver iteration; 0 = the robot folder's recommendation |
+//! | `physics.solver_iterations` | 1 | rapier solver iterations per physics step |
 //! | `physics.ground_friction` | 0.9 | Coulomb friction |
 //! | `physics.gravity_m_s2` | 9.81 | gravity |
 //! | `physics.spawn_clearance_m` | legged_sim's | clearance at spawn |
@@ -56,7 +57,7 @@ pub struct SimBridgeConfig {
     pub robot: String,
     pub pacing: Pacing,
     pub broken_pose_rad: Vec<f64>,
-    /// As given: `substeps` 0 = the robot's recommendation.
+    /// As given: `substeps` and `pgs_iterations` 0 = the robot's recommendation.
     pub physics: SimSettings,
     pub episode: EpisodeServiceSettings,
     pub bridge: BridgeSettings,
@@ -130,10 +131,10 @@ impl SimBridgeConfig {
             pgs_iterations: params
                 .declare(
                     "physics.pgs_iterations",
-                    d.pgs_iterations,
-                    "PGS sweeps per solver iteration",
+                    0usize,
+                    "PGS sweeps per solver iteration (0 = the robot folder's recommendation)",
                 )
-                .range(1.0, 64.0)
+                .range(0.0, 64.0)
                 .read_only()
                 .get()?,
             ground_friction: params
@@ -224,12 +225,13 @@ pub fn start(mut node: RosNode, handle_signals: bool) -> Result<RunningBridge, B
     let physics = episode::episode_sim_settings(&config.physics, &model);
     let backend = SimBackend::new(&model, physics.clone(), config.broken_pose_rad.clone())?;
     log::info!(
-        "{}: {} in {} mode, {} Hz control, {} physics substep(s)",
+        "{}: {} in {} mode, {} Hz control, {} physics substep(s), {} PGS sweep(s)",
         node.fully_qualified_name(),
         model.spec.name,
         config.pacing.as_str(),
         physics.control_hz,
-        physics.substeps
+        physics.substeps,
+        physics.pgs_iterations
     );
     // ros2 service call /sim_bridge/run_episode cpg_rbf_msgs/srv/RunEpisode "{...}"
     let calls =

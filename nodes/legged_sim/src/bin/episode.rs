@@ -46,9 +46,9 @@ struct Args {
     /// without angles the pose of the robot's configured broken leg is used).
     #[arg(long = "broken-leg")]
     broken_legs: Vec<String>,
-    /// PGS sweeps per solver iteration.
-    #[arg(long, default_value_t = SimSettings::default().pgs_iterations)]
-    pgs_iterations: usize,
+    /// PGS sweeps per solver iteration (default: the robot folder's physics_pgs_iterations, else 2).
+    #[arg(long)]
+    pgs_iterations: Option<usize>,
     /// Write one JSON line of sensors per tick to this file.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -103,7 +103,7 @@ fn main() -> anyhow::Result<()> {
     let settings = SimSettings {
         substeps: args.substeps.unwrap_or(recommended.substeps),
         solver_iterations: args.solver_iterations,
-        pgs_iterations: args.pgs_iterations,
+        pgs_iterations: args.pgs_iterations.unwrap_or(recommended.pgs_iterations),
         ..SimSettings::default()
     };
     let mut sim = Simulation::new(&model, settings)?;
