@@ -218,10 +218,19 @@ impl Figure {
         self
     }
 
+    /// (rows, columns) of the grid: fewer panels than columns use fewer columns, so a
+    /// one-panel figure gets the whole width.
+    fn grid(&self) -> (usize, usize) {
+        let cols = self.columns.min(self.panels.len()).max(1);
+        (self.panels.len().div_ceil(cols).max(1), cols)
+    }
+
     fn size(&self) -> (u32, u32) {
-        let rows = self.panels.len().div_ceil(self.columns) as u32;
-        let cols = self.columns.min(self.panels.len()).max(1) as u32;
-        (cols * self.panel_size.0, rows * self.panel_size.1 + 40)
+        let (rows, cols) = self.grid();
+        (
+            cols as u32 * self.panel_size.0,
+            rows as u32 * self.panel_size.1 + 40,
+        )
     }
 
     /// Writes `<stem>.png` and `<stem>.svg`; returns both paths.
@@ -272,8 +281,7 @@ impl Figure {
         let root = root
             .titled(&self.title, ("sans-serif", 24).into_font())
             .map_err(e)?;
-        let rows = self.panels.len().div_ceil(self.columns);
-        let areas = root.split_evenly((rows, self.columns));
+        let areas = root.split_evenly(self.grid());
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
             draw_panel(panel, area)?;
         }
@@ -441,6 +449,35 @@ mod tests {
         let svg_text = std::fs::read_to_string(&svg).unwrap();
         assert!(svg_text.contains("<svg") && svg_text.contains("test figure"));
         assert!(svg_text.contains("angle (rad)"), "axis label missing");
+    }
+
+    #[test]
+    fn fewer_panels_than_columns_take_the_whole_width() {
+        let panel = || {
+            Panel::new("the panel", "x", "y").line(Series::new(
+                "l",
+                vec![(0.0, 0.0), (1.0, 1.0)],
+                PALETTE[0],
+            ))
+        };
+        let one = Figure::new("one", 2).panel(panel());
+        assert_eq!((one.grid(), one.size()), ((1, 1), (520, 380)));
+        let three = Figure::new("three", 2)
+            .panel(panel())
+            .panel(panel())
+            .panel(panel());
+        assert_eq!((three.grid(), three.size()), ((2, 2), (1040, 720)));
+        // The panel is drawn over the whole width: its caption is centred at x = 260 px.
+        let dir = tempfile::tempdir().unwrap();
+        let [_, svg] = one.save(&dir.path().join("one")).unwrap();
+        let text = std::fs::read_to_string(svg).unwrap();
+        let caption = text.find(">\nthe panel\n</text>").expect("panel caption");
+        let start = text[..caption]
+            .rfind("<text x=\"")
+            .expect("caption element")
+            + 9;
+        let x: f64 = text[start..].split('"').next().unwrap().parse().unwrap();
+        assert_eq!(x, 260.0, "caption x");
     }
 
     #[test]
