@@ -5,7 +5,10 @@
 //! - the mean |measured - commanded| is above `tolerance_rad` (the joint is off its
 //!   command: stuck, jammed, pushed away), or
 //! - the command swept at least [`MIN_EXCURSION_RAD`] but the joint moved less than
-//!   `follow_ratio` of that sweep (the joint does not move: a held or dead leg).
+//!   `follow_ratio` of that sweep while being away from its command, a mean error of at
+//!   least [`NOT_MOVING_MIN_ERROR_FRACTION`] of the sweep (the joint does not move: a held
+//!   or dead leg; a joint that only misses a brief blip of its command is near it the rest
+//!   of the window and is not judged by its sweep).
 //!
 //! Judging a window rather than each sample is what lets a healthy leg lag: in rapier, the
 //! middle-leg CF/FT joints of the shipped MORF policies are 0.6-1.1 rad behind their
@@ -34,6 +37,12 @@ use crate::faults::LegSet;
 /// Smallest commanded sweep (max - min over the window, rad) for which a joint is required
 /// to move (`follow_ratio`); below it (a pose held still) only the mean error is judged.
 pub const MIN_EXCURSION_RAD: f64 = 0.1;
+
+/// A joint that does not move is faulty only if its mean error over the window is at least
+/// this fraction of the commanded sweep. A joint stuck mid-way of a sinusoidal command is
+/// 0.32 of the sweep away on average, one stuck at an end 0.5; laikago_direct's hips sit at
+/// a pose and miss a 0.2 rad blip of the command lasting a few ticks: 0.035 of it.
+pub const NOT_MOVING_MIN_ERROR_FRACTION: f64 = 0.2;
 
 /// Settings of a [`TrackingMonitor`] (parameters `tracking.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,6 +197,7 @@ impl JointWatch {
         } else if s.follow_ratio > 0.0
             && commanded >= MIN_EXCURSION_RAD
             && measured < s.follow_ratio * commanded
+            && mean_error >= NOT_MOVING_MIN_ERROR_FRACTION * commanded
         {
             TrackingFaultKind::NotMoving
         } else {
@@ -423,6 +433,27 @@ mod tests {
         assert_eq!(f.kind, TrackingFaultKind::NotMoving);
         assert!(f.mean_error_rad < 0.8, "{f:?}");
         assert!(f.measured_sweep_rad < 0.25 * f.commanded_sweep_rad, "{f:?}");
+    }
+
+    /// Regression: laikago_direct's hips hold a pose whose command leaves it for a few ticks
+    /// (0.2 rad); the joint does not follow the blip, but it is on its command otherwise.
+    #[test]
+    fn a_joint_that_misses_a_brief_blip_of_its_command_is_no_fault() {
+        let Fixture {
+            n,
+            mut m,
+            pose,
+            none,
+            ..
+        } = fixture();
+        let found = run(&mut m, &n, (0.0, 8.0), &none, |t| {
+            let mut command = pose.clone();
+            if t % 2.0 < 0.1 {
+                command[R2_CF] += 0.2;
+            }
+            (command, pose.clone())
+        });
+        assert!(found.is_none(), "{found:?}");
     }
 
     /// Regression: the shipped policies' middle legs lag their targets by up to 1.1 rad for

@@ -21,11 +21,11 @@ use robot_model::RobotModel;
 const RATE_HZ: f64 = 60.0;
 
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
-/// laikago_direct (final return -2.51, not converged) drives the LH thigh from 0.67 to
-/// 3.6 rad in its first 1.3 s at the 4 rad/s target-rate limit while the body's weight
-/// pushes the joint the other way, to -0.23 rad: a mean error of 0.88 rad over the first
-/// 2 s (after that at most 0.58 rad).
-const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
+/// laikago_indirect's gait leaps: its thighs are commanded over 4 rad at the 4 rad/s
+/// target-rate limit while the body's weight holds them back at the motors' torque limit;
+/// the RF thigh moves 2.1 of 4.1 rad commanded, a mean error of 0.81 rad over the first 2 s
+/// (the LF thigh: 0.80 rad by 4.2 s).
+const NOT_FOLLOWED: &[&str] = &["laikago_indirect"];
 
 fn policies_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/policies")
@@ -127,7 +127,11 @@ fn no_shipped_policy_makes_a_healthy_leg_faulty() {
                     .map(|(t, f)| format!("{stem} at {t:.2} s: {f}")),
             ),
             (true, true) => bad.push(format!("{stem}: expected a fault, none found")),
-            (true, false) => {}
+            (true, false) => {
+                for (t, f) in &run.faults {
+                    eprintln!("  expected: {stem} at {t:.2} s: {f}");
+                }
+            }
         }
     }
     assert!(bad.is_empty(), "unexpected:\n{}", bad.join("\n"));
