@@ -11,17 +11,17 @@ network:
 weights:
   all:
     hip:
-    - -1.445433791857146
-    - -0.4503470380074188
+    - -1.069712356377172
+    - -0.6701910336573782
     thigh:
-    - 1.7929133376960256
-    - 0.8590433235939868
+    - 2.7923063138460873
+    - 0.27922571889298486
     calf:
-    - 3.1681661312794893
-    - -0.6682261518361194
+    - 1.9012978427439844
+    - -0.07365299104700697
 provenance:
-  seed: 2
+  seed: 1
   iteration: 350
-  return: 2.639405891808159
+  return: 3.3309309987693454
   experiment: laikago_cpg_only
-  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.274 m/s); cpg-rbf export-policies
+  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.326 m/s); cpg-rbf export-policies
