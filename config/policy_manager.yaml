@@ -19,7 +19,7 @@ policy_manager:
     # Automatic detection from joint_states vs the commands on joint_trajectory, judged per
     # joint over a sliding window of time_s seconds: a mean |measured - commanded| above
     # tolerance_rad, or a joint commanded to sweep >= 0.1 rad that moves less than
-    # follow_ratio of it, makes its leg faulty. A window, not a per-sample rule, because
+    # follow_ratio of it while a mean 0.2 of the sweep away from it, makes its leg faulty. A window, not a per-sample rule, because
     # healthy MORF middle legs lag their targets by up to 1.1 rad for half a second at a
     # time in rapier (over 2 s: mean error <= 0.62 rad, moving >= 0.59 of the command; a
     # broken R2: 1.65 rad, 0.01). Commands older than stale_s are not compared. Tracking

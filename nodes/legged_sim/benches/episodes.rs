@@ -468,8 +468,10 @@ fn main() {
             }
         }
         if std::env::var("BENCH_ACCURACY").map_or(true, |v| v != "0") {
-            let mut configs = vec![(1, 2), (2, 2), (ours.substeps, ours.pgs_iterations)];
-            configs.dedup();
+            let mut configs = vec![(1, 2), (2, 2)];
+            if !configs.contains(&(ours.substeps, ours.pgs_iterations)) {
+                configs.push((ours.substeps, ours.pgs_iterations));
+            }
             accuracy(&model, &configs);
         }
         if let Some(py) = &py {
