@@ -10,9 +10,10 @@
 //! `BENCH_SOLVER_ITERATIONS=1,2` rapier's solver iterations per physics step (its own
 //! substeps of the constraint solve; collision detection and multibody dynamics run once per
 //! physics step) compared, `BENCH_PGS_ITERATIONS=2,16` the PGS sweeps per solver iteration
-//! compared (default: 2 and the robot's `physics_pgs_iterations`), `BENCH_ROUNDS=N` (default 5) the paired rounds: rapier at the
-//! robot's settings and MuJoCo at dt 1/240 timed back to back, alternating which goes first,
-//! the ratio taken per round (the machine's slow periods then hit both engines of a round).
+//! compared (default: 2 and the robot's `physics_pgs_iterations`), `BENCH_ROUNDS=N`
+//! (default 5) the paired rounds: rapier at the robot's settings and MuJoCo at dt 1/240 timed
+//! back to back, alternating which goes first, the ratio taken per round (the machine's slow
+//! periods then hit both engines of a round).
 //! Then the walking accuracy of rapier at dt 1/60 and 1/120 with 2 PGS sweeps and at the
 //! robot's settings, against dt 1/480 with 16 sweeps, over the reference gait and the robot's
 //! shipped policies (config/policies) with 5 seeds each (`BENCH_ACCURACY=0` skips it).
@@ -256,15 +257,15 @@ fn accuracy(model: &RobotModel, configs: &[(usize, usize)]) {
         }
         jobs
     };
+    let settings = |substeps: usize, pgs_iterations: usize| SimSettings {
+        substeps,
+        pgs_iterations,
+        ..SimSettings::for_robot(model)
+    };
     let run = |substeps: usize, pgs_iterations: usize| {
-        let settings = SimSettings {
-            substeps,
-            pgs_iterations,
-            ..SimSettings::for_robot(model)
-        };
         run_parallel(
             model,
-            &settings,
+            &settings(substeps, pgs_iterations),
             &EpisodeSettings::default(),
             jobs(),
             threads,
@@ -294,10 +295,11 @@ fn accuracy(model: &RobotModel, configs: &[(usize, usize)]) {
                 .collect(),
         );
         println!(
-            "{:<8} accuracy, {} 1/{:.0} vs rapier p16 1/480 ({} gaits x {SEEDS} seeds): distance {:.1} %, mean power {:.1} %, |return diff| {:.3} (medians)",
+            "{:<8} accuracy, {} 1/{:.0} vs rapier p16 1/{:.0} ({} gaits x {SEEDS} seeds): distance {:.1} %, mean power {:.1} %, |return diff| {:.3} (medians)",
             model.spec.name,
             engine_label(1, pgs),
-            60.0 * sub as f64,
+            1.0 / settings(sub, pgs).physics_dt_s(),
+            1.0 / settings(8, 16).physics_dt_s(),
             policies.len() + 1,
             100.0 * dist,
             100.0 * power,

@@ -6,9 +6,9 @@
 //!
 //! The request's `settings_yaml` (legged_sim's `RolloutSettings`: `episode`, `sim`,
 //! `prerun`; parts left out take the defaults, `sim` left out = this node's `physics.*`
-//! parameters, whose `substeps` and `pgs_iterations` 0 are the robot's recommendation) decides the rollout, so
-//! that a DDS rollout equals the in-process one; a non-zero `duration_s` overrides the
-//! episode length. The episode's robot is the policy's (`policy.robot`, a robot folder: a
+//! parameters, whose `substeps` and `pgs_iterations` 0 are the robot's recommendation)
+//! decides the rollout, so that a DDS rollout equals the in-process one; a non-zero
+//! `duration_s` overrides the episode length. The episode's robot is the policy's (`policy.robot`, a robot folder: a
 //! `morf_d` policy runs on MORF-D whatever robot the live simulation shows). Simulations
 //! are built once per robot and physics and reset between episodes (bit-identical to a
 //! fresh build). Bad requests (policy, settings, duration) answer `success: false` with
