@@ -8,6 +8,11 @@
 #     mode     paced (default: real time, 60 Hz on wall time) or lockstep (as fast as the
 #              controller answers; the controller ticks on /clock)
 #   e.g.  launch_scripts/sim.sh morf lockstep -- --log-level warn
+#         POLICY=alpha_semi_indirect launch_scripts/sim.sh alpha
+#
+# MORF runs config/policy_manager.yaml's fault map (morf_indirect; R2 broken: the MORF-D
+# policy). Any other robot runs the policy $POLICY (default <robot>_indirect, a file in
+# config/policies/) with no leg-fault policies.
 #
 # sim_bridge is the clock: it publishes /clock in both modes, and the controller and the
 # policy manager run with use_sim_time:=true. Binaries come from $CPG_RBF_BIN_DIR (default
@@ -40,6 +45,16 @@ if [[ ! -f "robots/$robot/robot.yaml" ]]; then
     exit 2
 fi
 
+manager_args=(-p "robot:=$robot" -p use_sim_time:=true)
+if [[ $robot != morf ]]; then
+    policy="${POLICY:-${robot}_indirect}"
+    if [[ ! -f "config/policies/$policy.yaml" ]]; then
+        echo "sim.sh: no policy config/policies/$policy.yaml (set POLICY to one of: $(cd config/policies && ls "$robot"_*.yaml 2>/dev/null | sed 's/\.yaml$//' | tr '\n' ' '))" >&2
+        exit 2
+    fi
+    manager_args+=(-p "fault_policies:=[\"none=$policy\"]")
+fi
+
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
 if [[ ! -x "$bin/sim_bridge" ]]; then
     echo "sim.sh: $bin/sim_bridge not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
@@ -52,6 +67,6 @@ source "$repo/launch_scripts/lib/suite.sh"
 
 start sim_bridge -p "robot:=$robot" -p "mode:=$mode"
 start cpg_rbf_controller -p "robot:=$robot" -p use_sim_time:=true
-start policy_manager -p "robot:=$robot" -p use_sim_time:=true
+start policy_manager "${manager_args[@]}"
 
 wait_any_then_stop_all

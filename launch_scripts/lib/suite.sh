@@ -28,8 +28,14 @@ start() {
     pids+=("$!")
 }
 
-# Waits until one node ends, then stops the others.
+# Waits until one node ends, then stops the others; returns that node's exit status (a
+# node that failed to start, e.g. on a bad parameter, makes the script fail).
 wait_any_then_stop_all() {
-    wait -n "${pids[@]}" || true
+    local status=0
+    wait -n "${pids[@]}" || status=$?
+    if [[ $status -ne 0 ]]; then
+        echo "$me: a node exited with status $status; stopping the others" >&2
+    fi
     stop_all
+    return "$status"
 }
