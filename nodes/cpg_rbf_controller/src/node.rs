@@ -51,13 +51,11 @@ pub fn builder() -> NodeBuilder {
 }
 
 /// Runs the node (built from `builder`, which reads the command line unless given
-/// `.args(..)`) until Ctrl-C.
+/// `.args(..)`) until SIGINT (Ctrl-C) or SIGTERM.
 pub async fn run(builder: NodeBuilder) -> anyhow::Result<()> {
     run_until(builder, async {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-        log::info!("Ctrl-C, stopping");
+        let which = ros_glue::shutdown_signal().await;
+        log::info!("{which}, stopping");
     })
     .await
 }

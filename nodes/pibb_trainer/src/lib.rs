@@ -339,6 +339,8 @@ pub async fn run() -> Result<()> {
         node.fully_qualified_name(),
         node.resolve("~/train")?
     );
+    let stop = ros_glue::shutdown_signal();
+    tokio::pin!(stop);
     loop {
         let handle = tokio::select! {
             goal = server.receive_new_goal() => match goal {
@@ -348,7 +350,10 @@ pub async fn run() -> Result<()> {
                     continue;
                 }
             },
-            _ = tokio::signal::ctrl_c() => return Ok(()),
+            which = &mut stop => {
+                log::info!("{which}, stopping");
+                return Ok(());
+            }
         };
         let Some(goal): Option<TrainGoal> = server.get_new_goal(handle.clone()) else {
             continue;

@@ -45,13 +45,11 @@ pub fn builder() -> NodeBuilder {
     RosNode::builder(NODE_NAME)
 }
 
-/// Runs the node (built from `builder`) until Ctrl-C.
+/// Runs the node (built from `builder`) until SIGINT (Ctrl-C) or SIGTERM.
 pub async fn run(builder: NodeBuilder) -> anyhow::Result<()> {
     run_until(builder, async {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-        log::info!("Ctrl-C, stopping");
+        let which = ros_glue::shutdown_signal().await;
+        log::info!("{which}, stopping");
     })
     .await
 }

@@ -311,6 +311,24 @@ fn domain_id_from_env() -> Result<u16> {
     }
 }
 
+/// Waits for SIGINT (Ctrl-C) or SIGTERM (what launch scripts, `ros2 launch` after its grace
+/// period and service managers send) and returns the signal's name, so that an executable
+/// stops cleanly on either, as rclcpp's nodes do. If the handlers cannot be installed it
+/// waits forever (the process then ends by the signal's default action).
+pub async fn shutdown_signal() -> &'static str {
+    use tokio::signal::unix::{SignalKind, signal};
+    match (
+        signal(SignalKind::interrupt()),
+        signal(SignalKind::terminate()),
+    ) {
+        (Ok(mut int), Ok(mut term)) => tokio::select! {
+            _ = int.recv() => "SIGINT",
+            _ = term.recv() => "SIGTERM",
+        },
+        _ => std::future::pending().await,
+    }
+}
+
 /// A fresh domain id for a test: derived from the process id and a per-process counter,
 /// within `base..base + 100` (below [`MAX_DOMAIN_ID`]), so parallel test processes and
 /// tests of one process rarely share one.
