@@ -40,8 +40,9 @@ pub const MIN_EXCURSION_RAD: f64 = 0.1;
 
 /// A joint that does not move is faulty only if its mean error over the window is at least
 /// this fraction of the commanded sweep. A joint stuck mid-way of a sinusoidal command is
-/// 0.32 of the sweep away on average, one stuck at an end 0.5; laikago_direct's hips sit at
-/// a pose and miss a 0.2 rad blip of the command lasting a few ticks: 0.035 of it.
+/// 0.32 of the sweep away on average, one stuck at an end 0.5; laikago_direct's hips had a
+/// mean error of 0.007 rad against a 0.2 rad commanded sweep (the command leaves their pose
+/// for a few ticks and they do not follow): 0.035 of it.
 pub const NOT_MOVING_MIN_ERROR_FRACTION: f64 = 0.2;
 
 /// Settings of a [`TrackingMonitor`] (parameters `tracking.*`).
