@@ -13,8 +13,9 @@ cpg_rbf_controller:
     # policy_manager publishes one on active_policy (latched), e.g.
     # config/policies/morf_indirect.yaml.
     policy_file: ""
-    # Cross-fade from the old to the new policy's joint targets after a swap, s. Whatever
-    # its value, no joint moves faster than its servo speed limit (robot.yaml).
+    # Cross-fade from the old to the new policy's joint targets after a swap, s (the first
+    # policy after standing starts at once, as in training). Whatever its value, no joint
+    # moves faster than its servo speed limit (robot.yaml).
     blend_s: 1.0
     # CPG phi, rad per update (0 = the active policy's own network.phi_rad), times phi_scale.
     phi_rad: 0.0

@@ -18,7 +18,9 @@ pub struct RunnerSettings {
     /// Control rate, Hz (one CPG update and one joint command per tick).
     pub rate_hz: f64,
     /// Duration of the cross-fade from the old policy's targets to the new one's after a
-    /// swap, seconds (0 = none; the rate limiter still applies).
+    /// swap between two policies, seconds (0 = none; the rate limiter still applies). The
+    /// first policy after standing starts at once, as training starts it (its targets
+    /// rate-limited from the standing pose).
     pub blend_s: f64,
     /// CPG phi, rad per update; 0 = the active policy's own `network.phi_rad`.
     pub phi_rad: f64,
@@ -257,7 +259,9 @@ impl PolicyRunner {
     }
 
     /// Makes `policy` the active one at the next tick, keeping the CPG phase, and starts
-    /// the cross-fade from the current targets. On error nothing changes.
+    /// the cross-fade from the current policy's targets (none from standing: a gait is
+    /// learned from an abrupt start, and a leaping Laikago gait faded in from standing
+    /// flips the robot). On error nothing changes.
     pub fn offer(
         &mut self,
         name: &str,
@@ -278,7 +282,11 @@ impl PolicyRunner {
             reason: e.to_string(),
         })?;
         let from = std::mem::replace(&mut self.network, next);
-        let total_ticks = self.settings.blend_ticks();
+        let total_ticks = if self.active.is_empty() {
+            0
+        } else {
+            self.settings.blend_ticks()
+        };
         self.blend = (total_ticks > 0).then_some(Blend {
             from,
             done_ticks: 0,
@@ -668,6 +676,32 @@ mod tests {
             })
             .unwrap_err();
         assert!(e.to_string().contains("rate_hz"), "{e}");
+    }
+
+    /// Training starts a policy abruptly from the standing pose: so does the controller's
+    /// first policy; only a swap between two policies is cross-faded.
+    #[test]
+    fn the_first_policy_starts_at_once_a_swap_is_cross_faded() {
+        let morf = morf();
+        let a = wild(&morf.spec, Encoding::Indirect, 4);
+        let b = wild(&morf.spec, Encoding::SemiIndirect, 5);
+        let mut r = PolicyRunner::new(&morf, settings()).unwrap();
+        let mut plain = r.clone();
+        plain
+            .set_settings(RunnerSettings {
+                blend_s: 0.0,
+                ..settings()
+            })
+            .unwrap();
+        r.offer("a", &a, &morf.spec).unwrap();
+        plain.offer("a", &a, &morf.spec).unwrap();
+        assert!(r.blend.is_none(), "no cross-fade from standing");
+        for k in 0..120 {
+            assert_eq!(r.tick(), plain.tick(), "tick {k}: as with blend_s 0");
+        }
+        r.offer("b", &b, &morf.spec).unwrap();
+        let blend = r.blend.as_ref().expect("a swap is cross-faded");
+        assert_eq!(blend.total_ticks, 60, "blend_s 1 s at 60 Hz");
     }
 
     #[test]

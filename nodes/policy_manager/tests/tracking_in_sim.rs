@@ -23,7 +23,7 @@ const RATE_HZ: f64 = 60.0;
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
 /// laikago_indirect's gait leaps: its thighs are commanded over 4 rad at the 4 rad/s
 /// target-rate limit while the body's weight holds them back at the motors' torque limit;
-/// the RF thigh moves 2.1 of 4.1 rad commanded, a mean error of 0.81 rad over the first 2 s
+/// the RF thigh moves 3.0 of 4.3 rad commanded, a mean error of 0.81 rad over 2 s by 2.6 s
 /// (the LF thigh: 0.80 rad by 4.2 s).
 const NOT_FOLLOWED: &[&str] = &["laikago_indirect"];
 
