@@ -336,7 +336,7 @@ fn main() {
         .iter()
         .map(|s| s.parse().unwrap())
         .collect();
-    let pgs_iterations: Option<Vec<usize>> = std::env::var("BENCH_PGS_ITERATIONS").ok().map(|_| {
+    let pgs_iterations: Option<Vec<usize>> = std::env::var_os("BENCH_PGS_ITERATIONS").map(|_| {
         env_list("BENCH_PGS_ITERATIONS", "")
             .iter()
             .map(|s| s.parse().unwrap())
@@ -394,13 +394,13 @@ fn main() {
             v.dedup();
             v
         });
+        let configs: Vec<(usize, usize, usize)> = substeps
+            .iter()
+            .flat_map(|&s| solver_iterations.iter().map(move |&i| (s, i)))
+            .flat_map(|(s, i)| pgs.iter().map(move |&p| (s, i, p)))
+            .collect();
         let mut rapier_rtf = Vec::new();
-        for (sub, its, p) in substeps.iter().flat_map(|&s| {
-            let pgs = &pgs;
-            solver_iterations
-                .iter()
-                .flat_map(move |&i| pgs.iter().map(move |&p| (s, i, p)))
-        }) {
+        for (sub, its, p) in configs {
             let settings = SimSettings {
                 substeps: sub,
                 solver_iterations: its,

@@ -313,19 +313,23 @@ fn domain_id_from_env() -> Result<u16> {
 
 /// Waits for SIGINT (Ctrl-C) or SIGTERM (what launch scripts, `ros2 launch` after its grace
 /// period and service managers send) and returns the signal's name, so that an executable
-/// stops cleanly on either, as rclcpp's nodes do. If the handlers cannot be installed it
-/// waits forever (the process then ends by the signal's default action).
+/// stops cleanly on either, as rclcpp's nodes do. A signal whose handler cannot be
+/// installed keeps its default action (the process ends).
 pub async fn shutdown_signal() -> &'static str {
-    use tokio::signal::unix::{SignalKind, signal};
-    match (
-        signal(SignalKind::interrupt()),
-        signal(SignalKind::terminate()),
-    ) {
-        (Ok(mut int), Ok(mut term)) => tokio::select! {
-            _ = int.recv() => "SIGINT",
-            _ = term.recv() => "SIGTERM",
-        },
-        _ => std::future::pending().await,
+    use tokio::signal::unix::{Signal, SignalKind, signal};
+    async fn received(handler: Option<Signal>) {
+        match handler {
+            Some(mut s) => {
+                s.recv().await;
+            }
+            None => std::future::pending().await,
+        }
+    }
+    let int = signal(SignalKind::interrupt()).ok();
+    let term = signal(SignalKind::terminate()).ok();
+    tokio::select! {
+        _ = received(int) => "SIGINT",
+        _ = received(term) => "SIGTERM",
     }
 }
 
