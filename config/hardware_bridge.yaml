@@ -15,7 +15,7 @@ hardware_bridge:
     # after 200 ms and torque off after 2 s without commands, applies from then on)
     hold_until_first_command: true
     # pose (rad, TC CF FT) a leg broken by ~/set_leg_broken is held at: MORF-D's
-    broken_pose_rad: [0.0, 1.308997, -1.0]
+    broken_pose_rad: [0.0, 1.570796, -1.745329]
     # joint_trajectory commands older than this vs the node's clock are dropped (0 = no check)
     command_max_age_s: 0.5
     # diagnostics (per-servo status, leg faults) period; leg faults are also published at once

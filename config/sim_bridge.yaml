@@ -13,7 +13,7 @@ sim_bridge:
     # lockstep: tick anyway after this many wall seconds without a command
     lockstep_timeout_s: 0.5
     # pose (rad, TC CF FT) of a leg broken by ~/set_leg_broken: MORF-D's (robots/morf_d)
-    broken_pose_rad: [0.0, 1.308997, -1.0]
+    broken_pose_rad: [0.0, 1.570796, -1.745329]
     physics:
       control_hz: 60.0
       # 0 = the robot folder's physics_substeps (MORF, Laikago: 1)

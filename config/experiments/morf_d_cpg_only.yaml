@@ -28,3 +28,24 @@ episode:
     # every robot. Without it PI^BB learns to throw the body forward onto its belly
     # (see README, "Reward").
     body_contact_weight: 2.0
+    # Not in eq. (5) either, for real gaits (README, "What is learned"): the fraction of
+    # joint-ticks with a target at a limit (weighted 10: 5 % costs as much as 0.17 m of
+    # distance) and the body rocking, mean |roll| + |pitch| in rad (weighted 2). The paper's
+    # instability sees only |mean roll| and |mean pitch|, zero for symmetric rocking.
+    limit_weight: 10.0
+    attitude_weight: 2.0
+# The paper's network with one change: each motor neuron's output is squashed smoothly (tanh)
+# into its joint's real range within 1 rad of the standing pose, so no weight can press a
+# joint against its limit and small outputs pass unchanged. `output: {map: clamp}` is the
+# paper's unbounded form (the target clamped to the joint range).
+network:
+  alpha: 1.01
+  phi_rad: 0.031415926535897934   # 0.01 pi
+  rate_hz: 60.0
+  rbf_kernels: 20
+  rbf_variance: 0.04
+  output: {map: tanh, max_excursion_rad: 1.0}
+# theta is evaluated every 5 iterations on 3 fresh episodes: its gait report, the verdict's
+# learning curve and the best policy with the "real gait" verdict on all 3 (the one shipped).
+evaluate_every: 5
+evaluation_episodes: 3

@@ -27,6 +27,12 @@ float64 rate_hz
 uint32 rbf_kernels
 # Common RBF variance sigma^2 (dimensionless, in CPG-output units squared; paper: 0.04).
 float64 rbf_variance
+# How motor-neuron outputs become joint targets: "clamp" (the paper: initial pose + output,
+# clamped to the joint range; "" means the same) or "tanh" (squashed smoothly into the
+# range within max_excursion_rad of the initial pose).
+string output_map
+# For "tanh": the largest offset from the initial pose a target can reach, in radians.
+float64 max_excursion_rad
 # Weight-group names in the order their weights appear in `weights`
 # (e.g. ["all"], ["front", "middle", "hind"], ["L1", "L2", "L3", "R1", "R2", "R3"]).
 string[] groups

@@ -64,6 +64,10 @@ pub mod msg {
             pub rbf_kernels: u32,
             /// Common RBF variance sigma^2 (CPG-output units squared; paper 0.04).
             pub rbf_variance: f64,
+            /// Output map: `clamp` (the paper; `""` means the same) or `tanh`.
+            pub output_map: String,
+            /// For `tanh`: the largest offset from the initial pose a target reaches, in rad.
+            pub max_excursion_rad: f64,
             /// Weight-group names in weight order (`["all"]`, `["front","middle","hind"]`,
             /// one per leg for direct encoding).
             pub groups: Vec<String>,
@@ -324,6 +328,10 @@ pub mod srv {
             pub slippage: f64,
             /// Fraction of the episode the body touched the ground (0..1).
             pub body_contact: f64,
+            /// Fraction of joint-ticks with the target at a limit (0..1).
+            pub at_limit: f64,
+            /// Mean |roll| + |pitch|, in rad (pi for a failed episode).
+            pub attitude: f64,
             /// Cost of transport P / (m g v), dimensionless; NaN when the robot did not move forward.
             pub cost_of_transport: f64,
             /// Mean mechanical power, in W.
@@ -336,6 +344,8 @@ pub mod srv {
             pub wall_time_s: f64,
             /// Why the episode ended (`completed`, `flipped`, `non_finite`, or `error`).
             pub termination: String,
+            /// The gait report (JSON of `cpg_rbf::GaitReport`), empty on failure.
+            pub gait_report_json: String,
         }
     }
 

@@ -24,3 +24,8 @@ servo:
 collision_max_dist_m: 0.03
 # Physics steps per 60-Hz control tick that a simulator should use: dt 1/60 s walks the reference tripod within 5 % of dt 1/240 s (README benchmark).
 physics_substeps: 1
+# Projected Gauss-Seidel sweeps per step (contacts, friction and servos solved together):
+# with rapier's 2 the hexapods' joint power, and so their cost of transport, came out 19-34 %
+# above its converged value (distance within 4-12 %); 8 sweeps bring it within 3-7 % of the
+# dt-1/480-s, 16-sweep result for ~5 % more time per step (legged_sim BENCHMARK.md).
+physics_pgs_iterations: 8

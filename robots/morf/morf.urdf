@@ -3,10 +3,21 @@
 MORF (Modular Robot Framework, SDU), compact hexapod configuration, written for this project.
 Z up, x forward, y left (REP-103). Legs L1 L2 L3 (left front, middle, hind), R1 R2 R3.
 
-Published (public MORF inverse-kinematics project, see shared/notes/paper-and-robots.md):
+Published (a public inverse-kinematics project for MORF, and the authors' controller code):
   body-to-coxa offset 0.0170 m, coxa 0.0398 m, femur 0.0701 m, tibia 0.1154 m.
-  Simulation joint limits (authors): TC front -110..22 deg (mirrored), middle -22..22 deg,
-  hind mirrored front; CF -60..130 deg; FT -175..0 deg.
+  Joint ranges: the REAL robot's joint limiter, which this URDF's <limit>s are (simulation,
+  controller clamp and both bridges read them from here): TC front -110..22 deg (22 deg
+  backward, 110 forward; mirrored left/right), middle -22..22 deg, hind the fore-aft mirror of
+  the front (its range is not published); CF -5..130 deg; FT -80..0 deg in the authors'
+  convention. (Their simulation allowed CF -60..130 and FT -175..0, more than the robot can.)
+  FT zero convention: the authors' FT 0 is the tibia perpendicular to the femur (the servo's
+  centre position on MORF's right-angle tibia bracket), negative folding it towards the
+  femur. In this URDF FT 0 is a straight leg, so the authors' -80..0 deg is -170..-90 deg
+  here. Why: the published -80..0 deg cannot hold a standing hexapod in a straight-leg
+  convention (it would stand on tibiae pointing outward or up), while in the perpendicular
+  convention the standing pose (tibia 100 deg below the femur, FT -100 deg here) is 10 deg
+  inside. Confirm on the robot with the calibration (hardware.yaml) before the first run.
+  The standing pose (robots/morf/robot.yaml) is FT -120 deg here, 30 deg inside.
   Servos: Dynamixel XM430-class, 4.1 N m stall torque, 4.8 rad/s no-load speed (effort, velocity).
 Chosen (not published):
   body box 0.26 x 0.12 x 0.05 m, 1.9 kg (frame, battery, computer, IMU, the six TC servos);
@@ -54,7 +65,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="l1_coxa"/>
     <child link="l1_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.04719755" upper="2.26892803" effort="4.1" velocity="4.8"/>
+    <limit lower="-0.0872664626" upper="2.26892803" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="l1_femur">
     <inertial>
@@ -72,7 +83,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="l1_femur"/>
     <child link="l1_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.05432619" upper="0" effort="4.1" velocity="4.8"/>
+    <limit lower="-2.96705973" upper="-1.57079633" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="l1_tibia">
     <inertial>
@@ -124,7 +135,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="l2_coxa"/>
     <child link="l2_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.04719755" upper="2.26892803" effort="4.1" velocity="4.8"/>
+    <limit lower="-0.0872664626" upper="2.26892803" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="l2_femur">
     <inertial>
@@ -142,7 +153,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="l2_femur"/>
     <child link="l2_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.05432619" upper="0" effort="4.1" velocity="4.8"/>
+    <limit lower="-2.96705973" upper="-1.57079633" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="l2_tibia">
     <inertial>
@@ -194,7 +205,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="l3_coxa"/>
     <child link="l3_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.04719755" upper="2.26892803" effort="4.1" velocity="4.8"/>
+    <limit lower="-0.0872664626" upper="2.26892803" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="l3_femur">
     <inertial>
@@ -212,7 +223,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="l3_femur"/>
     <child link="l3_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.05432619" upper="0" effort="4.1" velocity="4.8"/>
+    <limit lower="-2.96705973" upper="-1.57079633" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="l3_tibia">
     <inertial>
@@ -264,7 +275,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="r1_coxa"/>
     <child link="r1_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.04719755" upper="2.26892803" effort="4.1" velocity="4.8"/>
+    <limit lower="-0.0872664626" upper="2.26892803" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="r1_femur">
     <inertial>
@@ -282,7 +293,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="r1_femur"/>
     <child link="r1_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.05432619" upper="0" effort="4.1" velocity="4.8"/>
+    <limit lower="-2.96705973" upper="-1.57079633" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="r1_tibia">
     <inertial>
@@ -334,7 +345,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="r2_coxa"/>
     <child link="r2_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.04719755" upper="2.26892803" effort="4.1" velocity="4.8"/>
+    <limit lower="-0.0872664626" upper="2.26892803" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="r2_femur">
     <inertial>
@@ -352,7 +363,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="r2_femur"/>
     <child link="r2_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.05432619" upper="0" effort="4.1" velocity="4.8"/>
+    <limit lower="-2.96705973" upper="-1.57079633" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="r2_tibia">
     <inertial>
@@ -404,7 +415,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="r3_coxa"/>
     <child link="r3_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.04719755" upper="2.26892803" effort="4.1" velocity="4.8"/>
+    <limit lower="-0.0872664626" upper="2.26892803" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="r3_femur">
     <inertial>
@@ -422,7 +433,7 @@ Conventions: each leg frame has x pointing away from the body. TC about +z (posi
     <parent link="r3_femur"/>
     <child link="r3_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.05432619" upper="0" effort="4.1" velocity="4.8"/>
+    <limit lower="-2.96705973" upper="-1.57079633" effort="4.1" velocity="4.8"/>
   </joint>
   <link name="r3_tibia">
     <inertial>

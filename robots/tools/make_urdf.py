@@ -8,7 +8,7 @@ The URDFs are checked in; run this only after changing a number here:
 Every inertia is computed from the link's geometry and mass (solid box, solid cylinder for a
 capsule segment, solid sphere), so it is positive definite and satisfies the triangle
 inequality by construction (robot_model's tests check every URDF shipped). Numbers that are
-published (see ../../../shared/notes/paper-and-robots.md) are marked "published"; the others
+published (the paper, the authors' code, Unitree's Laikago description) are marked "published"; the others
 are our choice and marked "chosen". Every link's frame, joint axis and sign convention is
 described in the XML comment at the top of each file.
 
@@ -161,10 +161,21 @@ MORF_HEADER = """
 MORF (Modular Robot Framework, SDU), compact hexapod configuration, written for this project.
 Z up, x forward, y left (REP-103). Legs L1 L2 L3 (left front, middle, hind), R1 R2 R3.
 
-Published (public MORF inverse-kinematics project, see shared/notes/paper-and-robots.md):
+Published (a public inverse-kinematics project for MORF, and the authors' controller code):
   body-to-coxa offset 0.0170 m, coxa 0.0398 m, femur 0.0701 m, tibia 0.1154 m.
-  Simulation joint limits (authors): TC front -110..22 deg (mirrored), middle -22..22 deg,
-  hind mirrored front; CF -60..130 deg; FT -175..0 deg.
+  Joint ranges: the REAL robot's joint limiter, which this URDF's <limit>s are (simulation,
+  controller clamp and both bridges read them from here): TC front -110..22 deg (22 deg
+  backward, 110 forward; mirrored left/right), middle -22..22 deg, hind the fore-aft mirror of
+  the front (its range is not published); CF -5..130 deg; FT -80..0 deg in the authors'
+  convention. (Their simulation allowed CF -60..130 and FT -175..0, more than the robot can.)
+  FT zero convention: the authors' FT 0 is the tibia perpendicular to the femur (the servo's
+  centre position on MORF's right-angle tibia bracket), negative folding it towards the
+  femur. In this URDF FT 0 is a straight leg, so the authors' -80..0 deg is -170..-90 deg
+  here. Why: the published -80..0 deg cannot hold a standing hexapod in a straight-leg
+  convention (it would stand on tibiae pointing outward or up), while in the perpendicular
+  convention the standing pose (tibia 100 deg below the femur, FT -100 deg here) is 10 deg
+  inside. Confirm on the robot with the calibration (hardware.yaml) before the first run.
+  The standing pose (robots/morf/robot.yaml) is FT -120 deg here, 30 deg inside.
   Servos: Dynamixel XM430-class, 4.1 N m stall torque, 4.8 rad/s no-load speed (effort, velocity).
 Chosen (not published):
   body box 0.26 x 0.12 x 0.05 m, 1.9 kg (frame, battery, computer, IMU, the six TC servos);
@@ -189,8 +200,10 @@ def morf():
     u = Urdf("morf", MORF_HEADER)
     body = (0.26, 0.12, 0.05)
     u.link("base_link", 1.9, (0, 0, 0), box_inertia(1.9, *body), [((0, 0, 0), (0, 0, 0), boxg(*body))])
-    cf = (D(-60), D(130))
-    ft = (D(-175), D(0))
+    # The real limiter (see MORF_HEADER): CF -5..130 deg, FT -80..0 deg in the authors'
+    # perpendicular-tibia convention = -170..-90 deg in this URDF's straight-leg convention.
+    cf = (D(-5), D(130))
+    ft = (D(-170), D(-90))
     tc = {"1": (D(22), D(110)), "2": (D(22), D(22)), "3": (D(110), D(22))}  # (backward, forward)
     xs = {"1": 0.11, "2": 0.0, "3": -0.11}
     for side, s, sy in (("left", "L", 1), ("right", "R", -1)):
@@ -198,7 +211,7 @@ def morf():
             insect_leg(u, f"{s}{k}", side, (xs[k], sy * 0.077, 0), seg, {"tc": tc[k], "cf": cf, "ft": ft}, 4.1, 4.8)
     u.write(os.path.join(ROBOTS, "morf", "morf.urdf"))
     for k, tcf in (("1", D(20)), ("2", 0.0), ("3", D(-20))):
-        x, y, z = insect_foot(seg, (xs[k], 0.077, 0), (tcf, D(20), D(-100)), "left")
+        x, y, z = insect_foot(seg, (xs[k], 0.077, 0), (tcf, D(30), D(-120)), "left")
         print(f"  morf leg {k}: foot at x {x:.4f} y {y:.4f} z {z:.4f} (sole {z - seg['foot'][0]:.4f})")
 
 

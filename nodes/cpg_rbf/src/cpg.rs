@@ -10,6 +10,7 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CoreError;
+use crate::output::OutputMap;
 
 /// Start state of the authors' implementation.
 pub const START_STATE: [f64; 2] = [0.2012, 0.0];
@@ -28,6 +29,9 @@ pub struct NetworkSettings {
     pub rbf_kernels: usize,
     /// sigma^2 of the kernels (paper: 0.04).
     pub rbf_variance: f64,
+    /// How motor-neuron outputs become joint targets (missing: the paper's clamp).
+    #[serde(default)]
+    pub output: OutputMap,
 }
 
 impl Default for NetworkSettings {
@@ -38,6 +42,7 @@ impl Default for NetworkSettings {
             rate_hz: 60.0,
             rbf_kernels: 20,
             rbf_variance: 0.04,
+            output: OutputMap::Clamp,
         }
     }
 }
@@ -91,7 +96,7 @@ impl NetworkSettings {
                 ),
             ));
         }
-        Ok(())
+        self.output.validate()
     }
 }
 

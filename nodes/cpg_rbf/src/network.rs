@@ -2,8 +2,9 @@
 //!
 //! Motor neuron j of leg l outputs `M = sum_h w[g(l), j, h] R_h(o_l)`, a joint-angle offset
 //! (rad) from the initial static pose; left legs multiply it by the robot's mirror sign for
-//! the joint role; the target is clamped to the joint limits. Broken legs are held at their
-//! broken pose.
+//! the joint role; the policy's [`OutputMap`](crate::output::OutputMap) turns the offset into
+//! a target inside the joint range (the paper's clamp, or a smooth bounded map). Broken legs
+//! are held at their broken pose.
 //!
 //! Leg phase relations: leg l reads the CPG outputs rotated by `2 pi phase_offset(l)`,
 //! which is where the CPG was `phase_offset` periods ago. For the half-period offsets of
@@ -17,6 +18,7 @@ use std::f64::consts::PI;
 use crate::cpg::{LimitCycle, So2Cpg};
 use crate::encoding::{Controller, WeightLayout};
 use crate::error::CoreError;
+use crate::output::JointReach;
 use crate::policy::Policy;
 use crate::rbf::RbfLayer;
 use crate::robot::{RobotSpec, Side};
@@ -41,11 +43,9 @@ pub struct LocomotionNetwork {
     cycle: LimitCycle,
     rbf: RbfLayer,
     legs: Vec<LegDrive>,
-    /// Per joint: initial pose (rad), mirror sign, limits (rad).
-    initial_rad: Vec<f64>,
+    /// Per joint: mirror sign, and pose and reach under the policy's output map (rad).
     sign: Vec<f64>,
-    lower_rad: Vec<f64>,
-    upper_rad: Vec<f64>,
+    reach: Vec<JointReach>,
     /// Scratch: kernel activations of one leg.
     activations: Vec<f64>,
     /// Last motor-neuron outputs (rad, before mirror sign, pose and clamp).
@@ -72,10 +72,8 @@ impl LocomotionNetwork {
             cycle,
             rbf,
             legs: Vec::new(),
-            initial_rad: Vec::new(),
             sign: Vec::new(),
-            lower_rad: Vec::new(),
-            upper_rad: Vec::new(),
+            reach: Vec::new(),
             activations: vec![0.0; s.rbf_kernels],
             motor_rad: vec![0.0; spec.num_joints()],
             ticks: 0,
@@ -88,10 +86,9 @@ impl LocomotionNetwork {
     fn wire(&mut self) {
         let mut first_joint = 0;
         self.legs.clear();
-        self.initial_rad.clear();
         self.sign.clear();
-        self.lower_rad.clear();
-        self.upper_rad.clear();
+        self.reach.clear();
+        let map = self.policy.network.output;
         for (l, leg) in self.spec.legs.iter().enumerate() {
             let angle = 2.0 * PI * leg.phase_offset;
             self.legs.push(LegDrive {
@@ -102,13 +99,13 @@ impl LocomotionNetwork {
             });
             for (r, joint) in leg.joints.iter().enumerate() {
                 let held = leg.broken_pose_rad.as_ref().map(|p| p[r]);
-                self.initial_rad.push(held.unwrap_or(joint.initial_rad));
+                let pose = held.unwrap_or(joint.initial_rad);
                 self.sign.push(match leg.side {
                     Side::Left => self.spec.left_mirror_signs[r],
                     Side::Right => 1.0,
                 });
-                self.lower_rad.push(joint.lower_rad);
-                self.upper_rad.push(joint.upper_rad);
+                self.reach
+                    .push(map.reach(pose, joint.lower_rad, joint.upper_rad));
             }
             first_joint += leg.joints.len();
         }
@@ -138,7 +135,13 @@ impl LocomotionNetwork {
 
     /// Number of joint targets written by [`step`](Self::step).
     pub fn num_joints(&self) -> usize {
-        self.initial_rad.len()
+        self.reach.len()
+    }
+
+    /// Per joint (joint-vector order): its pose and the targets the policy's output map can
+    /// produce (a broken leg's joints: its held pose).
+    pub fn reach(&self) -> &[JointReach] {
+        &self.reach
     }
 
     /// Control ticks (CPG updates) since construction.
@@ -242,7 +245,7 @@ impl LocomotionNetwork {
             if leg.broken {
                 for j in range {
                     self.motor_rad[j] = 0.0;
-                    targets_rad[j] = self.initial_rad[j];
+                    targets_rad[j] = self.reach[j].pose_rad;
                 }
                 continue;
             }
@@ -268,8 +271,7 @@ impl LocomotionNetwork {
                 }
             }
             for j in range {
-                targets_rad[j] = (self.initial_rad[j] + self.sign[j] * self.motor_rad[j])
-                    .clamp(self.lower_rad[j], self.upper_rad[j]);
+                targets_rad[j] = self.reach[j].target(self.sign[j] * self.motor_rad[j]);
             }
         }
     }
@@ -465,6 +467,38 @@ mod tests {
                 );
             }
             assert_eq!(t[1], 2.2, "CF driven far beyond its limit is clamped");
+        }
+    }
+
+    #[test]
+    fn tanh_output_stays_in_the_reach_for_huge_weights() {
+        use crate::output::OutputMap;
+        let spec = hexapod();
+        let network = NetworkSettings {
+            output: OutputMap::Tanh {
+                max_excursion_rad: 0.4,
+            },
+            ..NetworkSettings::default()
+        };
+        for (k, scale) in [1e-3, 1.0, 1e3, 1e6].into_iter().enumerate() {
+            let mut p = Policy::initial(&spec, Controller::CpgRbf, Encoding::Direct, network);
+            let w: Vec<f64> = (0..p.params().len())
+                .map(|i| scale * if (i * 7 + k) % 3 == 0 { 1.0 } else { -1.0 })
+                .collect();
+            p.set_params(&w).unwrap();
+            let mut net = LocomotionNetwork::new(&spec, &p).unwrap();
+            for t in run(&mut net, 400) {
+                for (j, joint) in spec.joints().enumerate() {
+                    let lo = joint.lower_rad.max(joint.initial_rad - 0.4);
+                    let hi = joint.upper_rad.min(joint.initial_rad + 0.4);
+                    assert!(
+                        t[j] >= lo && t[j] <= hi,
+                        "weights {scale}: {} = {} outside [{lo}, {hi}]",
+                        joint.name,
+                        t[j]
+                    );
+                }
+            }
         }
     }
 

@@ -442,8 +442,22 @@ fn check_params(params: &[f64], expected: usize) -> Result<(), CoreError> {
             reason: format!("{} is not a finite number", params[i]),
         });
     }
+    if let Some(i) = params.iter().position(|v| v.abs() > MAX_ABS_PARAM) {
+        return Err(CoreError::InvalidPolicy {
+            field: format!("weights[{i}]"),
+            reason: format!(
+                "{} is beyond +-{MAX_ABS_PARAM:e} (no joint offset is that large)",
+                params[i]
+            ),
+        });
+    }
     Ok(())
 }
+
+/// The largest magnitude of a policy parameter (rad, or a gain) accepted. Any finite weight
+/// up to it gives finite motor outputs (200 kernels x 1e6 rad), which the output map then
+/// bounds; larger ones (1e300) only hide a broken file behind the clamp.
+pub const MAX_ABS_PARAM: f64 = 1e6;
 
 /// Writes `bytes` to `path` through a synced temporary file and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CoreError> {

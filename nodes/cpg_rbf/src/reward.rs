@@ -2,7 +2,8 @@
 //! [`EpisodeTrace`] that a simulator (or a real robot's estimators) fills in tick by tick.
 //!
 //! ```text
-//! R = w1 distance - (w2 instability + collision + w4 slippage) - w5 body_contact
+//! R = w1 distance - (w2 instability + collision + w4 slippage)
+//!     - w5 body_contact - w6 at_limit - w7 attitude
 //! ```
 //!
 //! * distance: displacement of the body along x (the walking axis, REP-103), m.
@@ -16,8 +17,15 @@
 //! * slippage: fraction of foot-ground contact ticks in which the foot moves horizontally
 //!   faster than a threshold (0.025 m/s, the authors' code); 1 = always slipping.
 //! * body_contact (not in the paper, weight 0 reproduces eq. (5) exactly): fraction of
-//!   ticks in which the body touches the ground. `../shared/notes/learning.md` explains why a
-//!   body-ground penalty is needed for honest gaits.
+//!   ticks in which the body touches the ground. Without it PI^BB learned to throw MORF
+//!   onto its belly and push (body on the ground 33-85 % of ticks, joints slamming between
+//!   their limits), which eq. (5) pays for as distance.
+//! * at_limit (not in the paper, weight 0 by default): fraction of joint-ticks whose target
+//!   is at a limit of what the network can command (saturated output map or clamped
+//!   joint): pays for keeping joints off their limits (no bang-bang gaits).
+//! * attitude (not in the paper, weight 0 by default): mean of |roll| + |pitch| over the
+//!   ticks, rad. The paper's instability takes |mean roll| and |mean pitch|, which are zero
+//!   for a body that rocks from side to side symmetrically.
 //! * cost of transport: `P / (m g v)`, `P` the mean of `sum_j |tau_j omega_j|` (W), m the
 //!   robot mass (kg), g = 9.82 m/s^2 (paper), v the mean forward velocity (m/s).
 
@@ -39,6 +47,10 @@ pub struct RewardSettings {
     pub slippage_weight: f64,
     /// Weight of the body-ground contact fraction (0 = paper).
     pub body_contact_weight: f64,
+    /// Weight of the fraction of joint-ticks at a limit (0 = paper).
+    pub limit_weight: f64,
+    /// Weight of the mean |roll| + |pitch| (per rad; 0 = paper).
+    pub attitude_weight: f64,
     /// Instability is capped at this value (paper: 1.5).
     pub instability_threshold: f64,
     /// The collision term is capped at this value (paper: 1).
@@ -59,6 +71,8 @@ impl Default for RewardSettings {
             collision_exponent: 20.0,
             slippage_weight: 1.0,
             body_contact_weight: 0.0,
+            limit_weight: 0.0,
+            attitude_weight: 0.0,
             instability_threshold: 1.5,
             collision_threshold: 1.0,
             collision_max_dist_m: 0.02,
@@ -70,12 +84,14 @@ impl Default for RewardSettings {
 
 impl RewardSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
-        let checks: [(&str, f64, bool); 10] = [
+        let checks: [(&str, f64, bool); 12] = [
             ("distance_weight", self.distance_weight, true),
             ("instability_weight", self.instability_weight, true),
             ("collision_exponent", self.collision_exponent, true),
             ("slippage_weight", self.slippage_weight, true),
             ("body_contact_weight", self.body_contact_weight, true),
+            ("limit_weight", self.limit_weight, true),
+            ("attitude_weight", self.attitude_weight, true),
             ("instability_threshold", self.instability_threshold, false),
             ("collision_threshold", self.collision_threshold, false),
             ("collision_max_dist_m", self.collision_max_dist_m, false),
@@ -121,6 +137,11 @@ pub struct TickRecord<'a> {
     pub joint_velocity_rad_s: &'a [f64],
     /// The body (not a foot or leg) touches the ground.
     pub body_ground_contact: bool,
+    /// Per joint: the target is at a limit of what the controller can command
+    /// ([`JointReach::at_limit`](crate::output::JointReach::at_limit)).
+    pub joint_at_limit: &'a [bool],
+    /// Per joint: the servo's speed limit cut the target during the tick.
+    pub joint_rate_limited: &'a [bool],
 }
 
 /// The record of an episode that the reward needs. Per-tick values are stored flat and
@@ -146,6 +167,12 @@ pub struct EpisodeTrace {
     pub power_w: Vec<f64>,
     /// Per tick: body touches the ground.
     pub body_ground_contact: Vec<bool>,
+    /// Per joint: counted in the joint measures (false for a broken leg's held joints).
+    pub joint_counted: Vec<bool>,
+    /// Per tick x joint: target at a limit.
+    pub joint_at_limit: Vec<bool>,
+    /// Per tick x joint: target cut by the speed limit.
+    pub joint_rate_limited: Vec<bool>,
 }
 
 impl EpisodeTrace {
@@ -161,7 +188,19 @@ impl EpisodeTrace {
             min_leg_distance_m: Vec::with_capacity(capacity_ticks),
             power_w: Vec::with_capacity(capacity_ticks),
             body_ground_contact: Vec::with_capacity(capacity_ticks),
+            joint_counted: Vec::new(),
+            joint_at_limit: Vec::new(),
+            joint_rate_limited: Vec::new(),
         }
+    }
+
+    /// Declares the joints (which ones count in the joint measures) and reserves their
+    /// per-tick flags; call before the first [`push`](Self::push).
+    pub fn set_joints(&mut self, counted: &[bool]) {
+        self.joint_counted = counted.to_vec();
+        let cap = self.body_position_m.capacity() * counted.len();
+        self.joint_at_limit.reserve(cap);
+        self.joint_rate_limited.reserve(cap);
     }
 
     /// Forgets the recorded ticks, keeping the buffers (reuse between episodes).
@@ -173,6 +212,8 @@ impl EpisodeTrace {
         self.min_leg_distance_m.clear();
         self.power_w.clear();
         self.body_ground_contact.clear();
+        self.joint_at_limit.clear();
+        self.joint_rate_limited.clear();
     }
 
     pub fn num_ticks(&self) -> usize {
@@ -184,6 +225,8 @@ impl EpisodeTrace {
         debug_assert_eq!(tick.foot_in_contact.len(), self.num_feet);
         debug_assert_eq!(tick.foot_velocity_m_s.len(), self.num_feet);
         debug_assert_eq!(tick.joint_torque_nm.len(), tick.joint_velocity_rad_s.len());
+        debug_assert_eq!(tick.joint_at_limit.len(), self.joint_counted.len());
+        debug_assert_eq!(tick.joint_rate_limited.len(), self.joint_counted.len());
         self.body_position_m.push(tick.body_position_m);
         self.body_rpy_rad.push(tick.body_rpy_rad);
         self.foot_in_contact.extend_from_slice(tick.foot_in_contact);
@@ -198,6 +241,9 @@ impl EpisodeTrace {
                 .sum(),
         );
         self.body_ground_contact.push(tick.body_ground_contact);
+        self.joint_at_limit.extend_from_slice(tick.joint_at_limit);
+        self.joint_rate_limited
+            .extend_from_slice(tick.joint_rate_limited);
     }
 }
 
@@ -231,6 +277,12 @@ pub struct EpisodeScore {
     pub collision: f64,
     pub slippage: f64,
     pub body_contact: f64,
+    /// Fraction of (counted) joint-ticks with the target at a limit.
+    #[serde(default)]
+    pub at_limit: f64,
+    /// Mean |roll| + |pitch| over the episode, rad (pi for a failed episode).
+    #[serde(default)]
+    pub attitude: f64,
     /// P / (m g v); `None` when the robot did not move forward (v <= 1 mm/s).
     pub cost_of_transport: Option<f64>,
     /// Mean mechanical power, W.
@@ -311,25 +363,56 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
             .iter()
             .map(|&c| f64::from(u8::from(c))),
     );
+    let nj = trace.joint_counted.len();
+    let counted = trace.joint_counted.iter().filter(|&&c| c).count();
+    let at_limit = if n == 0 || counted == 0 {
+        0.0
+    } else {
+        trace
+            .joint_at_limit
+            .iter()
+            .enumerate()
+            .filter(|&(i, &f)| f && trace.joint_counted[i % nj])
+            .count() as f64
+            / (n * counted) as f64
+    };
+    let attitude = finite_or_zero(mean(
+        trace.body_rpy_rad.iter().map(|r| r[0].abs() + r[1].abs()),
+    ));
     let mean_power_w = finite_or_zero(mean(trace.power_w.iter().copied()));
     let cost_of_transport = (velocity_m_s > 1e-3)
         .then(|| mean_power_w / (trace.mass_kg * s.gravity_m_s2 * velocity_m_s));
 
     let failed = termination.is_failure();
-    let (instability, collision, slippage, body_contact, credited_distance) = if failed {
-        (
-            s.instability_threshold,
-            s.collision_threshold,
-            1.0,
-            1.0,
-            distance_m.min(0.0),
-        )
-    } else {
-        (instability, collision, slippage, body_contact, distance_m)
-    };
+    // A failed episode's attitude is pi, more than any completed one can have (each of
+    // |roll| and |pitch| stays below the flip limit, < pi/2).
+    let (instability, collision, slippage, body_contact, at_limit, attitude, credited_distance) =
+        if failed {
+            (
+                s.instability_threshold,
+                s.collision_threshold,
+                1.0,
+                1.0,
+                1.0,
+                std::f64::consts::PI,
+                distance_m.min(0.0),
+            )
+        } else {
+            (
+                instability,
+                collision,
+                slippage,
+                body_contact,
+                at_limit,
+                attitude,
+                distance_m,
+            )
+        };
     let return_value = s.distance_weight * credited_distance
         - (s.instability_weight * instability + collision + s.slippage_weight * slippage)
-        - s.body_contact_weight * body_contact;
+        - s.body_contact_weight * body_contact
+        - s.limit_weight * at_limit
+        - s.attitude_weight * attitude;
 
     EpisodeScore {
         distance_m,
@@ -338,6 +421,8 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
         collision,
         slippage,
         body_contact,
+        at_limit,
+        attitude,
         cost_of_transport,
         mean_power_w,
         return_value,
@@ -418,6 +503,8 @@ mod tests {
                 joint_torque_nm: &[1.0, -2.0],
                 joint_velocity_rad_s: &[0.5, 0.5],
                 body_ground_contact: false,
+                joint_at_limit: &[],
+                joint_rate_limited: &[],
             });
         }
         t
@@ -477,6 +564,8 @@ mod tests {
                 joint_torque_nm: &[],
                 joint_velocity_rad_s: &[],
                 body_ground_contact: true,
+                joint_at_limit: &[],
+                joint_rate_limited: &[],
             });
         }
         let sc = score(&t, &s, Termination::Completed);
@@ -487,6 +576,39 @@ mod tests {
             r[2] = 3.0;
         }
         assert_eq!(score(&t, &s, Termination::Completed).instability, 1.5);
+    }
+
+    #[test]
+    fn limit_and_attitude_terms_count_what_they_say() {
+        let s = RewardSettings {
+            limit_weight: 2.0,
+            attitude_weight: 3.0,
+            ..RewardSettings::default()
+        };
+        let mut t = EpisodeTrace::new(0, TICK_S, 1.0, 4);
+        // joint 1 is a held (broken) joint: its flags do not count.
+        t.set_joints(&[true, false]);
+        for i in 0..4 {
+            t.push(&TickRecord {
+                body_position_m: [0.0, 0.0, 0.1],
+                body_rpy_rad: [if i % 2 == 0 { 0.2 } else { -0.2 }, 0.1, 0.0],
+                foot_in_contact: &[],
+                foot_velocity_m_s: &[],
+                min_leg_distance_m: 1.0,
+                joint_torque_nm: &[],
+                joint_velocity_rad_s: &[],
+                body_ground_contact: false,
+                joint_at_limit: &[i == 0, true],
+                joint_rate_limited: &[false, false],
+            });
+        }
+        let sc = score(&t, &s, Termination::Completed);
+        assert_eq!(sc.at_limit, 0.25);
+        assert!((sc.attitude - 0.3).abs() < 1e-12, "{}", sc.attitude);
+        // |mean roll| is 0: the paper's instability does not see the rocking.
+        assert!((sc.instability - 0.1).abs() < 1e-12, "{}", sc.instability);
+        let expected = -(sc.instability + sc.collision + sc.slippage) - 2.0 * 0.25 - 3.0 * 0.3;
+        assert!((sc.return_value - expected).abs() < 1e-12);
     }
 
     #[test]

@@ -4,10 +4,12 @@
 //! cpg-rbf robots                                   # the robot folders found
 //! cpg-rbf trajectories --robot morf                # a fresh random policy's trajectories
 //! cpg-rbf trajectories --policy policies/morf_indirect.yaml --periods 2
+//! cpg-rbf sim2sim --robustness                     # every shipped policy in rapier and MuJoCo
 //! ```
 
 mod episode;
 mod figures;
+mod sim2sim;
 mod trajectories;
 
 use std::path::PathBuf;
@@ -105,6 +107,28 @@ enum Command {
         /// Only these experiments (default: all).
         #[arg(long)]
         experiment: Vec<String>,
+    },
+    /// Is each policy a real gait, and the same one in MuJoCo? Runs every policy for
+    /// `--seeds` episodes in rapier and, with the same joint targets, in MuJoCo on the same
+    /// URDF and servo model; prints distances, their ratio and the "real gait" verdicts
+    /// (needs a Python with `mujoco`: $CPG_RBF_SIM_PYTHON or .venv-sim, see
+    /// tests/python/sim_requirements.txt; without one only rapier runs).
+    Sim2sim {
+        /// Policy files (default: every config/policies/*.yaml).
+        policies: Vec<PathBuf>,
+        /// Episodes (seeds 0..N) per policy and engine.
+        #[arg(long, default_value_t = 5)]
+        seeds: u64,
+        /// Also the verdict in rapier with the physics step halved, contact stiffness x2,
+        /// friction 0.6 and 1.2, link masses -10 % and +10 %.
+        #[arg(long)]
+        robustness: bool,
+        /// Run rapier only, even if MuJoCo is available.
+        #[arg(long)]
+        no_mujoco: bool,
+        /// Write every episode's numbers and gait report as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
     /// Write a policy's joint trajectories, CPG outputs and RBF activations as CSV and plots.
     Trajectories {
@@ -281,6 +305,43 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Sim2sim {
+            policies,
+            seeds,
+            robustness,
+            no_mujoco,
+            json,
+        } => {
+            let policies = if policies.is_empty() {
+                shipped_policies()?
+            } else {
+                policies
+            };
+            let python = if no_mujoco {
+                None
+            } else {
+                let p = legged_sim::mujoco::python();
+                if p.is_none() {
+                    eprintln!(
+                        "sim2sim: no Python with mujoco and numpy ({} or .venv-sim, see tests/python/sim_requirements.txt): rapier only",
+                        legged_sim::mujoco::PYTHON_ENV
+                    );
+                }
+                p
+            };
+            eprintln!("{}", sim2sim::header(robustness));
+            let reports = sim2sim::run(&policies, seeds, robustness, python.as_deref())?;
+            println!("{}", sim2sim::header(robustness));
+            for r in &reports {
+                println!("{}", sim2sim::line(r));
+            }
+            if let Some(path) = json {
+                std::fs::write(&path, serde_json::to_string_pretty(&reports)?)
+                    .with_context(|| format!("writing {}", path.display()))?;
+                eprintln!("  wrote {}", path.display());
+            }
+            Ok(())
+        }
         Command::Figures { runs, out, fig8 } => {
             for f in figures::write_all(&runs, &out, &fig8)? {
                 println!("  wrote {}", f.display());
@@ -339,4 +400,16 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// Every policy file in the workspace's config/policies, sorted.
+fn shipped_policies() -> Result<Vec<PathBuf>> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/policies");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+        .collect();
+    v.sort();
+    Ok(v)
 }

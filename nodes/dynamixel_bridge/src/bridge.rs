@@ -310,9 +310,12 @@ impl Bridge {
         })
     }
 
-    /// Reads, validates (against the robot's joints) and builds.
-    pub fn from_file(path: &Path, expected_joints: Option<&[&str]>) -> Result<Self, BridgeError> {
-        let config = HardwareConfig::load(path, expected_joints)?;
+    /// Reads, validates (against the robot's joints and ranges) and builds.
+    pub fn from_file(
+        path: &Path,
+        robot: Option<&[crate::config::RobotJoint<'_>]>,
+    ) -> Result<Self, BridgeError> {
+        let config = HardwareConfig::load(path, robot)?;
         Self::new(config, path)
     }
 

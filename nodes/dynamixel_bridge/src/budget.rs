@@ -156,7 +156,7 @@ mod tests {
         }
     }
 
-    /// The table of ../shared/notes/dynamixel.md, recomputed.
+    /// The bus cycle times measured on MORF-like buses (1-3 Mbps, 18 servos), recomputed.
     #[test]
     fn reproduces_the_measured_notes_table() {
         let hz = |i| 1.0 / BusBudget::compute(i).cycle_s;

@@ -149,9 +149,38 @@ pub struct JointConfig {
     /// Calibration (ticks): servo reading at the joint's zero minus 2048.
     #[serde(default)]
     pub zero_offset_ticks: i32,
-    /// Joint limits (rad).
-    pub min_rad: f64,
-    pub max_rad: f64,
+    /// Joint limits (rad). Loaded for a robot, they default to the robot's joint range
+    /// (its URDF `<limit>`s, the one home of a joint's range) and may only tighten it;
+    /// give them only for a bus without a robot (e.g. `dxl_bridge_check`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_rad: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_rad: Option<f64>,
+}
+
+/// A joint of the robot the servos drive, with its range (rad), as the robot folder
+/// declares it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotJoint<'a> {
+    pub name: &'a str,
+    pub lower_rad: f64,
+    pub upper_rad: f64,
+}
+
+impl RobotJoint<'_> {
+    /// Every joint of a robot folder, with the range its URDF (tightened by robot.yaml)
+    /// declares.
+    pub fn of(model: &robot_model::RobotModel) -> Vec<RobotJoint<'_>> {
+        model
+            .spec
+            .joints()
+            .map(|j| RobotJoint {
+                name: &j.name,
+                lower_rad: j.lower_rad,
+                upper_rad: j.upper_rad,
+            })
+            .collect()
+    }
 }
 
 fn default_model() -> ServoModel {
@@ -233,30 +262,70 @@ pub struct JointMap {
 }
 
 impl HardwareConfig {
-    /// Reads and validates `path`. `expected_joints` are the robot's joints (from its URDF
-    /// or robot.yaml): every configured joint must be one of them and each of them must have
-    /// a servo. `None` skips that check.
-    pub fn load(path: &Path, expected_joints: Option<&[&str]>) -> Result<Self, BridgeError> {
+    /// Reads and validates `path`. `robot` are the robot's joints with their ranges (from
+    /// its robot folder): every configured joint must be one of them, each of them must
+    /// have a servo, and a joint's limits are the robot's range unless the file tightens
+    /// it. `None` (a bus without a robot) skips that and needs the limits in the file.
+    pub fn load(path: &Path, robot: Option<&[RobotJoint<'_>]>) -> Result<Self, BridgeError> {
         let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_yaml_str(&text, path, expected_joints)
+        Self::from_yaml_str(&text, path, robot)
     }
 
     /// Parses and validates YAML text; `path` is only used in error messages.
     pub fn from_yaml_str(
         text: &str,
         path: &Path,
-        expected_joints: Option<&[&str]>,
+        robot: Option<&[RobotJoint<'_>]>,
     ) -> Result<Self, BridgeError> {
-        let config: Self = serde_yaml::from_str(text).map_err(|source| BridgeError::Parse {
+        let mut config: Self = serde_yaml::from_str(text).map_err(|source| BridgeError::Parse {
             path: path.to_path_buf(),
             line: source.location().map(|l| l.line()),
             source,
         })?;
-        config.validate(path, expected_joints)?;
+        if let Some(robot) = robot {
+            config.take_robot_ranges(path, robot)?;
+        }
+        let names: Option<Vec<&str>> = robot.map(|r| r.iter().map(|j| j.name).collect());
+        config.validate(path, names.as_deref())?;
         Ok(config)
+    }
+
+    /// Fills each joint's missing limits from the robot's range and refuses limits that
+    /// would widen it.
+    fn take_robot_ranges(
+        &mut self,
+        path: &Path,
+        robot: &[RobotJoint<'_>],
+    ) -> Result<(), BridgeError> {
+        for (i, j) in self.joints.iter_mut().enumerate() {
+            let Some(r) = robot.iter().find(|r| r.name == j.name) else {
+                continue; // validate() names the unknown joint
+            };
+            for (field, given, robot_limit, widens) in [
+                ("min_rad", &mut j.min_rad, r.lower_rad, true),
+                ("max_rad", &mut j.max_rad, r.upper_rad, false),
+            ] {
+                match *given {
+                    None => *given = Some(robot_limit),
+                    Some(v) if (widens && v < robot_limit) || (!widens && v > robot_limit) => {
+                        return Err(BridgeError::InvalidConfig {
+                            path: path.to_path_buf(),
+                            field: format!("joints[{i}] ({}).{field}", j.name),
+                            reason: format!(
+                                "{v} rad widens the robot's range [{}, {}] rad (its URDF limits); \
+                                 leave it out to use the robot's range",
+                                r.lower_rad, r.upper_rad
+                            ),
+                        });
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The bus budget for this configuration.
@@ -319,8 +388,8 @@ impl HardwareConfig {
                     model: self.servo_model,
                     direction: j.direction,
                     zero_offset_ticks: j.zero_offset_ticks,
-                    min_rad: j.min_rad,
-                    max_rad: j.max_rad,
+                    min_rad: j.min_rad.unwrap_or(f64::NAN),
+                    max_rad: j.max_rad.unwrap_or(f64::NAN),
                 },
             })
             .collect()
@@ -454,23 +523,28 @@ impl HardwareConfig {
                     ),
                 ));
             }
-            if !(j.min_rad.is_finite() && j.max_rad.is_finite() && j.min_rad < j.max_rad) {
+            let (Some(min_rad), Some(max_rad)) = (j.min_rad, j.max_rad) else {
                 return Err(bad(
                     &at("min_rad"),
-                    format!(
-                        "limits [{}, {}] must be finite with min < max",
-                        j.min_rad, j.max_rad
-                    ),
+                    "missing: without a robot (its URDF ranges) both min_rad and max_rad \
+                     must be given"
+                        .into(),
+                ));
+            };
+            if !(min_rad.is_finite() && max_rad.is_finite() && min_rad < max_rad) {
+                return Err(bad(
+                    &at("min_rad"),
+                    format!("limits [{min_rad}, {max_rad}] must be finite with min < max"),
                 ));
             }
             let cal = JointCalibration {
                 model: self.servo_model,
                 direction: j.direction,
                 zero_offset_ticks: j.zero_offset_ticks,
-                min_rad: j.min_rad,
-                max_rad: j.max_rad,
+                min_rad,
+                max_rad,
             };
-            for (field, limit) in [("min_rad", j.min_rad), ("max_rad", j.max_rad)] {
+            for (field, limit) in [("min_rad", min_rad), ("max_rad", max_rad)] {
                 let ticks = cal.rad_to_ticks_f64(limit).round();
                 if ticks < f64::from(range_lo) || ticks > f64::from(range_hi) {
                     return Err(BridgeError::LimitOutsideServoRange {

@@ -28,7 +28,7 @@ pub use bridge::{
     LegFault, LegFaultReason, RecoveryReport, TorqueOffHandle, TorqueOffReport, WatchdogState,
 };
 pub use budget::{BudgetInput, BusBudget};
-pub use config::{HardwareConfig, JointConfig, JointMap};
+pub use config::{HardwareConfig, JointConfig, JointMap, RobotJoint};
 pub use convert::{Direction, JointCalibration};
 pub use error::BridgeError;
 pub use model::{HardwareError, ServoModel};

@@ -1,5 +1,5 @@
 //! The bridge's use of `dynamixel2` 0.9.1, in one place, working around its known defects
-//! (../shared/notes/dynamixel.md):
+//! (each pinned by a test in `tests/library_pins.rs`):
 //! - `sync_read`/`sync_read_u32` drop per-servo errors: only `sync_read_cb` is used; its
 //!   callback runs once per requested ID, in order, so the k-th call is the k-th ID and
 //!   every ID is accounted for; failed IDs are retried with individual READs.

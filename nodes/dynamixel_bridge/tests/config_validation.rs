@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{MORF_JOINTS, morf_hardware_yaml};
+use common::{MORF_JOINTS, load_for_morf, morf_hardware_yaml, morf_model};
 use dynamixel_bridge::{BridgeError, HardwareConfig};
 
 fn shipped_text() -> String {
@@ -17,13 +17,12 @@ fn load_modified(edit: impl FnOnce(&str) -> String) -> BridgeError {
     let text = edit(&original);
     assert_ne!(text, original, "the edit did not change the file");
     let path = Path::new("robots/morf/hardware-test.yaml");
-    HardwareConfig::from_yaml_str(&text, path, Some(&MORF_JOINTS))
-        .expect_err("the modified file must be refused")
+    load_for_morf(Some(&text), path).expect_err("the modified file must be refused")
 }
 
 #[test]
 fn shipped_morf_hardware_yaml_is_valid_for_morfs_joints() {
-    let c = HardwareConfig::load(&morf_hardware_yaml(), Some(&MORF_JOINTS)).expect("valid");
+    let c = load_for_morf(None, &morf_hardware_yaml()).expect("valid");
     let maps = c.joint_maps();
     assert_eq!(maps.len(), 18);
     let ids: Vec<u8> = maps.iter().map(|m| m.id).collect();
@@ -34,9 +33,20 @@ fn shipped_morf_hardware_yaml_is_valid_for_morfs_joints() {
 }
 
 #[test]
-fn shipped_tc_limits_are_mirrored_left_to_right() {
-    let c = HardwareConfig::load(&morf_hardware_yaml(), Some(&MORF_JOINTS)).expect("valid");
-    let get = |n: &str| c.joints.iter().find(|j| j.name == n).expect(n);
+fn the_servos_get_the_robots_ranges_mirrored_left_to_right() {
+    let c = load_for_morf(None, &morf_hardware_yaml()).expect("valid");
+    let model = morf_model();
+    let maps = c.joint_maps();
+    let get = |n: &str| &maps.iter().find(|j| j.name == n).expect(n).calibration;
+    for joint in model.spec.joints() {
+        let cal = get(&joint.name);
+        assert_eq!(
+            (cal.min_rad, cal.max_rad),
+            (joint.lower_rad, joint.upper_rad),
+            "{}: the servo's limits are the URDF's",
+            joint.name
+        );
+    }
     for k in 1..=3 {
         let l = get(&format!("l{k}_tc"));
         let r = get(&format!("r{k}_tc"));
@@ -52,12 +62,41 @@ fn shipped_tc_limits_are_mirrored_left_to_right() {
 }
 
 #[test]
+fn a_limit_in_hardware_yaml_may_tighten_but_not_widen_the_robots_range() {
+    let tight = shipped_text().replace(
+        "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0",
+        "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, max_rad: 2.0",
+    );
+    let c = load_for_morf(Some(&tight), Path::new("hw.yaml")).expect("tighter is fine");
+    assert_eq!(c.joint_maps()[1].calibration.max_rad, 2.0);
+    let e = load_modified(|t| {
+        t.replace(
+            "name: l1_ft, id: 13, direction: 1, zero_offset_ticks: 0",
+            "name: l1_ft, id: 13, direction: 1, zero_offset_ticks: 0, min_rad: -3.05",
+        )
+    });
+    let msg = e.to_string();
+    assert!(
+        msg.contains("hardware-test.yaml: joints[2] (l1_ft).min_rad: -3.05 rad widens"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn without_a_robot_the_limits_must_be_in_the_file() {
+    let e = HardwareConfig::load(&morf_hardware_yaml(), None).expect_err("no limits");
+    assert!(
+        e.to_string().contains("joints[0] (l1_tc).min_rad: missing"),
+        "{e}"
+    );
+}
+
+#[test]
 fn ids_default_from_the_scheme_when_not_given() {
     let e = shipped_text()
         .replace("id: 11, ", "")
         .replace("id: 63, ", "");
-    let c =
-        HardwareConfig::from_yaml_str(&e, Path::new("x.yaml"), Some(&MORF_JOINTS)).expect("valid");
+    let c = load_for_morf(Some(&e), Path::new("x.yaml")).expect("valid");
     let maps = c.joint_maps();
     assert_eq!((maps[0].id, maps[17].id), (11, 63));
 }
@@ -92,7 +131,7 @@ fn unknown_joint_names_file_and_field() {
 #[test]
 fn missing_robot_joint_is_reported() {
     let path = Path::new("hw.yaml");
-    let c = HardwareConfig::load(&morf_hardware_yaml(), None).expect("valid");
+    let c = load_for_morf(None, &morf_hardware_yaml()).expect("valid");
     let mut expected = MORF_JOINTS.to_vec();
     expected.push("tail");
     let e = c
@@ -107,13 +146,16 @@ fn missing_robot_joint_is_reported() {
 
 #[test]
 fn limit_outside_servo_range_names_file_and_field() {
-    // 3.5 rad from the centre is 2282 ticks past 2048: beyond 4095.
-    let e = load_modified(|t| {
-        t.replace(
-            "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 2.268928",
-            "name: l1_cf, id: 12, direction: 1, zero_offset_ticks: 0, min_rad: -1.047198, max_rad: 3.5",
-        )
-    });
+    // A robot whose l1_cf reaches 3.5 rad: 2282 ticks past 2048, beyond 4095.
+    let model = morf_model();
+    let mut joints = dynamixel_bridge::RobotJoint::of(&model);
+    joints[1].upper_rad = 3.5;
+    let e = HardwareConfig::from_yaml_str(
+        &shipped_text(),
+        Path::new("robots/morf/hardware-test.yaml"),
+        Some(&joints),
+    )
+    .expect_err("refused");
     let msg = e.to_string();
     assert!(
         matches!(e, BridgeError::LimitOutsideServoRange { .. }),
@@ -190,7 +232,7 @@ fn bad_direction_and_watchdog_order_are_refused() {
 #[test]
 fn validation_happens_before_the_port_is_opened() {
     //! A bad config must fail in `new`, with no I/O: the port here does not exist.
-    let mut c = HardwareConfig::load(&morf_hardware_yaml(), None).expect("valid");
+    let mut c = load_for_morf(None, &morf_hardware_yaml()).expect("valid");
     c.port = "/nonexistent/ttyUSB9".into();
     c.control_rate_hz = 10_000.0;
     let e = dynamixel_bridge::Bridge::new(c, Path::new("hw.yaml")).expect_err("refused");

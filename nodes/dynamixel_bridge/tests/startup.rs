@@ -7,7 +7,7 @@ mod common;
 use std::time::Instant;
 
 use common::{morf_bridge, morf_ids, morf_pose};
-use dynamixel_bridge::{BridgeError, BridgeState, HardwareConfig, model::reg};
+use dynamixel_bridge::{BridgeError, BridgeState, model::reg};
 use servo_bus_emulator::protocol::{BROADCAST_ID, instruction};
 use servo_bus_emulator::{Emulator, EmulatorConfig, Event, ServoSpec};
 
@@ -104,9 +104,12 @@ fn position_limits_in_eeprom_are_sorted_for_reversed_servos() {
     let cal = &bridge.joints()[1].calibration;
     assert_eq!(
         cal.ticks_to_rad(lo as i32).round(),
-        config.joints[1].max_rad.round()
+        config.joints[1].max_rad.expect("robot range").round()
     );
-    assert!((cal.ticks_to_rad(hi as i32) - config.joints[1].min_rad).abs() < 0.002);
+    assert!(
+        (cal.ticks_to_rad(hi as i32) - config.joints[1].min_rad.expect("robot range")).abs()
+            < 0.002
+    );
 }
 
 #[test]
@@ -166,7 +169,7 @@ fn wrong_model_and_missing_servos_are_all_reported() {
 
 #[test]
 fn open_failure_is_an_error_not_a_panic() {
-    let mut config = HardwareConfig::load(&common::morf_hardware_yaml(), None).expect("valid");
+    let mut config = common::load_for_morf(None, &common::morf_hardware_yaml()).expect("valid");
     config.port = "/nonexistent/ttyUSB7".into();
     let mut bridge =
         dynamixel_bridge::Bridge::new(config, std::path::Path::new("hw.yaml")).expect("bridge");

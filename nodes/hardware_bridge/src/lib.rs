@@ -23,7 +23,7 @@
 //! | `hardware_config` | `robots/morf/hardware.yaml` | servo configuration; a relative path is looked up from the working directory, then beside the robot folders |
 //! | `port` | `""` | serial port overriding the file's (`/dev/ttyUSB0`); empty = the file's |
 //! | `hold_until_first_command` | true | see above |
-//! | `broken_pose_rad` | `[0.0, 1.308997, -1.0]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's) |
+//! | `broken_pose_rad` | `[0.0, 1.570796, -1.745329]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's) |
 //! | common bridge parameters | | `command_max_age_s`, `diagnostics_period_s`, `drop_warning_period_s` ([`robot_bridge::BridgeSettings`]) |
 //!
 //! Endpoints: `joint_trajectory` (sub), `joint_states` (every cycle; joints not read this
@@ -76,7 +76,7 @@ pub const NODE_NAME: &str = "hardware_bridge";
 pub const DEFAULT_HARDWARE_CONFIG: &str = "robots/morf/hardware.yaml";
 
 /// MORF-D's held pose of its broken leg (robots/morf_d/robot.yaml), role order TC, CF, FT.
-pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.308997, -1.0];
+pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.570796, -1.745329];
 
 /// Everything the node reads from its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -190,9 +190,9 @@ pub fn start(node: RosNode, handle_signals: bool) -> Result<RunningBridge, Bridg
         reason: e.to_string(),
     })?;
     let path = resolve_hardware_config(&config.hardware_config)?;
-    let names = model.spec.joint_names();
+    let joints = dynamixel_bridge::RobotJoint::of(&model);
     let mut hw =
-        HardwareConfig::load(&path, Some(&names)).map_err(|e| BridgeError::BadParameter {
+        HardwareConfig::load(&path, Some(&joints)).map_err(|e| BridgeError::BadParameter {
             name: "hardware_config".into(),
             reason: e.to_string(),
         })?;

@@ -580,8 +580,9 @@ fn regression_robot_yaml_stance_at_ft_minus_100_deg_fits_the_hardware_limits() {
     //! from and hardware_bridge could never stand MORF up.
     let model = robot_model::RobotModel::load_by_name("morf").expect("morf");
     let path = repo().join("robots/morf/hardware.yaml");
-    let bridge = dynamixel_bridge::Bridge::from_file(&path, Some(&model.spec.joint_names()))
-        .expect("config");
+    let bridge =
+        dynamixel_bridge::Bridge::from_file(&path, Some(&dynamixel_bridge::RobotJoint::of(&model)))
+            .expect("config");
     let backend = hardware_bridge::HardwareBackend::new(
         bridge,
         &model,

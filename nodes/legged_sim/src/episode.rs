@@ -4,6 +4,8 @@
 
 use std::time::Instant;
 
+use cpg_rbf::gait::{GaitCriteria, GaitLayout, GaitReport};
+use cpg_rbf::output::{JointReach, OutputMap};
 use cpg_rbf::reward::{EpisodeScore, EpisodeTrace, RewardSettings, Termination, TickRecord, score};
 use rayon::prelude::*;
 use robot_model::RobotModel;
@@ -18,7 +20,21 @@ pub trait Controller {
     fn reset(&mut self, _seed: u64) {}
     /// Writes one target per joint into `targets_rad` (pre-filled with the last targets).
     fn targets(&mut self, sensors: &Sensors, targets_rad: &mut [f64]);
+    /// Per joint: the pose and the targets this controller can command, for the gait
+    /// report's "at a limit". `None`: the joint range around the initial pose.
+    fn reach(&self) -> Option<&[JointReach]> {
+        None
+    }
+    /// The controller's stride period (a CPG period), s, for the gait report's phase
+    /// offsets. `None`: 3.36 s, the paper's CPG at 60 Hz.
+    fn period_s(&self) -> Option<f64> {
+        None
+    }
 }
+
+/// The stride period assumed for a controller that does not say: the paper's CPG (phi =
+/// 0.01 pi) at 60 Hz, 201.7 updates.
+pub const DEFAULT_PERIOD_S: f64 = 201.7 / 60.0;
 
 impl<F: FnMut(&Sensors, &mut [f64])> Controller for F {
     fn targets(&mut self, sensors: &Sensors, targets_rad: &mut [f64]) {
@@ -40,6 +56,8 @@ pub struct EpisodeSettings {
     /// `keep_collision_max_dist` is set.
     pub reward: RewardSettings,
     pub keep_collision_max_dist: bool,
+    /// Thresholds of the gait report's "real gait" verdict.
+    pub gait_criteria: GaitCriteria,
 }
 
 impl Default for EpisodeSettings {
@@ -50,6 +68,7 @@ impl Default for EpisodeSettings {
             flip_tilt_rad: 75f64.to_radians(),
             reward: RewardSettings::default(),
             keep_collision_max_dist: false,
+            gait_criteria: GaitCriteria::default(),
         }
     }
 }
@@ -77,7 +96,10 @@ impl EpisodeSettings {
         }
         self.reward
             .validate()
-            .map_err(|e| bad("reward", e.to_string()))
+            .map_err(|e| bad("reward", e.to_string()))?;
+        self.gait_criteria
+            .validate()
+            .map_err(|e| bad("gait_criteria", e.to_string()))
     }
 }
 
@@ -101,6 +123,8 @@ pub struct EpisodeResult {
     pub body_ground_contact_fraction: f64,
     /// Controller targets rejected (non-finite) during the episode.
     pub rejected_targets: u64,
+    /// What the gait is made of, and the "real gait" verdict.
+    pub gait: GaitReport,
 }
 
 impl EpisodeResult {
@@ -120,6 +144,12 @@ pub struct EpisodeRunner {
     reward: RewardSettings,
     trace: EpisodeTrace,
     targets: Vec<f64>,
+    /// Per joint: counted in the joint measures (not a broken leg's).
+    counted: Vec<bool>,
+    /// Per joint: the reach assumed for a controller that gives none.
+    default_reach: Vec<JointReach>,
+    /// Scratch: per joint, at a limit this tick.
+    at_limit: Vec<bool>,
     settle_ticks: usize,
     episode_ticks: usize,
 }
@@ -135,9 +165,28 @@ impl EpisodeRunner {
         let tick_s = sim.tick_s();
         let episode_ticks = (settings.duration_s / tick_s).round().max(1.0) as usize;
         let settle_ticks = (settings.settle_s / tick_s).round() as usize;
+        let mut trace =
+            EpisodeTrace::new(model.spec.legs.len(), tick_s, model.mass_kg, episode_ticks);
+        let counted: Vec<bool> = model
+            .spec
+            .legs
+            .iter()
+            .flat_map(|l| std::iter::repeat_n(!l.is_broken(), l.joints.len()))
+            .collect();
+        trace.set_joints(&counted);
+        let pose = model.spec.initial_pose_rad();
+        let default_reach = model
+            .spec
+            .joints()
+            .zip(&pose)
+            .map(|(j, &p)| OutputMap::Clamp.reach(p, j.lower_rad, j.upper_rad))
+            .collect();
         Ok(EpisodeRunner {
-            trace: EpisodeTrace::new(model.spec.legs.len(), tick_s, model.mass_kg, episode_ticks),
+            trace,
             targets: vec![0.0; sim.num_joints()],
+            at_limit: vec![false; sim.num_joints()],
+            counted,
+            default_reach,
             reward,
             settings,
             settle_ticks,
@@ -192,6 +241,13 @@ impl EpisodeRunner {
             rejected +=
                 sim.set_targets(&self.targets)
                     .expect("the runner's buffer has one entry per joint") as u64;
+            let reach = controller
+                .reach()
+                .filter(|r| r.len() == self.targets.len())
+                .unwrap_or(&self.default_reach);
+            for (j, flag) in self.at_limit.iter_mut().enumerate() {
+                *flag = self.counted[j] && reach[j].at_limit(self.targets[j]);
+            }
             sim.step();
             let s = sim.sensors();
             let time_s = (sim.ticks() - t0) as f64 * sim.tick_s();
@@ -208,6 +264,8 @@ impl EpisodeRunner {
                 joint_torque_nm: &s.joint_effort_nm,
                 joint_velocity_rad_s: &s.joint_velocity_rad_s,
                 body_ground_contact: s.body_ground_contact,
+                joint_at_limit: &self.at_limit,
+                joint_rate_limited: sim.rate_limited(),
             });
             height_sum += s.body_position_m[2];
             contact_ticks += u64::from(s.body_ground_contact);
@@ -218,6 +276,11 @@ impl EpisodeRunner {
             }
         }
         let n = self.trace.num_ticks().max(1) as f64;
+        let layout = GaitLayout::of(
+            &sim.model().spec,
+            controller.period_s().unwrap_or(DEFAULT_PERIOD_S),
+        );
+        let gait = cpg_rbf::gait::report(&self.trace, &layout, &self.settings.gait_criteria);
         EpisodeResult {
             robot: sim.model().spec.name.clone(),
             seed,
@@ -229,6 +292,7 @@ impl EpisodeRunner {
             mean_body_height_m: height_sum / n,
             body_ground_contact_fraction: contact_ticks as f64 / n,
             rejected_targets: rejected,
+            gait,
         }
     }
 }

@@ -94,6 +94,14 @@ impl Controller for NetworkController {
     fn targets(&mut self, _sensors: &Sensors, targets_rad: &mut [f64]) {
         self.net.step(targets_rad);
     }
+
+    fn reach(&self) -> Option<&[cpg_rbf::JointReach]> {
+        Some(self.net.reach())
+    }
+
+    fn period_s(&self) -> Option<f64> {
+        Some(1.0 / self.net.frequency_hz())
+    }
 }
 
 /// Path of a robot's reference gait (`<robot folder>/reference_gait.yaml`).

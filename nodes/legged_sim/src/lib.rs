@@ -5,7 +5,8 @@
 //!   the ground and with each other, [`Sensors`] every control tick, simulated damage;
 //! * [`EpisodeRunner`] / [`run_episode`] / [`run_parallel`]: the paper's 5-s episode with
 //!   a settle period, scored with the core's reward (eq. 5) and cost of transport;
-//! * [`gait`]: the core's network as a [`Controller`], and each robot's reference gait.
+//! * [`gait`]: the core's network as a [`Controller`], and each robot's reference gait;
+//! * [`mujoco`]: the same robot, targets and gait report in MuJoCo (sim-to-sim checks).
 //!
 //! ```no_run
 //! use legged_sim::{EpisodeRunner, EpisodeSettings, SimSettings, Simulation, gait};
@@ -20,6 +21,7 @@
 pub mod episode;
 pub mod error;
 pub mod gait;
+pub mod mujoco;
 pub mod sim;
 mod world;
 

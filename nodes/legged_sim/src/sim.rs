@@ -27,6 +27,29 @@ pub struct SimSettings {
     pub pgs_iterations: usize,
     /// Coulomb friction coefficient of feet, legs and body on the ground.
     pub ground_friction: f64,
+    /// Restitution of every collider (0: contacts do not bounce).
+    pub restitution: f64,
+    /// Stiffness of a contact with the ground, as the natural frequency of rapier's
+    /// contact spring, Hz (rapier's default for contacts with a fixed body: 60). Contact
+    /// stiffness scales with its square: x2 stiffness is x sqrt(2) here.
+    pub contact_natural_frequency_hz: f64,
+    /// Damping ratio of that contact spring (rapier's default: 10).
+    pub contact_damping_ratio: f64,
+    /// rapier generates contact points this far before shapes touch (speculative
+    /// contacts), m (rapier's default: 0.02). Such a point is not a touch: see
+    /// `contact_distance_m`.
+    pub prediction_distance_m: f64,
+    /// A foot or the body "touches" the ground when one of its contact points is at most
+    /// this far from the ground (m; a gap of about a millimetre, not the prediction
+    /// distance).
+    pub contact_distance_m: f64,
+    /// Viscous damping on every leg joint, N m s/rad, besides the servo's own (rapier adds
+    /// 0.1 to every multibody joint unless told otherwise; declared here with that value).
+    pub joint_damping_nm_s_per_rad: f64,
+    /// Viscous damping on the free base's rotation, N m s/rad (rapier's default: 0.1).
+    pub base_angular_damping_nm_s_per_rad: f64,
+    /// Every link's mass and inertia is multiplied by this (1; robustness checks).
+    pub mass_scale: f64,
     /// Gravity, m/s^2 (along -z).
     pub gravity_m_s2: f64,
     /// Height of the lowest collision shape above the ground at spawn, m.
@@ -41,6 +64,14 @@ impl Default for SimSettings {
             solver_iterations: 1,
             pgs_iterations: 2,
             ground_friction: 0.9,
+            restitution: 0.0,
+            contact_natural_frequency_hz: 60.0,
+            contact_damping_ratio: 10.0,
+            prediction_distance_m: 0.02,
+            contact_distance_m: 0.001,
+            joint_damping_nm_s_per_rad: 0.1,
+            base_angular_damping_nm_s_per_rad: 0.1,
+            mass_scale: 1.0,
             gravity_m_s2: 9.81,
             spawn_clearance_m: crate::world::SPAWN_CLEARANCE_M,
         }
@@ -98,6 +129,55 @@ impl SimSettings {
                 format!("{} must be >= 0", self.ground_friction),
             ));
         }
+        let in_range = |field: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(bad(field, format!("{v} must be in [{lo}, {hi}]")))
+            }
+        };
+        in_range("restitution", self.restitution, 0.0, 1.0)?;
+        in_range(
+            "contact_natural_frequency_hz",
+            self.contact_natural_frequency_hz,
+            1.0,
+            10_000.0,
+        )?;
+        in_range(
+            "contact_damping_ratio",
+            self.contact_damping_ratio,
+            0.0,
+            1000.0,
+        )?;
+        in_range(
+            "prediction_distance_m",
+            self.prediction_distance_m,
+            1e-4,
+            1.0,
+        )?;
+        in_range("contact_distance_m", self.contact_distance_m, 0.0, 0.1)?;
+        if self.contact_distance_m > self.prediction_distance_m {
+            return Err(bad(
+                "contact_distance_m",
+                format!(
+                    "{} m is beyond prediction_distance_m {} m: no contact point is generated that far",
+                    self.contact_distance_m, self.prediction_distance_m
+                ),
+            ));
+        }
+        in_range(
+            "joint_damping_nm_s_per_rad",
+            self.joint_damping_nm_s_per_rad,
+            0.0,
+            1000.0,
+        )?;
+        in_range(
+            "base_angular_damping_nm_s_per_rad",
+            self.base_angular_damping_nm_s_per_rad,
+            0.0,
+            1000.0,
+        )?;
+        in_range("mass_scale", self.mass_scale, 0.1, 10.0)?;
         if !(self.gravity_m_s2.is_finite() && self.gravity_m_s2 >= 0.0) {
             return Err(bad(
                 "gravity_m_s2",
@@ -212,6 +292,8 @@ struct Servos {
     command_rad: Vec<f64>,
     /// Per joint: `Some(angle)` while its leg is broken (held static).
     held_rad: Vec<Option<f64>>,
+    /// Per joint: the speed limit cut the command towards the target during the last tick.
+    rate_limited: Vec<bool>,
 }
 
 impl Servos {
@@ -267,12 +349,7 @@ impl Simulation {
     pub fn new(model: &RobotModel, settings: SimSettings) -> Result<Simulation, SimError> {
         settings.validate()?;
         let initial_rad = model.spec.initial_pose_rad();
-        let (state, layout) = world::build(
-            model,
-            &initial_rad,
-            settings.ground_friction,
-            settings.spawn_clearance_m,
-        )?;
+        let (state, layout) = world::build(model, &initial_rad, &settings)?;
         let mut params = IntegrationParameters {
             dt: settings.physics_dt_s() as f32,
             ..IntegrationParameters::default()
@@ -288,6 +365,18 @@ impl Simulation {
         // these it stays within 2 mm, for < 1 % more instructions per step (callgrind).
         params.friction_in_bias_pass = true;
         params.num_internal_pgs_iterations = settings.pgs_iterations;
+        // Contacts: declared stiffness against the ground (a fixed body); contacts between
+        // two legs get half that natural frequency, rapier's own ratio of the two.
+        params.static_contact_softness = SpringCoefficients::new(
+            settings.contact_natural_frequency_hz as f32,
+            settings.contact_damping_ratio as f32,
+        );
+        params.contact_softness = SpringCoefficients::new(
+            settings.contact_natural_frequency_hz as f32 / 2.0,
+            settings.contact_damping_ratio as f32,
+        );
+        params.length_unit = 1.0;
+        params.normalized_prediction_distance = settings.prediction_distance_m as f32;
         let n = model.spec.num_joints();
         let joints: Vec<_> = model.spec.joints().collect();
         let servos = Servos {
@@ -317,6 +406,7 @@ impl Simulation {
             target_rad: initial_rad.clone(),
             command_rad: initial_rad.clone(),
             held_rad: vec![None; n],
+            rate_limited: vec![false; n],
         };
         let nf = model.spec.legs.len();
         let sensors = Sensors {
@@ -427,6 +517,12 @@ impl Simulation {
         &self.servos.command_rad
     }
 
+    /// Per joint (joint order): the servo's speed limit cut the command towards its target
+    /// during the last tick (the target moved, or stood, farther than speed x dt away).
+    pub fn rate_limited(&self) -> &[bool] {
+        &self.servos.rate_limited
+    }
+
     /// Sets the joint targets (rad, joint-vector order) for the next ticks. Targets are
     /// clamped to the joint limits; a non-finite target leaves that joint's previous target
     /// in place; joints of broken legs ignore their targets. Returns how many entries were
@@ -497,6 +593,7 @@ impl Simulation {
     /// One control tick: `substeps` physics steps with the servo model, then the sensors.
     pub fn step(&mut self) {
         let dt = self.params.dt as f64;
+        self.servos.rate_limited.fill(false);
         for _ in 0..self.settings.substeps {
             self.drive_servos(dt);
             let st = &mut self.state;
@@ -535,9 +632,12 @@ impl Simulation {
         for (j, &link_id) in self.layout.joint_links.iter().enumerate() {
             let goal = s.held_rad[j].unwrap_or(s.target_rad[j]);
             let max_step = s.speed_rad_s[j] * dt;
-            s.command_rad[j] = (s.command_rad[j]
-                + (goal - s.command_rad[j]).clamp(-max_step, max_step))
-            .clamp(s.lower_rad[j], s.upper_rad[j]);
+            let wanted = goal - s.command_rad[j];
+            if wanted.abs() > max_step * (1.0 + 1e-9) {
+                s.rate_limited[j] = true;
+            }
+            s.command_rad[j] = (s.command_rad[j] + wanted.clamp(-max_step, max_step))
+                .clamp(s.lower_rad[j], s.upper_rad[j]);
             let link = mb.link(link_id).expect("link");
             let q = link.joint.coords()[3] as f64;
             let w = mb.joint_velocity(link)[0] as f64;
@@ -600,10 +700,28 @@ impl Simulation {
             angular_velocity_rad_s: q.inverse_transform_vector(&angvel).into(),
             linear_acceleration_m_s2: q.inverse_transform_vector(&specific).into(),
         };
+        // Touching: the shape is at most `contact_distance_m` from the ground, measured on
+        // the poses after the step. rapier keeps contact points up to its prediction
+        // distance (2 cm) for its solver, measured before the step; such a pair is not a
+        // touch (a body held 9 mm above the floor would be "on the ground"), it only says
+        // the exact distance is worth computing.
+        let touch_m = self.settings.contact_distance_m as f32;
+        let ground = &st.colliders[self.layout.ground];
         let touching = |c: ColliderHandle| {
-            st.narrow_phase
+            let near = st
+                .narrow_phase
                 .contact_pair(c, self.layout.ground)
-                .is_some_and(|pair| pair.has_any_active_contact())
+                .is_some_and(|pair| pair.manifolds().iter().any(|m| !m.points.is_empty()));
+            if !near {
+                return false;
+            }
+            let col = &st.colliders[c];
+            let (Some(parent), Some(local)) = (col.parent(), col.position_wrt_parent()) else {
+                return false;
+            };
+            let pose = *st.bodies[parent].position() * *local;
+            rapier3d::parry::query::distance(&pose, col.shape(), ground.position(), ground.shape())
+                .is_ok_and(|d| d.distance <= touch_m)
         };
         for (i, foot) in self.layout.feet.iter().enumerate() {
             let rb = &st.bodies[foot.body];

@@ -195,13 +195,18 @@ fn segment_of(geometry: &urdf_rs::Geometry, pose: &Iso) -> (Vector3<f64>, Vector
     }
 }
 
-/// Builds the world. `initial_rad` is the pose (joint-vector order) the robot spawns in.
+/// Builds the world. `initial_rad` is the pose (joint-vector order) the robot spawns in;
+/// `settings` gives the ground's friction and restitution, the spawn clearance and the
+/// scale of every link's mass.
 pub(crate) fn build(
     model: &RobotModel,
     initial_rad: &[f64],
-    ground_friction: f64,
-    spawn_clearance_m: f64,
+    settings: &crate::sim::SimSettings,
 ) -> Result<(PhysicsState, Layout), SimError> {
+    let ground_friction = settings.ground_friction;
+    let spawn_clearance_m = settings.spawn_clearance_m;
+    let restitution = settings.restitution as f32;
+    let mass_scale = settings.mass_scale;
     let path = model.urdf_path.as_path();
     let urdf = &model.urdf;
     let spec = &model.spec;
@@ -346,6 +351,7 @@ pub(crate) fn build(
     let ground = colliders.insert_with_parent(
         ColliderBuilder::cuboid(100.0, 100.0, 1.0)
             .friction(ground_friction as f32)
+            .restitution(restitution)
             .collision_groups(InteractionGroups::new(
                 Group::from_bits_truncate(GROUND_GROUP),
                 Group::ALL,
@@ -393,10 +399,13 @@ pub(crate) fn build(
             inertia += r.matrix() * local * r.matrix().transpose()
                 + m * (Matrix3::identity() * d.dot(&d) - d * d.transpose());
         }
+        // A uniform mass scale (robustness checks) scales the inertia with it.
         let mprops = MassProperties::with_inertia_matrix(
             Vector::new(com.x as f32, com.y as f32, com.z as f32),
-            mass as f32,
-            Matrix::from_cols_array(&std::array::from_fn(|k| inertia[(k % 3, k / 3)] as f32)),
+            (mass * mass_scale) as f32,
+            Matrix::from_cols_array(&std::array::from_fn(|k| {
+                (inertia[(k % 3, k / 3)] * mass_scale) as f32
+            })),
         );
         let handle = bodies.insert(
             RigidBodyBuilder::dynamic()
@@ -422,6 +431,7 @@ pub(crate) fn build(
                         .position(to_pose(&at))
                         .density(0.0)
                         .friction(ground_friction as f32)
+                        .restitution(restitution)
                         .collision_groups(InteractionGroups::new(
                             Group::from_bits_truncate(member),
                             Group::from_bits_truncate(filter),
@@ -508,6 +518,14 @@ pub(crate) fn build(
             // the servo's reflected rotor inertia, on the joint's generalized coordinate
             let dof = link.assembly_id();
             mb.armature_mut()[dof] = model.actuators[k].armature_kg_m2 as f32;
+            mb.damping_mut()[dof] = settings.joint_damping_nm_s_per_rad as f32;
+        }
+        // The free base: 3 translational then 3 rotational coordinates. rapier damps the
+        // rotational ones by default; the value is the declared one.
+        let base = mb.root().assembly_id();
+        for d in 0..3 {
+            mb.damping_mut()[base + d] = 0.0;
+            mb.damping_mut()[base + 3 + d] = settings.base_angular_damping_nm_s_per_rad as f32;
         }
         mb.forward_kinematics(&bodies, true);
         mb.update_rigid_bodies(&mut bodies, true);

@@ -24,12 +24,13 @@ fn stand(model: &RobotModel) -> impl FnMut(&Sensors, &mut [f64]) + use<> {
 
 #[test]
 fn every_robot_stands_in_its_initial_pose_for_five_seconds() {
-    for (name, settings) in ROBOTS.iter().flat_map(|&n| {
-        [
-            (n, SimSettings::default()),
-            (n, SimSettings::for_robot(&model(n))),
-        ]
-    }) {
+    //! At the physics every part of the suite runs a robot with (its folder's
+    //! recommendation). With rapier's 2 Gauss-Seidel sweeps MORF's feet creep (1 cm in 5 s
+    //! in the tibia-vertical stance): its folder asks for 8.
+    for (name, settings) in ROBOTS
+        .iter()
+        .map(|&n| (n, SimSettings::for_robot(&model(n))))
+    {
         let m = model(name);
         let mut sim = Simulation::new(&m, settings.clone()).unwrap();
         let mut runner = EpisodeRunner::new(&sim, EpisodeSettings::default()).unwrap();
@@ -62,7 +63,7 @@ fn every_robot_stands_in_its_initial_pose_for_five_seconds() {
         let drift = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
         assert!(
             drift < 0.01,
-            "{name}: body drifted {drift:.4} m in 5 s standing"
+            "{name} ({settings:?}): body drifted {drift:.4} m in 5 s standing, from {a:?} to {b:?}"
         );
         assert!(
             worst_limit <= 1e-3,

@@ -113,11 +113,15 @@ impl DdsBackend {
                         got_any = true;
                         if let Some(k) = pending.iter().position(|p| p.0 == s && p.1 == id) {
                             let j = pending.swap_remove(k).2;
-                            let (score, sim_time_s) =
-                                episode_from_response(&response).map_err(|reason| {
+                            let (score, gait, sim_time_s) = episode_from_response(&response)
+                                .map_err(|reason| {
                                     backend_error(format!("{name}: rollout {j}: {reason}"))
                                 })?;
-                            results[j] = Some(Rollout { score, sim_time_s });
+                            results[j] = Some(Rollout {
+                                score,
+                                gait,
+                                sim_time_s,
+                            });
                         }
                     }
                 }

@@ -35,7 +35,12 @@ fn episode_server(domain: u16, name: &str) -> RosNode {
             let r = settings
                 .run(&robot, &policy, req.seed)
                 .map_err(|e| e.to_string())?;
-            Ok(episode_response(&r.score, r.sim_time_s, r.wall_time_s))
+            Ok(episode_response(
+                &r.score,
+                Some(&r.gait),
+                r.sim_time_s,
+                r.wall_time_s,
+            ))
         };
         run().unwrap_or_else(|message| RunEpisodeResponse {
             success: false,

@@ -24,6 +24,8 @@ pub struct EpisodeJob {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rollout {
     pub score: EpisodeScore,
+    /// The gait report (`None` from an episode server that sends none).
+    pub gait: Option<cpg_rbf::GaitReport>,
     /// Counted simulated time, s.
     pub sim_time_s: f64,
 }
@@ -122,6 +124,7 @@ impl EpisodeBackend for LocalBackend {
                     let r = slot.runner.run(&mut slot.sim, &mut controller, job.seed);
                     Ok(Rollout {
                         score: r.score,
+                        gait: Some(r.gait),
                         sim_time_s: r.sim_time_s,
                     })
                 })

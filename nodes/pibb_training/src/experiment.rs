@@ -90,6 +90,10 @@ fn default_history_every() -> u64 {
     10
 }
 
+fn default_evaluation_episodes() -> u64 {
+    3
+}
+
 /// One experiment of the paper (a robot x controller x encoding learning run, repeated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -122,9 +126,14 @@ pub struct Experiment {
     pub sim: Option<SimSettings>,
     #[serde(default)]
     pub prerun: Prerun,
-    /// Evaluate the noise-free policy theta every this many iterations (0: never).
+    /// Evaluate the noise-free policy theta every this many iterations (0: never): its
+    /// return and gait report, and the best policy that gets the "real gait" verdict.
     #[serde(default = "default_evaluate_every")]
     pub evaluate_every: u64,
+    /// Episodes (fresh seeds) theta is evaluated on; it passes the verdict only if every
+    /// one of them does (an episode holds only 1-2 strides per leg).
+    #[serde(default = "default_evaluation_episodes")]
+    pub evaluation_episodes: u64,
     /// Keep theta every this many iterations for the Fig. 8 trajectory history.
     #[serde(default = "default_history_every")]
     pub history_every: u64,
@@ -180,6 +189,18 @@ impl Experiment {
             return Err(bad(
                 "repeats",
                 format!("{} must be in 1..=1000", self.repeats),
+            ));
+        }
+        if self.evaluation_episodes == 0 || self.evaluation_episodes > 64 {
+            return Err(bad(
+                "evaluation_episodes",
+                format!("{} must be in 1..=64", self.evaluation_episodes),
+            ));
+        }
+        if self.evaluate_every > 100_000 {
+            return Err(bad(
+                "evaluate_every",
+                format!("{} must be at most 100000", self.evaluate_every),
             ));
         }
         if self.prerun.min_updates == 0 || self.prerun.min_updates > self.prerun.max_updates {

@@ -18,8 +18,8 @@ pub use episodes::{EpisodeBackend, EpisodeJob, LocalBackend, Rollout};
 pub use error::TrainError;
 pub use experiment::{Experiment, InitialPolicy, Prerun};
 pub use run::{
-    Checkpoint, FinalEvaluation, IterationEvent, Observer, ProgressMode, RunOptions, RunSummary,
-    run_dir, train_repeat,
+    BEST_GAIT_EVALUATION, BEST_GAIT_POLICY, BestGait, Checkpoint, FinalEvaluation, IterationEvent,
+    Observer, ProgressMode, RunOptions, RunSummary, run_dir, train_repeat,
 };
 
 /// Trains every repeat of `exp` in turn on `threads` threads (0 = all cores).

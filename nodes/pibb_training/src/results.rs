@@ -18,6 +18,10 @@ pub struct LogRow {
     pub mean_return: f64,
     pub best_return: f64,
     pub distance_m: f64,
+    /// theta's evaluation this iteration (`None` when it was not evaluated): mean return,
+    /// and the fraction of its episodes with the "real gait" verdict.
+    pub policy_return: Option<f64>,
+    pub policy_real_gait: Option<f64>,
     pub sim_time_s: f64,
     pub wall_time_s: f64,
 }
@@ -66,6 +70,27 @@ impl ExperimentData {
                 let values: Vec<f64> = self.runs.iter().map(|r| r.log[i].mean_return).collect();
                 let (m, se) = mean_se(&values);
                 (self.runs[0].log[i].iteration, m, se)
+            })
+            .collect()
+    }
+
+    /// Per evaluated iteration logged by every run: (iterations done before the
+    /// evaluation, fraction of runs whose theta got the "real gait" verdict on every
+    /// evaluation episode). The learning curve of the verdict.
+    pub fn real_gait_curve(&self) -> Vec<(u64, f64)> {
+        (0..self.common_iterations())
+            .filter_map(|i| {
+                let values: Option<Vec<f64>> = self
+                    .runs
+                    .iter()
+                    .map(|r| r.log[i].policy_real_gait)
+                    .collect();
+                let values = values?;
+                let passed = values.iter().filter(|&&v| v >= 1.0).count();
+                Some((
+                    self.runs[0].log[i].iteration - 1,
+                    passed as f64 / values.len().max(1) as f64,
+                ))
             })
             .collect()
     }
@@ -121,6 +146,7 @@ fn parse_log(path: &Path) -> Result<Vec<LogRow>, TrainError> {
         col("sim_time_s"),
         col("wall_time_s"),
     );
+    let (policy_return, policy_real_gait) = (col("policy_return"), col("policy_real_gait"));
     let mut rows = Vec::new();
     for (n, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
@@ -133,11 +159,20 @@ fn parse_log(path: &Path) -> Result<Vec<LogRow>, TrainError> {
                 message: format!("line {}: column {}: {e}", n + 1, columns[i]),
             })
         };
+        let optional = |i: usize| -> Result<Option<f64>, TrainError> {
+            if f[i].is_empty() {
+                Ok(None)
+            } else {
+                num(i).map(Some)
+            }
+        };
         rows.push(LogRow {
             iteration: num(it)? as u64,
             mean_return: num(mean)?,
             best_return: num(best)?,
             distance_m: num(dist)?,
+            policy_return: optional(policy_return)?,
+            policy_real_gait: optional(policy_real_gait)?,
             sim_time_s: num(sim)?,
             wall_time_s: num(wall)?,
         });
@@ -504,6 +539,8 @@ mod tests {
             mean_return: r,
             best_return: r,
             distance_m: 0.0,
+            policy_return: None,
+            policy_real_gait: None,
             sim_time_s: 0.0,
             wall_time_s: 0.0,
         }

@@ -5,6 +5,9 @@
 //! * `log.csv`: one row per iteration;
 //! * `history.csv`: theta every `history_every` iterations (Fig. 8's earlier trajectories);
 //! * `latest_policy.yaml`, `best_policy.yaml`: theta, and the best rollout seen;
+//! * `best_gait_policy.yaml`: the best evaluated theta with the "real gait" verdict on
+//!   every evaluation episode (what is worth shipping), `best_gait.json` its evaluation on
+//!   the final seeds;
 //! * `checkpoint.json`: the PI^BB state after the last complete iteration;
 //! * `final.json`: the converged policy evaluated on fresh seeds, written when done.
 //!
@@ -21,7 +24,7 @@ use std::time::Instant;
 
 use cpg_rbf::pibb::{PiBb, derive_seed};
 use cpg_rbf::policy::write_atomically;
-use cpg_rbf::{EpisodeScore, Policy};
+use cpg_rbf::{EpisodeScore, GaitReport, Policy};
 use serde::{Deserialize, Serialize};
 
 use crate::episodes::{EpisodeBackend, EpisodeJob, Rollout};
@@ -97,6 +100,20 @@ pub struct Best {
     pub params: Vec<f64>,
 }
 
+/// The best evaluated policy theta that got the "real gait" verdict on every one of its
+/// evaluation episodes (highest mean return among those).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BestGait {
+    /// Mean return over the evaluation episodes.
+    #[serde(rename = "return")]
+    pub return_value: f64,
+    /// Mean distance over the evaluation episodes, m.
+    pub distance_m: f64,
+    /// Iterations done when theta was evaluated.
+    pub iteration: u64,
+    pub params: Vec<f64>,
+}
+
 /// Everything needed to continue a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -104,6 +121,13 @@ pub struct Checkpoint {
     pub seed: u64,
     pub pibb: PiBb,
     pub best: Option<Best>,
+    /// The best real-gait policy so far (see [`BestGait`]).
+    #[serde(default)]
+    pub best_gait: Option<BestGait>,
+    /// The first iteration count at which theta got the verdict on every evaluation
+    /// episode (the learning speed of a real gait).
+    #[serde(default)]
+    pub first_real_gait_iteration: Option<u64>,
     /// Counted simulated time of all episodes so far, s.
     pub sim_time_s: f64,
     pub episodes: u64,
@@ -111,13 +135,39 @@ pub struct Checkpoint {
     pub wall_time_s: f64,
 }
 
-/// The converged policy on fresh seeds (means and standard errors over episodes).
+/// A policy on fresh seeds: each episode's score and gait report, and their means.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FinalEvaluation {
+    /// Iterations done when the policy was taken.
     pub iterations: u64,
     pub episodes: Vec<EpisodeScore>,
+    /// Per episode (absent from an episode server that sends none).
+    #[serde(default)]
+    pub gaits: Vec<GaitReport>,
     pub mean_return: f64,
     pub mean_velocity_m_s: f64,
+    /// Fraction of the episodes with the "real gait" verdict.
+    #[serde(default)]
+    pub real_gait_fraction: f64,
+}
+
+impl FinalEvaluation {
+    fn of(iterations: u64, results: Vec<Rollout>) -> FinalEvaluation {
+        let gaits: Vec<GaitReport> = results.iter().filter_map(|r| r.gait.clone()).collect();
+        let real = gaits.iter().filter(|g| g.real_gait).count();
+        FinalEvaluation {
+            iterations,
+            mean_return: mean(results.iter().map(|r| r.score.return_value)),
+            mean_velocity_m_s: mean(results.iter().map(|r| r.score.velocity_m_s)),
+            real_gait_fraction: if results.is_empty() {
+                0.0
+            } else {
+                real as f64 / results.len() as f64
+            },
+            episodes: results.into_iter().map(|r| r.score).collect(),
+            gaits,
+        }
+    }
 }
 
 /// What a finished (or stopped) run reports.
@@ -128,6 +178,10 @@ pub struct RunSummary {
     pub iterations_done: u64,
     pub resumed_from: u64,
     pub final_evaluation: Option<FinalEvaluation>,
+    /// The best real-gait policy on the final evaluation's seeds, if the run found one.
+    pub best_gait_evaluation: Option<FinalEvaluation>,
+    /// Iterations done when theta first got the "real gait" verdict.
+    pub first_real_gait_iteration: Option<u64>,
     pub best_return: Option<f64>,
     pub wall_time_s: f64,
 }
@@ -135,9 +189,19 @@ pub struct RunSummary {
 /// Episodes used for the final evaluation.
 pub const FINAL_EVAL_EPISODES: u64 = 4;
 
+/// The best real-gait policy of a run (see [`BestGait`]).
+pub const BEST_GAIT_POLICY: &str = "best_gait_policy.yaml";
+/// Its evaluation on the final evaluation's seeds.
+pub const BEST_GAIT_EVALUATION: &str = "best_gait.json";
+
+/// Columns of `log.csv`. Rollout columns are means over the iteration's K rollouts; the
+/// `policy_*` columns are theta's evaluation (mean over its episodes; empty when not
+/// evaluated), `policy_real_gait` the fraction of those episodes with the verdict.
 pub const LOG_HEADER: &str = "iteration,mean_return,best_return,worst_return,policy_return,\
-distance_m,velocity_m_s,instability,collision,slippage,body_contact,cost_of_transport,\
-failed_rollouts,exploration_variance,sim_time_s,wall_time_s";
+distance_m,velocity_m_s,instability,collision,slippage,body_contact,at_limit,attitude,\
+cost_of_transport,failed_rollouts,exploration_variance,policy_distance_m,policy_real_gait,\
+policy_body_contact,policy_at_limit,policy_roll_p95_rad,policy_pitch_p95_rad,sim_time_s,\
+wall_time_s";
 
 /// The folder of one repeat.
 pub fn run_dir(opts: &RunOptions, exp: &Experiment, seed: u64) -> PathBuf {
@@ -214,11 +278,11 @@ fn fmt_opt(v: f64) -> String {
     }
 }
 
-/// One log row.
+/// One log row; `evaluation`: theta's episodes, if it was evaluated this iteration.
 fn log_row(
     it: u64,
     rollouts: &[Rollout],
-    policy_return: Option<f64>,
+    evaluation: Option<&[Rollout]>,
     variance: f64,
     ck: &Checkpoint,
 ) -> String {
@@ -231,19 +295,31 @@ fn log_row(
         .iter()
         .filter(|r| r.score.termination.is_failure())
         .count();
+    let eval = evaluation.unwrap_or(&[]);
+    let e = |f: fn(&EpisodeScore) -> f64| fmt_opt(mean(eval.iter().map(|r| f(&r.score))));
+    let gaits: Vec<&GaitReport> = eval.iter().filter_map(|r| r.gait.as_ref()).collect();
+    let g = |f: fn(&GaitReport) -> f64| fmt_opt(mean(gaits.iter().map(|r| f(r))));
     let mut row = String::new();
     write!(
         row,
-        "{it},{},{best},{worst},{},{},{},{},{},{},{},{},{failed},{variance},{},{}",
+        "{it},{},{best},{worst},{},{},{},{},{},{},{},{},{},{},{failed},{variance},{},{},{},{},{},{},{},{}",
         mean(returns),
-        fmt_opt(policy_return.unwrap_or(f64::NAN)),
+        e(|x| x.return_value),
         s(|x| x.distance_m),
         s(|x| x.velocity_m_s),
         s(|x| x.instability),
         s(|x| x.collision),
         s(|x| x.slippage),
         s(|x| x.body_contact),
+        s(|x| x.at_limit),
+        s(|x| x.attitude),
         fmt_opt(cot),
+        e(|x| x.distance_m),
+        g(|x| f64::from(u8::from(x.real_gait))),
+        g(|x| x.body_ground_contact),
+        g(|x| x.at_limit),
+        g(|x| x.roll_p95_rad),
+        g(|x| x.pitch_p95_rad),
         ck.sim_time_s,
         ck.wall_time_s
     )
@@ -256,8 +332,8 @@ fn log_row(
 fn rollout_seed(seed: u64, iteration: u64, k: u64) -> u64 {
     derive_seed(seed, &[1, iteration, k])
 }
-fn evaluation_seed(seed: u64, iteration: u64) -> u64 {
-    derive_seed(seed, &[2, iteration])
+fn evaluation_seed(seed: u64, iteration: u64, k: u64) -> u64 {
+    derive_seed(seed, &[2, iteration, k])
 }
 fn final_seed(seed: u64, k: u64) -> u64 {
     derive_seed(seed, &[3, k])
@@ -385,6 +461,8 @@ pub fn train_repeat(
             seed,
             pibb: PiBb::new(exp.pibb.clone(), template.params().to_vec(), seed)?,
             best: None,
+            best_gait: None,
+            first_real_gait_iteration: None,
             sim_time_s: 0.0,
             episodes: 0,
             wall_time_s: 0.0,
@@ -437,6 +515,10 @@ pub fn train_repeat(
             policy_with(&b.params, b.iteration, Some(b.return_value))?
                 .save(dir.join("best_policy.yaml"))?;
         }
+        if let Some(b) = &ck.best_gait {
+            policy_with(&b.params, b.iteration, Some(b.return_value))?
+                .save(dir.join(BEST_GAIT_POLICY))?;
+        }
         Ok(())
     };
     // The policy files may be from an uncommitted iteration: rewrite them from the checkpoint.
@@ -457,6 +539,8 @@ pub fn train_repeat(
                 iterations_done: ck.pibb.iteration,
                 resumed_from,
                 final_evaluation: None,
+                best_gait_evaluation: None,
+                first_real_gait_iteration: ck.first_real_gait_iteration,
                 best_return: ck.best.as_ref().map(|b| b.return_value),
                 wall_time_s: ck.wall_time_s,
             });
@@ -476,14 +560,39 @@ pub fn train_repeat(
             .collect::<Result<_, TrainError>>()?;
         let evaluate = exp.evaluate_every > 0 && it.is_multiple_of(exp.evaluate_every);
         if evaluate {
-            jobs.push(EpisodeJob {
-                policy: template.with_params(&ck.pibb.theta)?,
-                seed: evaluation_seed(seed, it),
-            });
+            let policy = template.with_params(&ck.pibb.theta)?;
+            for k in 0..exp.evaluation_episodes {
+                jobs.push(EpisodeJob {
+                    policy: policy.clone(),
+                    seed: evaluation_seed(seed, it, k),
+                });
+            }
         }
         let results = backend.run_batch(&jobs)?;
         let rollouts = &results[..thetas.len()];
-        let policy_return = evaluate.then(|| results[thetas.len()].score.return_value);
+        let evaluation = evaluate.then(|| &results[thetas.len()..]);
+        if let Some(eval) = evaluation {
+            let passed = !eval.is_empty()
+                && eval
+                    .iter()
+                    .all(|r| r.gait.as_ref().is_some_and(|g| g.real_gait));
+            let mean_return = mean(eval.iter().map(|r| r.score.return_value));
+            if passed {
+                ck.first_real_gait_iteration.get_or_insert(it);
+                if ck
+                    .best_gait
+                    .as_ref()
+                    .is_none_or(|b| mean_return > b.return_value)
+                {
+                    ck.best_gait = Some(BestGait {
+                        return_value: mean_return,
+                        distance_m: mean(eval.iter().map(|r| r.score.distance_m)),
+                        iteration: it,
+                        params: ck.pibb.theta.clone(),
+                    });
+                }
+            }
+        }
         let returns: Vec<f64> = rollouts.iter().map(|r| r.score.return_value).collect();
         let variance = ck.pibb.variance;
         let stats = ck.pibb.update(&eps, &returns)?;
@@ -504,7 +613,7 @@ pub fn train_repeat(
         // Iteration `it + 1` is done: log it, then policies, then commit the checkpoint.
         append(
             &log_path,
-            &log_row(it + 1, rollouts, policy_return, variance, &ck),
+            &log_row(it + 1, rollouts, evaluation, variance, &ck),
         )?;
         let done = ck.pibb.iteration;
         if (exp.history_every > 0 && done.is_multiple_of(exp.history_every)) || done == total {
@@ -555,12 +664,7 @@ pub fn train_repeat(
                 })
                 .collect::<Result<_, TrainError>>()?;
             let results = backend.run_batch(&jobs)?;
-            let f = FinalEvaluation {
-                iterations: ck.pibb.iteration,
-                mean_return: mean(results.iter().map(|r| r.score.return_value)),
-                mean_velocity_m_s: mean(results.iter().map(|r| r.score.velocity_m_s)),
-                episodes: results.into_iter().map(|r| r.score).collect(),
-            };
+            let f = FinalEvaluation::of(ck.pibb.iteration, results);
             write_atomically(
                 &final_path,
                 serde_json::to_string_pretty(&f)
@@ -570,12 +674,46 @@ pub fn train_repeat(
             f
         }
     };
+    // The best real-gait policy on the same fresh seeds, for choosing what to ship.
+    let gait_path = dir.join(BEST_GAIT_EVALUATION);
+    let best_gait_evaluation = match &ck.best_gait {
+        None => None,
+        Some(b) => {
+            let done = std::fs::read_to_string(&gait_path)
+                .ok()
+                .and_then(|t| serde_json::from_str::<FinalEvaluation>(&t).ok())
+                .filter(|f| f.iterations == b.iteration);
+            match done {
+                Some(f) => Some(f),
+                None => {
+                    let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
+                        .map(|k| {
+                            Ok(EpisodeJob {
+                                policy: template.with_params(&b.params)?,
+                                seed: final_seed(seed, k),
+                            })
+                        })
+                        .collect::<Result<_, TrainError>>()?;
+                    let f = FinalEvaluation::of(b.iteration, backend.run_batch(&jobs)?);
+                    write_atomically(
+                        &gait_path,
+                        serde_json::to_string_pretty(&f)
+                            .expect("serialises")
+                            .as_bytes(),
+                    )?;
+                    Some(f)
+                }
+            }
+        }
+    };
     Ok(RunSummary {
         dir,
         seed,
         iterations_done: ck.pibb.iteration,
         resumed_from,
         final_evaluation: Some(final_evaluation),
+        best_gait_evaluation,
+        first_real_gait_iteration: ck.first_real_gait_iteration,
         best_return: ck.best.as_ref().map(|b| b.return_value),
         wall_time_s: ck.wall_time_s,
     })
@@ -610,6 +748,8 @@ mod tests {
             seed: 3,
             pibb,
             best: None,
+            best_gait: None,
+            first_real_gait_iteration: Some(4),
             sim_time_s: 1.0 / 3.0,
             episodes: 1,
             wall_time_s: 0.1,

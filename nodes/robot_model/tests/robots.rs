@@ -105,7 +105,7 @@ fn robots_have_the_papers_shape() {
     // which leg is broken is a setting
     let left = morf_d
         .with_broken_legs(
-            &[("L2".to_string(), vec![0.0, 1.3, -1.0])]
+            &[("L2".to_string(), vec![0.0, 1.3, -1.8])]
                 .into_iter()
                 .collect(),
         )
@@ -224,7 +224,7 @@ fn limits_may_only_be_tightened_and_pose_must_be_inside() {
         "{s}"
     );
     let dir = edited_morf(
-        |y| format!("{y}\njoint_limits_rad:\n  l1_cf: [0.5, 1.0]\n"),
+        |y| format!("{y}\njoint_limits_rad:\n  l1_cf: [0.6, 1.0]\n"),
         |u| u,
     );
     let (_, s) = load_err(&dir);
@@ -351,11 +351,14 @@ fn physics_hints_are_read_inherited_and_range_checked() {
     for (field, edit) in [
         (
             "physics_pgs_iterations",
-            "physics_substeps: 1\nphysics_pgs_iterations: 0",
+            ("physics_pgs_iterations: 8", "physics_pgs_iterations: 0"),
         ),
-        ("physics_substeps", "physics_substeps: 65"),
+        (
+            "physics_substeps",
+            ("physics_substeps: 1", "physics_substeps: 65"),
+        ),
     ] {
-        let dir = edited_morf(|y| y.replace("physics_substeps: 1", edit), |u| u);
+        let dir = edited_morf(|y| y.replace(edit.0, edit.1), |u| u);
         let (e, s) = load_err(&dir);
         assert!(matches!(e, ModelError::InvalidValue { .. }), "{e:?}");
         assert!(

@@ -4,7 +4,8 @@
 
 use cpg_rbf::policy::Provenance;
 use cpg_rbf::{
-    Controller, CoreError, Encoding, EpisodeScore, NetworkSettings, Policy, Termination,
+    Controller, CoreError, Encoding, EpisodeScore, GaitReport, NetworkSettings, OutputMap, Policy,
+    Termination,
 };
 use cpg_rbf_msgs::{msg, srv};
 
@@ -20,6 +21,8 @@ pub fn policy_to_msg(name: &str, p: &Policy) -> msg::Policy {
         rate_hz: p.network.rate_hz,
         rbf_kernels: p.network.rbf_kernels as u32,
         rbf_variance: p.network.rbf_variance,
+        output_map: p.network.output.as_str().to_string(),
+        max_excursion_rad: p.network.output.max_excursion_rad(),
         groups: p.groups.clone(),
         joint_roles: p.roles.clone(),
         weights: p.params().to_vec(),
@@ -40,6 +43,7 @@ pub fn policy_from_msg(m: &msg::Policy) -> Result<(String, Policy), CoreError> {
         rate_hz: m.rate_hz,
         rbf_kernels: m.rbf_kernels as usize,
         rbf_variance: m.rbf_variance,
+        output: OutputMap::from_parts(&m.output_map, m.max_excursion_rad)?,
     };
     let provenance = Provenance {
         seed: Some(m.seed),
@@ -70,9 +74,10 @@ pub fn termination_name(t: &Termination) -> &'static str {
     }
 }
 
-/// A successful RunEpisode response for an episode's score.
+/// A successful RunEpisode response for an episode's score and gait report.
 pub fn episode_response(
     score: &EpisodeScore,
+    gait: Option<&GaitReport>,
     sim_time_s: f64,
     wall_time_s: f64,
 ) -> srv::RunEpisodeResponse {
@@ -84,18 +89,26 @@ pub fn episode_response(
         collision: score.collision,
         slippage: score.slippage,
         body_contact: score.body_contact,
+        at_limit: score.at_limit,
+        attitude: score.attitude,
         cost_of_transport: score.cost_of_transport.unwrap_or(f64::NAN),
         mean_power_w: score.mean_power_w,
         return_value: score.return_value,
         sim_time_s,
         wall_time_s,
         termination: termination_name(&score.termination).to_string(),
+        gait_report_json: gait
+            .map(|g| serde_json::to_string(g).expect("a gait report serialises"))
+            .unwrap_or_default(),
     }
 }
 
-/// The score (and simulated seconds) a RunEpisode response carries; `Err` with the
-/// server's message for a failed call or an unknown termination.
-pub fn episode_from_response(r: &srv::RunEpisodeResponse) -> Result<(EpisodeScore, f64), String> {
+/// What a RunEpisode response carries: the score, the gait report (if the server sent one)
+/// and the simulated seconds; `Err` with the server's message for a failed call, an
+/// unknown termination or a malformed gait report.
+pub fn episode_from_response(
+    r: &srv::RunEpisodeResponse,
+) -> Result<(EpisodeScore, Option<GaitReport>, f64), String> {
     if !r.success {
         return Err(format!("episode failed: {}", r.message));
     }
@@ -114,6 +127,14 @@ pub fn episode_from_response(r: &srv::RunEpisodeResponse) -> Result<(EpisodeScor
     } else {
         0.0
     };
+    let gait = if r.gait_report_json.is_empty() {
+        None
+    } else {
+        Some(
+            serde_json::from_str::<GaitReport>(&r.gait_report_json)
+                .map_err(|e| format!("gait_report_json: {e}"))?,
+        )
+    };
     Ok((
         EpisodeScore {
             distance_m: r.distance_m,
@@ -122,6 +143,8 @@ pub fn episode_from_response(r: &srv::RunEpisodeResponse) -> Result<(EpisodeScor
             collision: r.collision,
             slippage: r.slippage,
             body_contact: r.body_contact,
+            at_limit: r.at_limit,
+            attitude: r.attitude,
             cost_of_transport: r
                 .cost_of_transport
                 .is_finite()
@@ -130,6 +153,7 @@ pub fn episode_from_response(r: &srv::RunEpisodeResponse) -> Result<(EpisodeScor
             return_value: r.return_value,
             termination,
         },
+        gait,
         r.sim_time_s,
     ))
 }
@@ -175,11 +199,17 @@ mod tests {
     #[test]
     fn a_policy_survives_the_message() {
         let spec = quadruped();
+        let network = NetworkSettings {
+            output: OutputMap::Tanh {
+                max_excursion_rad: 0.6,
+            },
+            ..NetworkSettings::default()
+        };
         let mut p = Policy::random(
             &spec,
             Controller::CpgRbf,
             Encoding::SemiIndirect,
-            NetworkSettings::default(),
+            network,
             0.03,
             5,
         );
@@ -207,13 +237,33 @@ mod tests {
             collision: 0.01,
             slippage: 0.6,
             body_contact: 0.0,
+            at_limit: 0.25,
+            attitude: 0.125,
             cost_of_transport: None,
             mean_power_w: 3.0,
             return_value: 0.7,
             termination: Termination::Flipped { time_s: 5.0 },
         };
-        let (back, sim_s) = episode_from_response(&episode_response(&score, 5.0, 0.1)).unwrap();
-        assert_eq!((back, sim_s), (score, 5.0));
+        let gait = GaitReport {
+            body_ground_contact: 0.5,
+            body_height_min_m: 0.05,
+            body_height_mean_m: 0.1,
+            roll_p95_rad: 0.1,
+            pitch_p95_rad: 0.2,
+            at_limit: 0.25,
+            rate_limited: 0.01,
+            duty_factors: vec![],
+            pair_phases: vec![],
+            stance_foot_speed_median_m_s: Some(0.01),
+            speed_m_s: 0.1,
+            real_gait: false,
+            failures: vec!["body off the ground 50 % of ticks (< 95 %)".into()],
+        };
+        let (back, g, sim_s) =
+            episode_from_response(&episode_response(&score, Some(&gait), 5.0, 0.1)).unwrap();
+        assert_eq!((back, g, sim_s), (score.clone(), Some(gait), 5.0));
+        let (_, g, _) = episode_from_response(&episode_response(&score, None, 5.0, 0.1)).unwrap();
+        assert_eq!(g, None);
         let failed = srv::RunEpisodeResponse {
             success: false,
             message: "no".into(),

@@ -155,7 +155,12 @@ pub fn episode_sim_settings(physics: &SimSettings, model: &RobotModel) -> SimSet
 /// The response for a result (ros_glue's conversion, with a summary message).
 pub fn response(result: &EpisodeResult) -> RunEpisodeResponse {
     let s = &result.score;
-    let mut r = ros_glue::convert::episode_response(s, result.sim_time_s, result.wall_time_s);
+    let mut r = ros_glue::convert::episode_response(
+        s,
+        Some(&result.gait),
+        result.sim_time_s,
+        result.wall_time_s,
+    );
     r.message = format!(
         "{}: {:.3} m in {:.2} s, return {:.4} ({})",
         result.robot, s.distance_m, result.sim_time_s, s.return_value, r.termination

@@ -9,7 +9,7 @@
 //! | `robot` | `morf` | robot folder name (`robots/<robot>`) or path |
 //! | `mode` | `paced` | `paced`: one tick per control period on wall time (real-time factor 1); `lockstep`: as fast as possible, tick n+1 once the command for tick n arrived |
 //! | `lockstep_timeout_s` | 0.5 | lockstep: tick anyway after this long (wall time) without a command |
-//! | `broken_pose_rad` | `[0.0, 1.308997, -1.0]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's, robots/morf_d/robot.yaml) |
+//! | `broken_pose_rad` | `[0.0, 1.570796, -1.745329]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's, robots/morf_d/robot.yaml) |
 //! | `physics.control_hz` | 60.0 | control rate, Hz (one tick) |
 //! | `physics.substeps` | 0 | physics steps per tick; 0 = the robot folder's recommendation (`SimSettings::for_robot`); also the physics of `~/run_episode` requests whose settings give none |
 //! | `physics.pgs_iterations` | 0 | Gauss-Seidel sweeps per solver iteration; 0 = the robot folder's recommendation |
@@ -49,7 +49,7 @@ pub const NODE_NAME: &str = "sim_bridge";
 
 /// MORF-D's held pose of its broken leg (robots/morf_d/robot.yaml), role order TC, CF, FT:
 /// femur 75 deg up, tibia 57 deg below it, the foot ~0.2 m above the ground.
-pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.308997, -1.0];
+pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.570796, -1.745329];
 
 /// Everything the node reads from its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -160,6 +160,9 @@ impl SimBridgeConfig {
                 .range(0.0, 10.0)
                 .read_only()
                 .get()?,
+            // The rest of the physics (contacts, damping, restitution) as declared by
+            // SimSettings' defaults, the same as training's.
+            ..d
         };
         let e = EpisodeServiceSettings::default();
         let episode = EpisodeServiceSettings {

@@ -4,8 +4,11 @@
 //! turn torque off before the process exits.
 //!
 //! ```text
-//! dxl_bridge_check robots/morf/hardware.yaml [--port /dev/ttyUSB0] [--hold]
+//! dxl_bridge_check robots/morf/hardware.yaml [--robot morf] [--port /dev/ttyUSB0] [--hold]
 //! ```
+//!
+//! The joint limits are the robot's (its URDF ranges): `--robot` names the robot folder;
+//! without it, the folder holding the hardware.yaml if it has a robot.yaml.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -13,7 +16,7 @@ use std::time::{Duration, Instant};
 use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, signals};
 
 fn usage() -> ! {
-    eprintln!("usage: dxl_bridge_check <hardware.yaml> [--port PATH] [--hold]");
+    eprintln!("usage: dxl_bridge_check <hardware.yaml> [--robot NAME|PATH] [--port PATH] [--hold]");
     std::process::exit(2);
 }
 
@@ -22,9 +25,11 @@ fn main() {
     let mut config_path: Option<PathBuf> = None;
     let mut port: Option<PathBuf> = None;
     let mut hold = false;
+    let mut robot: Option<String> = None;
     while let Some(a) = args.next() {
         match a.as_str() {
             "--port" => port = Some(args.next().unwrap_or_else(|| usage()).into()),
+            "--robot" => robot = Some(args.next().unwrap_or_else(|| usage())),
             "--hold" => hold = true,
             "-h" | "--help" => usage(),
             _ if config_path.is_none() => config_path = Some(a.into()),
@@ -34,18 +39,50 @@ fn main() {
     let Some(config_path) = config_path else {
         usage()
     };
-    if let Err(e) = run(&config_path, port, hold) {
+    let model = match load_robot(&config_path, robot.as_deref()) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("dxl_bridge_check: {e}");
+            std::process::exit(2);
+        }
+    };
+    if let Err(e) = run(&config_path, &model, port, hold) {
         eprintln!("dxl_bridge_check: {e}");
         std::process::exit(1);
     }
 }
 
+/// The robot whose joint ranges the servos get: `--robot` (a name or a folder), else the
+/// hardware.yaml's own folder.
+fn load_robot(
+    config_path: &std::path::Path,
+    robot: Option<&str>,
+) -> Result<robot_model::RobotModel, String> {
+    let result = match robot {
+        Some(r) if std::path::Path::new(r).is_dir() => robot_model::RobotModel::load(r),
+        Some(r) => robot_model::RobotModel::load_by_name(r),
+        None => {
+            let dir = config_path.parent().unwrap_or(std::path::Path::new("."));
+            if !dir.join("robot.yaml").is_file() {
+                return Err(format!(
+                    "{} has no robot.yaml beside it: name the robot with --robot",
+                    config_path.display()
+                ));
+            }
+            robot_model::RobotModel::load(dir)
+        }
+    };
+    result.map_err(|e| e.to_string())
+}
+
 fn run(
     config_path: &std::path::Path,
+    model: &robot_model::RobotModel,
     port: Option<PathBuf>,
     hold: bool,
 ) -> Result<(), BridgeError> {
-    let mut config = HardwareConfig::load(config_path, None)?;
+    let joints = dynamixel_bridge::RobotJoint::of(model);
+    let mut config = HardwareConfig::load(config_path, Some(&joints))?;
     if let Some(p) = port {
         config.port = p;
     }

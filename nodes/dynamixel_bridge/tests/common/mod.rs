@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use dynamixel_bridge::{Bridge, HardwareConfig};
+use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, RobotJoint};
 use servo_bus_emulator::{Emulator, EmulatorConfig};
 
 /// MORF's joint names in configuration order.
@@ -25,22 +25,37 @@ pub fn morf_hardware_yaml() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/morf/hardware.yaml")
 }
 
+/// MORF's robot folder (its URDF holds the joint ranges).
+pub fn morf_model() -> robot_model::RobotModel {
+    robot_model::RobotModel::load_by_name("morf").expect("robots/morf")
+}
+
+/// Loads the shipped hardware.yaml (or `text` as if it were it) for MORF's joints.
+pub fn load_for_morf(text: Option<&str>, path: &Path) -> Result<HardwareConfig, BridgeError> {
+    let model = morf_model();
+    let joints = RobotJoint::of(&model);
+    match text {
+        Some(t) => HardwareConfig::from_yaml_str(t, path, Some(&joints)),
+        None => HardwareConfig::load(path, Some(&joints)),
+    }
+}
+
 /// The shipped MORF configuration with its port replaced by `port`.
 pub fn morf_config(port: &Path) -> HardwareConfig {
-    let mut c =
-        HardwareConfig::load(&morf_hardware_yaml(), Some(&MORF_JOINTS)).expect("shipped config");
+    let mut c = load_for_morf(None, &morf_hardware_yaml()).expect("shipped config");
     c.port = port.to_path_buf();
     c
 }
 
-/// A pose inside every limit of the shipped configuration (rad).
+/// A pose inside every limit of the shipped configuration (rad): MORF's standing pose
+/// but for the TCs at 0.
 pub fn morf_pose() -> Vec<f64> {
     MORF_JOINTS
         .iter()
         .map(|j| match &j[3..] {
             "tc" => 0.0,
             "cf" => 0.35,
-            _ => -1.2,
+            _ => -1.75,
         })
         .collect()
 }

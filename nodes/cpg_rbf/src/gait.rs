@@ -1,0 +1,584 @@
+//! The gait report of an episode, and the one verdict "real gait".
+//!
+//! Distance and return alone do not say that a policy walks: a body thrown forward onto its
+//! belly, joints slammed between their limits, or a robot rolling from side to side can all
+//! score well. The report measures what a gait is made of, from an [`EpisodeTrace`]:
+//!
+//! * body: fraction of ticks it touches the ground, its height (min, mean), the 95th
+//!   percentile of |roll| and |pitch|;
+//! * joints: fraction of joint-ticks whose target is at a limit of what the network can
+//!   command ([`JointReach::at_limit`](crate::output::JointReach::at_limit)), and whose
+//!   target the servo's speed limit cut;
+//! * feet: duty factor per leg (fraction of ticks in contact), the phase offset between the
+//!   two legs of every left/right pair measured from their touchdowns (in CPG periods),
+//!   the median horizontal foot speed in stance;
+//! * forward speed.
+//!
+//! [`GaitCriteria`] turns it into a verdict; its defaults are the thresholds the README
+//! states. Legs that are broken (held up) are left out of every leg and joint measure.
+
+use std::f64::consts::TAU;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::CoreError;
+use crate::reward::EpisodeTrace;
+use crate::robot::{LegPosition, RobotSpec, Side};
+
+/// What the report needs to know about one leg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaitLeg {
+    pub name: String,
+    pub side: Side,
+    pub position: LegPosition,
+    /// False for a broken (held) leg: it is left out of the report.
+    pub counted: bool,
+}
+
+/// The legs of a robot as the gait report sees them, and the CPG period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaitLayout {
+    pub legs: Vec<GaitLeg>,
+    /// One CPG period, s (the stride period of a CPG-driven gait).
+    pub period_s: f64,
+}
+
+impl GaitLayout {
+    /// The layout of `spec` (broken legs not counted) with CPG period `period_s`.
+    pub fn of(spec: &RobotSpec, period_s: f64) -> GaitLayout {
+        GaitLayout {
+            legs: spec
+                .legs
+                .iter()
+                .map(|l| GaitLeg {
+                    name: l.name.clone(),
+                    side: l.side,
+                    position: l.position,
+                    counted: !l.is_broken(),
+                })
+                .collect(),
+            period_s,
+        }
+    }
+
+    /// Left/right pairs of counted legs at the same position, front to hind.
+    pub fn pairs(&self) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for pos in [LegPosition::Front, LegPosition::Middle, LegPosition::Hind] {
+            let find = |side| {
+                self.legs
+                    .iter()
+                    .position(|l| l.counted && l.side == side && l.position == pos)
+            };
+            if let (Some(l), Some(r)) = (find(Side::Left), find(Side::Right)) {
+                out.push((l, r));
+            }
+        }
+        out
+    }
+}
+
+/// Thresholds of the "real gait" verdict. Defaults: see each field (and the README).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaitCriteria {
+    /// The body is off the ground in at least this fraction of ticks (0.95).
+    pub min_body_off_ground: f64,
+    /// 95th percentile of |roll| and of |pitch| at most this, rad (0.25).
+    pub max_tilt_p95_rad: f64,
+    /// At most this fraction of joint-ticks with the target at a limit (0.05).
+    pub max_at_limit: f64,
+    /// Every counted leg's duty factor in this range (0.35..0.85).
+    pub duty_factor_range: [f64; 2],
+    /// Every left/right pair's touchdowns this far apart, CPG periods (0.5, what tripod and
+    /// trot prescribe) ...
+    pub pair_phase_offset: f64,
+    /// ... within this tolerance, periods (0.15).
+    pub pair_phase_tolerance: f64,
+    /// Mean forward speed at least this, m/s (0.05: 0.25 m in a 5-s episode).
+    pub min_speed_m_s: f64,
+}
+
+impl Default for GaitCriteria {
+    fn default() -> Self {
+        GaitCriteria {
+            min_body_off_ground: 0.95,
+            max_tilt_p95_rad: 0.25,
+            max_at_limit: 0.05,
+            duty_factor_range: [0.35, 0.85],
+            pair_phase_offset: 0.5,
+            pair_phase_tolerance: 0.15,
+            min_speed_m_s: 0.05,
+        }
+    }
+}
+
+impl GaitCriteria {
+    pub fn validate(&self) -> Result<(), CoreError> {
+        let bad = |field: &str, reason: String| CoreError::InvalidSetting {
+            field: format!("gait_criteria.{field}"),
+            reason,
+        };
+        let fraction = |field: &str, v: f64| {
+            if v.is_finite() && (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(bad(field, format!("{v} must be in [0, 1]")))
+            }
+        };
+        fraction("min_body_off_ground", self.min_body_off_ground)?;
+        fraction("max_at_limit", self.max_at_limit)?;
+        fraction("pair_phase_offset", self.pair_phase_offset)?;
+        fraction("pair_phase_tolerance", self.pair_phase_tolerance)?;
+        let [lo, hi] = self.duty_factor_range;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi && hi <= 1.0) {
+            return Err(bad(
+                "duty_factor_range",
+                format!("[{lo}, {hi}] must satisfy 0 <= lower <= upper <= 1"),
+            ));
+        }
+        if !(self.max_tilt_p95_rad.is_finite() && self.max_tilt_p95_rad > 0.0) {
+            return Err(bad(
+                "max_tilt_p95_rad",
+                format!("{} must be > 0", self.max_tilt_p95_rad),
+            ));
+        }
+        if !self.min_speed_m_s.is_finite() {
+            return Err(bad(
+                "min_speed_m_s",
+                format!("{} must be finite", self.min_speed_m_s),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One leg's duty factor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LegDuty {
+    pub leg: String,
+    /// Fraction of ticks the foot touches the ground.
+    pub duty_factor: f64,
+    /// Touchdowns counted (contact onsets after the episode start).
+    pub touchdowns: usize,
+}
+
+/// The phase offset of a left/right pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairPhase {
+    pub left: String,
+    pub right: String,
+    /// Circular mean of (right touchdown - left touchdown) / period, mod 1, in [0, 1);
+    /// `None` when a leg never touched down during the episode.
+    pub offset_periods: Option<f64>,
+}
+
+/// Everything the report measured, and the verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaitReport {
+    /// Fraction of ticks the body touched the ground.
+    pub body_ground_contact: f64,
+    pub body_height_min_m: f64,
+    pub body_height_mean_m: f64,
+    pub roll_p95_rad: f64,
+    pub pitch_p95_rad: f64,
+    /// Fraction of (counted) joint-ticks whose target is at a limit of its reach.
+    pub at_limit: f64,
+    /// Fraction of (counted) joint-ticks whose target the servo speed limit cut.
+    pub rate_limited: f64,
+    /// Per counted leg.
+    pub duty_factors: Vec<LegDuty>,
+    /// Per left/right pair of counted legs, front to hind.
+    pub pair_phases: Vec<PairPhase>,
+    /// Median horizontal speed of the feet in contact, m/s (`None`: no contact at all).
+    pub stance_foot_speed_median_m_s: Option<f64>,
+    /// Mean forward speed, m/s.
+    pub speed_m_s: f64,
+    /// True when every criterion holds.
+    pub real_gait: bool,
+    /// The criteria that failed, each with its measured value (empty for a real gait).
+    pub failures: Vec<String>,
+}
+
+/// Contact intervals of one foot, `[start, end)` in ticks, with gaps of at most
+/// `MAX_GAP_TICKS` closed and intervals shorter than `MIN_CONTACT_TICKS` dropped (a foot
+/// grazing the ground in swing, or a bounce at touchdown, is not a step).
+fn contact_intervals(contact: impl Iterator<Item = bool>) -> Vec<(usize, usize)> {
+    const MAX_GAP_TICKS: usize = 3;
+    const MIN_CONTACT_TICKS: usize = 3;
+    let mut raw: Vec<(usize, usize)> = Vec::new();
+    let mut start = None;
+    let mut n = 0;
+    for (i, c) in contact.enumerate() {
+        match (c, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                raw.push((s, i));
+                start = None;
+            }
+            _ => {}
+        }
+        n = i + 1;
+    }
+    if let Some(s) = start {
+        raw.push((s, n));
+    }
+    let mut merged: Vec<(usize, usize)> = Vec::new();
+    for (s, e) in raw {
+        match merged.last_mut() {
+            Some(last) if s - last.1 <= MAX_GAP_TICKS => last.1 = e,
+            _ => merged.push((s, e)),
+        }
+    }
+    merged.retain(|(s, e)| e - s >= MIN_CONTACT_TICKS);
+    merged
+}
+
+/// Touchdown ticks: starts of contact intervals, except one at the episode's first tick
+/// (the feet start on the ground).
+fn touchdowns(intervals: &[(usize, usize)]) -> Vec<usize> {
+    intervals
+        .iter()
+        .map(|&(s, _)| s)
+        .filter(|&s| s > 0)
+        .collect()
+}
+
+/// Circular mean of `(b - a) / period` mod 1 over all touchdown pairs, in [0, 1).
+fn phase_offset(a: &[usize], b: &[usize], period_ticks: f64) -> Option<f64> {
+    if a.is_empty() || b.is_empty() || !(period_ticks > 0.0) {
+        return None;
+    }
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for &ta in a {
+        for &tb in b {
+            let angle = TAU * (tb as f64 - ta as f64) / period_ticks;
+            sx += angle.cos();
+            sy += angle.sin();
+        }
+    }
+    if sx.hypot(sy) < 1e-9 {
+        return None; // evenly spread: no defined offset
+    }
+    Some((sy.atan2(sx) / TAU).rem_euclid(1.0))
+}
+
+/// The p-th quantile (0..1) of `values` (nearest rank), 0 for none.
+fn quantile(mut values: Vec<f64>, p: f64) -> f64 {
+    values.retain(|v| !v.is_nan());
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let rank = ((p * values.len() as f64).ceil() as usize).clamp(1, values.len());
+    values[rank - 1]
+}
+
+/// Distance between two phases on the unit circle of periods, in [0, 0.5].
+pub fn phase_distance(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(1.0);
+    d.min(1.0 - d)
+}
+
+/// Measures an episode and judges it. `layout` names the trace's feet (same order).
+pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria) -> GaitReport {
+    let n = trace.num_ticks();
+    let nf = trace.num_feet;
+    let frac = |count: usize, of: usize| {
+        if of == 0 {
+            0.0
+        } else {
+            count as f64 / of as f64
+        }
+    };
+    let body_ground_contact = frac(trace.body_ground_contact.iter().filter(|&&c| c).count(), n);
+    let heights = trace.body_position_m.iter().map(|p| p[2]);
+    let body_height_min_m = heights.clone().fold(f64::INFINITY, f64::min);
+    let body_height_mean_m = if n == 0 {
+        0.0
+    } else {
+        heights.sum::<f64>() / n as f64
+    };
+    let roll_p95_rad = quantile(
+        trace.body_rpy_rad.iter().map(|r| r[0].abs()).collect(),
+        0.95,
+    );
+    let pitch_p95_rad = quantile(
+        trace.body_rpy_rad.iter().map(|r| r[1].abs()).collect(),
+        0.95,
+    );
+
+    let counted_joints = trace.joint_counted.iter().filter(|&&c| c).count();
+    let nj = trace.joint_counted.len();
+    let count_flags = |flags: &[bool]| {
+        flags
+            .iter()
+            .enumerate()
+            .filter(|&(i, &f)| f && nj > 0 && trace.joint_counted[i % nj])
+            .count()
+    };
+    let at_limit = frac(count_flags(&trace.joint_at_limit), n * counted_joints);
+    let rate_limited = frac(count_flags(&trace.joint_rate_limited), n * counted_joints);
+
+    let counted_leg = |l: usize| layout.legs.get(l).is_none_or(|g| g.counted);
+    let name = |l: usize| {
+        layout
+            .legs
+            .get(l)
+            .map_or_else(|| format!("foot{l}"), |g| g.name.clone())
+    };
+    let foot = |l: usize| (0..n).map(move |t| trace.foot_in_contact[t * nf + l]);
+    let mut duty_factors = Vec::new();
+    let mut touch: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    for (l, td) in touch.iter_mut().enumerate() {
+        *td = touchdowns(&contact_intervals(foot(l)));
+        if counted_leg(l) {
+            duty_factors.push(LegDuty {
+                leg: name(l),
+                duty_factor: frac(foot(l).filter(|&c| c).count(), n),
+                touchdowns: td.len(),
+            });
+        }
+    }
+    let period_ticks = layout.period_s / trace.tick_s;
+    let pair_phases: Vec<PairPhase> = layout
+        .pairs()
+        .into_iter()
+        .filter(|&(l, r)| l < nf && r < nf)
+        .map(|(l, r)| PairPhase {
+            left: name(l),
+            right: name(r),
+            offset_periods: phase_offset(&touch[l], &touch[r], period_ticks),
+        })
+        .collect();
+    let mut stance_speeds = Vec::new();
+    for t in 0..n {
+        for l in (0..nf).filter(|&l| counted_leg(l)) {
+            if trace.foot_in_contact[t * nf + l] {
+                stance_speeds.push(trace.foot_speed_xy_m_s[t * nf + l]);
+            }
+        }
+    }
+    let stance_foot_speed_median_m_s =
+        (!stance_speeds.is_empty()).then(|| quantile(stance_speeds, 0.5));
+    let duration_s = n as f64 * trace.tick_s;
+    let speed_m_s = if n >= 2 && duration_s > 0.0 {
+        let d = trace.body_position_m[n - 1][0] - trace.body_position_m[0][0];
+        if d.is_finite() { d / duration_s } else { 0.0 }
+    } else {
+        0.0
+    };
+
+    let mut failures = Vec::new();
+    let c = criteria;
+    if 1.0 - body_ground_contact < c.min_body_off_ground {
+        failures.push(format!(
+            "body off the ground {:.0} % of ticks (< {:.0} %)",
+            100.0 * (1.0 - body_ground_contact),
+            100.0 * c.min_body_off_ground
+        ));
+    }
+    for (what, v) in [("roll", roll_p95_rad), ("pitch", pitch_p95_rad)] {
+        if !(v <= c.max_tilt_p95_rad) {
+            failures.push(format!(
+                "p95 |{what}| {v:.2} rad (> {:.2})",
+                c.max_tilt_p95_rad
+            ));
+        }
+    }
+    if at_limit > c.max_at_limit {
+        failures.push(format!(
+            "{:.1} % of joint-ticks at a limit (> {:.0} %)",
+            100.0 * at_limit,
+            100.0 * c.max_at_limit
+        ));
+    }
+    let [dlo, dhi] = c.duty_factor_range;
+    for d in &duty_factors {
+        if !(dlo..=dhi).contains(&d.duty_factor) {
+            failures.push(format!(
+                "{} duty factor {:.2} (not in {dlo:.2}..{dhi:.2})",
+                d.leg, d.duty_factor
+            ));
+        }
+    }
+    for p in &pair_phases {
+        match p.offset_periods {
+            None => failures.push(format!("{}/{}: a leg never touched down", p.left, p.right)),
+            Some(o) if phase_distance(o, c.pair_phase_offset) > c.pair_phase_tolerance => failures
+                .push(format!(
+                    "{}/{} phase offset {o:.2} periods (not {:.2} +- {:.2})",
+                    p.left, p.right, c.pair_phase_offset, c.pair_phase_tolerance
+                )),
+            Some(_) => {}
+        }
+    }
+    if !(speed_m_s >= c.min_speed_m_s) {
+        failures.push(format!(
+            "speed {speed_m_s:.3} m/s (< {:.3})",
+            c.min_speed_m_s
+        ));
+    }
+    GaitReport {
+        body_ground_contact,
+        body_height_min_m: if body_height_min_m.is_finite() {
+            body_height_min_m
+        } else {
+            0.0
+        },
+        body_height_mean_m,
+        roll_p95_rad,
+        pitch_p95_rad,
+        at_limit,
+        rate_limited,
+        duty_factors,
+        pair_phases,
+        stance_foot_speed_median_m_s,
+        speed_m_s,
+        real_gait: failures.is_empty(),
+        failures,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reward::TickRecord;
+
+    const TICK_S: f64 = 1.0 / 60.0;
+
+    fn layout(period_s: f64) -> GaitLayout {
+        let leg = |name: &str, side, position| GaitLeg {
+            name: name.into(),
+            side,
+            position,
+            counted: true,
+        };
+        GaitLayout {
+            legs: vec![
+                leg("LF", Side::Left, LegPosition::Front),
+                leg("RF", Side::Right, LegPosition::Front),
+                leg("LH", Side::Left, LegPosition::Hind),
+                leg("RH", Side::Right, LegPosition::Hind),
+            ],
+            period_s,
+        }
+    }
+
+    /// A trace of `ticks` ticks in which foot `l` is in stance when the phase
+    /// `(t / period + offsets[l]) mod 1` is below `duty`, walking at 0.1 m/s.
+    fn synthetic(ticks: usize, period_ticks: f64, duty: f64, offsets: [f64; 4]) -> EpisodeTrace {
+        let mut trace = EpisodeTrace::new(4, TICK_S, 10.0, ticks);
+        trace.set_joints(&[true, true]);
+        for t in 0..ticks {
+            let contact: Vec<bool> = offsets
+                .iter()
+                .map(|o| (t as f64 / period_ticks - o).rem_euclid(1.0) < duty)
+                .collect();
+            trace.push(&TickRecord {
+                body_position_m: [0.1 * t as f64 * TICK_S, 0.0, 0.3],
+                body_rpy_rad: [0.05 * (t as f64 * 0.1).sin(), 0.0, 0.0],
+                foot_in_contact: &contact,
+                foot_velocity_m_s: &[[0.01, 0.0, 0.0]; 4],
+                min_leg_distance_m: 1.0,
+                joint_torque_nm: &[0.0, 0.0],
+                joint_velocity_rad_s: &[0.0, 0.0],
+                body_ground_contact: false,
+                joint_at_limit: &[t % 50 == 0, false],
+                joint_rate_limited: &[false, t % 10 == 0],
+            });
+        }
+        trace
+    }
+
+    #[test]
+    fn a_synthetic_trot_has_its_duty_factor_and_phase_offsets() {
+        // 0.3 Hz at 60 Hz: 200 ticks per period, 800 ticks (4 periods), duty 0.6; the
+        // right legs half a period behind the left ones (trot: LF with RH).
+        let trace = synthetic(800, 200.0, 0.6, [0.0, 0.5, 0.5, 0.0]);
+        let r = report(&trace, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        for d in &r.duty_factors {
+            assert!((d.duty_factor - 0.6).abs() < 0.01, "{d:?}");
+            assert!(
+                d.touchdowns >= 3,
+                "a touchdown per period after the first: {d:?}"
+            );
+        }
+        assert_eq!(r.pair_phases.len(), 2);
+        for p in &r.pair_phases {
+            let o = p.offset_periods.unwrap();
+            assert!(phase_distance(o, 0.5) < 0.01, "{p:?}");
+        }
+        assert!((r.at_limit - 16.0 / 1600.0).abs() < 1e-12, "{}", r.at_limit);
+        assert!((r.rate_limited - 80.0 / 1600.0).abs() < 1e-12);
+        assert!((r.roll_p95_rad - 0.05).abs() < 0.002, "{}", r.roll_p95_rad);
+        assert_eq!(r.stance_foot_speed_median_m_s, Some(0.01));
+        assert!(r.real_gait, "{:?}", r.failures);
+    }
+
+    #[test]
+    fn other_offsets_and_duties_are_measured_and_judged() {
+        // Pace-like quarter offset, duty 0.9: both fail, with the numbers in the message.
+        let trace = synthetic(800, 200.0, 0.9, [0.0, 0.25, 0.0, 0.25]);
+        let r = report(&trace, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        for p in &r.pair_phases {
+            assert!(
+                phase_distance(p.offset_periods.unwrap(), 0.25) < 0.01,
+                "{p:?}"
+            );
+        }
+        assert!(!r.real_gait);
+        assert!(
+            r.failures.iter().any(|f| f.contains("duty factor 0.90")),
+            "{:?}",
+            r.failures
+        );
+        assert!(
+            r.failures.iter().any(|f| f.contains("phase offset 0.25")),
+            "{:?}",
+            r.failures
+        );
+    }
+
+    #[test]
+    fn a_foot_that_never_lifts_has_no_phase() {
+        let trace = synthetic(600, 200.0, 1.0, [0.0; 4]);
+        let r = report(&trace, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        assert!(r.pair_phases.iter().all(|p| p.offset_periods.is_none()));
+        assert!(r.failures.iter().any(|f| f.contains("never touched down")));
+    }
+
+    #[test]
+    fn short_gaps_and_blips_are_not_steps() {
+        let mut c = vec![true; 100];
+        c[40] = false; // 1-tick gap: same stance
+        c[41] = false;
+        for v in &mut c[60..90] {
+            *v = false;
+        }
+        c[75] = true; // 1-tick blip in swing: not a touchdown
+        let iv = contact_intervals(c.into_iter());
+        assert_eq!(iv, vec![(0, 60), (90, 100)]);
+        assert_eq!(touchdowns(&iv), vec![90]);
+    }
+
+    #[test]
+    fn broken_legs_are_left_out() {
+        let trace = synthetic(900, 200.0, 0.6, [0.0, 0.5, 0.5, 0.0]);
+        let mut lay = layout(200.0 * TICK_S);
+        lay.legs[1].counted = false; // RF held up
+        let r = report(&trace, &lay, &GaitCriteria::default());
+        assert_eq!(r.duty_factors.len(), 3);
+        assert_eq!(r.pair_phases.len(), 1, "only LH/RH is a pair");
+    }
+
+    #[test]
+    fn criteria_are_checked_by_name() {
+        let c = GaitCriteria {
+            duty_factor_range: [0.9, 0.2],
+            ..GaitCriteria::default()
+        };
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("gait_criteria.duty_factor_range"), "{e}");
+    }
+}
