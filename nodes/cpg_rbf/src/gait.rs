@@ -10,8 +10,9 @@
 //!   command ([`JointReach::at_limit`](crate::output::JointReach::at_limit)), and whose
 //!   target the servo's speed limit cut;
 //! * feet: duty factor per leg (fraction of ticks in contact), the phase offset between the
-//!   two legs of every left/right pair measured from their touchdowns (in CPG periods),
-//!   the median horizontal foot speed in stance;
+//!   two legs of every left/right pair measured from their contacts (the lag of one foot's
+//!   stride component behind the other's, in CPG periods), the median horizontal foot
+//!   speed in stance;
 //! * forward speed.
 //!
 //! [`GaitCriteria`] turns it into a verdict; its defaults are the thresholds the README
@@ -168,8 +169,9 @@ pub struct LegDuty {
 pub struct PairPhase {
     pub left: String,
     pub right: String,
-    /// Circular mean of (right touchdown - left touchdown) / period, mod 1, in [0, 1);
-    /// `None` when a leg never touched down during the episode.
+    /// How far the right foot's stance lags the left's, periods in [0, 1) (the phase
+    /// difference of their contact signals' components at the stride frequency); `None`
+    /// when a leg never touched down during the episode or has no rhythm.
     pub offset_periods: Option<f64>,
 }
 
@@ -244,23 +246,46 @@ fn touchdowns(intervals: &[(usize, usize)]) -> Vec<usize> {
         .collect()
 }
 
-/// Circular mean of `(b - a) / period` mod 1 over all touchdown pairs, in [0, 1).
-fn phase_offset(a: &[usize], b: &[usize], period_ticks: f64) -> Option<f64> {
-    if a.is_empty() || b.is_empty() || !(period_ticks > 0.0) {
+/// The phase (rad) and amplitude of a contact signal's component at the stride frequency:
+/// `sum_t (c_t - mean c) e^(-i 2 pi t / period)`, normalised by the ticks. For a foot that
+/// steps once per period this is the phase of the middle of its stance; it uses every tick,
+/// so a blip or an early touchdown shifts it a little, not by a whole stance.
+fn stride_phase(contact: &[bool], period_ticks: f64) -> (f64, f64) {
+    let n = contact.len().max(1) as f64;
+    let mean = contact.iter().filter(|&&c| c).count() as f64 / n;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (t, &c) in contact.iter().enumerate() {
+        let v = f64::from(u8::from(c)) - mean;
+        let angle = TAU * t as f64 / period_ticks;
+        re += v * angle.cos();
+        im -= v * angle.sin();
+    }
+    (im.atan2(re), re.hypot(im) / n)
+}
+
+/// A contact signal's stride component below this amplitude is no rhythm (a square wave
+/// of duty 0.5 has 1/pi = 0.32).
+const MIN_STRIDE_AMPLITUDE: f64 = 0.05;
+
+/// How far the right foot's stride lags the left's, periods in [0, 1): the difference of
+/// their stride phases (see [`stride_phase`]); `None` when a foot has no rhythm or never
+/// touched down.
+fn phase_offset(
+    left: &[bool],
+    right: &[bool],
+    touchdowns: (usize, usize),
+    period_ticks: f64,
+) -> Option<f64> {
+    if touchdowns.0 == 0 || touchdowns.1 == 0 || !(period_ticks > 0.0) {
         return None;
     }
-    let (mut sx, mut sy) = (0.0, 0.0);
-    for &ta in a {
-        for &tb in b {
-            let angle = TAU * (tb as f64 - ta as f64) / period_ticks;
-            sx += angle.cos();
-            sy += angle.sin();
-        }
+    let (pl, al) = stride_phase(left, period_ticks);
+    let (pr, ar) = stride_phase(right, period_ticks);
+    if al < MIN_STRIDE_AMPLITUDE || ar < MIN_STRIDE_AMPLITUDE {
+        return None;
     }
-    if sx.hypot(sy) < 1e-9 {
-        return None; // evenly spread: no defined offset
-    }
-    Some((sy.atan2(sx) / TAU).rem_euclid(1.0))
+    // A later stance has a more negative phase (e^(-i w t)).
+    Some(((pl - pr) / TAU).rem_euclid(1.0))
 }
 
 /// The p-th quantile (0..1) of `values` (nearest rank), 0 for none.
@@ -345,10 +370,18 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         .pairs()
         .into_iter()
         .filter(|&(l, r)| l < nf && r < nf)
-        .map(|(l, r)| PairPhase {
-            left: name(l),
-            right: name(r),
-            offset_periods: phase_offset(&touch[l], &touch[r], period_ticks),
+        .map(|(l, r)| {
+            let (cl, cr): (Vec<bool>, Vec<bool>) = (foot(l).collect(), foot(r).collect());
+            PairPhase {
+                left: name(l),
+                right: name(r),
+                offset_periods: phase_offset(
+                    &cl,
+                    &cr,
+                    (touch[l].len(), touch[r].len()),
+                    period_ticks,
+                ),
+            }
         })
         .collect();
     let mut stance_speeds = Vec::new();
@@ -538,6 +571,26 @@ mod tests {
             "{:?}",
             r.failures
         );
+    }
+
+    #[test]
+    fn an_early_touchdown_or_a_blip_moves_the_phase_a_little() {
+        //! Touchdown-based phases jumped by a whole stance when one foot touched down a few
+        //! ticks early or grazed the ground in swing; 1.5 periods per episode, as at 0.3 Hz.
+        let mut trace = synthetic(300, 200.0, 0.5, [0.0, 0.5, 0.5, 0.0]);
+        for t in 0..300 {
+            if (60..64).contains(&t) {
+                trace.foot_in_contact[t * 4 + 1] = true; // RF blip in swing
+            }
+            if (190..200).contains(&t) {
+                trace.foot_in_contact[t * 4] = true; // LF down 10 ticks early
+            }
+        }
+        let r = report(&trace, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        for p in &r.pair_phases {
+            let o = p.offset_periods.unwrap();
+            assert!(phase_distance(o, 0.5) < 0.06, "{p:?}");
+        }
     }
 
     #[test]

@@ -76,6 +76,35 @@ fn fig6(experiments: &[ExperimentData], out: &Path) -> Result<Vec<PathBuf>> {
     Ok(fig.save(&out.join("fig6_learning_curves"))?.to_vec())
 }
 
+/// The learning curve of the verdict: per evaluated iteration, the fraction of repeats
+/// whose theta got the "real gait" verdict on every evaluation episode.
+fn fig6_real_gait(experiments: &[ExperimentData], out: &Path) -> Result<Vec<PathBuf>> {
+    let mut fig = Figure::new(
+        "Fraction of repeats whose policy theta is a real gait (verdict on every evaluation episode)",
+        2,
+    );
+    let mut any = false;
+    for robot in robots(experiments) {
+        let mut panel =
+            Panel::new(robot.clone(), "iteration", "fraction of repeats").y_range(-0.02, 1.02);
+        for e in experiments.iter().filter(|e| e.experiment.robot == robot) {
+            let curve = e.real_gait_curve();
+            if curve.is_empty() {
+                continue;
+            }
+            any = true;
+            let points = curve.iter().map(|&(i, f)| (i as f64, f)).collect();
+            let label = format!("{} (n={})", e.label(), e.runs.len());
+            panel = panel.line(Series::new(label, points, color_of(&e.label())));
+        }
+        fig = fig.panel(panel);
+    }
+    if !any {
+        return Ok(Vec::new());
+    }
+    Ok(fig.save(&out.join("fig6_real_gait"))?.to_vec())
+}
+
 fn fig7(experiments: &[ExperimentData], out: &Path) -> Result<Vec<PathBuf>> {
     type Metric = (
         &'static str,
@@ -193,6 +222,7 @@ pub fn write_all(runs: &Path, out: &Path, fig8_experiments: &[String]) -> Result
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut files = fig6(&experiments, out)?;
+    files.extend(fig6_real_gait(&experiments, out)?);
     files.extend(fig7(&experiments, out)?);
     let wanted: Vec<&ExperimentData> = if fig8_experiments.is_empty() {
         experiments

@@ -97,8 +97,9 @@ enum Command {
         #[arg(long)]
         fig8: Vec<String>,
     },
-    /// Copy the best converged policy of each experiment (the repeat with the highest final
-    /// evaluation) to <out>/<experiment>.yaml, for the nodes and new users.
+    /// Copy the policy worth shipping of each experiment to <out>/<experiment>.yaml: the
+    /// best real-gait policy of its repeats (the verdict on most fresh episodes, then the
+    /// highest return), else the last policy with the best final return.
     ExportPolicies {
         #[arg(long, default_value = "runs")]
         runs: PathBuf,
@@ -276,30 +277,39 @@ fn run(cli: Cli) -> Result<()> {
                 .iter()
                 .filter(|e| experiment.is_empty() || experiment.contains(&e.experiment.name))
             {
-                let best = e
-                    .runs
-                    .iter()
-                    .filter_map(|r| r.final_evaluation.as_ref().map(|f| (r, f)))
-                    .max_by(|a, b| a.1.mean_return.total_cmp(&b.1.mean_return));
-                let Some((run, fin)) = best else {
+                let Some((run, file, fin, real)) = pibb_training::results::policy_to_ship(e) else {
                     println!("{}: no finished run, skipped", e.experiment.name);
                     continue;
                 };
-                let mut policy = cpg_rbf::Policy::load(run.dir.join("latest_policy.yaml"))?;
+                let mut policy = cpg_rbf::Policy::load(&file)?;
                 policy.provenance.return_value = Some(fin.mean_return);
-                policy.provenance.note = Some(format!(
-                    "best of {} repeats by final evaluation ({} episodes, mean velocity {:.3} m/s); cpg-rbf export-policies",
-                    e.runs.len(),
-                    fin.episodes.len(),
-                    fin.mean_velocity_m_s
-                ));
+                policy.provenance.note = Some(if real {
+                    format!(
+                        "best real-gait policy of {} repeats (iteration {}; real gait on {:.0} % of {} fresh episodes, mean velocity {:.3} m/s); cpg-rbf export-policies",
+                        e.runs.len(),
+                        fin.iterations,
+                        100.0 * fin.real_gait_fraction,
+                        fin.episodes.len(),
+                        fin.mean_velocity_m_s
+                    )
+                } else {
+                    format!(
+                        "NO REAL GAIT: no repeat of {} found one; the last policy with the best final return ({} episodes, mean velocity {:.3} m/s); cpg-rbf export-policies",
+                        e.runs.len(),
+                        fin.episodes.len(),
+                        fin.mean_velocity_m_s
+                    )
+                });
                 let path = out.join(format!("{}.yaml", e.experiment.name));
                 policy.save(&path)?;
                 println!(
-                    "{}: seed {} return {:.3} -> {}",
+                    "{}: seed {} iteration {} return {:.3}, real gait {:.0} %{} -> {}",
                     e.experiment.name,
                     run.seed,
+                    fin.iterations,
                     fin.mean_return,
+                    100.0 * fin.real_gait_fraction,
+                    if real { "" } else { " (no real gait found)" },
                     path.display()
                 );
             }

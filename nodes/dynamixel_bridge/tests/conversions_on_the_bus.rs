@@ -7,15 +7,16 @@ use std::f64::consts::TAU;
 use std::time::Instant;
 
 use dynamixel_bridge::{Bridge, BridgeState, Direction};
-use servo_bus_emulator::{Emulator, EmulatorConfig};
+use servo_bus_emulator::Emulator;
 
 #[test]
 fn reversed_servo_with_offset_reads_and_commands_in_joint_angles() {
-    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(common::morf_ids())).expect("emulator");
+    let emu = Emulator::spawn(common::morf_emulator_config()).expect("emulator");
     let mut config = common::morf_config(emu.path());
     config.joints[0].direction = Direction::Reverse; // l1_tc
     config.joints[0].zero_offset_ticks = 100;
-    // Joint zero is at 2148 ticks; the shaft is 200 ticks below it.
+    // Joint zero is at 2148 ticks; the shaft is 200 ticks below it (the other servos rest
+    // at the pose).
     emu.with_servo(11, |s| s.set_shaft_position(1948));
     let mut bridge = Bridge::new(config, std::path::Path::new("hw.yaml")).expect("bridge");
     let report = bridge.configure().expect("configure");
@@ -48,18 +49,18 @@ fn reversed_servo_with_offset_reads_and_commands_in_joint_angles() {
 #[test]
 fn velocity_and_current_are_read_when_configured() {
     //! One contiguous block 126..=135: current, velocity, position (offsets matter).
-    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(common::morf_ids())).expect("emulator");
+    let emu = Emulator::spawn(common::morf_emulator_config()).expect("emulator");
     let mut config = common::morf_config(emu.path());
     config.read.velocity = true;
     config.read.current = true;
     config.joints[3].direction = Direction::Reverse; // l2_tc
     let mut bridge = Bridge::new(config, std::path::Path::new("hw.yaml")).expect("bridge");
     bridge.configure().expect("configure");
-    let zero = vec![0.0; 18];
+    let pose = common::morf_pose();
     bridge
-        .activate_blocking(&zero, std::time::Duration::from_secs(5))
+        .activate_blocking(&pose, std::time::Duration::from_secs(5))
         .expect("activate");
-    let mut target = zero.clone();
+    let mut target = pose.clone();
     target[3] = 0.35; // l2_tc moves in the positive joint direction on a reversed servo
     let names = common::MORF_JOINTS;
     let mut seen = false;

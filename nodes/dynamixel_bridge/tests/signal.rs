@@ -8,10 +8,10 @@ use std::time::{Duration, Instant};
 
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
-use servo_bus_emulator::{Emulator, EmulatorConfig, Event};
+use servo_bus_emulator::{Emulator, Event};
 
 fn hold_then_signal(signal: Signal) {
-    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(common::morf_ids())).expect("emulator");
+    let emu = Emulator::spawn(common::morf_emulator_config()).expect("emulator");
     let mut child = Command::new(env!("CARGO_BIN_EXE_dxl_bridge_check"))
         .arg(common::morf_hardware_yaml())
         .arg("--port")

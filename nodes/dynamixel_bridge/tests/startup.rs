@@ -89,7 +89,7 @@ fn configure_pings_every_id_then_torque_off_before_eeprom_writes() {
 #[test]
 fn position_limits_in_eeprom_are_sorted_for_reversed_servos() {
     //! With direction -1 the joint's max_rad is the servo's low tick end.
-    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(morf_ids())).expect("emulator");
+    let emu = Emulator::spawn(common::morf_emulator_config()).expect("emulator");
     let mut config = common::morf_config(emu.path());
     config.joints[1].direction = dynamixel_bridge::Direction::Reverse; // l1_cf
     let mut bridge = dynamixel_bridge::Bridge::new(config.clone(), std::path::Path::new("hw.yaml"))
@@ -184,8 +184,12 @@ fn open_failure_is_an_error_not_a_panic() {
 #[test]
 fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
     let (emu, mut bridge) = morf_bridge();
-    // The robot lies in another pose: l1_cf at 0.1 rad (2048 + 67 ticks).
+    // The robot lies in another pose: l1_cf at 0.1 rad (2048 + 67 ticks), every tibia
+    // folded to -2.95 rad (2048 - 1923 ticks), 1.2 rad from the pose's -1.75.
     emu.with_servo(12, |s| s.set_shaft_position(2115));
+    for leg in 1..=6u8 {
+        emu.with_servo(leg * 10 + 3, |s| s.set_shaft_position(125));
+    }
     bridge.configure().expect("configure");
     emu.clear_log();
     let t0 = Instant::now();

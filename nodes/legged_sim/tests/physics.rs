@@ -454,3 +454,55 @@ fn bad_policy_files_are_refused_before_any_joint_moves() {
         .to_string();
     assert!(e.contains("none.yaml"), "{e}");
 }
+
+/// MORF with its legs folded up over the body (the body is its lowest shape), spawned with
+/// the body `clearance_m` above the floor, with or without gravity.
+fn belly_sim(clearance_m: f64, gravity_m_s2: f64) -> Simulation {
+    let mut m = model("morf");
+    for leg in &mut m.spec.legs {
+        for (j, q) in leg.joints.iter_mut().zip([0.0, 2.2, -1.6]) {
+            j.initial_rad = q;
+        }
+    }
+    let settings = SimSettings {
+        spawn_clearance_m: clearance_m,
+        gravity_m_s2,
+        ..SimSettings::for_robot(&m)
+    };
+    Simulation::new(&m, settings).unwrap()
+}
+
+#[test]
+fn regression_a_body_held_9_mm_above_the_floor_is_not_touching_it() {
+    //! rapier keeps contact points up to its 2-cm prediction distance: counted as contact,
+    //! MORF's body held level 9 mm above the floor "touched" it on 94 % of ticks, which
+    //! inflated body contact, duty factors and slippage. Touching is now a gap of at most
+    //! `contact_distance_m` (1 mm), measured on the poses after the step.
+    let mut held = belly_sim(0.009, 0.0);
+    for _ in 0..60 {
+        held.step();
+        assert!(
+            !held.sensors().body_ground_contact,
+            "9 mm above the floor is not contact (body at {:.4} m)",
+            held.sensors().body_position_m[2]
+        );
+    }
+    let mut resting = belly_sim(0.0005, 9.81);
+    let mut touching = 0;
+    for _ in 0..60 {
+        resting.step();
+        touching += usize::from(resting.sensors().body_ground_contact);
+    }
+    assert_eq!(
+        touching, 60,
+        "a body resting on the floor touches it every tick"
+    );
+    let mut dropped = belly_sim(0.009, 9.81);
+    for _ in 0..60 {
+        dropped.step();
+    }
+    assert!(
+        dropped.sensors().body_ground_contact,
+        "released, it falls the 9 mm and rests on the floor"
+    );
+}

@@ -33,6 +33,8 @@ pub struct RunData {
     pub seed: u64,
     pub log: Vec<LogRow>,
     pub final_evaluation: Option<FinalEvaluation>,
+    /// The run's best real-gait policy on the final evaluation's seeds (`best_gait.json`).
+    pub best_gait_evaluation: Option<FinalEvaluation>,
     /// theta snapshots (iteration, parameters) for Fig. 8.
     pub history: Vec<(u64, Vec<f64>)>,
 }
@@ -106,6 +108,31 @@ impl ExperimentData {
             .initial_policy(robot, self.experiment.seed)?;
         Ok(template.with_params(params)?)
     }
+}
+
+/// The policy of an experiment worth shipping: the run whose best real-gait policy got the
+/// verdict on most final episodes (then the highest mean return); if no run found a real
+/// gait, the run whose last policy has the highest final return. Returns the run, the
+/// policy file and its evaluation, and whether it is a real-gait policy.
+pub fn policy_to_ship(e: &ExperimentData) -> Option<(&RunData, PathBuf, &FinalEvaluation, bool)> {
+    let key = |f: &FinalEvaluation| (f.real_gait_fraction, f.mean_return);
+    let gait = e
+        .runs
+        .iter()
+        .filter_map(|r| r.best_gait_evaluation.as_ref().map(|f| (r, f)))
+        .max_by(|a, b| {
+            key(a.1)
+                .partial_cmp(&key(b.1))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+    if let Some((r, f)) = gait {
+        return Some((r, r.dir.join(crate::run::BEST_GAIT_POLICY), f, true));
+    }
+    e.runs
+        .iter()
+        .filter_map(|r| r.final_evaluation.as_ref().map(|f| (r, f)))
+        .max_by(|a, b| a.1.mean_return.total_cmp(&b.1.mean_return))
+        .map(|(r, f)| (r, r.dir.join("latest_policy.yaml"), f, false))
 }
 
 /// Mean and standard error of the mean (0 for fewer than two values).
@@ -232,10 +259,15 @@ pub fn read_runs(runs_dir: &Path) -> Result<Vec<ExperimentData>, TrainError> {
             let final_evaluation = std::fs::read_to_string(dir.join("final.json"))
                 .ok()
                 .and_then(|t| serde_json::from_str(&t).ok());
+            let best_gait_evaluation =
+                std::fs::read_to_string(dir.join(crate::run::BEST_GAIT_EVALUATION))
+                    .ok()
+                    .and_then(|t| serde_json::from_str(&t).ok());
             runs.push(RunData {
                 log: parse_log(&dir.join("log.csv"))?,
                 history: parse_history(&dir.join("history.csv")),
                 final_evaluation,
+                best_gait_evaluation,
                 seed,
                 dir,
             });
@@ -266,6 +298,119 @@ pub struct Summary {
     /// The same as simulated rollout time (K rollouts x episode length), minutes.
     pub sim_minutes_to_90: (f64, f64),
     pub wall_s_per_iteration: f64,
+}
+
+/// The gait numbers of one experiment (mean and standard error over repeats, of each
+/// repeat's mean over its final episodes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitSummary {
+    /// The last policy theta: fraction of its final episodes with the "real gait" verdict.
+    pub final_real_gait: (f64, f64),
+    pub body_contact: (f64, f64),
+    pub body_height_min_m: (f64, f64),
+    pub roll_p95_rad: (f64, f64),
+    pub pitch_p95_rad: (f64, f64),
+    pub at_limit: (f64, f64),
+    pub rate_limited: (f64, f64),
+    /// Smallest and largest duty factor of any counted leg, over the final episodes.
+    pub duty_factor_range: Option<(f64, f64)>,
+    /// Left/right phase offsets (periods), mean over pairs and episodes.
+    pub pair_phase: (f64, f64),
+    /// Repeats whose theta got the verdict at some evaluation, and the iterations done
+    /// when it first did (median over those repeats).
+    pub repeats_with_real_gait: usize,
+    pub first_real_gait_median: Option<f64>,
+    /// The policy to ship (see [`policy_to_ship`]): is it a real gait, its real-gait
+    /// fraction, return and velocity on the final episodes.
+    pub shipped_real: bool,
+    pub shipped_real_gait: f64,
+    pub shipped_return: f64,
+    pub shipped_velocity_m_s: f64,
+}
+
+/// Iterations done when a run's theta first got the verdict on every evaluation episode.
+pub fn first_real_gait(log: &[LogRow]) -> Option<u64> {
+    log.iter()
+        .find(|r| r.policy_real_gait.is_some_and(|g| g >= 1.0))
+        .map(|r| r.iteration - 1)
+}
+
+pub fn summarize_gait(e: &ExperimentData) -> GaitSummary {
+    let finals: Vec<&FinalEvaluation> = e
+        .runs
+        .iter()
+        .filter_map(|r| r.final_evaluation.as_ref())
+        .collect();
+    let per_run = |f: &dyn Fn(&cpg_rbf::GaitReport) -> f64| -> (f64, f64) {
+        let values: Vec<f64> = finals
+            .iter()
+            .filter(|fe| !fe.gaits.is_empty())
+            .map(|fe| fe.gaits.iter().map(f).sum::<f64>() / fe.gaits.len() as f64)
+            .collect();
+        mean_se(&values)
+    };
+    let duties: Vec<f64> = finals
+        .iter()
+        .flat_map(|fe| fe.gaits.iter())
+        .flat_map(|g| g.duty_factors.iter().map(|d| d.duty_factor))
+        .collect();
+    let duty_factor_range = (!duties.is_empty()).then(|| {
+        (
+            duties.iter().copied().fold(f64::INFINITY, f64::min),
+            duties.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    });
+    let firsts: Vec<u64> = e
+        .runs
+        .iter()
+        .filter_map(|r| first_real_gait(&r.log))
+        .collect();
+    let first_real_gait_median = (!firsts.is_empty()).then(|| {
+        let mut v = firsts.clone();
+        v.sort_unstable();
+        let n = v.len();
+        if n % 2 == 1 {
+            v[n / 2] as f64
+        } else {
+            (v[n / 2 - 1] + v[n / 2]) as f64 / 2.0
+        }
+    });
+    let shipped = policy_to_ship(e);
+    GaitSummary {
+        final_real_gait: mean_se(
+            &finals
+                .iter()
+                .map(|f| f.real_gait_fraction)
+                .collect::<Vec<_>>(),
+        ),
+        body_contact: per_run(&|g| g.body_ground_contact),
+        body_height_min_m: per_run(&|g| g.body_height_min_m),
+        roll_p95_rad: per_run(&|g| g.roll_p95_rad),
+        pitch_p95_rad: per_run(&|g| g.pitch_p95_rad),
+        at_limit: per_run(&|g| g.at_limit),
+        rate_limited: per_run(&|g| g.rate_limited),
+        duty_factor_range,
+        pair_phase: per_run(&|g| {
+            let v: Vec<f64> = g
+                .pair_phases
+                .iter()
+                .filter_map(|p| p.offset_periods)
+                .collect();
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        }),
+        repeats_with_real_gait: firsts.len(),
+        first_real_gait_median,
+        shipped_real: shipped.as_ref().is_some_and(|s| s.3),
+        shipped_real_gait: shipped
+            .as_ref()
+            .map_or(f64::NAN, |s| s.2.real_gait_fraction),
+        shipped_return: shipped.as_ref().map_or(f64::NAN, |s| s.2.mean_return),
+        shipped_velocity_m_s: shipped.as_ref().map_or(f64::NAN, |s| s.2.mean_velocity_m_s),
+    }
 }
 
 /// The return 90 % of the way from a run's first iteration to its final level (mean of the
@@ -488,6 +633,53 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
         }
         s.push('\n');
     }
+    writeln!(
+        s,
+        "### Gaits\n\nWhat the learned gaits are made of (README, \"Real gait\"): for the last \
+         policy, mean ± standard error over repeats of each repeat's mean over its {} final \
+         episodes; \"real gait\": fraction of those episodes with the verdict. \"Found\": \
+         repeats whose theta got the verdict on all its evaluation episodes at some \
+         evaluation (every `evaluate_every` iterations), with the median iterations done \
+         when it first did. \"Shipped\": the policy `cpg-rbf export-policies` writes to \
+         config/policies (the best real-gait policy of the repeats, else the last policy \
+         with the best final return), on the same final episodes.\n",
+        crate::run::FINAL_EVAL_EPISODES
+    )
+    .expect("string");
+    writeln!(
+        s,
+        "| experiment | real gait (last) | body contact | min body height (m) | p95 roll (rad) | p95 pitch (rad) | joints at a limit | rate-limited | duty factors | L/R phase (periods) | found (first, median it.) | shipped: real gait, return, velocity (m/s) |"
+    )
+    .expect("string");
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|").expect("string");
+    for e in experiments {
+        let g = summarize_gait(e);
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} ({}) | {}{:.0} %, {:.3}, {:.3} |",
+            e.experiment.name,
+            pm(g.final_real_gait, 2),
+            pm(g.body_contact, 3),
+            pm(g.body_height_min_m, 3),
+            pm(g.roll_p95_rad, 2),
+            pm(g.pitch_p95_rad, 2),
+            pm(g.at_limit, 3),
+            pm(g.rate_limited, 3),
+            g.duty_factor_range
+                .map_or("-".into(), |(lo, hi)| format!("{lo:.2}..{hi:.2}")),
+            pm(g.pair_phase, 2),
+            g.repeats_with_real_gait,
+            e.runs.len(),
+            g.first_real_gait_median
+                .map_or("-".into(), |m| format!("{m:.0}")),
+            if g.shipped_real { "" } else { "NO REAL GAIT " },
+            100.0 * g.shipped_real_gait,
+            g.shipped_return,
+            g.shipped_velocity_m_s
+        )
+        .expect("string");
+    }
+    s.push('\n');
     let speedups = prior_speedups(experiments);
     if !speedups.is_empty() {
         writeln!(

@@ -132,10 +132,20 @@ pub struct EmulatorConfig {
 impl EmulatorConfig {
     /// XM430-W350s with the given IDs, all at the centre position (2048).
     pub fn xm430_w350(ids: impl IntoIterator<Item = u8>) -> Self {
+        Self::xm430_w350_at(ids.into_iter().map(|id| (id, 0.0)))
+    }
+
+    /// XM430-W350s with the given IDs, each shaft at an angle (rad from the centre position,
+    /// direction 1, no offset: 2048 + angle / (2 pi / 4096) ticks), e.g. a robot resting in
+    /// its standing pose at power-on.
+    pub fn xm430_w350_at(servos: impl IntoIterator<Item = (u8, f64)>) -> Self {
         Self {
-            servos: ids
+            servos: servos
                 .into_iter()
-                .map(|id| ServoSpec::xm430_w350(id, 2048))
+                .map(|(id, rad)| {
+                    let ticks = 2048.0 + rad * 4096.0 / std::f64::consts::TAU;
+                    ServoSpec::xm430_w350(id, ticks.round().clamp(0.0, 4095.0) as i32)
+                })
                 .collect(),
             wire: None,
         }

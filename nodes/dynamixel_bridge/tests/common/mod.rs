@@ -60,9 +60,15 @@ pub fn morf_pose() -> Vec<f64> {
         .collect()
 }
 
-/// An emulated MORF bus (18 XM430-W350 at 2048 ticks = 0 rad) and a bridge on it.
+/// MORF's 18 XM430-W350 servos resting at `morf_pose()` (direction 1, offset 0), as at
+/// power-on: a joint outside its range (FT at 0 rad, a straight leg) is refused.
+pub fn morf_emulator_config() -> EmulatorConfig {
+    EmulatorConfig::xm430_w350_at(morf_ids().into_iter().zip(morf_pose()))
+}
+
+/// An emulated MORF bus at `morf_pose()` and a bridge on it.
 pub fn morf_bridge() -> (Emulator, Bridge) {
-    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(morf_ids())).expect("emulator");
+    let emu = Emulator::spawn(morf_emulator_config()).expect("emulator");
     let config = morf_config(emu.path());
     let bridge = Bridge::new(config, &morf_hardware_yaml()).expect("bridge");
     (emu, bridge)
