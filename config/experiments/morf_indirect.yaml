@@ -34,6 +34,12 @@ episode:
     # instability sees only |mean roll| and |mean pitch|, zero for symmetric rocking.
     limit_weight: 10.0
     attitude_weight: 2.0
+    # ... and for smooth gaits: the fraction of joint-ticks whose target the servo's speed
+    # limit cut (weighted 2: speed-limited triangle waves are not targets the servo
+    # follows), and the body bobbing, the standard deviation of its height in m (weighted
+    # 20; the paper's var(z) in m^2 does not see an 8-cm bob).
+    rate_limit_weight: 2.0
+    height_sd_weight: 20.0
 # The paper's network with one change: each motor neuron's output is squashed smoothly (tanh)
 # into its joint's real range within 1 rad of the standing pose, so no weight can press a
 # joint against its limit and small outputs pass unchanged. `output: {map: clamp}` is the

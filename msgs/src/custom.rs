@@ -332,6 +332,10 @@ pub mod srv {
             pub at_limit: f64,
             /// Mean |roll| + |pitch|, in rad (pi for a failed episode).
             pub attitude: f64,
+            /// Fraction of joint-ticks whose target the servo speed limit cut (0..1).
+            pub rate_limited: f64,
+            /// Standard deviation of the body height, in m.
+            pub height_sd_m: f64,
             /// Cost of transport P / (m g v), dimensionless; NaN when the robot did not move forward.
             pub cost_of_transport: f64,
             /// Mean mechanical power, in W.

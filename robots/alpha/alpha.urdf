@@ -7,14 +7,20 @@ Published: modelled after a dung beetle at 1:22 scale; front, middle and hind le
 Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
   thorax (base_link) box 0.20 x 0.16 x 0.07 m, 1.5 kg; abdomen box 0.18 x 0.19 x 0.06 m,
   0.6 kg, its centre 0.18 m behind the thorax centre and 1 cm higher (fixed joint).
-  Mounts (x, +-y) m: front (+0.085, 0.075), middle (-0.01, 0.085), hind (-0.095, 0.09).
+  Mounts (x, +-y) m: front (+0.08, 0.085), middle (-0.01, 0.09), hind (-0.075, 0.105): the
+    coxae hinge just outside the thorax, the hind legs in front of the abdomen.
   Segments (length m, radius m, mass kg), servos MX-64-class (6.0 N m stall, 6.6 rad/s):
     front  coxa 0.030/0.018/0.15, femur 0.100/0.016/0.16, tibia 0.125/0.010/0.06 (short digging legs)
     middle coxa 0.030/0.018/0.15, femur 0.125/0.016/0.17, tibia 0.150/0.010/0.07
     hind   coxa 0.030/0.018/0.15, femur 0.150/0.016/0.18, tibia 0.185/0.010/0.08 (long pushing legs)
     feet: spheres r = 0.014 m, 0.01 kg.
-  Ranges (deg, TC as backward..forward of the leg): front TC -15..75, CF -40..110, FT -150..0;
-    middle TC -35..35, CF -50..120, FT -160..0; hind TC -75..20, CF -50..120, FT -165..0.
+  Ranges (deg; TC from the lateral direction, + forward): front TC 15..60, CF -40..80,
+    FT -130..0; middle TC -20..20, CF -50..80, FT -140..0; hind TC -60..-15, CF -50..80,
+    FT -140..0. Chosen so that no command inside them puts a leg into the body or into
+    another leg (paper Fig. 5: ranges of freedom): every corner of a leg's range with the
+    others standing, and neighbouring legs swung towards each other as a tripod does, are
+    checked by legged_sim's tests. CF stops short of vertical (beyond it the femur crosses
+    over the thorax's edge).
   Total mass 4.50 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
 Conventions as MORF: leg frame x away from the body, TC about +z (positive = left backward,
   right forward), CF and FT about -y (positive lifts).
@@ -49,11 +55,11 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="l1_tc" type="revolute">
-    <origin xyz="0.085 0.075 0" rpy="0 0 1.57079633"/>
+    <origin xyz="0.08 0.085 0" rpy="0 0 1.57079633"/>
     <parent link="base_link"/>
     <child link="l1_coxa"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.30899694" upper="0.261799388" effort="6" velocity="6.6"/>
+    <limit lower="-1.04719755" upper="-0.261799388" effort="6" velocity="6.6"/>
   </joint>
   <link name="l1_coxa">
     <inertial>
@@ -71,7 +77,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="l1_coxa"/>
     <child link="l1_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.698131701" upper="1.91986218" effort="6" velocity="6.6"/>
+    <limit lower="-0.698131701" upper="1.3962634" effort="6" velocity="6.6"/>
   </joint>
   <link name="l1_femur">
     <inertial>
@@ -89,7 +95,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="l1_femur"/>
     <child link="l1_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.61799388" upper="0" effort="6" velocity="6.6"/>
+    <limit lower="-2.26892803" upper="0" effort="6" velocity="6.6"/>
   </joint>
   <link name="l1_tibia">
     <inertial>
@@ -119,11 +125,11 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="l2_tc" type="revolute">
-    <origin xyz="-0.01 0.085 0" rpy="0 0 1.57079633"/>
+    <origin xyz="-0.01 0.09 0" rpy="0 0 1.57079633"/>
     <parent link="base_link"/>
     <child link="l2_coxa"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.610865238" upper="0.610865238" effort="6" velocity="6.6"/>
+    <limit lower="-0.34906585" upper="0.34906585" effort="6" velocity="6.6"/>
   </joint>
   <link name="l2_coxa">
     <inertial>
@@ -141,7 +147,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="l2_coxa"/>
     <child link="l2_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664626" upper="2.0943951" effort="6" velocity="6.6"/>
+    <limit lower="-0.872664626" upper="1.3962634" effort="6" velocity="6.6"/>
   </joint>
   <link name="l2_femur">
     <inertial>
@@ -159,7 +165,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="l2_femur"/>
     <child link="l2_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.7925268" upper="0" effort="6" velocity="6.6"/>
+    <limit lower="-2.44346095" upper="0" effort="6" velocity="6.6"/>
   </joint>
   <link name="l2_tibia">
     <inertial>
@@ -189,11 +195,11 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="l3_tc" type="revolute">
-    <origin xyz="-0.095 0.09 0" rpy="0 0 1.57079633"/>
+    <origin xyz="-0.075 0.105 0" rpy="0 0 1.57079633"/>
     <parent link="base_link"/>
     <child link="l3_coxa"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.34906585" upper="1.30899694" effort="6" velocity="6.6"/>
+    <limit lower="0.261799388" upper="1.04719755" effort="6" velocity="6.6"/>
   </joint>
   <link name="l3_coxa">
     <inertial>
@@ -211,7 +217,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="l3_coxa"/>
     <child link="l3_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664626" upper="2.0943951" effort="6" velocity="6.6"/>
+    <limit lower="-0.872664626" upper="1.3962634" effort="6" velocity="6.6"/>
   </joint>
   <link name="l3_femur">
     <inertial>
@@ -229,7 +235,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="l3_femur"/>
     <child link="l3_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.87979327" upper="0" effort="6" velocity="6.6"/>
+    <limit lower="-2.44346095" upper="0" effort="6" velocity="6.6"/>
   </joint>
   <link name="l3_tibia">
     <inertial>
@@ -259,11 +265,11 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="r1_tc" type="revolute">
-    <origin xyz="0.085 -0.075 0" rpy="0 0 -1.57079633"/>
+    <origin xyz="0.08 -0.085 0" rpy="0 0 -1.57079633"/>
     <parent link="base_link"/>
     <child link="r1_coxa"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.261799388" upper="1.30899694" effort="6" velocity="6.6"/>
+    <limit lower="0.261799388" upper="1.04719755" effort="6" velocity="6.6"/>
   </joint>
   <link name="r1_coxa">
     <inertial>
@@ -281,7 +287,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="r1_coxa"/>
     <child link="r1_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.698131701" upper="1.91986218" effort="6" velocity="6.6"/>
+    <limit lower="-0.698131701" upper="1.3962634" effort="6" velocity="6.6"/>
   </joint>
   <link name="r1_femur">
     <inertial>
@@ -299,7 +305,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="r1_femur"/>
     <child link="r1_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.61799388" upper="0" effort="6" velocity="6.6"/>
+    <limit lower="-2.26892803" upper="0" effort="6" velocity="6.6"/>
   </joint>
   <link name="r1_tibia">
     <inertial>
@@ -329,11 +335,11 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="r2_tc" type="revolute">
-    <origin xyz="-0.01 -0.085 0" rpy="0 0 -1.57079633"/>
+    <origin xyz="-0.01 -0.09 0" rpy="0 0 -1.57079633"/>
     <parent link="base_link"/>
     <child link="r2_coxa"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.610865238" upper="0.610865238" effort="6" velocity="6.6"/>
+    <limit lower="-0.34906585" upper="0.34906585" effort="6" velocity="6.6"/>
   </joint>
   <link name="r2_coxa">
     <inertial>
@@ -351,7 +357,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="r2_coxa"/>
     <child link="r2_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664626" upper="2.0943951" effort="6" velocity="6.6"/>
+    <limit lower="-0.872664626" upper="1.3962634" effort="6" velocity="6.6"/>
   </joint>
   <link name="r2_femur">
     <inertial>
@@ -369,7 +375,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="r2_femur"/>
     <child link="r2_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.7925268" upper="0" effort="6" velocity="6.6"/>
+    <limit lower="-2.44346095" upper="0" effort="6" velocity="6.6"/>
   </joint>
   <link name="r2_tibia">
     <inertial>
@@ -399,11 +405,11 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     </collision>
   </link>
   <joint name="r3_tc" type="revolute">
-    <origin xyz="-0.095 -0.09 0" rpy="0 0 -1.57079633"/>
+    <origin xyz="-0.075 -0.105 0" rpy="0 0 -1.57079633"/>
     <parent link="base_link"/>
     <child link="r3_coxa"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.30899694" upper="0.34906585" effort="6" velocity="6.6"/>
+    <limit lower="-1.04719755" upper="-0.261799388" effort="6" velocity="6.6"/>
   </joint>
   <link name="r3_coxa">
     <inertial>
@@ -421,7 +427,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="r3_coxa"/>
     <child link="r3_femur"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.872664626" upper="2.0943951" effort="6" velocity="6.6"/>
+    <limit lower="-0.872664626" upper="1.3962634" effort="6" velocity="6.6"/>
   </joint>
   <link name="r3_femur">
     <inertial>
@@ -439,7 +445,7 @@ Conventions as MORF: leg frame x away from the body, TC about +z (positive = lef
     <parent link="r3_femur"/>
     <child link="r3_tibia"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.87979327" upper="0" effort="6" velocity="6.6"/>
+    <limit lower="-2.44346095" upper="0" effort="6" velocity="6.6"/>
   </joint>
   <link name="r3_tibia">
     <inertial>

@@ -225,14 +225,20 @@ Published: modelled after a dung beetle at 1:22 scale; front, middle and hind le
 Chosen (no dimensions are published; a ~2 cm Scarabaeus-like beetle scaled 22x):
   thorax (base_link) box 0.20 x 0.16 x 0.07 m, 1.5 kg; abdomen box 0.18 x 0.19 x 0.06 m,
   0.6 kg, its centre 0.18 m behind the thorax centre and 1 cm higher (fixed joint).
-  Mounts (x, +-y) m: front (+0.085, 0.075), middle (-0.01, 0.085), hind (-0.095, 0.09).
+  Mounts (x, +-y) m: front (+0.08, 0.085), middle (-0.01, 0.09), hind (-0.075, 0.105): the
+    coxae hinge just outside the thorax, the hind legs in front of the abdomen.
   Segments (length m, radius m, mass kg), servos MX-64-class (6.0 N m stall, 6.6 rad/s):
     front  coxa 0.030/0.018/0.15, femur 0.100/0.016/0.16, tibia 0.125/0.010/0.06 (short digging legs)
     middle coxa 0.030/0.018/0.15, femur 0.125/0.016/0.17, tibia 0.150/0.010/0.07
     hind   coxa 0.030/0.018/0.15, femur 0.150/0.016/0.18, tibia 0.185/0.010/0.08 (long pushing legs)
     feet: spheres r = 0.014 m, 0.01 kg.
-  Ranges (deg, TC as backward..forward of the leg): front TC -15..75, CF -40..110, FT -150..0;
-    middle TC -35..35, CF -50..120, FT -160..0; hind TC -75..20, CF -50..120, FT -165..0.
+  Ranges (deg; TC from the lateral direction, + forward): front TC 15..60, CF -40..80,
+    FT -130..0; middle TC -20..20, CF -50..80, FT -140..0; hind TC -60..-15, CF -50..80,
+    FT -140..0. Chosen so that no command inside them puts a leg into the body or into
+    another leg (paper Fig. 5: ranges of freedom): every corner of a leg's range with the
+    others standing, and neighbouring legs swung towards each other as a tripod does, are
+    checked by legged_sim's tests. CF stops short of vertical (beyond it the femur crosses
+    over the thorax's edge).
   Total mass 4.50 kg. Inertias: solid box / cylinder / sphere of the stated size and mass.
 Conventions as MORF: leg frame x away from the body, TC about +z (positive = left backward,
   right forward), CF and FT about -y (positive lifts).
@@ -243,11 +249,11 @@ ALPHA_SEG = {
     "2": {"coxa": (0.030, 0.018, 0.15), "femur": (0.125, 0.016, 0.17), "tibia": (0.150, 0.010, 0.07), "foot": (0.014, 0.01)},
     "3": {"coxa": (0.030, 0.018, 0.15), "femur": (0.150, 0.016, 0.18), "tibia": (0.185, 0.010, 0.08), "foot": (0.014, 0.01)},
 }
-ALPHA_MOUNT = {"1": (0.085, 0.075, 0), "2": (-0.01, 0.085, 0), "3": (-0.095, 0.09, 0)}
+ALPHA_MOUNT = {"1": (0.08, 0.085, 0), "2": (-0.01, 0.09, 0), "3": (-0.075, 0.105, 0)}
 ALPHA_LIM = {
-    "1": {"tc": (D(15), D(75)), "cf": (D(-40), D(110)), "ft": (D(-150), 0.0)},
-    "2": {"tc": (D(35), D(35)), "cf": (D(-50), D(120)), "ft": (D(-160), 0.0)},
-    "3": {"tc": (D(75), D(20)), "cf": (D(-50), D(120)), "ft": (D(-165), 0.0)},
+    "1": {"tc": (D(-15), D(60)), "cf": (D(-40), D(80)), "ft": (D(-130), 0.0)},
+    "2": {"tc": (D(20), D(20)), "cf": (D(-50), D(80)), "ft": (D(-140), 0.0)},
+    "3": {"tc": (D(60), D(-15)), "cf": (D(-50), D(80)), "ft": (D(-140), 0.0)},
 }
 # initial pose per position: TC (forward +), CF; FT solved so that every sole is at ALPHA_SOLE_Z
 ALPHA_POSE = {"1": (D(40), D(5)), "2": (D(0), D(15)), "3": (D(-35), D(15))}

@@ -80,8 +80,9 @@ def build(job, dt):
 
 
 def assign_collision_bits(model, job):
-    """Floor: collides with everything. Body geoms: bit 0, with the floor only. Leg k geoms:
-    bit k+1, with the floor and the other legs."""
+    """Floor: collides with everything. Body geoms: bit 0, with the floor and the legs. Leg k
+    geoms: bit k+1, with the floor, the body and the other legs. MuJoCo leaves out a body
+    and its parent (a leg's first link and the body), as rapier's joints do."""
     legs = job["leg_of_body"]  # body name -> leg index
     nlegs = max(legs.values()) + 1
     all_legs = sum(1 << (k + 1) for k in range(nlegs))
@@ -95,11 +96,11 @@ def assign_collision_bits(model, job):
         leg = legs.get(name, -1)
         if leg < 0:
             model.geom_contype[g] = 1
-            model.geom_conaffinity[g] = FLOOR_BIT
+            model.geom_conaffinity[g] = FLOOR_BIT | all_legs
         else:
             own = 1 << (leg + 1)
             model.geom_contype[g] = own
-            model.geom_conaffinity[g] = FLOOR_BIT | (all_legs & ~own)
+            model.geom_conaffinity[g] = FLOOR_BIT | 1 | (all_legs & ~own)
 
 
 def joint_indices(model, job):

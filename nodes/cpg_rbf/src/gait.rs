@@ -89,6 +89,9 @@ pub struct GaitCriteria {
     pub max_tilt_p95_rad: f64,
     /// At most this fraction of joint-ticks with the target at a limit (0.05).
     pub max_at_limit: f64,
+    /// At most this fraction of joint-ticks whose target the servo's speed limit cut
+    /// (0.2): smooth targets that the servo follows, not speed-limited triangle waves.
+    pub max_rate_limited: f64,
     /// Every counted leg's duty factor in this range (0.35..0.85).
     pub duty_factor_range: [f64; 2],
     /// Every left/right pair's touchdowns this far apart, CPG periods (0.5, what tripod and
@@ -106,6 +109,7 @@ impl Default for GaitCriteria {
             min_body_off_ground: 0.95,
             max_tilt_p95_rad: 0.25,
             max_at_limit: 0.05,
+            max_rate_limited: 0.2,
             duty_factor_range: [0.35, 0.85],
             pair_phase_offset: 0.5,
             pair_phase_tolerance: 0.15,
@@ -129,6 +133,7 @@ impl GaitCriteria {
         };
         fraction("min_body_off_ground", self.min_body_off_ground)?;
         fraction("max_at_limit", self.max_at_limit)?;
+        fraction("max_rate_limited", self.max_rate_limited)?;
         fraction("pair_phase_offset", self.pair_phase_offset)?;
         fraction("pair_phase_tolerance", self.pair_phase_tolerance)?;
         let [lo, hi] = self.duty_factor_range;
@@ -424,6 +429,13 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
             "{:.1} % of joint-ticks at a limit (> {:.0} %)",
             100.0 * at_limit,
             100.0 * c.max_at_limit
+        ));
+    }
+    if rate_limited > c.max_rate_limited {
+        failures.push(format!(
+            "{:.1} % of joint-ticks rate-limited (> {:.0} %)",
+            100.0 * rate_limited,
+            100.0 * c.max_rate_limited
         ));
     }
     let [dlo, dhi] = c.duty_factor_range;

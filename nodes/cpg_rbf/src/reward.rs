@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! R = w1 distance - (w2 instability + collision + w4 slippage)
-//!     - w5 body_contact - w6 at_limit - w7 attitude
+//!     - w5 body_contact - w6 at_limit - w7 attitude - w8 rate_limited - w9 height_sd
 //! ```
 //!
 //! * distance: displacement of the body along x (the walking axis, REP-103), m.
@@ -26,6 +26,12 @@
 //! * attitude (not in the paper, weight 0 by default): mean of |roll| + |pitch| over the
 //!   ticks, rad. The paper's instability takes |mean roll| and |mean pitch|, which are zero
 //!   for a body that rocks from side to side symmetrically.
+//! * rate_limited (not in the paper, weight 0 by default): fraction of joint-ticks whose
+//!   target the servo's speed limit cut: pays for targets the servo can follow, not the
+//!   speed-limited triangle waves of a target swinging faster than the servo.
+//! * height_sd (not in the paper, weight 0 by default): standard deviation of the body
+//!   height, m. The paper's var(z) in m^2 is ~1e-3 for a body bobbing 8 cm between strides;
+//!   the authors' later code weighted the deviation (120 sd(z)).
 //! * cost of transport: `P / (m g v)`, `P` the mean of `sum_j |tau_j omega_j|` (W), m the
 //!   robot mass (kg), g = 9.82 m/s^2 (paper), v the mean forward velocity (m/s).
 
@@ -51,6 +57,10 @@ pub struct RewardSettings {
     pub limit_weight: f64,
     /// Weight of the mean |roll| + |pitch| (per rad; 0 = paper).
     pub attitude_weight: f64,
+    /// Weight of the fraction of joint-ticks whose target the speed limit cut (0 = paper).
+    pub rate_limit_weight: f64,
+    /// Weight of the standard deviation of the body height (per m; 0 = paper).
+    pub height_sd_weight: f64,
     /// Instability is capped at this value (paper: 1.5).
     pub instability_threshold: f64,
     /// The collision term is capped at this value (paper: 1).
@@ -73,6 +83,8 @@ impl Default for RewardSettings {
             body_contact_weight: 0.0,
             limit_weight: 0.0,
             attitude_weight: 0.0,
+            rate_limit_weight: 0.0,
+            height_sd_weight: 0.0,
             instability_threshold: 1.5,
             collision_threshold: 1.0,
             collision_max_dist_m: 0.02,
@@ -84,7 +96,7 @@ impl Default for RewardSettings {
 
 impl RewardSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
-        let checks: [(&str, f64, bool); 12] = [
+        let checks: [(&str, f64, bool); 14] = [
             ("distance_weight", self.distance_weight, true),
             ("instability_weight", self.instability_weight, true),
             ("collision_exponent", self.collision_exponent, true),
@@ -92,6 +104,8 @@ impl RewardSettings {
             ("body_contact_weight", self.body_contact_weight, true),
             ("limit_weight", self.limit_weight, true),
             ("attitude_weight", self.attitude_weight, true),
+            ("rate_limit_weight", self.rate_limit_weight, true),
+            ("height_sd_weight", self.height_sd_weight, true),
             ("instability_threshold", self.instability_threshold, false),
             ("collision_threshold", self.collision_threshold, false),
             ("collision_max_dist_m", self.collision_max_dist_m, false),
@@ -283,6 +297,13 @@ pub struct EpisodeScore {
     /// Mean |roll| + |pitch| over the episode, rad (pi for a failed episode).
     #[serde(default)]
     pub attitude: f64,
+    /// Fraction of (counted) joint-ticks whose target the speed limit cut (1 for a failed
+    /// episode).
+    #[serde(default)]
+    pub rate_limited: f64,
+    /// Standard deviation of the body height, m (at least 0.1 for a failed episode).
+    #[serde(default)]
+    pub height_sd_m: f64,
     /// P / (m g v); `None` when the robot did not move forward (v <= 1 mm/s).
     pub cost_of_transport: Option<f64>,
     /// Mean mechanical power, W.
@@ -365,17 +386,21 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
     );
     let nj = trace.joint_counted.len();
     let counted = trace.joint_counted.iter().filter(|&&c| c).count();
-    let at_limit = if n == 0 || counted == 0 {
-        0.0
-    } else {
-        trace
-            .joint_at_limit
-            .iter()
-            .enumerate()
-            .filter(|&(i, &f)| f && trace.joint_counted[i % nj])
-            .count() as f64
-            / (n * counted) as f64
+    let joint_fraction = |flags: &[bool]| {
+        if n == 0 || counted == 0 {
+            0.0
+        } else {
+            flags
+                .iter()
+                .enumerate()
+                .filter(|&(i, &f)| f && trace.joint_counted[i % nj])
+                .count() as f64
+                / (n * counted) as f64
+        }
     };
+    let at_limit = joint_fraction(&trace.joint_at_limit);
+    let rate_limited = joint_fraction(&trace.joint_rate_limited);
+    let height_sd_m = finite_or_zero(var_z.sqrt());
     let attitude = finite_or_zero(mean(
         trace.body_rpy_rad.iter().map(|r| r[0].abs() + r[1].abs()),
     ));
@@ -408,11 +433,18 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
                 distance_m,
             )
         };
+    let (rate_limited, height_sd_m) = if failed {
+        (1.0, height_sd_m.max(0.1))
+    } else {
+        (rate_limited, height_sd_m)
+    };
     let return_value = s.distance_weight * credited_distance
         - (s.instability_weight * instability + collision + s.slippage_weight * slippage)
         - s.body_contact_weight * body_contact
         - s.limit_weight * at_limit
-        - s.attitude_weight * attitude;
+        - s.attitude_weight * attitude
+        - s.rate_limit_weight * rate_limited
+        - s.height_sd_weight * height_sd_m;
 
     EpisodeScore {
         distance_m,
@@ -423,6 +455,8 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
         body_contact,
         at_limit,
         attitude,
+        rate_limited,
+        height_sd_m,
         cost_of_transport,
         mean_power_w,
         return_value,

@@ -102,26 +102,49 @@ fn plot(
         "m",
     )
     .line(Series::new("z", series(&|i| rec.body_m[i][2]), PALETTE[0]));
-    let attitude = Panel::new("attitude", "time (s)", "rad")
-        .line(Series::new(
-            "roll",
-            series(&|i| rec.rpy_rad[i][0]),
-            PALETTE[0],
-        ))
-        .line(Series::new(
-            "pitch",
-            series(&|i| rec.rpy_rad[i][1]),
-            PALETTE[1],
-        ))
-        .line(Series::new(
-            "yaw",
-            series(&|i| rec.rpy_rad[i][2]),
-            PALETTE[2],
-        ));
+    let g = &result.gait;
+    let attitude = Panel::new(
+        format!(
+            "attitude (p95 |roll| {:.2}, |pitch| {:.2} rad)",
+            g.roll_p95_rad, g.pitch_p95_rad
+        ),
+        "time (s)",
+        "rad",
+    )
+    .line(Series::new(
+        "roll",
+        series(&|i| rec.rpy_rad[i][0]),
+        PALETTE[0],
+    ))
+    .line(Series::new(
+        "pitch",
+        series(&|i| rec.rpy_rad[i][1]),
+        PALETTE[1],
+    ))
+    .line(Series::new(
+        "yaw",
+        series(&|i| rec.rpy_rad[i][2]),
+        PALETTE[2],
+    ));
     // Gait diagram: a bar per leg where its foot is on the ground.
     let legs = &model.spec.legs;
-    let mut gait = Panel::new("foot contacts (gait diagram; leg index)", "time (s)", "leg")
-        .y_range(-0.5, legs.len() as f64 - 0.5);
+    let duty: Vec<f64> = g.duty_factors.iter().map(|d| d.duty_factor).collect();
+    let phases: Vec<String> = g
+        .pair_phases
+        .iter()
+        .map(|p| p.offset_periods.map_or("-".into(), |o| format!("{o:.2}")))
+        .collect();
+    let mut gait = Panel::new(
+        format!(
+            "foot contacts (duty {:.2}..{:.2}; L/R phase {} periods)",
+            duty.iter().copied().fold(f64::INFINITY, f64::min),
+            duty.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            phases.join(", ")
+        ),
+        "time (s)",
+        "leg",
+    )
+    .y_range(-0.5, legs.len() as f64 - 0.5);
     for (l, leg) in legs.iter().enumerate() {
         let y = (legs.len() - 1 - l) as f64;
         let mut start: Option<usize> = None;
@@ -146,8 +169,10 @@ fn plot(
     let first = model.leg_joint_range(0);
     let mut joints = Panel::new(
         format!(
-            "leg {}: joint angle (solid) and target (thin)",
-            legs[0].name
+            "leg {}: angle (solid), target (thin); all joints: {:.1} % at a limit, {:.1} % rate-limited",
+            legs[0].name,
+            100.0 * g.at_limit,
+            100.0 * g.rate_limited
         ),
         "time (s)",
         "rad",
@@ -166,10 +191,18 @@ fn plot(
                 0.6,
             ));
     }
+    let verdict = if g.real_gait {
+        "real gait".to_string()
+    } else {
+        format!("NOT a real gait: {}", g.failures.join("; "))
+    };
     let title = format!(
-        "{}: {} — {:.3} m in {:.1} s, return {:.3}{}",
+        "{}: {} — {:.3} m in {:.1} s, return {:.3}{} — {verdict}",
         model.spec.name,
-        policy.display(),
+        policy.file_stem().map_or_else(
+            || policy.display().to_string(),
+            |s| s.to_string_lossy().into_owned()
+        ),
         result.score.distance_m,
         result.sim_time_s,
         result.score.return_value,

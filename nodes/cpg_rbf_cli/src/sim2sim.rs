@@ -76,6 +76,7 @@ fn criterion(failure: &str) -> String {
         "roll",
         "pitch",
         "at a limit",
+        "rate-limited",
         "duty factor",
         "phase offset",
         "never touched down",

@@ -2,7 +2,7 @@
 //!
 //! * [`Simulation`]: the robot as one multibody (reduced coordinates, free base), Z up, a
 //!   ground with friction, position servos with torque and speed limits, legs colliding with
-//!   the ground and with each other, [`Sensors`] every control tick, simulated damage;
+//!   the ground, the body and each other, [`Sensors`] every control tick, simulated damage;
 //! * [`EpisodeRunner`] / [`run_episode`] / [`run_parallel`]: the paper's 5-s episode with
 //!   a settle period, scored with the core's reward (eq. 5) and cost of transport;
 //! * [`gait`]: the core's network as a [`Controller`], and each robot's reference gait;

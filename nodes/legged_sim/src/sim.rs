@@ -583,6 +583,46 @@ impl Simulation {
         Ok(())
     }
 
+    /// The smallest distance (m, 0 when touching) between a collision shape of a leg
+    /// beyond its first link (which is hinged to the body) and one of the body (what the
+    /// simulation does not collide: a real robot's leg must never reach its body), and
+    /// between shapes of two different legs, in the current pose. For checking that a
+    /// robot's joint ranges keep its legs free.
+    pub fn clearances_m(&self) -> (f64, f64) {
+        let st = &self.state;
+        let pose = |c: ColliderHandle| {
+            let col = &st.colliders[c];
+            let parent = col.parent().expect("robot colliders have a body");
+            (
+                *st.bodies[parent].position() * *col.position_wrt_parent().expect("attached"),
+                col.shape(),
+            )
+        };
+        let dist = |a: ColliderHandle, b: ColliderHandle| {
+            let ((pa, sa), (pb, sb)) = (pose(a), pose(b));
+            rapier3d::parry::query::distance(&pa, sa, &pb, sb)
+                .map_or(f64::INFINITY, |d| d.distance as f64)
+        };
+        let legs = &self.layout.leg_colliders;
+        let mut body = f64::INFINITY;
+        let mut other_leg = f64::INFINITY;
+        for (i, leg) in legs.iter().enumerate() {
+            for &(c, first_link) in leg {
+                if !first_link {
+                    for &b in &self.layout.body_colliders {
+                        body = body.min(dist(c, b));
+                    }
+                }
+                for other in &legs[i + 1..] {
+                    for &(o, _) in other {
+                        other_leg = other_leg.min(dist(c, o));
+                    }
+                }
+            }
+        }
+        (body, other_leg)
+    }
+
     /// Whether leg `leg` is currently broken.
     pub fn is_leg_broken(&self, leg: usize) -> bool {
         self.model

@@ -95,6 +95,9 @@ pub(crate) struct Layout {
     pub feet: Vec<FootSite>,
     /// Per leg: its distance geometry.
     pub leg_segments: Vec<Vec<LegSegment>>,
+    /// Per leg: its colliders, and whether each is on the leg's first link (the one hinged
+    /// to the body, e.g. a coxa).
+    pub leg_colliders: Vec<Vec<(ColliderHandle, bool)>>,
 }
 
 /// One rigid body of the multibody: a URDF link with the links welded to it.
@@ -366,6 +369,7 @@ pub(crate) fn build(
     let mut body_colliders = Vec::new();
     let mut colliders_of_link: Vec<Vec<ColliderHandle>> = vec![Vec::new(); urdf.links.len()];
     let mut leg_segments: Vec<Vec<LegSegment>> = vec![Vec::new(); spec.legs.len()];
+    let mut leg_colliders: Vec<Vec<(ColliderHandle, bool)>> = vec![Vec::new(); spec.legs.len()];
     for plan in &plans {
         // Mass properties of the merged links, about the body's centre of mass (f64).
         let mut mass = 0.0;
@@ -415,8 +419,15 @@ pub(crate) fn build(
         );
         handles.push(handle);
         let (member, filter) = match plan.leg {
-            None => (BODY_GROUP, GROUND_GROUP),
-            Some(leg) => (leg_group(leg), GROUND_GROUP | (all_legs & !leg_group(leg))),
+            // The body collides with the ground and the legs (a leg folded under or over it
+            // hits it, as on the real robot); the link hinged to the body does not, its
+            // joint disables that contact. A leg collides with the ground, the body and the
+            // other legs.
+            None => (BODY_GROUP, GROUND_GROUP | all_legs),
+            Some(leg) => (
+                leg_group(leg),
+                GROUND_GROUP | BODY_GROUP | (all_legs & !leg_group(leg)),
+            ),
         };
         for (li, pose) in &plan.members {
             let link = &urdf.links[*li];
@@ -444,6 +455,7 @@ pub(crate) fn build(
                 match plan.leg {
                     None => body_colliders.push(ch),
                     Some(leg) => {
+                        leg_colliders[leg].push((ch, plan.parent_body == Some(0)));
                         let (a, b, radius) =
                             segment_of(&c.geometry, &(pose * urdf_pose(&c.origin)));
                         leg_segments[leg].push(LegSegment {
@@ -582,6 +594,7 @@ pub(crate) fn build(
             joint_links,
             feet,
             leg_segments,
+            leg_colliders,
         },
     ))
 }

@@ -506,3 +506,82 @@ fn regression_a_body_held_9_mm_above_the_floor_is_not_touching_it() {
         "released, it falls the 9 mm and rests on the floor"
     );
 }
+
+#[test]
+fn alphas_joint_ranges_keep_its_legs_off_its_body_and_each_other() {
+    //! Alpha's joint ranges are ours (none are published; paper Fig. 5): chosen so that no
+    //! command inside them puts a leg into its body or another leg. Each leg with every
+    //! joint at its lower limit, its pose and its upper limit (27 combinations) while the
+    //! others stand, and each pair of neighbouring legs of a side swung towards each other
+    //! (their TCs at the facing limits). MORF's and Laikago's ranges are their makers' and
+    //! are box limits: some combinations of them fold a tibia into the body, which the
+    //! simulation collides (the body collides with every leg link but the first), as the
+    //! real robot would; both stand clear of themselves.
+    for name in ["morf", "laikago"] {
+        let m = model(name);
+        let (body, legs) = Simulation::new(&m, SimSettings::for_robot(&m))
+            .unwrap()
+            .clearances_m();
+        assert!(
+            body > 0.01 && legs > 0.01,
+            "{name} standing: {body} m, {legs} m"
+        );
+    }
+    let m = model("alpha");
+    let pose = m.spec.initial_pose_rad();
+    let clearances = |angles: &[f64]| {
+        let mut mm = m.clone();
+        let joints = mm.spec.legs.iter_mut().flat_map(|l| l.joints.iter_mut());
+        for (joint, &a) in joints.zip(angles) {
+            joint.initial_rad = a;
+        }
+        Simulation::new(&mm, SimSettings::for_robot(&mm))
+            .unwrap()
+            .clearances_m()
+    };
+    let mut checked = 0;
+    for (l, leg) in m.spec.legs.iter().enumerate() {
+        let range = m.leg_joint_range(l);
+        let choices: Vec<[f64; 3]> = leg
+            .joints
+            .iter()
+            .zip(&pose[range.clone()])
+            .map(|(j, &p)| [j.lower_rad, p, j.upper_rad])
+            .collect();
+        for k in 0..27usize {
+            let mut a = pose.clone();
+            for (r, c) in choices.iter().enumerate() {
+                a[range.start + r] = c[(k / 3usize.pow(r as u32)) % 3];
+            }
+            let (body, legs) = clearances(&a);
+            assert!(
+                body > 0.0 && legs > 0.0,
+                "alpha {} at {:?}: {body:.4} m from the body, {legs:.4} m from a leg",
+                leg.name,
+                &a[range.clone()]
+            );
+            checked += 1;
+        }
+    }
+    // Neighbours on a side swung towards each other: the front one's TC backwards, the
+    // one behind it forwards (TC's sign: + moves a left leg backward, a right one forward).
+    for side in ["L", "R"] {
+        for (front, back) in [("1", "2"), ("2", "3")] {
+            let idx = |n: &str| m.spec.leg_index(&format!("{side}{n}")).unwrap();
+            let (f, b) = (idx(front), idx(back));
+            let tc = |l: usize| m.leg_joint_range(l).start;
+            let j = |l: usize| &m.spec.legs[l].joints[0];
+            let mut a = pose.clone();
+            let left = side == "L";
+            a[tc(f)] = if left { j(f).upper_rad } else { j(f).lower_rad };
+            a[tc(b)] = if left { j(b).lower_rad } else { j(b).upper_rad };
+            let (body, legs) = clearances(&a);
+            assert!(
+                body > 0.0 && legs > 0.0,
+                "alpha {side}{front} back, {side}{back} forward: {body:.4} m, {legs:.4} m"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 6 * 27 + 4);
+}

@@ -200,8 +200,8 @@ pub const BEST_GAIT_EVALUATION: &str = "best_gait.json";
 pub const LOG_HEADER: &str = "iteration,mean_return,best_return,worst_return,policy_return,\
 distance_m,velocity_m_s,instability,collision,slippage,body_contact,at_limit,attitude,\
 cost_of_transport,failed_rollouts,exploration_variance,policy_distance_m,policy_real_gait,\
-policy_body_contact,policy_at_limit,policy_roll_p95_rad,policy_pitch_p95_rad,sim_time_s,\
-wall_time_s";
+policy_body_contact,policy_at_limit,policy_rate_limited,policy_roll_p95_rad,\
+policy_pitch_p95_rad,sim_time_s,wall_time_s";
 
 /// The folder of one repeat.
 pub fn run_dir(opts: &RunOptions, exp: &Experiment, seed: u64) -> PathBuf {
@@ -302,7 +302,7 @@ fn log_row(
     let mut row = String::new();
     write!(
         row,
-        "{it},{},{best},{worst},{},{},{},{},{},{},{},{},{},{},{failed},{variance},{},{},{},{},{},{},{},{}",
+        "{it},{},{best},{worst},{},{},{},{},{},{},{},{},{},{},{failed},{variance},{},{},{},{},{},{},{},{},{}",
         mean(returns),
         e(|x| x.return_value),
         s(|x| x.distance_m),
@@ -318,6 +318,7 @@ fn log_row(
         g(|x| f64::from(u8::from(x.real_gait))),
         g(|x| x.body_ground_contact),
         g(|x| x.at_limit),
+        g(|x| x.rate_limited),
         g(|x| x.roll_p95_rad),
         g(|x| x.pitch_p95_rad),
         ck.sim_time_s,

@@ -91,6 +91,8 @@ pub fn episode_response(
         body_contact: score.body_contact,
         at_limit: score.at_limit,
         attitude: score.attitude,
+        rate_limited: score.rate_limited,
+        height_sd_m: score.height_sd_m,
         cost_of_transport: score.cost_of_transport.unwrap_or(f64::NAN),
         mean_power_w: score.mean_power_w,
         return_value: score.return_value,
@@ -145,6 +147,8 @@ pub fn episode_from_response(
             body_contact: r.body_contact,
             at_limit: r.at_limit,
             attitude: r.attitude,
+            rate_limited: r.rate_limited,
+            height_sd_m: r.height_sd_m,
             cost_of_transport: r
                 .cost_of_transport
                 .is_finite()
@@ -239,6 +243,8 @@ mod tests {
             body_contact: 0.0,
             at_limit: 0.25,
             attitude: 0.125,
+            rate_limited: 0.5,
+            height_sd_m: 0.01,
             cost_of_transport: None,
             mean_power_w: 3.0,
             return_value: 0.7,
