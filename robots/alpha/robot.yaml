@@ -1,5 +1,7 @@
 # Alpha, the SDU dung-beetle hexapod (paper section VI-A-1): irregular, the front, middle and
 # hind legs differ in length and range. Numbers (chosen, 1:22 dung beetle): see alpha.urdf.
+# Joint ranges: the URDF's <limit>s, chosen so that no command inside them puts a leg into the
+# body or into another leg (legged_sim's tests check every corner of each leg's range).
 name: alpha
 urdf: alpha.urdf
 base_link: base_link

@@ -1,4 +1,7 @@
 # Unitree Laikago (paper section VI-A-2). Numbers: see the comment in laikago.urdf.
+# Joint ranges: Unitree's published limits (hip -50..60, thigh -30..225, calf -159..-35 deg),
+# declared once, as the URDF's <limit>s, which the simulation, the controller and any bridge
+# read.
 name: laikago
 urdf: laikago.urdf
 base_link: base_link

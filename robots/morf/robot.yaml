@@ -1,5 +1,8 @@
 # MORF, compact hexapod configuration (paper section VI-A-3). Joint names match
 # robots/morf/hardware.yaml (Dynamixel IDs 11..63). Numbers: see the comment in morf.urdf.
+# Joint ranges: the real robot's joint limiter, declared once, as morf.urdf's <limit>s
+# (straight-leg FT convention: the authors' FT -80..0 deg is -170..-90 deg here; the URDF's
+# header says why), read by the simulation, the controller's clamp and both bridges.
 name: morf
 urdf: morf.urdf
 base_link: base_link

@@ -16,8 +16,9 @@ included) run in C by mujoco.rollout (the rate-limited servo commands depend on 
 only, so they are precomputed per physics step), the real-time factor of episodes rolled out
 in parallel on all cores, the mj_step rate alone, and the distance walked along x. Needs only `mujoco` and `numpy` (see
 sim_requirements.txt). With "quick": true only the serial episodes are timed (the others
-null). The URDF is loaded by MuJoCo's own URDF importer (MjSpec); what a URDF
-cannot say is added here: a floor, a free joint on the base, position actuators.
+null). The model is built by mujoco_robot.py (MuJoCo's own URDF importer, plus what a URDF
+cannot say: a floor, a free joint on the base, position servos, damping, collision filtering),
+the same as the sim-to-sim replay's.
 
 The torque-speed envelope of the Rust servo model (torque falling to 0 at the no-load speed)
 is not reproduced here: only the stall-torque limit (actuator force range).
@@ -34,68 +35,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-
-def build(job, dt):
-    spec = mujoco.MjSpec.from_file(job["urdf"])
-    spec.option.timestep = dt
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0, 0, -9.81]
-    base = spec.body(job["base_link"])
-    if base is None:
-        raise SystemExit(f"no body {job['base_link']} in {job['urdf']}")
-    # The URDF importer makes the root link a child of the world: give it a free joint.
-    base.add_freejoint()
-    base.pos = [0, 0, job["base_z_m"]]
-    spec.worldbody.add_geom(
-        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[50, 50, 0.1], friction=[job["friction"], 0.005, 0.0001]
-    )
-    for g in spec.geoms:
-        g.friction = [job["friction"], 0.005, 0.0001]
-        g.condim = 3
-    for name, kp, kd, tau, arm in zip(job["joints"], job["kp"], job["kd"], job["torque_nm"], job["armature_kg_m2"]):
-        spec.joint(name).armature = arm
-        a = spec.add_actuator()
-        a.name = name + "_servo"
-        a.target = name
-        a.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        a.gaintype = mujoco.mjtGain.mjGAIN_FIXED
-        a.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-        a.gainprm[0] = kp
-        a.biasprm[0:3] = [0, -kp, -kd]
-        a.forcelimited = True
-        a.forcerange = [-tau, tau]
-    # Legs collide with the floor and with other legs, not with their own leg or the body:
-    # MuJoCo excludes parent-child pairs already; same-leg non-adjacent pairs and body-leg pairs
-    # are excluded with contype/conaffinity below (one bit per leg, floor collides with all).
-    model = spec.compile()
-    return spec, model
-
-
-def assign_collision_bits(model, job):
-    """Floor: all bits. Body geoms: bit 0. Leg k geoms: bit k+1, colliding with floor and other legs."""
-    legs = job["leg_of_body"]  # body name -> leg index or -1
-    nlegs = max(legs.values()) + 1
-    all_legs = sum(1 << (k + 1) for k in range(nlegs))
-    for g in range(model.ngeom):
-        b = model.geom_bodyid[g]
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)
-        if b == 0:  # floor
-            model.geom_contype[g] = 1 << 30
-            model.geom_conaffinity[g] = (1 << 30) | 1 | all_legs
-            continue
-        leg = legs.get(name, -1)
-        if leg < 0:
-            model.geom_contype[g] = 1
-            model.geom_conaffinity[g] = 1 << 30
-        else:
-            own = 1 << (leg + 1)
-            model.geom_contype[g] = own
-            model.geom_conaffinity[g] = (1 << 30) | (all_legs & ~own)
+from mujoco_robot import build
 
 
 def run(job, dt):
     spec, model = build(job, dt)
-    assign_collision_bits(model, job)
     data = mujoco.MjData(model)
     qadr = np.array([model.jnt_qposadr[model.joint(n).id] for n in job["joints"]])
     initial = np.array(job["initial_rad"])

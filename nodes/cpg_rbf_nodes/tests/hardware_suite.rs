@@ -61,7 +61,12 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
         yaml.replace("startup_speed_rad_s: 0.3", "startup_speed_rad_s: 1.5"),
     )
     .unwrap();
-    let emu = Emulator::spawn(EmulatorConfig::xm430_w350(ids())).unwrap();
+    // The servos rest in MORF's standing pose, as a robot put down before power-on.
+    let pose = robot_model::RobotModel::load_by_name("morf")
+        .unwrap()
+        .spec
+        .initial_pose_rad();
+    let emu = Emulator::spawn(EmulatorConfig::xm430_w350_at(ids().into_iter().zip(pose))).unwrap();
 
     let domain = ros_glue::private_domain_id(30);
     let hw_config = format!("hardware_config:={}", yaml_path.display());

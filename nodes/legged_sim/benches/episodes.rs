@@ -18,7 +18,6 @@
 //! robot's settings, against dt 1/480 with 16 sweeps, over the reference gait and the robot's
 //! shipped policies (config/policies) with 5 seeds each (`BENCH_ACCURACY=0` skips it).
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -36,21 +35,6 @@ fn env_list(name: &str, default: &str) -> Vec<String> {
         .map(|s| s.trim().to_string())
         .filter(|s| !s.is_empty())
         .collect()
-}
-
-fn python() -> Option<PathBuf> {
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let candidates = [
-        std::env::var_os("CPG_RBF_SIM_PYTHON").map(PathBuf::from),
-        Some(repo.join(".venv-sim/bin/python")),
-        Some(PathBuf::from("python3")),
-    ];
-    candidates.into_iter().flatten().find(|p| {
-        Command::new(p)
-            .args(["-c", "import mujoco, numpy"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
 }
 
 struct RapierRun {
@@ -113,7 +97,9 @@ fn rapier_parallel(model: &RobotModel, settings: &SimSettings, episodes: usize) 
     (threads, n as f64 * 5.25 / wall)
 }
 
-/// The job file for the MuJoCo script: same URDF, servo numbers and open-loop targets.
+/// The job file for the MuJoCo script: the same model as the sim-to-sim replay's
+/// (`legged_sim::mujoco::MujocoJob`), the reference gait's open-loop targets, the physics
+/// steps to time.
 fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
     let sim = Simulation::new(model, settings.clone()).unwrap();
     let mut gait = reference_gait(model).unwrap();
@@ -125,38 +111,18 @@ fn mujoco_job(model: &RobotModel, settings: &SimSettings) -> Value {
             t.clone()
         })
         .collect();
-    let mut leg_of_body: HashMap<String, i64> = HashMap::new();
-    let joint_child: HashMap<&str, &str> = model
-        .urdf
-        .joints
-        .iter()
-        .map(|j| (j.name.as_str(), j.child.link.as_str()))
-        .collect();
-    for (i, leg) in model.spec.legs.iter().enumerate() {
-        for j in &leg.joints {
-            leg_of_body.insert(joint_child[j.name.as_str()].to_string(), i as i64);
-        }
-        leg_of_body.insert(model.foot_links[i].clone(), i as i64);
-    }
-    json!({
-        "urdf": model.urdf_path.canonicalize().unwrap(),
-        "base_link": model.base_link,
-        "control_hz": settings.control_hz,
-        "settle_ticks": 15,
-        "base_z_m": sim.sensors().body_position_m[2],
-        "joints": model.spec.joint_names(),
-        "initial_rad": model.spec.initial_pose_rad(),
-        "targets_rad": targets,
-        "kp": model.actuators.iter().map(|a| a.stiffness_nm_per_rad).collect::<Vec<_>>(),
-        "kd": model.actuators.iter().map(|a| a.damping_nm_s_per_rad).collect::<Vec<_>>(),
-        "torque_nm": model.actuators.iter().map(|a| a.torque_limit_nm).collect::<Vec<_>>(),
-        "speed_rad_s": model.actuators.iter().map(|a| a.speed_limit_rad_s).collect::<Vec<_>>(),
-        "armature_kg_m2": model.actuators.iter().map(|a| a.armature_kg_m2).collect::<Vec<_>>(),
-        "friction": settings.ground_friction,
-        "leg_of_body": leg_of_body,
-        "dts": [1.0 / 480.0, 1.0 / 240.0, 1.0 / 120.0],
-        "repeats": 5,
-    })
+    let job = legged_sim::mujoco::MujocoJob::new(
+        model,
+        settings,
+        &EpisodeSettings::default(),
+        1.0 / 480.0,
+    )
+    .unwrap();
+    let mut v = serde_json::to_value(job).unwrap();
+    v["targets_rad"] = json!(targets);
+    v["dts"] = json!([1.0 / 480.0, 1.0 / 240.0, 1.0 / 120.0]);
+    v["repeats"] = json!(5);
+    v
 }
 
 /// Runs the MuJoCo side on `job` (written to a temp file named after `tag`); its JSON.
@@ -346,7 +312,7 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(5);
-    let py = python();
+    let py = legged_sim::mujoco::python();
     let script =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/python/sim_mujoco_bench.py");
     if py.is_none() {

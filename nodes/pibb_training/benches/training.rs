@@ -1,27 +1,43 @@
-//! Training speed and early learning on this machine (issue: "MORF indirect until walking
-//! (20 iterations) <= 5 s; a full 350-iteration run <= 60 s").
+//! How fast a real gait is learned on this machine: MORF indirect from scratch, 3 seeds.
 //!
 //! ```text
-//! cargo bench -p pibb_training --bench training            # 20-iteration runs, 3 seeds
+//! cargo bench -p pibb_training --bench training            # 3 seeds
 //! BENCH_FULL=1 cargo bench -p pibb_training --bench training  # also one 350-iteration run
 //! ```
 //!
-//! For each seed: wall time of 20 iterations (K = 8 rollouts + the theta evaluation every
-//! 10 iterations, all cores), then the policy theta after iteration 20 evaluated on 4 fresh
-//! 5-s episodes: distance, body-ground contact, whether it walks (>= 0.25 m forward with the
-//! body off the ground >= 90 % of the time). Also the time of one episode on one core, so
-//! the figures can be split into physics and the rest.
+//! For each seed, the shipped experiment (config/experiments/morf_indirect.yaml) with theta
+//! evaluated before every iteration on its 3 episodes, `BENCH_MAX_ITERATIONS` (default 30)
+//! iterations: the iterations done when theta first got the "real gait" verdict on all
+//! of them, and the wall time until that evaluation (evaluations included, from the log). Target: <= 20 iterations on 3 of 3 seeds (the
+//! paper's 13 simulated minutes), in no more wall time than the baseline measured in the
+//! same run: 20 iterations of the paper's form of the experiment (unbounded weights clamped
+//! to the joint range, eq. (5) with the body-contact term only, theta evaluated every 10
+//! iterations on one episode), as the suite trained before the gait work. Medians; the
+//! ratio is the one to compare across days.
 
 use std::time::Instant;
 
-use cpg_rbf::Policy;
-use legged_sim::gait::NetworkController;
+use cpg_rbf::OutputMap;
 use pibb_training::{Experiment, ProgressMode, RunOptions};
 
-fn experiment(iterations: u64, seed: u64) -> Experiment {
+fn shipped() -> Experiment {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../config/experiments/morf_indirect.yaml");
-    let mut e = Experiment::load(path).expect("the shipped experiment loads");
+    Experiment::load(path).expect("the shipped experiment loads")
+}
+
+/// The experiment as the suite trained it before the gait work: the paper's clamp, eq. (5)
+/// plus body contact, one evaluation episode every 10 iterations.
+fn baseline(iterations: u64, seed: u64) -> Experiment {
+    let mut e = shipped();
+    e.network.output = OutputMap::Clamp;
+    let r = &mut e.episode.reward;
+    r.limit_weight = 0.0;
+    r.attitude_weight = 0.0;
+    r.rate_limit_weight = 0.0;
+    r.height_sd_weight = 0.0;
+    e.evaluate_every = 10;
+    e.evaluation_episodes = 1;
     e.iterations = iterations;
     e.repeats = 1;
     e.seed = seed;
@@ -33,6 +49,14 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+fn opts(dir: &std::path::Path) -> RunOptions {
+    RunOptions {
+        runs_dir: dir.to_path_buf(),
+        progress: ProgressMode::Quiet,
+        ..RunOptions::default()
+    }
+}
+
 fn main() {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
@@ -40,99 +64,81 @@ fn main() {
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         load.trim()
     );
-    let robot = robot_model::RobotModel::load_by_name("morf").unwrap();
+    let max_iterations: u64 = std::env::var("BENCH_MAX_ITERATIONS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30);
 
-    // One episode on one core.
-    let e = experiment(1, 1);
-    let p = e.initial_policy(&robot, 1).unwrap();
-    let settings = e.rollout_settings(&robot);
-    let mut one = Vec::new();
-    for s in 0..7 {
-        let t = Instant::now();
-        settings.run(&robot, &p, s).unwrap();
-        one.push(t.elapsed().as_secs_f64());
-    }
-    let episode_s = median(one);
-    println!(
-        "one 5-s MORF episode (+0.25 s settle), one core: {:.1} ms median (real-time factor {:.0})",
-        1e3 * episode_s,
-        5.25 / episode_s
-    );
-
-    let mut walls = Vec::new();
-    let mut walking = 0;
+    let mut base_walls = Vec::new();
     for seed in 1..=3u64 {
         let dir = tempfile::tempdir().unwrap();
-        let opts = RunOptions {
-            runs_dir: dir.path().to_path_buf(),
-            progress: ProgressMode::Quiet,
-            ..RunOptions::default()
-        };
-        let e = experiment(20, seed);
         let t = Instant::now();
-        pibb_training::train(&e, &opts, 0).unwrap();
-        let wall = t.elapsed().as_secs_f64();
-        walls.push(wall);
-        let theta = Policy::load(
-            dir.path()
-                .join(format!("morf_indirect/seed_{seed}/latest_policy.yaml")),
-        )
-        .unwrap();
-        let eval = e.rollout_settings(&robot);
-        let mut dist = Vec::new();
-        let mut contact = Vec::new();
-        for k in 0..4 {
-            let mut c = NetworkController::new(&robot, &theta, eval.prerun).unwrap();
-            let r = legged_sim::run_episode(
-                &robot,
-                eval.sim.as_ref().unwrap(),
-                &eval.episode,
-                &mut c,
-                1000 + k,
-            )
-            .unwrap();
-            dist.push(r.score.distance_m);
-            contact.push(r.body_ground_contact_fraction);
-        }
-        let (d, c) = (
-            dist.iter().sum::<f64>() / 4.0,
-            contact.iter().sum::<f64>() / 4.0,
-        );
-        let walks = d >= 0.25 && c <= 0.1;
-        walking += usize::from(walks);
-        println!(
-            "seed {seed}: 20 iterations in {wall:.1} s wall; theta_20 over 4 episodes: {d:.3} m per 5 s, body on the ground {:.0} % of ticks -> {}",
-            100.0 * c,
-            if walks { "walks" } else { "does not walk yet" }
-        );
+        pibb_training::train(&baseline(20, seed), &opts(dir.path()), 0).unwrap();
+        base_walls.push(t.elapsed().as_secs_f64());
     }
-    let w20 = median(walls);
+    let base = median(base_walls.clone());
     println!(
-        "MORF indirect, 20 iterations: {w20:.1} s median wall (target <= 5 s: ratio {:.2}); walking by iteration 20: {walking} of 3 seeds",
-        w20 / 5.0
+        "baseline (the paper's form, as trained before): 20 iterations in {base:.1} s median wall ({:?} s)",
+        base_walls
+            .iter()
+            .map(|w| (w * 10.0).round() / 10.0)
+            .collect::<Vec<_>>()
     );
-    // 20 iterations = 160 rollouts + 2 evaluations + 4 final episodes.
-    let episodes = 166.0;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+
+    let mut found = 0;
+    let mut walls = Vec::new();
+    for seed in 1..=3u64 {
+        let dir = tempfile::tempdir().unwrap();
+        let mut e = shipped();
+        e.repeats = 1;
+        e.seed = seed;
+        e.evaluate_every = 1;
+        e.iterations = max_iterations;
+        let run = pibb_training::train(&e, &opts(dir.path()), 0)
+            .unwrap()
+            .remove(0);
+        // Wall time up to the iteration whose evaluation found it, from the log (the
+        // final evaluation after the last iteration is not counted).
+        let log = pibb_training::results::read_runs(dir.path()).unwrap()[0].runs[0]
+            .log
+            .clone();
+        let done = run.first_real_gait_iteration;
+        let wall = done
+            .and_then(|first| log.iter().find(|r| r.iteration == first + 1))
+            .map_or(log.last().map_or(0.0, |r| r.wall_time_s), |r| r.wall_time_s);
+        match done {
+            Some(first) => {
+                found += usize::from(first <= 20);
+                walls.push(wall);
+                println!(
+                    "seed {seed}: theta is a real gait after {first} iterations, {wall:.1} s wall ({:.2}x the baseline's 20 iterations)",
+                    wall / base
+                );
+            }
+            None => println!(
+                "seed {seed}: no real gait within {max_iterations} iterations ({wall:.1} s wall)"
+            ),
+        }
+    }
     println!(
-        "  of which physics-bound episodes at the one-core rate: {:.1} s ({:.0} %)",
-        episodes * episode_s / cores,
-        100.0 * episodes * episode_s / cores / w20
+        "MORF indirect from scratch: a real gait within 20 iterations on {found} of 3 seeds (target 3); median wall to it {} (target <= 1.00x the baseline)",
+        if walls.is_empty() {
+            "-".to_string()
+        } else {
+            let w = median(walls);
+            format!("{w:.1} s = {:.2}x", w / base)
+        }
     );
 
     if std::env::var_os("BENCH_FULL").is_some() {
         let dir = tempfile::tempdir().unwrap();
-        let opts = RunOptions {
-            runs_dir: dir.path().to_path_buf(),
-            progress: ProgressMode::Quiet,
-            ..RunOptions::default()
-        };
+        let mut e = shipped();
+        e.repeats = 1;
         let t = Instant::now();
-        pibb_training::train(&experiment(350, 1), &opts, 0).unwrap();
-        let w = t.elapsed().as_secs_f64();
+        pibb_training::train(&e, &opts(dir.path()), 0).unwrap();
         println!(
-            "MORF indirect, 350 iterations: {w:.1} s wall (target <= 60 s: ratio {:.2})",
-            w / 60.0
+            "MORF indirect, 350 iterations: {:.1} s wall",
+            t.elapsed().as_secs_f64()
         );
     }
 }

@@ -13,9 +13,18 @@ pub fn morf_ids() -> Vec<u8> {
         .collect()
 }
 
-/// 18 emulated XM430-W350 at 2048 ticks (0 rad).
+/// 18 emulated XM430-W350 resting in MORF's standing pose (direction 1, offset 0), as a
+/// robot put down before power-on: a joint outside its range (an FT at 0 rad, a straight
+/// leg) would be refused.
 pub fn emulator() -> Emulator {
-    Emulator::spawn(EmulatorConfig::xm430_w350(morf_ids())).expect("emulator")
+    let pose = robot_model::RobotModel::load_by_name("morf")
+        .expect("robots/morf")
+        .spec
+        .initial_pose_rad();
+    Emulator::spawn(EmulatorConfig::xm430_w350_at(
+        morf_ids().into_iter().zip(pose),
+    ))
+    .expect("emulator")
 }
 
 pub fn repo() -> PathBuf {
