@@ -14,7 +14,8 @@ The job (see mujoco_robot.py) has, besides the model, "physics_dt_s", "flip_tilt
       "body_ground_contact": [bool, ...], "power_w": [...], "joint_rate_limited": [[bool per joint], ...]}]}
 
 The servo per physics step: the command moves towards the tick's target at most at the speed
-limit, inside the joint range; MuJoCo's position actuator (implicit, kp and kd) holds it with
+limit, inside the joint range (a joint is "rate-limited" in a tick when the command has not
+reached the target by its end); MuJoCo's position actuator (implicit, kp and kd) holds it with
 its force range set to the torque-speed envelope at the joint's present speed, as rapier's
 motor does. A foot or the body touches the floor when a contact is at most
 "contact_distance_m" away. Episodes end early when the body tilts beyond "flip_tilt_rad".
@@ -65,10 +66,8 @@ def replay(model, job, targets):
     jacp = np.zeros((3, model.nv))
     rows = [command.copy()] * job["settle_ticks"] + [np.array(t, dtype=float) for t in targets]
     for tick, target in enumerate(rows):
-        cut_any = np.zeros(len(command), dtype=bool)
         for _ in range(substeps):
-            command, cut = mr.rate_limit(command, target, max_step, lower, upper)
-            cut_any |= cut
+            command = mr.rate_limit(command, target, max_step, lower, upper)
             q, w = data.qpos[qadr], data.qvel[vadr]
             avail = mr.available_torque(job, kp * (command - q) - kd * w, w)
             model.actuator_forcerange[:, 0] = -avail
@@ -104,7 +103,9 @@ def replay(model, job, targets):
         out["foot_velocity_m_s"].append(velocities)
         out["body_ground_contact"].append(body_touch)
         out["power_w"].append(power)
-        out["joint_rate_limited"].append(cut_any.tolist())
+        # Rate-limited: the command has not reached the target by the end of the tick,
+        # whatever the physics step (as the rapier side counts it).
+        out["joint_rate_limited"].append((np.abs(target - command) > 1e-9).tolist())
         if tilt_of(quat) > job["flip_tilt_rad"]:
             flipped_at = (tick + 1 - job["settle_ticks"]) / job["control_hz"]
             break

@@ -122,10 +122,8 @@ def standing_data(model, job):
 
 def rate_limit(command, target, max_step, lower, upper):
     """The servo command one physics step later: towards the target by at most `max_step`,
-    inside the joint range; and which joints the speed limit cut."""
-    wanted = target - command
-    cut = np.abs(wanted) > max_step * (1.0 + 1e-9)
-    return np.clip(command + np.clip(wanted, -max_step, max_step), lower, upper), cut
+    inside the joint range."""
+    return np.clip(command + np.clip(target - command, -max_step, max_step), lower, upper)
 
 
 def available_torque(job, push, velocity):

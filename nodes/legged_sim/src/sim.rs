@@ -292,7 +292,7 @@ struct Servos {
     command_rad: Vec<f64>,
     /// Per joint: `Some(angle)` while its leg is broken (held static).
     held_rad: Vec<Option<f64>>,
-    /// Per joint: the speed limit cut the command towards the target during the last tick.
+    /// Per joint: at the end of the last tick the command had not reached the target.
     rate_limited: Vec<bool>,
 }
 
@@ -518,7 +518,8 @@ impl Simulation {
     }
 
     /// Per joint (joint order): the servo's speed limit cut the command towards its target
-    /// during the last tick (the target moved, or stood, farther than speed x dt away).
+    /// in the last tick: at its end the command has not reached the target (it moved, or
+    /// stood, farther than speed x tick away), whatever the physics substeps.
     pub fn rate_limited(&self) -> &[bool] {
         &self.servos.rate_limited
     }
@@ -633,7 +634,6 @@ impl Simulation {
     /// One control tick: `substeps` physics steps with the servo model, then the sensors.
     pub fn step(&mut self) {
         let dt = self.params.dt as f64;
-        self.servos.rate_limited.fill(false);
         for _ in 0..self.settings.substeps {
             self.drive_servos(dt);
             let st = &mut self.state;
@@ -654,6 +654,13 @@ impl Simulation {
             );
             self.physics_steps += 1;
         }
+        // Rate-limited: the command has not reached the target by the end of the tick (the
+        // target moved, or stood, farther than speed x tick away), whatever the substeps.
+        let s = &mut self.servos;
+        for (j, flag) in s.rate_limited.iter_mut().enumerate() {
+            let goal = s.held_rad[j].unwrap_or(s.target_rad[j]);
+            *flag = (goal - s.command_rad[j]).abs() > 1e-9;
+        }
         self.ticks += 1;
         self.read_sensors();
     }
@@ -672,12 +679,9 @@ impl Simulation {
         for (j, &link_id) in self.layout.joint_links.iter().enumerate() {
             let goal = s.held_rad[j].unwrap_or(s.target_rad[j]);
             let max_step = s.speed_rad_s[j] * dt;
-            let wanted = goal - s.command_rad[j];
-            if wanted.abs() > max_step * (1.0 + 1e-9) {
-                s.rate_limited[j] = true;
-            }
-            s.command_rad[j] = (s.command_rad[j] + wanted.clamp(-max_step, max_step))
-                .clamp(s.lower_rad[j], s.upper_rad[j]);
+            s.command_rad[j] = (s.command_rad[j]
+                + (goal - s.command_rad[j]).clamp(-max_step, max_step))
+            .clamp(s.lower_rad[j], s.upper_rad[j]);
             let link = mb.link(link_id).expect("link");
             let q = link.joint.coords()[3] as f64;
             let w = mb.joint_velocity(link)[0] as f64;
