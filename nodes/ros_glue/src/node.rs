@@ -467,6 +467,12 @@ impl RosNode {
         names::resolve(name, &self.namespace, &self.name, &self.remaps)
     }
 
+    /// The node's DDS participant (a handle), for endpoints below ROS 2's typed ones: e.g.
+    /// bag_recorder's readers that keep each sample's serialized bytes.
+    pub fn dds_participant(&self) -> rustdds::DomainParticipant {
+        self._context.domain_participant()
+    }
+
     /// The underlying ros2-client node, for anything this crate does not wrap.
     pub fn ros2_node(&mut self) -> &mut Node {
         &mut self.node
