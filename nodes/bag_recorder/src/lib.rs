@@ -6,6 +6,8 @@ pub mod metadata;
 pub mod node;
 pub mod raw;
 pub mod reader;
+#[cfg(feature = "testing")]
+pub mod testing;
 pub mod writer;
 
 pub use definitions::Definitions;
