@@ -4,9 +4,12 @@
 # file. The simulated suite is launch_scripts/sim.sh: only the bridge differs (same topics
 # and services), so the controller and the policy manager run unchanged.
 #
-#   launch_scripts/morf_hardware.sh [PORT] [-- extra ROS args for every node]
+#   launch_scripts/morf_hardware.sh [PORT] [--record DIR] [-- extra ROS args for every node]
 #     PORT   serial port of the USB adapter (default: hardware.yaml's, /dev/ttyUSB0)
+#     --record DIR   also run bag_recorder (started first): a rosbag2 folder DIR (must not
+#            exist) of config/bag_recorder.yaml's topics, closed when the suite stops
 #   e.g.  launch_scripts/morf_hardware.sh /dev/ttyUSB1
+#         launch_scripts/morf_hardware.sh /dev/ttyUSB0 --record out/robot_bag
 #
 # Before the first run read robots/morf/hardware.yaml (IDs, baud, latency timer and the
 # CALIBRATION of every servo; FT limits must be confirmed on the robot). hardware_bridge
@@ -23,10 +26,21 @@
 # are stopped too (the bridge turns torque off).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+caller_dir="$PWD"
 cd "$repo"
 
 positional=()
+record=""
 while [[ $# -gt 0 && $1 != -- ]]; do
+    if [[ $1 == --record ]]; then
+        if [[ $# -lt 2 || -z $2 || $2 == -- ]]; then
+            echo "morf_hardware.sh: --record needs a folder: morf_hardware.sh [PORT] [--record DIR] [-- ROS args]" >&2
+            exit 2
+        fi
+        record="$2"
+        shift 2
+        continue
+    fi
     positional+=("$1")
     shift
 done
@@ -34,7 +48,7 @@ done
 extra=("$@")
 port="${positional[0]:-}"
 if [[ ${#positional[@]} -gt 1 ]]; then
-    echo "morf_hardware.sh: usage: morf_hardware.sh [PORT] [-- ROS args]" >&2
+    echo "morf_hardware.sh: usage: morf_hardware.sh [PORT] [--record DIR] [-- ROS args]" >&2
     exit 2
 fi
 if [[ -n "$port" && ! -e "$port" ]]; then
@@ -52,6 +66,19 @@ me=morf_hardware.sh
 # shellcheck source=lib/suite.sh
 source "$repo/launch_scripts/lib/suite.sh"
 
+if [[ -n $record ]]; then
+    # A relative folder is the caller's, not the repository's.
+    [[ $record == /* ]] || record="$caller_dir/$record"
+    if [[ ! -x "$bin/bag_recorder" ]]; then
+        echo "morf_hardware.sh: --record: $bin/bag_recorder not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+        exit 1
+    fi
+    if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then
+        echo "morf_hardware.sh: --record $record exists and is not empty (a recording never overwrites)" >&2
+        exit 2
+    fi
+    start bag_recorder -p "output:=$record"
+fi
 bridge_args=(-p robot:=morf)
 [[ -n "$port" ]] && bridge_args+=(-p "port:=$port")
 start hardware_bridge "${bridge_args[@]}"

@@ -3,11 +3,14 @@
 # policy_manager, each with its config/ params file. The same suite on the real robot is
 # launch_scripts/morf_hardware.sh: only the bridge differs (same topics and services).
 #
-#   launch_scripts/sim.sh [ROBOT] [paced|lockstep] [-- extra ROS args for every node]
+#   launch_scripts/sim.sh [ROBOT] [paced|lockstep] [--record DIR] [-- extra ROS args for every node]
 #     ROBOT    robot folder under robots/ (default morf)
 #     mode     paced (default: real time, 60 Hz on wall time) or lockstep (as fast as the
 #              controller answers; the controller ticks on /clock)
+#     --record DIR   also run bag_recorder (started first): a rosbag2 folder DIR (must not
+#              exist) of config/bag_recorder.yaml's topics, closed when the suite stops
 #   e.g.  launch_scripts/sim.sh morf lockstep -- --log-level warn
+#         launch_scripts/sim.sh --record out/walk_bag
 #         POLICY=alpha_semi_indirect launch_scripts/sim.sh alpha
 #
 # MORF runs config/policy_manager.yaml's fault map (morf_indirect; R2 broken: the MORF-D
@@ -21,10 +24,21 @@
 # Ctrl-C (or SIGTERM) stops every node; when one node exits, the others are stopped too.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+caller_dir="$PWD"
 cd "$repo"
 
 positional=()
+record=""
 while [[ $# -gt 0 && $1 != -- ]]; do
+    if [[ $1 == --record ]]; then
+        if [[ $# -lt 2 || -z $2 || $2 == -- ]]; then
+            echo "sim.sh: --record needs a folder: sim.sh [ROBOT] [paced|lockstep] [--record DIR] [-- ROS args]" >&2
+            exit 2
+        fi
+        record="$2"
+        shift 2
+        continue
+    fi
     positional+=("$1")
     shift
 done
@@ -33,7 +47,7 @@ extra=("$@")
 robot="${positional[0]:-morf}"
 mode="${positional[1]:-paced}"
 if [[ ${#positional[@]} -gt 2 ]]; then
-    echo "sim.sh: usage: sim.sh [ROBOT] [paced|lockstep] [-- ROS args]" >&2
+    echo "sim.sh: usage: sim.sh [ROBOT] [paced|lockstep] [--record DIR] [-- ROS args]" >&2
     exit 2
 fi
 case "$mode" in
@@ -65,6 +79,19 @@ me=sim.sh
 # shellcheck source=lib/suite.sh
 source "$repo/launch_scripts/lib/suite.sh"
 
+if [[ -n $record ]]; then
+    # A relative folder is the caller's, not the repository's.
+    [[ $record == /* ]] || record="$caller_dir/$record"
+    if [[ ! -x "$bin/bag_recorder" ]]; then
+        echo "sim.sh: --record: $bin/bag_recorder not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+        exit 1
+    fi
+    if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then
+        echo "sim.sh: --record $record exists and is not empty (a recording never overwrites)" >&2
+        exit 2
+    fi
+    start bag_recorder -p "output:=$record"
+fi
 start sim_bridge -p "robot:=$robot" -p "mode:=$mode"
 start cpg_rbf_controller -p "robot:=$robot" -p use_sim_time:=true
 start policy_manager "${manager_args[@]}"

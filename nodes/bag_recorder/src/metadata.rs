@@ -117,7 +117,13 @@ fn reliability_name<'de, D: serde::Deserializer<'de>>(
 ) -> std::result::Result<String, D::Error> {
     policy_name(
         d,
-        &["system_default", "reliable", "best_effort", "unknown", "best_available"],
+        &[
+            "system_default",
+            "reliable",
+            "best_effort",
+            "unknown",
+            "best_available",
+        ],
     )
 }
 
@@ -126,7 +132,13 @@ fn durability_name<'de, D: serde::Deserializer<'de>>(
 ) -> std::result::Result<String, D::Error> {
     policy_name(
         d,
-        &["system_default", "transient_local", "volatile", "unknown", "best_available"],
+        &[
+            "system_default",
+            "transient_local",
+            "volatile",
+            "unknown",
+            "best_available",
+        ],
     )
 }
 
@@ -135,7 +147,13 @@ fn liveliness_name<'de, D: serde::Deserializer<'de>>(
 ) -> std::result::Result<String, D::Error> {
     policy_name(
         d,
-        &["system_default", "automatic", "manual_by_node", "manual_by_topic", "unknown"],
+        &[
+            "system_default",
+            "automatic",
+            "manual_by_node",
+            "manual_by_topic",
+            "unknown",
+        ],
     )
 }
 
@@ -354,7 +372,10 @@ mod tests {
         let info = sample();
         info.write(dir.path()).unwrap();
         let text = std::fs::read_to_string(dir.path().join(METADATA_FILE)).unwrap();
-        assert!(text.starts_with("rosbag2_bagfile_information:\n  version: 9\n"), "{text}");
+        assert!(
+            text.starts_with("rosbag2_bagfile_information:\n  version: 9\n"),
+            "{text}"
+        );
         for key in [
             "storage_identifier: mcap",
             "nanoseconds_since_epoch: 7",
@@ -382,10 +403,16 @@ mod tests {
         std::fs::write(dir.path().join(METADATA_FILE), text).unwrap();
         let info = BagInfo::read(dir.path()).unwrap();
         assert_eq!(info.version, 5);
-        let qos = &info.topics_with_message_count[0].topic_metadata.offered_qos_profiles;
+        let qos = &info.topics_with_message_count[0]
+            .topic_metadata
+            .offered_qos_profiles;
         assert_eq!(qos.len(), 1, "{qos:?}");
         assert_eq!(
-            (qos[0].history.as_str(), qos[0].is_reliable(), qos[0].is_transient_local()),
+            (
+                qos[0].history.as_str(),
+                qos[0].is_reliable(),
+                qos[0].is_transient_local()
+            ),
             ("unknown", true, false)
         );
         // A policy number rmw does not define is an error naming the file.

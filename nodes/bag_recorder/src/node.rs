@@ -277,11 +277,7 @@ impl std::fmt::Display for RecordReport {
             )?;
         }
         if !self.never_published.is_empty() {
-            writeln!(
-                f,
-                "  not published: {}",
-                self.never_published.join(", ")
-            )?;
+            writeln!(f, "  not published: {}", self.never_published.join(", "))?;
         }
         Ok(())
     }
@@ -524,7 +520,8 @@ impl Recorder {
     pub async fn stop(mut self) -> Result<RecordReport> {
         self.discovery.abort();
         let _ = (&mut self.discovery).await;
-        let live: Vec<Live> = std::mem::take(&mut *self.live.lock().unwrap_or_else(|p| p.into_inner()));
+        let live: Vec<Live> =
+            std::mem::take(&mut *self.live.lock().unwrap_or_else(|p| p.into_inner()));
         for l in &live {
             l.task.abort();
         }
@@ -808,6 +805,14 @@ pub async fn run_until(
     shutdown: impl std::future::Future<Output = ()>,
 ) -> anyhow::Result<()> {
     let node = builder.build().context("starting the node")?;
+    if let [_, extra @ ..] = node.program_args()
+        && !extra.is_empty()
+    {
+        anyhow::bail!(
+            "unexpected arguments {extra:?}: parameters go after --ros-args \
+             (`-p output:=DIR`); sub-commands are `info DIR` and `reindex DIR`"
+        );
+    }
     let config = RecorderConfig::declare(node.params()).context("reading the parameters")?;
     node.params().check_all_used()?;
     let mut recorder = Recorder::start(node, config).await?;
@@ -848,6 +853,30 @@ mod tests {
         assert_eq!(default_bag_name(t), "rosbag2_2023_11_14-22_13_20");
         let leap = std::time::UNIX_EPOCH + Duration::from_secs(951_782_400); // 2000-02-29
         assert_eq!(default_bag_name(leap), "rosbag2_2000_02_29-00_00_00");
+    }
+
+    #[test]
+    fn the_shipped_config_file_holds_the_defaults_and_nothing_else() {
+        use ros_glue::testing::{repo_root, ros_args};
+        let file = repo_root().join("config/bag_recorder.yaml");
+        let a = ros_args(&["--params-file", file.to_str().unwrap()]);
+        let p = ros_glue::Params::new(
+            "/bag_recorder",
+            a.param_overrides("/bag_recorder", "bag_recorder").unwrap(),
+        );
+        let from_file = RecorderConfig::declare(&p).unwrap();
+        p.check_all_used().expect("every entry is a parameter");
+        let defaults = RecorderConfig::declare(&ros_glue::Params::new("/x", vec![])).unwrap();
+        assert_eq!(
+            RecorderConfig {
+                output: PathBuf::new(),
+                ..from_file
+            },
+            RecorderConfig {
+                output: PathBuf::new(),
+                ..defaults
+            }
+        );
     }
 
     #[test]

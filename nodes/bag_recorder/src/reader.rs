@@ -7,9 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use cpg_rbf_msgs::RosMessage;
-use rustdds::{
-    CDRDeserializerAdapter, RepresentationIdentifier, no_key::DeserializerAdapter as _,
-};
+use rustdds::{CDRDeserializerAdapter, RepresentationIdentifier, no_key::DeserializerAdapter as _};
 
 use crate::error::{BagError, Result};
 use crate::metadata::{BagInfo, METADATA_FILE, QosProfileYaml};
@@ -448,7 +446,11 @@ pub fn describe(dir: &Path) -> Result<String> {
                 .filter_map(|p| std::fs::metadata(dir.join(p)).ok())
                 .map(|m| m.len())
                 .sum();
-            let _ = writeln!(out, "Files:             {}", i.relative_file_paths.join(", "));
+            let _ = writeln!(
+                out,
+                "Files:             {}",
+                i.relative_file_paths.join(", ")
+            );
             let _ = writeln!(out, "Bag size:          {:.1} MiB", size as f64 / 1048576.0);
             let _ = writeln!(out, "Storage id:        {}", i.storage_identifier);
             let _ = writeln!(out, "ROS Distro:        {}", i.ros_distro);
@@ -491,7 +493,10 @@ pub fn describe(dir: &Path) -> Result<String> {
                 "Readable: {} messages in {} complete chunks{}.",
                 s.messages.len(),
                 s.chunks,
-                match (s.messages.iter().map(|m| m.log_time_ns).min(), s.last_log_time_ns()) {
+                match (
+                    s.messages.iter().map(|m| m.log_time_ns).min(),
+                    s.last_log_time_ns()
+                ) {
                     (Some(a), Some(b)) => format!(", {:.3} s of recording", (b - a) as f64 * 1e-9),
                     _ => String::new(),
                 }

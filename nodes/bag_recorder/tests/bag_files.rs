@@ -74,8 +74,12 @@ fn a_written_bag_reads_back_with_topics_types_counts_times_and_payloads() {
     let dir = tempfile::tempdir().unwrap();
     let bag_dir = dir.path().join("demo_bag");
     let mut w = BagWriter::create(&bag_dir, WriterOptions::default()).unwrap();
-    let o = w.add_topic(spec::<Odometry>("/odom", false, false)).unwrap();
-    let p = w.add_topic(spec::<Policy>("/active_policy", true, true)).unwrap();
+    let o = w
+        .add_topic(spec::<Odometry>("/odom", false, false))
+        .unwrap();
+    let p = w
+        .add_topic(spec::<Policy>("/active_policy", true, true))
+        .unwrap();
     w.write(p, T0, T0 - 1000, &cdr(&policy())).unwrap();
     for i in 0..300u32 {
         let t = T0 + u64::from(i) * PERIOD_NS;
@@ -162,8 +166,12 @@ fn a_recording_cut_anywhere_is_read_up_to_its_last_complete_chunk_and_reindexed(
         },
     )
     .unwrap();
-    let o = w.add_topic(spec::<Odometry>("/odom", false, false)).unwrap();
-    let p = w.add_topic(spec::<Policy>("/active_policy", true, true)).unwrap();
+    let o = w
+        .add_topic(spec::<Odometry>("/odom", false, false))
+        .unwrap();
+    let p = w
+        .add_topic(spec::<Policy>("/active_policy", true, true))
+        .unwrap();
     w.write(p, T0, T0, &cdr(&policy())).unwrap();
     let file = w.file_path().to_path_buf();
     // (file length, messages written) after each flush: complete chunks on disk.
@@ -200,7 +208,10 @@ fn a_recording_cut_anywhere_is_read_up_to_its_last_complete_chunk_and_reindexed(
             (lo..=hi).contains(&n),
             "cut at {len}: {n} messages, expected {lo}..={hi}"
         );
-        assert!(n >= previous, "cut at {len}: fewer messages than a shorter cut");
+        assert!(
+            n >= previous,
+            "cut at {len}: fewer messages than a shorter cut"
+        );
         previous = n;
         if flushed[k].0 == len {
             assert_eq!(n, lo, "cut exactly after a flush");

@@ -85,7 +85,10 @@ async fn records_each_qos_class_and_rosbags_reads_it_back() {
         (recorder.recorded_topics().len() == 3).then_some(())
     })
     .await;
-    publisher.wait_for_subscriber(&commands, WAIT).await.unwrap();
+    publisher
+        .wait_for_subscriber(&commands, WAIT)
+        .await
+        .unwrap();
     publisher.wait_for_subscriber(&odom, WAIT).await.unwrap();
     const N: u32 = 300;
     for i in 0..N {
@@ -143,13 +146,19 @@ async fn records_each_qos_class_and_rosbags_reads_it_back() {
     let r = bag_recorder::testing::rosbags(&bag_dir);
     assert_eq!(r["ok"], true, "{r}");
     let t = &r["topics"];
-    assert_eq!(t["/joint_trajectory"]["type"], "trajectory_msgs/msg/JointTrajectory");
+    assert_eq!(
+        t["/joint_trajectory"]["type"],
+        "trajectory_msgs/msg/JointTrajectory"
+    );
     assert_eq!(t["/joint_trajectory"]["count"], N);
     assert_eq!(t["/joint_trajectory"]["count_meta"], N);
     assert_eq!(t["/joint_trajectory"]["header_monotonic"], true);
     assert_eq!(t["/odom"]["count"], o.written);
     assert_eq!(t["/odom"]["qos"][0]["reliability"], "best_effort");
-    assert_eq!(t["/active_policy"]["qos"][0]["durability"], "transient_local");
+    assert_eq!(
+        t["/active_policy"]["qos"][0]["durability"],
+        "transient_local"
+    );
     assert_eq!(t["/active_policy"]["count"], 1);
     assert_eq!(r["log_monotonic"], true);
     let last = o.written as f64 - 1.0;

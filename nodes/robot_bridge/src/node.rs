@@ -19,7 +19,8 @@
 //!
 //! # Diagnostics format
 //!
-//! Every `diagnostics_period_s` (and at once when the set of faulty legs changes) one
+//! Every `diagnostics_period_s` (and at once when the set of faulty legs changes or a leg is
+//! broken or repaired with `~/set_leg_broken`) one
 //! `DiagnosticArray` stamped with the bridge's time, holding these `DiagnosticStatus`es
 //! (`<node>` is the node's name, e.g. `hardware_bridge`):
 //!
@@ -634,7 +635,7 @@ impl<B: RobotBackend> Bridge<B> {
                     biased;
                     _ = stop.notified() => break Wake::Stop,
                     Some(call) = inputs.reset.recv() => self.on_reset(call),
-                    Some(call) = inputs.set_leg.recv() => self.on_set_leg(call),
+                    Some(call) = inputs.set_leg.recv() => self.on_set_leg(&node, call),
                     Some((k, call)) = inputs.triggers.recv() => self.on_trigger(k, call),
                     _ = diag.tick() => self.publish_diagnostics(&node),
                     Some(scheduled) = async { ticker.as_mut()?.recv().await }, if ticker.is_some() => {
@@ -801,7 +802,10 @@ impl<B: RobotBackend> Bridge<B> {
         call.reply(trigger_response(r));
     }
 
-    fn on_set_leg(&mut self, call: ServiceCall<SetLegBroken>) {
+    /// Breaks or repairs a leg; a change is published on `diagnostics` at once (the `loop`
+    /// status's `broken_legs`), so recordings and monitors see the moment, not the next
+    /// period.
+    fn on_set_leg(&mut self, node: &RosNode, call: ServiceCall<SetLegBroken>) {
         let req = &call.request;
         let legs = self.backend.legs();
         let result = match legs.iter().position(|l| l.name == req.leg) {
@@ -814,6 +818,7 @@ impl<B: RobotBackend> Bridge<B> {
                 self.call(|b| b.set_leg_broken(now, leg, broken))
             }
         };
+        let changed = result.is_ok();
         let response = match result {
             Ok(message) => SetLegBrokenResponse {
                 success: true,
@@ -825,6 +830,9 @@ impl<B: RobotBackend> Bridge<B> {
             },
         };
         call.reply(response);
+        if changed {
+            self.publish_diagnostics(node);
+        }
     }
 
     fn on_trigger(&mut self, k: usize, call: ServiceCall<Trigger>) {

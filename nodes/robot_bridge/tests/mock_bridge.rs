@@ -284,3 +284,61 @@ async fn a_backend_fault_is_published_on_leg_faults_and_as_error_diagnostics() {
     assert!(msg.broken_legs.is_empty(), "{msg:?}");
     running.stop().await.expect("stop");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_leg_broken_or_repaired_is_on_diagnostics_at_once_not_a_period_later() {
+    //! A recording of the suite marked the break of a leg up to one diagnostics period
+    //! (1 s) late: set_leg_broken changed `broken_legs` only in the next periodic array.
+    let domain = private_domain_id(DOMAIN_BASE);
+    let bridge_node = node(
+        "mock_bridge",
+        domain,
+        &["-p", "diagnostics_period_s:=600.0"],
+    );
+    let settings = BridgeSettings::declare(bridge_node.params()).expect("settings");
+    let backend = MockBackend::new(3, 2, Duration::from_millis(10), false);
+    let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
+    let mut peer = node("caller", domain, &[]);
+    let diag = peer
+        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
+        .expect("sub");
+    let set_leg = peer
+        .client::<SetLegBroken>("/mock_bridge/set_leg_broken")
+        .expect("client");
+    peer.wait_for_publisher(&diag, WAIT)
+        .await
+        .expect("diagnostics");
+    let stream = diag.async_stream();
+    futures::pin_mut!(stream);
+    let loop_broken = |a: &DiagnosticArray| {
+        robot_bridge::testing::diag_status(a, "mock_bridge: loop")
+            .and_then(|s| value(s, "broken_legs"))
+            .map(str::to_string)
+    };
+    for (broken, want) in [(true, "L2"), (false, "")] {
+        let r = robot_bridge::testing::call::<SetLegBroken>(
+            &peer,
+            &set_leg,
+            SetLegBrokenRequest {
+                leg: "L2".into(),
+                broken,
+            },
+        )
+        .await;
+        assert!(r.success, "{r:?}");
+        let seen = tokio::time::timeout(Duration::from_secs(5), async {
+            loop {
+                let (a, _) = stream.next().await.expect("stream").expect("sample");
+                if loop_broken(&a).as_deref() == Some(want) {
+                    return;
+                }
+            }
+        })
+        .await;
+        assert!(
+            seen.is_ok(),
+            "no diagnostics with broken_legs {want:?} within 5 s (period 600 s)"
+        );
+    }
+    running.stop().await.expect("stop");
+}
