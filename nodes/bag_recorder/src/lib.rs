@@ -14,8 +14,8 @@ pub use definitions::Definitions;
 pub use error::{BagError, Result};
 pub use metadata::BagInfo;
 pub use node::{
-    NODE_NAME, RecordReport, Recorder, RecorderConfig, TopicReport, builder, default_topics, run,
-    run_until,
+    NODE_NAME, RecordReport, Recorder, RecorderConfig, RecorderThread, TopicReport, builder,
+    default_topics, run, run_until,
 };
 pub use reader::{Bag, BagMessage, ReindexReport, Scan, decode, describe, reindex, scan};
 pub use writer::{BagSummary, BagWriter, TopicId, TopicSpec, TopicStats, WriterOptions};

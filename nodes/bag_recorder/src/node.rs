@@ -825,6 +825,78 @@ pub async fn run_until(
     Ok(())
 }
 
+/// A recorder node on a tokio runtime and thread of its own, as a separate process would
+/// have it: for benchmarks that measure what recording costs the nodes next to it, and for
+/// embedding in programs without a runtime.
+#[derive(Debug)]
+pub struct RecorderThread {
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    started: Option<std::sync::mpsc::Receiver<std::result::Result<(), String>>>,
+    thread: Option<std::thread::JoinHandle<anyhow::Result<RecordReport>>>,
+}
+
+impl RecorderThread {
+    /// Builds the node from `builder` on the new thread and starts recording; waits until
+    /// the bag exists (or starting failed).
+    pub fn spawn(builder: NodeBuilder, config: RecorderConfig) -> anyhow::Result<RecorderThread> {
+        let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+        let (started_tx, started_rx) = std::sync::mpsc::channel();
+        let thread = std::thread::Builder::new()
+            .name("bag_recorder".into())
+            .spawn(move || -> anyhow::Result<RecordReport> {
+                let rt = tokio::runtime::Builder::new_multi_thread()
+                    .worker_threads(1)
+                    .enable_all()
+                    .build()?;
+                rt.block_on(async move {
+                    let started = async {
+                        let node = builder.build()?;
+                        Ok::<_, anyhow::Error>(Recorder::start(node, config).await?)
+                    }
+                    .await;
+                    let recorder = match started {
+                        Ok(r) => {
+                            let _ = started_tx.send(Ok(()));
+                            r
+                        }
+                        Err(e) => {
+                            let _ = started_tx.send(Err(format!("{e:#}")));
+                            return Err(e);
+                        }
+                    };
+                    let _ = stop_rx.await;
+                    Ok(recorder.stop().await?)
+                })
+            })?;
+        let mut t = RecorderThread {
+            stop: Some(stop_tx),
+            started: Some(started_rx),
+            thread: Some(thread),
+        };
+        if let Some(rx) = t.started.take() {
+            match rx.recv() {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => anyhow::bail!("the recorder did not start: {e}"),
+                Err(_) => anyhow::bail!("the recorder thread ended while starting"),
+            }
+        }
+        Ok(t)
+    }
+
+    /// Stops recording, closes the bag and reports (blocks until done).
+    pub fn stop(mut self) -> anyhow::Result<RecordReport> {
+        if let Some(s) = self.stop.take() {
+            let _ = s.send(());
+        }
+        match self.thread.take() {
+            Some(t) => t
+                .join()
+                .unwrap_or_else(|_| Err(anyhow::anyhow!("the recorder thread panicked"))),
+            None => anyhow::bail!("stopped twice"),
+        }
+    }
+}
+
 /// `RosNode::builder("bag_recorder")`.
 pub fn builder() -> NodeBuilder {
     RosNode::builder(NODE_NAME)

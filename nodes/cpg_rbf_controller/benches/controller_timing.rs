@@ -12,8 +12,14 @@
 //! 3. The machine's floor, measured at the same time: a bare thread sleeping to 60 Hz
 //!    deadlines (no DDS, no tokio), like `cyclictest` — its wake-up error is what no node
 //!    on this machine can do better than.
+//! 4. What recording costs: the tick jitter of 1. with and without a bag_recorder
+//!    recording every topic of the run (on a thread and runtime of its own, as a separate
+//!    process), in paired rounds (off/on, then on/off, ...; `RECORD_ROUNDS` x
+//!    `RECORD_TICKS`); medians over rounds and the median of the per-round on/off ratios;
+//!    the recorder's messages, losses and bytes/s per topic.
 //!
-//! `cargo bench -p cpg_rbf_controller --bench controller_timing` (env `TICKS`, `SWAPS`).
+//! `cargo bench -p cpg_rbf_controller --bench controller_timing` (env `TICKS`, `SWAPS`,
+//! `RECORD_ROUNDS`, `RECORD_TICKS`).
 //! Run it under `chrt -f 50` to see the effect of real-time scheduling.
 
 use std::{
@@ -371,6 +377,120 @@ async fn bench() -> anyhow::Result<()> {
          process): {stale_ticks}"
     );
 
+    // 4. Recorder overhead.
+    let rounds = env_usize("RECORD_ROUNDS", 6);
+    let per_round = env_usize("RECORD_TICKS", 300);
+    println!(
+        "recorder overhead: {rounds} paired rounds of {per_round} intervals, without and with bag_recorder"
+    );
+    // (recording, p50 pub, p99 pub, p50 sub, p99 sub, missed) per round and condition.
+    let mut rows: Vec<(bool, f64, f64, f64, f64, usize)> = Vec::new();
+    let mut reports = Vec::new();
+    for r in 0..rounds {
+        let order = if r % 2 == 0 {
+            [false, true]
+        } else {
+            [true, false]
+        };
+        for recording in order {
+            let recorder = if recording {
+                let mut topics = bag_recorder::default_topics();
+                topics.push("/cpg_rbf_controller/state".into());
+                Some(bag_recorder::RecorderThread::spawn(
+                    bag_recorder::builder()
+                        .args(args(&[]))
+                        .domain_id(domain)
+                        .interfaces([lo]),
+                    bag_recorder::RecorderConfig {
+                        topics,
+                        output: dir.path().join(format!("bag_{r}")),
+                        queue_depth: 10_000,
+                        chunk_size_bytes: 1024 * 1024,
+                        flush_period: Duration::from_secs(1),
+                        discovery_period: Duration::from_millis(200),
+                    },
+                )?)
+            } else {
+                None
+            };
+            // Discovery and matching settle in both conditions alike.
+            tokio::time::sleep(Duration::from_secs(1)).await;
+            let start = arrivals.lock().unwrap().len();
+            while arrivals.lock().unwrap().len() < start + per_round + 1 {
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
+            let a: Vec<(Instant, i64)> =
+                arrivals.lock().unwrap()[start..start + per_round + 1].to_vec();
+            let sub: Vec<f64> = a
+                .windows(2)
+                .map(|w| ((w[1].0 - w[0].0).as_secs_f64() * 1e3 - period_ms).abs())
+                .collect();
+            let publ: Vec<f64> = a
+                .windows(2)
+                .map(|w| ((w[1].1 - w[0].1) as f64 / 1e6 - period_ms).abs())
+                .collect();
+            let missed = a
+                .windows(2)
+                .filter(|w| w[1].1 - w[0].1 > (1.5 * period_ms * 1e6) as i64)
+                .count();
+            let q = |mut v: Vec<f64>, p: f64| {
+                v.sort_by(f64::total_cmp);
+                percentile(&v, p)
+            };
+            rows.push((
+                recording,
+                q(publ.clone(), 0.5),
+                q(publ, 0.99),
+                q(sub.clone(), 0.5),
+                q(sub, 0.99),
+                missed,
+            ));
+            if let Some(rec) = recorder {
+                reports.push(tokio::task::spawn_blocking(move || rec.stop()).await??);
+            }
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        percentile(&v, 0.5)
+    };
+    for recording in [false, true] {
+        let sel: Vec<_> = rows.iter().filter(|r| r.0 == recording).collect();
+        println!(
+            "{:<58} publisher p50 {:.3} ms p99 {:.3} ms | subscriber p50 {:.3} ms p99 {:.3} ms | missed {} (medians over rounds)",
+            if recording {
+                "  with bag_recorder"
+            } else {
+                "  without"
+            },
+            median(sel.iter().map(|r| r.1).collect()),
+            median(sel.iter().map(|r| r.2).collect()),
+            median(sel.iter().map(|r| r.3).collect()),
+            median(sel.iter().map(|r| r.4).collect()),
+            sel.iter().map(|r| r.5).sum::<usize>(),
+        );
+    }
+    let ratio = |k: usize| {
+        let v: Vec<f64> = (0..rounds)
+            .map(|r| {
+                let pick = |rec: bool| {
+                    let row = rows[2 * r..2 * r + 2].iter().find(|x| x.0 == rec).unwrap();
+                    [row.1, row.2, row.3, row.4][k]
+                };
+                pick(true) / pick(false)
+            })
+            .collect();
+        median(v)
+    };
+    println!(
+        "  with / without, median of per-round ratios: publisher p50 {:.2}x p99 {:.2}x, subscriber p50 {:.2}x p99 {:.2}x",
+        ratio(0),
+        ratio(1),
+        ratio(2),
+        ratio(3)
+    );
+    print_recordings(&reports);
+
     let _ = stop_c.send(());
     let _ = stop_m.send(());
     ctl.await??;
@@ -379,4 +499,45 @@ async fn bench() -> anyhow::Result<()> {
     policy_task.abort();
     state_task.abort();
     Ok(())
+}
+
+/// Per topic over the recorded rounds: messages, drops, losses, bytes/s (medians).
+fn print_recordings(reports: &[bag_recorder::RecordReport]) {
+    let mut names: Vec<String> = Vec::new();
+    for r in reports {
+        for t in &r.topics {
+            if !names.contains(&t.name) {
+                names.push(t.name.clone());
+            }
+        }
+    }
+    println!(
+        "  recorded per round (median over {} rounds):",
+        reports.len()
+    );
+    for name in names {
+        let mut rate = Vec::new();
+        let mut bps = Vec::new();
+        let (mut dropped, mut lost, mut written) = (0, 0, 0);
+        for r in reports {
+            if let Some(t) = r.topics.iter().find(|t| t.name == name) {
+                rate.push(if t.span_s > 0.0 {
+                    t.written.saturating_sub(1) as f64 / t.span_s
+                } else {
+                    0.0
+                });
+                bps.push(t.bytes_per_s(r.recording_s));
+                dropped += t.dropped_queue_full;
+                lost += t.lost_in_dds;
+                written += t.written;
+            }
+        }
+        rate.sort_by(f64::total_cmp);
+        bps.sort_by(f64::total_cmp);
+        println!(
+            "    {name:<28} {:>6.1} msg/s {:>9.0} B/s  ({written} written, {dropped} dropped, {lost} lost)",
+            percentile(&rate, 0.5),
+            percentile(&bps, 0.5)
+        );
+    }
 }

@@ -8,7 +8,12 @@
 //!    For reference, the machine's noise floor: a bare thread sleeping to the same
 //!    deadlines, in the same run;
 //! 3. lockstep mode: round trip command for tick n -> joint_states of tick n+1 (what a
-//!    closed loop on /clock costs per tick), and the resulting lockstep tick rate.
+//!    closed loop on /clock costs per tick), and the resulting lockstep tick rate;
+//! 4. paced mode, what recording costs: 1. and 2. with and without a bag_recorder
+//!    recording the default topics (on a thread and runtime of its own, as a separate
+//!    process), in paired rounds (off/on, on/off, ...; `RECORD_ROUNDS` x `RECORD_SAMPLES`),
+//!    medians over rounds and of the per-round on/off ratios; the recorder's messages,
+//!    losses and bytes/s per topic.
 //!
 //! `cargo bench -p sim_bridge --bench bridge_latency` (`--profile dev` avoids a release
 //! build of every dependency; the dev profile optimises dependencies at opt-level 3).
@@ -219,6 +224,186 @@ async fn lockstep(samples: usize, names: &[String], pose: &[f64]) {
     running.stop().await.expect("stop");
 }
 
+fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: &[f64]) {
+    let domain = private_domain_id(150);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let running = sim_bridge::start(node("sim_bridge", domain, &[]), false).expect("sim_bridge");
+    let mut peer = node("controller", domain, &[]);
+    let publisher = peer
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    peer.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("matched");
+    let period = Duration::from_secs_f64(1.0 / 60.0);
+    println!(
+        "paced, recorder overhead: {rounds} paired rounds of {samples} commands, without and with bag_recorder"
+    );
+    // (recording, latency p50, p99, jitter p50, p99, lateness p99) in us.
+    let mut rows: Vec<(bool, [f64; 5])> = Vec::new();
+    let mut reports = Vec::new();
+    let mut k = 0;
+    for r in 0..rounds {
+        let order = if r % 2 == 0 {
+            [false, true]
+        } else {
+            [true, false]
+        };
+        for recording in order {
+            let recorder = recording.then(|| {
+                bag_recorder::RecorderThread::spawn(
+                    robot_bridge::testing::on_domain(bag_recorder::builder(), domain, &[]),
+                    bag_recorder::RecorderConfig {
+                        topics: bag_recorder::default_topics(),
+                        output: dir.path().join(format!("bag_{r}")),
+                        queue_depth: 10_000,
+                        chunk_size_bytes: 1024 * 1024,
+                        flush_period: Duration::from_secs(1),
+                        discovery_period: Duration::from_millis(200),
+                    },
+                )
+                .expect("recorder")
+            });
+            // Discovery settles, in both conditions alike (commands keep flowing).
+            let mut next = Instant::now();
+            for i in 0..60 + samples {
+                if i == 60 {
+                    running.monitor().start_recording();
+                }
+                next += period;
+                tokio::time::sleep_until(next.into()).await;
+                let mut msg = trajectory(names, pose, Time::default(), k);
+                msg.header.stamp = unix_now();
+                publisher.publish(msg).expect("publish");
+                k += 1;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+            let rec = running.monitor().take_recording();
+            let lat: Vec<f64> = rec
+                .applied
+                .iter()
+                .map(|(stamp, applied_ns)| (applied_ns - stamp.to_nanos()) as f64 * 1e-3)
+                .collect();
+            let jitter: Vec<f64> = rec
+                .tick_intervals
+                .iter()
+                .map(|d| (d.as_secs_f64() - period.as_secs_f64()).abs() * 1e6)
+                .collect();
+            let late: Vec<f64> = rec
+                .tick_lateness
+                .iter()
+                .map(|d| d.as_nanos() as f64 * 1e-3)
+                .collect();
+            rows.push((
+                recording,
+                [
+                    quantile(lat.clone(), 0.5),
+                    quantile(lat, 0.99),
+                    quantile(jitter.clone(), 0.5),
+                    quantile(jitter, 0.99),
+                    quantile(late, 0.99),
+                ],
+            ));
+            if let Some(rec) = recorder {
+                reports.push(
+                    tokio::task::spawn_blocking(move || rec.stop())
+                        .await
+                        .expect("join")
+                        .expect("recorder report"),
+                );
+            }
+        }
+    }
+    let median = |v: Vec<f64>| quantile(v, 0.5);
+    for recording in [false, true] {
+        let sel: Vec<&[f64; 5]> = rows
+            .iter()
+            .filter(|r| r.0 == recording)
+            .map(|r| &r.1)
+            .collect();
+        let m = |i: usize| median(sel.iter().map(|r| r[i]).collect());
+        println!(
+            "{:<24} one way p50 {:>7.1} us p99 {:>8.1} us | tick jitter p50 {:>6.1} us p99 {:>8.1} us | lateness p99 {:>8.1} us (medians over rounds)",
+            if recording {
+                "  with bag_recorder"
+            } else {
+                "  without"
+            },
+            m(0),
+            m(1),
+            m(2),
+            m(3),
+            m(4)
+        );
+    }
+    let ratio = |i: usize| {
+        median(
+            (0..rounds)
+                .map(|r| {
+                    let pick = |rec: bool| {
+                        rows[2 * r..2 * r + 2]
+                            .iter()
+                            .find(|x| x.0 == rec)
+                            .map_or(f64::NAN, |x| x.1[i])
+                    };
+                    pick(true) / pick(false)
+                })
+                .collect(),
+        )
+    };
+    println!(
+        "  with / without, median of per-round ratios: one way p50 {:.2}x p99 {:.2}x, jitter p50 {:.2}x p99 {:.2}x",
+        ratio(0),
+        ratio(1),
+        ratio(2),
+        ratio(3)
+    );
+    let mut names_seen: Vec<String> = Vec::new();
+    for r in &reports {
+        for t in &r.topics {
+            if !names_seen.contains(&t.name) {
+                names_seen.push(t.name.clone());
+            }
+        }
+    }
+    println!(
+        "  recorded per round (median over {} rounds):",
+        reports.len()
+    );
+    for name in names_seen {
+        let mut rate = Vec::new();
+        let mut bps = Vec::new();
+        let (mut written, mut dropped, mut lost) = (0, 0, 0);
+        for r in &reports {
+            if let Some(t) = r.topics.iter().find(|t| t.name == name) {
+                rate.push(if t.span_s > 0.0 {
+                    t.written.saturating_sub(1) as f64 / t.span_s
+                } else {
+                    0.0
+                });
+                bps.push(t.bytes_per_s(r.recording_s));
+                written += t.written;
+                dropped += t.dropped_queue_full;
+                lost += t.lost_in_dds;
+            }
+        }
+        println!(
+            "    {name:<20} {:>6.1} msg/s {:>9.0} B/s  ({written} written, {dropped} dropped, {lost} lost)",
+            median(rate),
+            median(bps)
+        );
+    }
+    running.stop().await.expect("stop");
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--list") {
         return;
@@ -246,6 +431,15 @@ fn main() {
     );
     rt.block_on(paced(samples, &names, &pose));
     rt.block_on(lockstep(samples, &names, &pose));
+    let rounds: usize = std::env::var("RECORD_ROUNDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(6);
+    let per_round: usize = std::env::var("RECORD_SAMPLES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(300);
+    rt.block_on(paced_recording(rounds, per_round, &names, &pose));
 }
 
 /// Quiet logs unless RUST_LOG says otherwise (the bench prints a table).
