@@ -80,7 +80,8 @@ pub struct RecorderConfig {
     /// `flush_period_s` (1.0, 0.05..=60): a chunk is also closed and written at least this
     /// often, so a killed recorder loses at most this much.
     pub flush_period: Duration,
-    /// `discovery_period_s` (0.2, 0.01..=10): how often new publishers are looked for.
+    /// `discovery_period_s` (0.2, 0.01..=10): how often new publishers are looked for (for
+    /// topics still unpublished after 10 s, every 1 s at most).
     pub discovery_period: Duration,
 }
 
@@ -645,6 +646,11 @@ fn writer_loop(
     }
 }
 
+/// After this long, topics still without a publisher are looked for every
+/// [`SLOW_DISCOVERY_PERIOD`] instead of every `discovery_period_s`.
+const SLOW_DISCOVERY_AFTER: Duration = Duration::from_secs(10);
+const SLOW_DISCOVERY_PERIOD: Duration = Duration::from_secs(1);
+
 #[allow(clippy::too_many_arguments)]
 async fn discover(
     mut wanted: Vec<Wanted>,
@@ -655,10 +661,16 @@ async fn discover(
     pending: Arc<Mutex<Vec<String>>>,
     period: Duration,
 ) {
+    let started = Instant::now();
     let mut tick = tokio::time::interval(period);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     while !wanted.is_empty() {
         tick.tick().await;
+        // Topics nobody has published for a while (e.g. /tf in simulation): look less often.
+        if started.elapsed() > SLOW_DISCOVERY_AFTER && tick.period() < SLOW_DISCOVERY_PERIOD {
+            tick = tokio::time::interval(SLOW_DISCOVERY_PERIOD);
+            tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        }
         let writers = participant.discovered_writers();
         let mut still = Vec::new();
         for w in wanted.drain(..) {

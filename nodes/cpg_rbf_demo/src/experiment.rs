@@ -540,9 +540,9 @@ pub async fn run(
     })
     .await?;
     let mut clean = true;
-    for (name, e) in &ended {
-        say.line(format!("  {name}: {e}"));
-        clean &= e.is_clean();
+    for s in &ended {
+        say.line(format!("  {s}"));
+        clean &= s.ended.is_clean();
     }
     if !clean {
         say.line(format!(

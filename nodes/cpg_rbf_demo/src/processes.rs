@@ -43,6 +43,46 @@ struct Proc {
     name: String,
     child: Child,
     log: PathBuf,
+    started: Instant,
+}
+
+/// CPU time (user + system, s) of process `pid` so far, from `/proc/<pid>/stat`.
+pub fn cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The fields after the command name (which may hold spaces), from field 3 on.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+    // /proc counts in USER_HZ, which Linux fixes at 100 for user space.
+    Some((utime + stime) / 100.0)
+}
+
+/// How a node ended and what it used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stopped {
+    /// The node.
+    pub name: String,
+    /// How it ended.
+    pub ended: Ended,
+    /// CPU seconds it used (user + system), if known.
+    pub cpu_s: Option<f64>,
+    /// Wall seconds it ran.
+    pub wall_s: f64,
+}
+
+impl std::fmt::Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.name, self.ended)?;
+        if let Some(cpu) = self.cpu_s {
+            write!(
+                f,
+                "; CPU {cpu:.1} s in {:.0} s ({:.1} % of one core)",
+                self.wall_s,
+                100.0 * cpu / self.wall_s.max(1e-9)
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// The node processes of one run.
@@ -112,6 +152,7 @@ impl Nodes {
             name: name.to_string(),
             child,
             log,
+            started: Instant::now(),
         });
         Ok(())
     }
@@ -138,7 +179,7 @@ impl Nodes {
 
     /// Stops the nodes in `order` (the others after them), each with SIGTERM and up to
     /// `grace` to exit, then SIGKILL.
-    pub fn stop(&mut self, order: &[&str], grace: Duration) -> Vec<(String, Ended)> {
+    pub fn stop(&mut self, order: &[&str], grace: Duration) -> Vec<Stopped> {
         let mut procs = std::mem::take(&mut self.procs);
         procs.sort_by_key(|p| {
             order
@@ -149,8 +190,15 @@ impl Nodes {
         procs
             .into_iter()
             .map(|mut p| {
+                let cpu_s = cpu_seconds(p.child.id());
+                let wall_s = p.started.elapsed().as_secs_f64();
                 let ended = stop_one(&mut p.child, grace);
-                (p.name, ended)
+                Stopped {
+                    name: p.name,
+                    ended,
+                    cpu_s,
+                    wall_s,
+                }
             })
             .collect()
     }

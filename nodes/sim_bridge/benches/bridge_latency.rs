@@ -243,10 +243,40 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
     peer.wait_for_subscriber(&publisher, WAIT)
         .await
         .expect("matched");
+    // A plain subscriber counting what reaches it, with and without the recorder: the
+    // bridge's ticks against the joint_states and /clock samples received.
+    let probe_states = peer
+        .subscription::<JointState>("joint_states", qos::SENSOR)
+        .expect("joint_states");
+    let probe_clock = peer
+        .subscription::<cpg_rbf_msgs::rosgraph_msgs::Clock>("/clock", qos::CLOCK)
+        .expect("/clock");
+    peer.wait_for_publisher(&probe_states, WAIT)
+        .await
+        .expect("matched");
+    let counts = std::sync::Arc::new([
+        std::sync::atomic::AtomicU64::new(0),
+        std::sync::atomic::AtomicU64::new(0),
+    ]);
+    let c = counts.clone();
+    let probe = tokio::spawn(async move {
+        let states = probe_states.async_stream();
+        let clock = probe_clock.async_stream();
+        futures::pin_mut!(states, clock);
+        loop {
+            tokio::select! {
+                Some(_) = states.next() => { c[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed); }
+                Some(_) = clock.next() => { c[1].fetch_add(1, std::sync::atomic::Ordering::Relaxed); }
+                else => break,
+            }
+        }
+    });
     let period = Duration::from_secs_f64(1.0 / 60.0);
     println!(
         "paced, recorder overhead: {rounds} paired rounds of {samples} commands, without and with bag_recorder"
     );
+    // (recording, bridge ticks, joint_states received, /clock received) per round.
+    let mut delivered: Vec<(bool, u64, u64, u64)> = Vec::new();
     // (recording, latency p50, p99, jitter p50, p99, lateness p99) in us.
     let mut rows: Vec<(bool, [f64; 5])> = Vec::new();
     let mut reports = Vec::new();
@@ -274,9 +304,15 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
             });
             // Discovery settles, in both conditions alike (commands keep flowing).
             let mut next = Instant::now();
+            let mut at_start = (0, 0, 0);
             for i in 0..60 + samples {
                 if i == 60 {
                     running.monitor().start_recording();
+                    at_start = (
+                        running.monitor().snapshot().ticks,
+                        counts[0].load(std::sync::atomic::Ordering::Relaxed),
+                        counts[1].load(std::sync::atomic::Ordering::Relaxed),
+                    );
                 }
                 next += period;
                 tokio::time::sleep_until(next.into()).await;
@@ -286,6 +322,13 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
                 k += 1;
             }
             tokio::time::sleep(Duration::from_millis(100)).await;
+            let ticks = running.monitor().snapshot().ticks - at_start.0;
+            delivered.push((
+                recording,
+                ticks,
+                counts[0].load(std::sync::atomic::Ordering::Relaxed) - at_start.1,
+                counts[1].load(std::sync::atomic::Ordering::Relaxed) - at_start.2,
+            ));
             let rec = running.monitor().take_recording();
             let lat: Vec<f64> = rec
                 .applied
@@ -366,6 +409,21 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
         ratio(2),
         ratio(3)
     );
+    for recording in [false, true] {
+        let sel: Vec<_> = delivered.iter().filter(|d| d.0 == recording).collect();
+        let ticks: u64 = sel.iter().map(|d| d.1).sum();
+        let states: u64 = sel.iter().map(|d| d.2).sum();
+        let clock: u64 = sel.iter().map(|d| d.3).sum();
+        println!(
+            "{:<24} a plain subscriber received {states} joint_states and {clock} /clock for {ticks} bridge ticks",
+            if recording {
+                "  with bag_recorder"
+            } else {
+                "  without"
+            },
+        );
+    }
+    probe.abort();
     let mut names_seen: Vec<String> = Vec::new();
     for r in &reports {
         for t in &r.topics {
