@@ -59,6 +59,10 @@ pub struct DemoOptions {
     pub repo: PathBuf,
     /// Sim seconds policy_manager has to find the broken leg.
     pub detect_timeout_s: f64,
+    /// Policy on six legs (policy_manager's fault map entry `none`).
+    pub healthy_policy: String,
+    /// Policy with R2 broken (the entry `R2`).
+    pub broken_policy: String,
 }
 
 /// What a run produced.
@@ -82,8 +86,13 @@ fn secs(t: &Time) -> f64 {
 
 #[derive(Debug, Default)]
 struct Live {
-    /// Latest odometry: (sim s, x m, z m), and when it changed.
+    /// Latest odometry: (sim s, walked along the heading m, z m), and when it changed.
     odom: Option<(f64, f64, f64)>,
+    /// First (sim s, tilt deg) with the body tilted past `FLIPPED_TILT_DEG`.
+    fell: Option<(f64, f64)>,
+    /// Walked along the heading since the start, m; the previous (x, y, yaw).
+    walked: f64,
+    prev: Option<(f64, f64, f64)>,
     odom_at: Option<Instant>,
     faults: Vec<LegFaults>,
     policies: Vec<Policy>,
@@ -153,6 +162,12 @@ async fn until<T>(
             if let Some(v) = f(&l) {
                 return Ok(v);
             }
+            if let Some((t, tilt)) = l.fell {
+                anyhow::bail!(
+                    "{what}: MORF fell over at {t:.2} s (body tilted {tilt:.0} deg from \
+                     upright): the simulated gait flipped it; run the demo again"
+                );
+            }
             if let Some(at) = l.odom_at
                 && at.elapsed() > Duration::from_secs(20)
             {
@@ -209,11 +224,20 @@ fn spawn_subscriptions(node: &mut RosNode, live: &Shared) -> anyhow::Result<()> 
         while let Some(item) = s.next().await {
             if let Ok((o, _)) = item {
                 let mut g = lock(&l);
-                g.odom = Some((
-                    secs(&o.header.stamp),
-                    o.pose.pose.position.x,
-                    o.pose.pose.position.z,
-                ));
+                let t = secs(&o.header.stamp);
+                let p = &o.pose.pose.position;
+                let q = &o.pose.pose.orientation;
+                let yaw =
+                    (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+                if let Some((x, y, h)) = g.prev {
+                    g.walked += (p.x - x) * h.cos() + (p.y - y) * h.sin();
+                }
+                g.prev = Some((p.x, p.y, yaw));
+                g.odom = Some((t, g.walked, p.z));
+                let tilt = report::tilt_deg(q.x, q.y);
+                if tilt > report::FLIPPED_TILT_DEG && g.fell.is_none() {
+                    g.fell = Some((t, tilt));
+                }
                 g.odom_at = Some(Instant::now());
             }
         }
@@ -487,6 +511,11 @@ pub async fn run(
             "robot:=morf".into(),
             "-p".into(),
             "use_sim_time:=true".into(),
+            "-p".into(),
+            format!(
+                "fault_policies:=[\"none={}\", \"{LEG}={}\"]",
+                opts.healthy_policy, opts.broken_policy
+            ),
         ],
     )?;
     say.line(format!(
@@ -596,8 +625,9 @@ fn make_report(bag: &Path, dir: &Path, say: &Say) -> anyhow::Result<bool> {
     let a = report::analyze(&b, &AnalysisOptions::default())?;
     let files = report::write_report(&a, dir)?;
     say.line(format!(
-        "report from the bag ({} messages): forward distance {:.2} m",
+        "report from the bag ({} messages): walked {:.2} m along the heading ({:.2} m along x)",
         b.messages().len(),
+        a.walked_m(),
         a.distance_m
     ));
     for c in &a.checks {

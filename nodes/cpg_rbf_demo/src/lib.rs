@@ -40,6 +40,14 @@ struct Cli {
     /// Sim seconds policy_manager has to find the broken leg.
     #[arg(long, default_value_t = 20.0, value_name = "S")]
     detect_timeout_s: f64,
+    /// Policy on six legs (config/policies/<NAME>.yaml; policy_manager's fault map `none`).
+    /// MORF's semi-indirect policy by default: with the indirect one (policy_manager's own
+    /// default) MORF fell over in 5 of 10 demo runs, with this one in none of 16.
+    #[arg(long, default_value = "morf_semi_indirect", value_name = "NAME")]
+    healthy_policy: String,
+    /// Policy with R2 broken (the fault map's `R2`).
+    #[arg(long, default_value = "morf_d_semi_indirect", value_name = "NAME")]
+    broken_policy: String,
     /// Folder of the node executables (default: this program's folder).
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
@@ -164,7 +172,16 @@ async fn main_cli(cli: Cli) -> anyhow::Result<i32> {
         bin_dir,
         repo,
         detect_timeout_s: cli.detect_timeout_s,
+        healthy_policy: cli.healthy_policy,
+        broken_policy: cli.broken_policy,
     };
+    for p in [&opts.healthy_policy, &opts.broken_policy] {
+        let file = opts.repo.join("config/policies").join(format!("{p}.yaml"));
+        if !file.is_file() {
+            eprintln!("cpg_rbf_demo: no policy {}", file.display());
+            return Ok(2);
+        }
+    }
     let outcome = run(&opts, async {
         let which = ros_glue::shutdown_signal().await;
         println!("{which}");

@@ -81,6 +81,37 @@ pub enum ReportError {
     },
 }
 
+/// Tilt of the body, degrees: the angle between its z axis and the world's (0 upright, 180
+/// on its back), from the orientation quaternion's x and y (unit quaternion).
+pub fn tilt_deg(qx: f64, qy: f64) -> f64 {
+    (1.0 - 2.0 * (qx * qx + qy * qy))
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+/// Tilt beyond which the body is on its side or back (it cannot walk on).
+pub const FLIPPED_TILT_DEG: f64 = 90.0;
+
+/// One odometry sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OdomSample {
+    /// Sim time, s.
+    pub t_s: f64,
+    /// Position in the odom frame, m.
+    pub x_m: f64,
+    /// m.
+    pub y_m: f64,
+    /// Body height, m.
+    pub z_m: f64,
+    /// Heading, rad.
+    pub yaw_rad: f64,
+    /// Tilt from upright, degrees.
+    pub tilt_deg: f64,
+    /// Distance walked along the heading since the first sample, m.
+    pub walked_m: f64,
+}
+
 fn secs(t: &Time) -> f64 {
     f64::from(t.sec) + f64::from(t.nanosec) * 1e-9
 }
@@ -132,6 +163,8 @@ pub struct Events {
     pub switches: Vec<Switch>,
     /// Last odometry sample, s.
     pub end_s: f64,
+    /// First moment the body tilted past [`FLIPPED_TILT_DEG`] (fell on its side or back).
+    pub flipped_s: Option<f64>,
 }
 
 impl Events {
@@ -157,14 +190,19 @@ pub struct Phase {
     pub start_s: f64,
     /// End, sim s.
     pub end_s: f64,
-    /// Forward (x, odom frame) distance, m.
+    /// Displacement along the odom frame's x, m.
     pub distance_m: f64,
-    /// distance / duration, m/s.
+    /// Walked along the body's heading, m (the body turns; its x displacement then says
+    /// little about walking).
+    pub walked_m: f64,
+    /// walked / duration, m/s.
     pub speed_m_s: f64,
     /// Mean body height (odom z), m.
     pub mean_height_m: f64,
     /// Lowest body height, m.
     pub min_height_m: f64,
+    /// Largest body tilt, degrees (over 90: on its side or back).
+    pub max_tilt_deg: f64,
 }
 
 /// One joint around a swap.
@@ -291,10 +329,15 @@ pub struct Analysis {
     pub checks: Vec<Check>,
     /// (sim s, x m, z m) of every odom sample.
     #[serde(skip)]
-    pub odom: Vec<(f64, f64, f64)>,
+    pub odom: Vec<OdomSample>,
 }
 
 impl Analysis {
+    /// Walked along the body's heading over the whole bag, m.
+    pub fn walked_m(&self) -> f64 {
+        self.odom.last().map_or(0.0, |o| o.walked_m)
+    }
+
     /// Whether every check holds.
     pub fn passed(&self) -> bool {
         !self.checks.is_empty() && self.checks.iter().all(|c| c.ok)
@@ -320,17 +363,18 @@ impl Default for AnalysisOptions {
 }
 
 /// Index of the first odom sample at or after `t` (the last one if none).
-fn odom_at(odom: &[(f64, f64, f64)], t: f64) -> usize {
-    odom.partition_point(|o| o.0 < t)
+fn odom_at(odom: &[OdomSample], t: f64) -> usize {
+    odom.partition_point(|o| o.t_s < t)
         .min(odom.len().saturating_sub(1))
 }
 
-fn phase(odom: &[(f64, f64, f64)], name: String, policy: String, a: f64, b: f64) -> Phase {
+fn phase(odom: &[OdomSample], name: String, policy: String, a: f64, b: f64) -> Phase {
     let (i, j) = (odom_at(odom, a), odom_at(odom, b));
     let slice = &odom[i..=j.max(i)];
-    let heights: Vec<f64> = slice.iter().map(|o| o.2).collect();
-    let (start_s, end_s) = (odom[i].0, odom[j.max(i)].0);
-    let distance_m = odom[j.max(i)].1 - odom[i].1;
+    let heights: Vec<f64> = slice.iter().map(|o| o.z_m).collect();
+    let (start_s, end_s) = (odom[i].t_s, odom[j.max(i)].t_s);
+    let distance_m = odom[j.max(i)].x_m - odom[i].x_m;
+    let walked_m = odom[j.max(i)].walked_m - odom[i].walked_m;
     let duration = end_s - start_s;
     Phase {
         name,
@@ -339,12 +383,14 @@ fn phase(odom: &[(f64, f64, f64)], name: String, policy: String, a: f64, b: f64)
         end_s,
         distance_m,
         speed_m_s: if duration > 0.0 {
-            distance_m / duration
+            walked_m / duration
         } else {
             0.0
         },
         mean_height_m: heights.iter().sum::<f64>() / heights.len().max(1) as f64,
         min_height_m: heights.iter().copied().fold(f64::INFINITY, f64::min),
+        max_tilt_deg: slice.iter().map(|o| o.tilt_deg).fold(0.0, f64::max),
+        walked_m,
     }
 }
 
@@ -360,15 +406,21 @@ impl ClockMap {
 
 /// Analyses a demo bag.
 pub fn analyze(bag: &Bag, options: &AnalysisOptions) -> Result<Analysis, ReportError> {
-    let mut odom: Vec<(f64, f64, f64)> = bag
+    let mut odom: Vec<OdomSample> = bag
         .decoded::<Odometry>(topics::ODOM)?
         .into_iter()
         .map(|(_, o)| {
-            (
-                secs(&o.header.stamp),
-                o.pose.pose.position.x,
-                o.pose.pose.position.z,
-            )
+            let q = &o.pose.pose.orientation;
+            let p = &o.pose.pose.position;
+            OdomSample {
+                t_s: secs(&o.header.stamp),
+                x_m: p.x,
+                y_m: p.y,
+                z_m: p.z,
+                yaw_rad: (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z)),
+                tilt_deg: tilt_deg(q.x, q.y),
+                walked_m: 0.0,
+            }
         })
         .collect();
     if odom.len() < 2 {
@@ -378,8 +430,15 @@ pub fn analyze(bag: &Bag, options: &AnalysisOptions) -> Result<Analysis, ReportE
         });
     }
     // Distance over the bag in receive order (what any reader of the bag computes).
-    let distance_m = odom[odom.len() - 1].1 - odom[0].1;
-    odom.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let distance_m = odom[odom.len() - 1].x_m - odom[0].x_m;
+    odom.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    // Walked: each step of the body projected on its heading, summed (turning does not
+    // count as backwards, walking backwards does).
+    for k in 1..odom.len() {
+        let (a, b) = (&odom[k - 1], &odom[k]);
+        let step = (b.x_m - a.x_m) * a.yaw_rad.cos() + (b.y_m - a.y_m) * a.yaw_rad.sin();
+        odom[k].walked_m = odom[k - 1].walked_m + step;
+    }
     let clock = ClockMap(
         bag.decoded::<Clock>(topics::CLOCK)?
             .into_iter()
@@ -417,7 +476,7 @@ pub fn analyze(bag: &Bag, options: &AnalysisOptions) -> Result<Analysis, ReportE
     if states.is_empty() {
         for (log_ns, p) in &policies_seen {
             if p.name != current {
-                let t_s = clock.sim_at(*log_ns).unwrap_or(odom[0].0);
+                let t_s = clock.sim_at(*log_ns).unwrap_or(odom[0].t_s);
                 switches.push(Switch {
                     t_s,
                     from: current.clone(),
@@ -442,7 +501,11 @@ pub fn analyze(bag: &Bag, options: &AnalysisOptions) -> Result<Analysis, ReportE
 
     let mut events = Events {
         start_s: switches.first().map(|s| s.t_s),
-        end_s: odom[odom.len() - 1].0,
+        end_s: odom[odom.len() - 1].t_s,
+        flipped_s: odom
+            .iter()
+            .find(|o| o.tilt_deg > FLIPPED_TILT_DEG)
+            .map(|o| o.t_s),
         switches: switches.clone(),
         ..Events::default()
     };
@@ -503,7 +566,7 @@ pub fn analyze(bag: &Bag, options: &AnalysisOptions) -> Result<Analysis, ReportE
 
     // Phases.
     let mut phases = Vec::new();
-    let start = events.start_s.unwrap_or(odom[0].0);
+    let start = events.start_s.unwrap_or(odom[0].t_s);
     let end = events.end_s;
     let morf_d = events
         .swapped
@@ -725,6 +788,17 @@ fn checks(a: &Analysis) -> Vec<Check> {
         },
     });
     out.push(Check {
+        what: "MORF stayed upright".into(),
+        ok: e.flipped_s.is_none(),
+        detail: match e.flipped_s {
+            None => format!(
+                "largest tilt {:.0} deg",
+                a.odom.iter().map(|o| o.tilt_deg).fold(0.0, f64::max)
+            ),
+            Some(t) => format!("tilted past {FLIPPED_TILT_DEG:.0} deg (fell over) at {t:.2} s"),
+        },
+    });
+    out.push(Check {
         what: "the broken leg was found by joint tracking".into(),
         ok: e.detected.as_ref().is_some_and(|d| {
             d.source == LegFaults::SOURCE_JOINT_TRACKING
@@ -756,10 +830,12 @@ fn checks(a: &Analysis) -> Vec<Check> {
             ok,
             detail: p.map_or("no such phase".into(), |p| {
                 format!(
-                    "{:.2} m in {:.1} s = {:.3} m/s (at least {MIN_WALK_SPEED_M_S} m/s)",
-                    p.distance_m,
+                    "{:.2} m along its heading in {:.1} s = {:.3} m/s (at least \
+                     {MIN_WALK_SPEED_M_S} m/s; {:.2} m along x)",
+                    p.walked_m,
                     p.end_s - p.start_s,
-                    p.speed_m_s
+                    p.speed_m_s,
+                    p.distance_m
                 )
             }),
         }
@@ -877,14 +953,20 @@ pub fn write_report(a: &Analysis, out: &Path) -> Result<ReportFiles, ReportError
         source,
     })?;
     let mut figures = Vec::new();
-    let x0 = a.odom.first().map_or(0.0, |o| o.1);
-    let dist: Vec<(f64, f64)> = a.odom.iter().map(|o| (o.0, o.1 - x0)).collect();
-    let height: Vec<(f64, f64)> = a.odom.iter().map(|o| (o.0, o.2)).collect();
-    let rd = with_legend_room(range(dist.iter().map(|p| p.1)), 0.45);
+    let x0 = a.odom.first().map_or(0.0, |o| o.x_m);
+    let dist: Vec<(f64, f64)> = a.odom.iter().map(|o| (o.t_s, o.x_m - x0)).collect();
+    let walked: Vec<(f64, f64)> = a.odom.iter().map(|o| (o.t_s, o.walked_m)).collect();
+    let height: Vec<(f64, f64)> = a.odom.iter().map(|o| (o.t_s, o.z_m)).collect();
+    let rd = with_legend_room(range(dist.iter().chain(&walked).map(|p| p.1)), 0.45);
     let rh = with_legend_room(range(height.iter().map(|p| p.1)), 0.45);
-    let mut p1 = Panel::new("forward distance (odom x)", "sim time (s)", "distance (m)")
-        .line(Series::new("distance", dist, PALETTE[0]))
-        .y_range(rd.0, rd.1);
+    let mut p1 = Panel::new(
+        "distance: walked along the heading, and along odom x",
+        "sim time (s)",
+        "distance (m)",
+    )
+    .line(Series::new("walked along heading", walked, PALETTE[0]))
+    .line(Series::new("along x", dist, PALETTE[7]).with_width(1))
+    .y_range(rd.0, rd.1);
     let mut p2 = Panel::new("body height (odom z)", "sim time (s)", "height (m)")
         .line(Series::new("height", height, PALETTE[0]))
         .y_range(rh.0, rh.1);
@@ -894,16 +976,33 @@ pub fn write_report(a: &Analysis, out: &Path) -> Result<ReportFiles, ReportError
     for m in event_series(&a.events, rh) {
         p2 = p2.line(m);
     }
-    let walk = Figure::new(
-        format!(
-            "{}: {:.2} m; leg broken, found by joint tracking, policy swapped, repaired, swapped back",
-            a.robot, a.distance_m
-        ),
-        1,
+    let tilt: Vec<(f64, f64)> = a.odom.iter().map(|o| (o.t_s, o.tilt_deg)).collect();
+    let rt = with_legend_room(range(tilt.iter().map(|p| p.1).chain([0.0, 30.0])), 0.45);
+    let mut p3 = Panel::new(
+        "body tilt from upright (over 90 deg: fallen over)",
+        "sim time (s)",
+        "tilt (deg)",
     )
-    .panel_size(1100, 340)
-    .panel(p1)
-    .panel(p2);
+    .line(Series::new("tilt", tilt, PALETTE[0]))
+    .y_range(rt.0, rt.1);
+    for m in event_series(&a.events, rt) {
+        p3 = p3.line(m);
+    }
+    let e = &a.events;
+    let title = match (e.break_s, e.detection_delay_s(), e.repair_s) {
+        (Some(b), Some(d), Some(r)) => format!(
+            "{}: walked {:.1} m; {} broken {b:.1} s, found by joint tracking {d:.2} s later; repaired {r:.1} s",
+            a.robot,
+            a.walked_m(),
+            e.broken_legs
+        ),
+        _ => format!("{}: walked {:.1} m", a.robot, a.walked_m()),
+    };
+    let walk = Figure::new(title, 1)
+        .panel_size(1100, 300)
+        .panel(p1)
+        .panel(p2)
+        .panel(p3);
     figures.extend(walk.save(&out.join("walk"))?);
 
     for (n, s) in a.swaps.iter().enumerate() {
@@ -1077,25 +1176,29 @@ pub fn markdown_text(a: &Analysis, figures: &[String]) -> String {
     let _ = writeln!(s, "\n## Phases\n");
     let _ = writeln!(
         s,
-        "Forward distance over the whole bag (last `/odom` x minus first): **{:.3} m**.\n",
-        a.distance_m
+        "Distance over the whole bag along odom x (last `/odom` x minus first): **{:.3} m**; \
+         walked along the body's heading: **{:.3} m**.\n",
+        a.distance_m,
+        a.walked_m()
     );
     let _ = writeln!(
         s,
-        "| phase | policy | from (s) | to (s) | distance (m) | speed (m/s) | mean height (m) | min height (m) |\n|---|---|---|---|---|---|---|---|"
+        "| phase | policy | from (s) | to (s) | walked along heading (m) | speed (m/s) | along x (m) | mean height (m) | min height (m) | max tilt (deg) |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     for p in &a.phases {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} |",
             p.name,
             p.policy,
             p.start_s,
             p.end_s,
-            p.distance_m,
+            p.walked_m,
             p.speed_m_s,
+            p.distance_m,
             p.mean_height_m,
-            p.min_height_m
+            p.min_height_m,
+            p.max_tilt_deg
         );
     }
     let _ = writeln!(s, "\n## Policies used\n");

@@ -66,6 +66,21 @@ fn speed(t: f64) -> f64 {
 struct Script {
     detect: bool,
     jump_at: Option<f64>,
+    /// Heading change, rad/s (the body walks along its heading).
+    turn_rad_s: f64,
+    /// From then on the body lies on its back.
+    flip_at: Option<f64>,
+}
+
+impl Script {
+    fn plain() -> Script {
+        Script {
+            detect: true,
+            jump_at: None,
+            turn_rad_s: 0.0,
+            flip_at: None,
+        }
+    }
 }
 
 fn write_bag(dir: &Path, script: &Script) {
@@ -98,20 +113,30 @@ fn write_bag(dir: &Path, script: &Script) {
         .flat_map(|l| l.joints.iter().map(|j| j.name.clone()))
         .collect();
     let at = |t: f64| T0 + (t * 1e9).round() as u64;
-    let mut x = 0.0;
+    let (mut x, mut y) = (0.0, 0.0);
     let mut active = String::new();
     for k in 0..=1800 {
         let t = k as f64 * TICK;
         let log = at(t);
         w.write(clock, log, log, &cdr(&Clock { clock: stamp(t) }))
             .unwrap();
-        x += speed(t) * TICK;
+        let yaw = script.turn_rad_s * t;
+        x += speed(t) * TICK * yaw.cos();
+        y += speed(t) * TICK * yaw.sin();
         let mut o = Odometry {
             header: header(t),
             ..Default::default()
         };
         o.pose.pose.position.x = x;
+        o.pose.pose.position.y = y;
         o.pose.pose.position.z = 0.11;
+        let q = &mut o.pose.pose.orientation;
+        if script.flip_at.is_some_and(|f| t >= f) {
+            // Rolled 180 degrees.
+            (q.x, q.y, q.z, q.w) = (1.0, 0.0, 0.0, 0.0);
+        } else {
+            (q.x, q.y, q.z, q.w) = (0.0, 0.0, (yaw / 2.0).sin(), (yaw / 2.0).cos());
+        }
         w.write(odom, log, log, &cdr(&o)).unwrap();
         // Policies: latched samples, then the controller's ticks on them.
         let want = match t {
@@ -218,13 +243,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 fn the_scripted_run_is_reported_at_its_times_and_passes() {
     let dir = tempfile::tempdir().unwrap();
     let bag_dir = dir.path().join("bag");
-    write_bag(
-        &bag_dir,
-        &Script {
-            detect: true,
-            jump_at: None,
-        },
-    );
+    write_bag(&bag_dir, &Script::plain());
     let bag = Bag::open(&bag_dir).unwrap();
     let a = analyze(&bag, &AnalysisOptions::default()).unwrap();
     let e = &a.events;
@@ -314,7 +333,7 @@ fn a_missing_detection_and_a_jumping_target_fail_their_checks() {
         &no_detect,
         &Script {
             detect: false,
-            jump_at: None,
+            ..Script::plain()
         },
     );
     let a = analyze(&Bag::open(&no_detect).unwrap(), &AnalysisOptions::default()).unwrap();
@@ -335,8 +354,8 @@ fn a_missing_detection_and_a_jumping_target_fail_their_checks() {
     write_bag(
         &jump,
         &Script {
-            detect: true,
             jump_at: Some(11.6),
+            ..Script::plain()
         },
     );
     let a = analyze(&Bag::open(&jump).unwrap(), &AnalysisOptions::default()).unwrap();
@@ -351,4 +370,62 @@ fn a_missing_detection_and_a_jumping_target_fail_their_checks() {
         "{}",
         a.swaps[0].max_step_ratio()
     );
+}
+
+#[test]
+fn walking_is_measured_along_the_heading_and_a_fall_fails_the_run() {
+    //! A demo run was reported as walking backwards: MORF had turned around and walked on,
+    //! its odom x went down. Walking is measured along the body's heading.
+    let dir = tempfile::tempdir().unwrap();
+    let turning = dir.path().join("turning");
+    // Half a turn per 20 s: after the swap back MORF walks towards -x.
+    write_bag(
+        &turning,
+        &Script {
+            turn_rad_s: std::f64::consts::PI / 20.0,
+            ..Script::plain()
+        },
+    );
+    let a = analyze(&Bag::open(&turning).unwrap(), &AnalysisOptions::default()).unwrap();
+    let back = a
+        .phases
+        .iter()
+        .find(|p| p.name.contains("back on the first policy"))
+        .unwrap();
+    assert!(back.distance_m < 0.0, "x goes back while turning: {back:?}");
+    assert!(
+        close(back.walked_m, 0.14 * (30.0 - 20.12), 0.01),
+        "{back:?}"
+    );
+    assert!(a.passed(), "{:#?}", a.checks);
+    assert!(close(
+        a.distance_m,
+        a.odom.last().unwrap().x_m - a.odom[0].x_m,
+        1e-12
+    ));
+
+    let fallen = dir.path().join("fallen");
+    write_bag(
+        &fallen,
+        &Script {
+            flip_at: Some(25.0),
+            ..Script::plain()
+        },
+    );
+    let a = analyze(&Bag::open(&fallen).unwrap(), &AnalysisOptions::default()).unwrap();
+    assert!(
+        close(a.events.flipped_s.unwrap(), 25.0, TICK),
+        "{:?}",
+        a.events.flipped_s
+    );
+    let upright = a
+        .checks
+        .iter()
+        .find(|c| c.what == "MORF stayed upright")
+        .unwrap();
+    assert!(
+        !upright.ok && upright.detail.contains("25.0"),
+        "{upright:?}"
+    );
+    assert!(!a.passed());
 }
