@@ -165,10 +165,12 @@ fn the_demo_finds_the_broken_leg_swaps_walks_on_and_its_bag_reads_back() {
         );
         assert_eq!(d["header_monotonic"], true, "{topic}");
     }
+    // /clock: one per tick too, best effort, depth 1; on a busy machine DDS loses a few
+    // (1 % of them in a 2-minute demo at load 6, counted from sequence gaps): within 5 %.
     let clock = &t["/clock"]["count"].as_f64().unwrap();
     let states = &t["/joint_states"]["count"].as_f64().unwrap();
     assert!(
-        (clock - states).abs() <= states * 0.02 + 2.0,
+        (clock - states).abs() <= states * 0.05 + 2.0,
         "/clock {clock} vs joint_states {states}"
     );
     // The latched topics: the first policy, the MORF-D one, back; the fault and its clearing.
