@@ -57,6 +57,8 @@ fn policy() -> Policy {
         rate_hz: 60.0,
         rbf_kernels: 20,
         rbf_variance: 0.04,
+        output_map: "tanh".into(),
+        max_excursion_rad: 1.0,
         groups: vec!["all".into()],
         joint_roles: vec!["TC".into(), "CF".into(), "FT".into()],
         weights: (0..60).map(|k| f64::from(k) * 0.01).collect(),
