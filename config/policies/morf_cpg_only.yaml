@@ -8,20 +8,23 @@ network:
   rate_hz: 60.0
   rbf_kernels: 20
   rbf_variance: 0.04
+  output:
+    map: tanh
+    max_excursion_rad: 1.0
 weights:
   all:
     TC:
-    - 1.4890060358005994
-    - -0.0707697577833904
+    - 2.6722219906495925
+    - -0.10356595278996074
     CF:
-    - 1.9625391963320618
-    - -0.12811651163180485
+    - 0.7298256449309777
+    - 0.09053149820488975
     FT:
-    - 0.11245799151812869
-    - 0.8562992376282703
+    - -0.017038593657781046
+    - 0.17011527074135288
 provenance:
-  seed: 3
-  iteration: 350
-  return: 0.7333381502233931
+  seed: 2
+  iteration: 65
+  return: 0.45601164454965515
   experiment: morf_cpg_only
-  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.080 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 2 repeats (iteration 65; real gait on 75 % of 4 fresh episodes, mean velocity 0.052 m/s); cpg-rbf export-policies

@@ -41,9 +41,8 @@ struct Cli {
     #[arg(long, default_value_t = 20.0, value_name = "S")]
     detect_timeout_s: f64,
     /// Policy on six legs (config/policies/<NAME>.yaml; policy_manager's fault map `none`).
-    /// MORF's semi-indirect policy by default: with the indirect one (policy_manager's own
-    /// default) MORF fell over in 5 of 10 demo runs, with this one in none of 16.
-    #[arg(long, default_value = "morf_semi_indirect", value_name = "NAME")]
+    /// MORF's indirect policy by default (policy_manager's own default; a real gait).
+    #[arg(long, default_value = "morf_indirect", value_name = "NAME")]
     healthy_policy: String,
     /// Policy with R2 broken (the fault map's `R2`).
     #[arg(long, default_value = "morf_d_semi_indirect", value_name = "NAME")]

@@ -60,7 +60,7 @@ fn the_demo_finds_the_broken_leg_swaps_walks_on_and_its_bag_reads_back() {
         "faulty by joint_tracking",
         "first tick on morf_d_semi_indirect",
         "R2 repaired in the simulation and the fault cleared",
-        "first tick back on morf_semi_indirect",
+        "first tick back on morf_indirect",
         "PASS in",
     ] {
         assert!(text.contains(line), "`{line}` not printed:\n{text}");
@@ -112,7 +112,7 @@ fn the_demo_finds_the_broken_leg_swaps_walks_on_and_its_bag_reads_back() {
         "report/walk.png",
         "report/walk.svg",
         "report/swap_1_morf_d_semi_indirect.png",
-        "report/swap_2_morf_semi_indirect.png",
+        "report/swap_2_morf_indirect.png",
         "bag/metadata.yaml",
         "bag/bag_0.mcap",
         "logs/sim_bridge.log",

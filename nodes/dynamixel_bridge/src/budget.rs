@@ -156,9 +156,11 @@ mod tests {
         }
     }
 
-    /// The bus cycle times measured on MORF-like buses (1-3 Mbps, 18 servos), recomputed.
+    /// Cycle rates of MORF-like buses (18 servos; 1-3 Mbps, return delay 0/500 us, USB latency
+    /// 0/1 ms, 4- or 10-byte reads): an independent tabulation of the frame arithmetic in
+    /// the module doc, to within 3 % (the table's values are rounded).
     #[test]
-    fn reproduces_the_measured_notes_table() {
+    fn reproduces_the_cycle_rate_table() {
         let hz = |i| 1.0 / BusBudget::compute(i).cycle_s;
         let b = BusBudget::compute(input(1_000_000, 0, 0.0, 4));
         assert_eq!(
@@ -180,7 +182,7 @@ mod tests {
             let got = hz(i);
             assert!(
                 (got - expected).abs() < (0.03 * expected).max(0.5),
-                "{i:?}: {got:.1} Hz, notes say {expected}"
+                "{i:?}: {got:.1} Hz, the table says {expected}"
             );
         }
     }

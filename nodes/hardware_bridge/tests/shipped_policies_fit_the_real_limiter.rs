@@ -2,7 +2,10 @@
 //! real robot's joint limiter: 30 s of each policy's targets (the network's own output,
 //! from a random start phase) go through the Dynamixel bridge's own command check on the
 //! emulated bus, configured from robots/morf/hardware.yaml, and no value is clamped.
-//! (The limits are the URDF's, which hardware.yaml refers to.)
+//! (The limits are the URDF's, which hardware.yaml refers to.) The paper's output form
+//! (`clamp`) would pass that check by construction, since the network itself clamps to
+//! the URDF's range; it is refused outright, because the clamp bites and the robot would
+//! run a gait nobody trained. Only a bounded map (`tanh`) is shipped for MORF.
 
 mod common;
 
@@ -54,6 +57,12 @@ fn every_morf_policy_commands_inside_the_real_limiter() {
     let names = morf.spec.joint_names();
     for path in &policies {
         let policy = Policy::load(path).unwrap();
+        assert!(
+            matches!(policy.network.output, cpg_rbf::OutputMap::Tanh { .. }),
+            "{}: output map {} (only a bounded map is shipped for the real robot)",
+            path.display(),
+            policy.network.output.as_str()
+        );
         let spec = RobotModel::load_by_name(&policy.robot).unwrap().spec;
         let mut net = LocomotionNetwork::new(&spec, &policy).unwrap();
         net.prerun(377);
