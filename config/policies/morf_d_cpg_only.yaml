@@ -8,20 +8,23 @@ network:
   rate_hz: 60.0
   rbf_kernels: 20
   rbf_variance: 0.04
+  output:
+    map: tanh
+    max_excursion_rad: 1.0
 weights:
   all:
     TC:
-    - 0.0006266145225269845
-    - -0.7781171489855472
+    - -0.2408180059022538
+    - -0.6277266271745715
     CF:
-    - -0.09394302929455045
-    - 0.6583975171925707
+    - -0.13465442979524944
+    - -0.07115143551437908
     FT:
-    - 0.09541804144000242
-    - -0.431289616922065
+    - 0.5488482565648993
+    - 0.4807644686397797
 provenance:
-  seed: 4
+  seed: 1
   iteration: 350
-  return: 0.209740491900415
+  return: 0.03370001178040122
   experiment: morf_d_cpg_only
-  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.018 m/s); cpg-rbf export-policies
+  note: 'NO REAL GAIT: no repeat of 1 found one; the last policy with the best final return (4 episodes, mean velocity 0.014 m/s); cpg-rbf export-policies'

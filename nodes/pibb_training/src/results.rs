@@ -328,6 +328,20 @@ pub struct GaitSummary {
     pub shipped_velocity_m_s: f64,
 }
 
+/// The "shipped" column: "-" while no repeat has finished.
+fn shipped_cell(g: &GaitSummary) -> String {
+    if g.shipped_return.is_nan() {
+        return "-".into();
+    }
+    format!(
+        "{}{:.0} %, {:.3}, {:.3}",
+        if g.shipped_real { "" } else { "NO REAL GAIT " },
+        100.0 * g.shipped_real_gait,
+        g.shipped_return,
+        g.shipped_velocity_m_s
+    )
+}
+
 /// Iterations done when a run's theta first got the verdict on every evaluation episode.
 pub fn first_real_gait(log: &[LogRow]) -> Option<u64> {
     log.iter()
@@ -656,7 +670,7 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
         let g = summarize_gait(e);
         writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} ({}) | {}{:.0} %, {:.3}, {:.3} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} ({}) | {} |",
             e.experiment.name,
             pm(g.final_real_gait, 2),
             pm(g.body_contact, 3),
@@ -672,10 +686,7 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
             e.runs.len(),
             g.first_real_gait_median
                 .map_or("-".into(), |m| format!("{m:.0}")),
-            if g.shipped_real { "" } else { "NO REAL GAIT " },
-            100.0 * g.shipped_real_gait,
-            g.shipped_return,
-            g.shipped_velocity_m_s
+            shipped_cell(&g)
         )
         .expect("string");
     }

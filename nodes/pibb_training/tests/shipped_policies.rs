@@ -1,0 +1,175 @@
+//! The policies shipped in config/policies are what the README says they are: each one
+//! listed in `REAL_GAITS` is a real gait (the core's verdict, `cpg_rbf::gait`: body
+//! carried, level, stepping in its pattern, targets off the limits, speed) on every one of
+//! three fresh episodes under its experiment's own rollout settings (seeds that training
+//! never used); each one listed in `KNOWN_NOT_REAL` is not, on any of them, with the
+//! reason measured when it was trained. Every shipped file is in exactly one list, so a
+//! retrained policy that changes class fails here until the lists (and the README) say so.
+
+use std::path::{Path, PathBuf};
+
+use cpg_rbf::Policy;
+use pibb_training::{EpisodeBackend, EpisodeJob, Experiment, LocalBackend};
+
+/// Real gaits in rapier on all three test episodes.
+const REAL_GAITS: &[&str] = &["morf_cpg_only", "morf_indirect", "morf_semi_indirect"];
+
+/// Not a real gait on any test episode: (policy, what fails). "Unbounded form": trained
+/// before the bounded output map and the robot's real joint ranges (the paper's `clamp`
+/// form), not yet retrained.
+const KNOWN_NOT_REAL: &[(&str, &str)] = &[
+    (
+        "alpha_cpg_only",
+        "unbounded form: 57 % of joint-ticks at a limit",
+    ),
+    (
+        "alpha_direct",
+        "unbounded form: 68 % at a limit, pitch 0.64 rad",
+    ),
+    (
+        "alpha_indirect",
+        "unbounded form: 47 % at a limit, pitch 0.45 rad",
+    ),
+    (
+        "alpha_semi_indirect",
+        "unbounded form: 63 % at a limit, roll 0.56 rad, middle legs lifted",
+    ),
+    (
+        "laikago_cpg_only",
+        "unbounded form: pitch 0.30 rad, hind legs on the ground 88-90 %",
+    ),
+    (
+        "laikago_direct",
+        "unbounded form: body on the ground 49 % of ticks",
+    ),
+    (
+        "laikago_indirect",
+        "unbounded form: body on the ground 44 %, roll 1.13 rad",
+    ),
+    (
+        "laikago_semi_indirect",
+        "unbounded form: body on the ground 34 %, 45 % at a limit",
+    ),
+    (
+        "morf_d_cpg_only",
+        "barely moves (0.013 m/s), feet on the ground 95-100 %",
+    ),
+    (
+        "morf_d_direct",
+        "18-21 % at a limit, 40-45 % rate-limited, no L/R alternation",
+    ),
+    (
+        "morf_d_indirect",
+        "barely moves (0.009-0.016 m/s): R1 and R3 stay down",
+    ),
+    (
+        "morf_d_semi_indirect",
+        "holds L2 up (duty 0.01), 33 % rate-limited",
+    ),
+    (
+        "morf_d_semi_indirect_prior",
+        "L2 on the ground only 10-18 % of ticks, R3 91 %",
+    ),
+    (
+        "morf_direct",
+        "13-16 % at a limit, 38 % rate-limited, feet that never touch down",
+    ),
+];
+
+/// Episode seeds (start phase, noise) that training did not use: its rollout and
+/// evaluation seeds are hashes of (repeat seed, iteration, index), `derive_seed`.
+const TEST_SEEDS: [u64; 3] = [900_001, 900_002, 900_003];
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn shipped() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(repo().join("config/policies"))
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// (real-gait episodes, failures of the others) of `name` under its experiment.
+fn verdicts(name: &str) -> (usize, Vec<String>) {
+    let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
+    let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
+    let robot = exp.load_robot().unwrap();
+    let settings = exp.rollout_settings(&robot);
+    let mut backend = LocalBackend::new(
+        robot,
+        settings.sim.unwrap(),
+        settings.episode,
+        exp.prerun,
+        0,
+    )
+    .unwrap();
+    let jobs: Vec<EpisodeJob> = TEST_SEEDS
+        .iter()
+        .map(|&seed| EpisodeJob {
+            policy: policy.clone(),
+            seed,
+        })
+        .collect();
+    let results = backend.run_batch(&jobs).unwrap();
+    let mut real = 0;
+    let mut failures = Vec::new();
+    for r in &results {
+        let gait = r.gait.as_ref().expect("a gait report");
+        if gait.real_gait {
+            real += 1;
+        } else {
+            failures.extend(gait.failures.iter().cloned());
+        }
+    }
+    (real, failures)
+}
+
+#[test]
+fn every_shipped_policy_is_classified_once() {
+    let files = shipped();
+    for name in &files {
+        let listed = usize::from(REAL_GAITS.contains(&name.as_str()))
+            + KNOWN_NOT_REAL.iter().filter(|(n, _)| n == name).count();
+        assert_eq!(listed, 1, "{name}: in {listed} of the lists");
+    }
+    for name in REAL_GAITS
+        .iter()
+        .chain(KNOWN_NOT_REAL.iter().map(|(n, _)| n))
+    {
+        assert!(files.contains(&name.to_string()), "{name}: not shipped");
+    }
+}
+
+#[test]
+fn the_real_gaits_are_real_on_fresh_episodes() {
+    let mut wrong = Vec::new();
+    for name in REAL_GAITS {
+        let (real, failures) = verdicts(name);
+        eprintln!("{name}: real gait on {real}/3 {failures:?}");
+        if real != TEST_SEEDS.len() {
+            wrong.push(format!("{name}: real on {real}/3, failed {failures:?}"));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+#[test]
+fn the_known_failures_still_fail() {
+    let mut wrong = Vec::new();
+    for (name, why) in KNOWN_NOT_REAL {
+        let (real, failures) = verdicts(name);
+        eprintln!("{name} ({why}): real gait on {real}/3 {failures:?}");
+        if real != 0 {
+            wrong.push(format!(
+                "{name}: listed as not real ({why}) but real on {real}/3: move it to REAL_GAITS"
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
