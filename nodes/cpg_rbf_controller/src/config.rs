@@ -21,6 +21,12 @@ pub struct ControllerConfig {
     pub policy_file: Option<PathBuf>,
     /// `rate_hz`, `blend_s`, `phi_rad`, `phi_scale`.
     pub runner: RunnerSettings,
+    /// `start_wait_s` (read-only, default 1.0, 0..10): at start, and after sim time jumped
+    /// back (the simulation restarted), nothing is sent until `joint_states` gives the
+    /// measured pose, for at most this long (wall time); the first command then moves from
+    /// it within the speed limit. Without joint_states in time: from the last command (the
+    /// initial pose at start). 0 = do not wait.
+    pub start_wait: std::time::Duration,
 }
 
 /// Parameter names, for `ros2 param set` and for matching run-time changes.
@@ -37,6 +43,8 @@ pub mod names {
     pub const PHI_RAD: &str = "phi_rad";
     /// Factor on phi.
     pub const PHI_SCALE: &str = "phi_scale";
+    /// How long a start waits for joint_states, s.
+    pub const START_WAIT_S: &str = "start_wait_s";
 }
 
 impl ControllerConfig {
@@ -104,8 +112,18 @@ impl ControllerConfig {
             )
             .range(lo, hi)
             .get()?;
+        let start_wait_s: f64 = params
+            .declare(
+                names::START_WAIT_S,
+                1.0,
+                "at start and after sim time jumped back, wait at most this long (s, wall time) for joint_states, so that the first command moves from the measured pose; 0 = do not wait",
+            )
+            .read_only()
+            .range(0.0, 10.0)
+            .get()?;
         params.check_all_used()?;
         Ok(ControllerConfig {
+            start_wait: std::time::Duration::from_secs_f64(start_wait_s),
             robot,
             policy_file: (!policy_file.trim().is_empty()).then(|| PathBuf::from(policy_file)),
             runner: RunnerSettings {

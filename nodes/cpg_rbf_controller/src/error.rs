@@ -32,7 +32,7 @@ pub enum ControllerError {
         name: String,
         /// What is wrong (names the field).
         #[source]
-        source: cpg_rbf::CoreError,
+        source: std::sync::Arc<cpg_rbf::CoreError>,
     },
     /// A valid policy that cannot drive the running robot.
     #[error("policy `{policy}` (robot {robot}) does not fit: {reason}")]
@@ -56,6 +56,9 @@ pub enum ControllerError {
         /// The controller's `rate_hz` parameter.
         rate_hz: f64,
     },
+    /// The rate limiter's settings (speed limits, joint limits) cannot be used.
+    #[error(transparent)]
+    RateLimit(#[from] rate_limiter::RateLimitError),
     /// A setting (parameter or derived value) out of its range.
     #[error("setting {name}: {reason}")]
     BadSetting {

@@ -1,7 +1,7 @@
 //! The cpg_rbf_controller node: runs the CPG-RBF network (paper sections III-IV) at the
 //! control rate and publishes one `trajectory_msgs/JointTrajectory` point per tick.
 //!
-//! - [`rate_limit::RateLimiter`]: every output moves at most servo speed limit x dt per
+//! - [`RateLimiter`] (crate `rate_limiter`, shared with the Dynamixel bridge): every output moves at most servo speed limit x dt per
 //!   tick and stays within the joint limits (pure, unit-tested).
 //! - [`runner::PolicyRunner`]: the controller without middleware: stands in the initial
 //!   pose until a policy arrives, swaps policies (and robot variants such as MORF-D, which
@@ -32,13 +32,12 @@
 pub mod config;
 pub mod error;
 pub mod node;
-pub mod rate_limit;
 pub mod runner;
 pub mod ticker;
 
 pub use config::ControllerConfig;
 pub use error::ControllerError;
 pub use node::{NODE_NAME, builder, run, run_until, state_msg};
-pub use rate_limit::{LimitReport, RateLimiter};
+pub use rate_limiter::{LimitReport, RateLimiter};
 pub use runner::{PolicyRunner, RunnerSettings, RunnerState, standing_policy};
 pub use ticker::{SteadyTicker, TickSource};

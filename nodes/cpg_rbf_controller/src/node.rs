@@ -1,6 +1,11 @@
 //! The node: parameters, endpoints and the control loop around a [`PolicyRunner`].
 
-use std::{collections::HashMap, future::Future, time::Duration};
+use std::{
+    collections::HashMap,
+    future::Future,
+    sync::Arc,
+    time::{Duration, Instant},
+};
 
 use anyhow::Context as _;
 use cpg_rbf::{Policy, RobotSpec};
@@ -8,6 +13,7 @@ use cpg_rbf_msgs::{
     builtin_interfaces::{Duration as RosDuration, Time},
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
     msg::{ControllerState, Policy as PolicyMsg},
+    sensor_msgs::JointState,
     std_msgs::Header,
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
@@ -17,7 +23,7 @@ use ros_glue::{NodeBuilder, ParamValue, RosNode, convert, qos};
 use crate::{
     config::{ControllerConfig, names, resolve_path},
     error::ControllerError,
-    runner::{PolicyRunner, RunnerState},
+    runner::{Offered, PolicyRunner, RunnerState},
     ticker::TickSource,
 };
 
@@ -43,7 +49,17 @@ pub mod diag_keys {
     pub const LAST_REFUSAL: &str = "last_refusal";
     /// Joints held back by the rate limiter at the last tick.
     pub const RATE_LIMITED_JOINTS: &str = "rate_limited_joints";
+    /// The policy waiting for the running cross-fade to end ("" if none).
+    pub const QUEUED_POLICY: &str = "queued_policy";
+    /// Where the last start or restart moved from: `measured` (joint_states) or
+    /// `last_command` (no joint_states in time: the initial pose at start).
+    pub const STARTED_FROM: &str = "started_from";
+    /// Times sim time jumped back (the simulation restarted) and the ticker reset.
+    pub const CLOCK_JUMPS: &str = "clock_jumps";
 }
+
+/// How old (wall time) a `joint_states` sample may be to serve as the measured pose.
+pub const MEASURED_MAX_AGE: Duration = Duration::from_millis(500);
 
 /// A builder for this node with its default name (add `.args(..)`, `.domain_id(..)`...).
 pub fn builder() -> NodeBuilder {
@@ -60,23 +76,59 @@ pub async fn run(builder: NodeBuilder) -> anyhow::Result<()> {
     .await
 }
 
-/// Robot specs by name: the running robot, and variants named by policies (`morf_d`),
+/// Robot models by name: the running robot, and variants named by policies (`morf_d`),
 /// loaded from robots/ on first use.
 #[derive(Debug)]
-struct Specs(HashMap<String, RobotSpec>);
+struct Specs {
+    running: RobotModel,
+    models: HashMap<String, RobotModel>,
+}
 
 impl Specs {
-    fn get(&mut self, name: &str) -> Result<RobotSpec, ControllerError> {
-        if let Some(s) = self.0.get(name) {
-            return Ok(s.clone());
+    /// The spec of robot `name` if a policy for it may drive the running robot: the running
+    /// robot itself or a configuration of it (`RobotModel::same_robot_as`: same URDF and
+    /// joints; MORF-D on MORF, never Alpha on MORF although its joints have MORF's names).
+    fn get(&mut self, policy: &str, name: &str) -> Result<RobotSpec, ControllerError> {
+        if !self.models.contains_key(name) {
+            let model =
+                RobotModel::load_by_name(name).map_err(|source| ControllerError::Robot {
+                    name: name.to_string(),
+                    source: Box::new(source),
+                })?;
+            self.models.insert(name.to_string(), model);
         }
-        let model = RobotModel::load_by_name(name).map_err(|source| ControllerError::Robot {
-            name: name.to_string(),
-            source: Box::new(source),
-        })?;
-        self.0.insert(name.to_string(), model.spec.clone());
-        Ok(model.spec)
+        let model = &self.models[name];
+        if !model.same_robot_as(&self.running) {
+            return Err(ControllerError::Misfit {
+                policy: policy.to_string(),
+                robot: name.to_string(),
+                reason: format!(
+                    "robot {name} ({}) is not the running robot {} ({}) nor a configuration of it",
+                    model.urdf_path.display(),
+                    self.running.spec.name,
+                    self.running.urdf_path.display()
+                ),
+            });
+        }
+        Ok(model.spec.clone())
     }
+}
+
+/// A policy message and its conversion, done on the subscription's task (off the loop).
+type Converted = Arc<(PolicyMsg, Result<(String, Policy), Arc<cpg_rbf::CoreError>>)>;
+
+/// The latest `joint_states` sample and when it arrived.
+type Measured = (Instant, JointState);
+
+/// Waiting for the measured pose before the first command of a start or restart.
+#[derive(Debug, Clone, Copy)]
+struct StartWait {
+    /// Wall-time deadline: then start from the last command (the initial pose at start).
+    deadline: Instant,
+    /// Only samples stamped before this (sim time) count: after sim time jumped back, a
+    /// sample of the old simulation is not the pose now.
+    before_stamp: Option<Time>,
+    what: &'static str,
 }
 
 /// The last refusal, for diagnostics.
@@ -100,10 +152,10 @@ pub async fn run_until(
             source: Box::new(source),
         })?;
     let mut runner = PolicyRunner::new(&robot, config.runner)?;
-    let mut specs = Specs(HashMap::from([(
-        robot.spec.name.clone(),
-        robot.spec.clone(),
-    )]));
+    let mut specs = Specs {
+        running: robot.clone(),
+        models: HashMap::from([(robot.spec.name.clone(), robot.clone())]),
+    };
     if let Some(file) = &config.policy_file {
         let path = resolve_path(file);
         let policy = Policy::load(&path).map_err(|source| ControllerError::PolicyFile {
@@ -114,7 +166,9 @@ pub async fn run_until(
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let spec = specs.get(&policy.robot)?;
+        let spec = specs
+            .get(&name, &policy.robot)
+            .with_context(|| format!("parameter policy_file {}", path.display()))?;
         runner
             .start_with(&name, &policy, &spec)
             .with_context(|| format!("parameter policy_file {}", path.display()))?;
@@ -132,7 +186,22 @@ pub async fn run_until(
     // ros2 topic echo /diagnostics
     let diagnostics = node.publisher::<DiagnosticArray>("diagnostics", qos::STATE)?;
     // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /active_policy
-    let mut policies = node.subscribe_channel::<PolicyMsg>("active_policy", qos::LATCHED, 4)?;
+    // The latest sample only (a burst of swaps coalesces; the newest is never dropped),
+    // converted on the subscription's task so that the loop's ticks are not held up.
+    let mut policies = node.subscribe_latest::<PolicyMsg, Converted>(
+        "active_policy",
+        qos::LATCHED,
+        |msg| {
+            let converted = convert::policy_from_msg(&msg).map_err(Arc::new);
+            Arc::new((msg, converted))
+        },
+    )?;
+    // ros2 topic echo /joint_states: the measured pose a start or restart moves from.
+    let joint_states = node.subscribe_latest::<JointState, Measured>(
+        "joint_states",
+        qos::SENSOR,
+        |msg| (Instant::now(), msg),
+    )?;
     // ros2 param set /cpg_rbf_controller phi_scale 1.5
     let mut param_changes = node.params().subscribe();
     let params = node.params().clone();
@@ -141,6 +210,17 @@ pub async fn run_until(
     let joint_names = runner.joint_names();
     let mut refusals = Refusals::default();
     let mut last_accepted: Option<PolicyMsg> = None;
+    let joint_index: HashMap<String, usize> = joint_names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.clone(), i))
+        .collect();
+    let mut starting = Some(StartWait {
+        deadline: Instant::now() + config.start_wait,
+        before_stamp: None,
+        what: "start",
+    });
+    let mut restarts = Restarts::default();
     let diag_every = (config.runner.rate_hz.round() as u64).max(1);
     log::info!(
         "{fqn} up: robot {}, {} Hz on {} time, publishing {} ({} joints), policy {}",
@@ -166,6 +246,45 @@ pub async fn run_until(
             biased;
             tick = ticks.tick() => {
                 let stamp = tick?;
+                if let Some(jump) = ticks.take_jump() {
+                    restarts.clock_jumps += 1;
+                    log::warn!(
+                        "sim time jumped back from {:.3} s to {:.3} s (the simulation restarted?): ticker reset; restarting from the measured pose",
+                        jump.from.as_secs_f64(),
+                        jump.to.as_secs_f64()
+                    );
+                    starting = Some(StartWait {
+                        deadline: Instant::now() + config.start_wait,
+                        before_stamp: Some(jump.from),
+                        what: "restart after the clock jump",
+                    });
+                }
+                if let Some(wait) = starting {
+                    match measured_pose(&joint_states.borrow(), &joint_index, wait.before_stamp) {
+                        Some(pose) => {
+                            let n = runner.restart_from(&pose);
+                            log::info!(
+                                "{}: moving from the measured pose ({n} of {} joints on joint_states) within the speed limit",
+                                wait.what,
+                                joint_names.len()
+                            );
+                            restarts.started_from = "measured";
+                            starting = None;
+                        }
+                        None if Instant::now() >= wait.deadline => {
+                            log::info!(
+                                "{}: no joint_states within {:.1} s: moving from the last command ({})",
+                                wait.what,
+                                config.start_wait.as_secs_f64(),
+                                if runner.ticks() == 0 { "the initial pose" } else { "held" }
+                            );
+                            restarts.started_from = "last_command";
+                            starting = None;
+                        }
+                        // Nothing sent until the pose is known (or the wait is over).
+                        None => continue,
+                    }
+                }
                 let positions = runner.tick().to_vec();
                 let header = Header { stamp, frame_id: String::new() };
                 let traj = JointTrajectory {
@@ -186,20 +305,31 @@ pub async fn run_until(
                     log::warn!("~/state: {e:?}");
                 }
                 if runner.ticks() % diag_every == 1 || diag_every == 1 {
-                    publish_diagnostics(&diagnostics, &fqn, stamp, &runner, &refusals, ticks.missed());
+                    publish_diagnostics(&diagnostics, &fqn, stamp, &runner, &refusals, &restarts, ticks.missed());
                 }
             }
-            Some(msg) = policies.recv() => {
-                if last_accepted.as_ref() == Some(&msg) {
+            Ok(()) = policies.changed() => {
+                let Some(converted) = policies.borrow_and_update().clone() else { continue };
+                let msg = &converted.0;
+                if last_accepted.as_ref() == Some(msg) {
                     continue; // the same latched sample again (re-match): nothing to do
                 }
-                match offer(&mut runner, &mut specs, &msg) {
-                    Ok(()) => {
-                        log::info!(
-                            "policy {} (robot {}, {}, {}) active from the next tick, phase kept",
-                            msg.name, msg.robot, msg.controller, msg.encoding
-                        );
-                        last_accepted = Some(msg);
+                match offer(&mut runner, &mut specs, &converted) {
+                    Ok(offered) => {
+                        match offered {
+                            Offered::Now => log::info!(
+                                "policy {} (robot {}, {}, {}) active from the next tick, phase kept",
+                                msg.name, msg.robot, msg.controller, msg.encoding
+                            ),
+                            Offered::Queued => log::info!(
+                                "policy {} queued: it starts when the cross-fade to {} ends",
+                                msg.name, runner.active_policy()
+                            ),
+                            Offered::AlreadyActive => log::info!(
+                                "policy {} is running already", msg.name
+                            ),
+                        }
+                        last_accepted = Some(msg.clone());
                         refusals.last = None;
                     }
                     Err(e) => {
@@ -207,7 +337,7 @@ pub async fn run_until(
                         refusals.count += 1;
                         refusals.last = Some((msg.name.clone(), e.to_string()));
                         publish_diagnostics(
-                            &diagnostics, &fqn, node.clock().now(), &runner, &refusals, ticks.missed(),
+                            &diagnostics, &fqn, node.clock().now(), &runner, &refusals, &restarts, ticks.missed(),
                         );
                     }
                 }
@@ -243,25 +373,60 @@ pub async fn run_until(
     }
 }
 
-/// Validates a policy message and offers it to the runner (nothing changes on error).
+/// Offers a converted policy message to the runner (nothing changes on error).
 fn offer(
     runner: &mut PolicyRunner,
     specs: &mut Specs,
-    msg: &PolicyMsg,
-) -> Result<(), ControllerError> {
-    let (name, policy) =
-        convert::policy_from_msg(msg).map_err(|source| ControllerError::BadPolicyMessage {
+    converted: &Converted,
+) -> Result<Offered, ControllerError> {
+    let (msg, result) = &**converted;
+    let (name, policy) = result
+        .as_ref()
+        .map_err(|source| ControllerError::BadPolicyMessage {
             name: msg.name.clone(),
-            source,
+            source: source.clone(),
         })?;
-    let spec = specs
-        .get(&policy.robot)
-        .map_err(|e| ControllerError::Misfit {
-            policy: name.clone(),
-            robot: policy.robot.clone(),
-            reason: e.to_string(),
-        })?;
-    runner.offer(&name, &policy, &spec)
+    let spec = specs.get(name, &policy.robot)?;
+    runner.offer(name, policy, &spec)
+}
+
+/// The measured pose in the runner's joint order from the latest `joint_states` sample, if
+/// it is fresh (at most [`MEASURED_MAX_AGE`] old, stamped before `before_stamp` if given)
+/// and measures at least one of the joints.
+fn measured_pose(
+    latest: &Option<Measured>,
+    index: &HashMap<String, usize>,
+    before_stamp: Option<Time>,
+) -> Option<Vec<Option<f64>>> {
+    let (at, js) = latest.as_ref()?;
+    if at.elapsed() > MEASURED_MAX_AGE || before_stamp.is_some_and(|t| js.header.stamp >= t) {
+        return None;
+    }
+    let mut pose = vec![None; index.len()];
+    for (name, &p) in js.name.iter().zip(&js.position) {
+        if let Some(&i) = index.get(name)
+            && p.is_finite()
+        {
+            pose[i] = Some(p);
+        }
+    }
+    pose.iter().any(Option::is_some).then_some(pose)
+}
+
+/// Starts and restarts, for diagnostics.
+#[derive(Debug)]
+struct Restarts {
+    started_from: &'static str,
+    clock_jumps: u64,
+}
+
+impl Default for Restarts {
+    fn default() -> Self {
+        Restarts {
+            started_from: "",
+            clock_jumps: 0,
+        }
+    }
 }
 
 /// The `~/state` message of a tick.
@@ -284,6 +449,7 @@ fn publish_diagnostics(
     stamp: Time,
     runner: &PolicyRunner,
     refusals: &Refusals,
+    restarts: &Restarts,
     missed: u64,
 ) {
     let kv = |key: &str, value: String| KeyValue {
@@ -300,6 +466,9 @@ fn publish_diagnostics(
             diag_keys::RATE_LIMITED_JOINTS,
             runner.last_limits().rate_limited.to_string(),
         ),
+        kv(diag_keys::QUEUED_POLICY, runner.queued_policy().to_string()),
+        kv(diag_keys::STARTED_FROM, restarts.started_from.to_string()),
+        kv(diag_keys::CLOCK_JUMPS, restarts.clock_jumps.to_string()),
     ];
     let (level, message) = match &refusals.last {
         Some((name, reason)) => {

@@ -10,7 +10,7 @@ use cpg_rbf::{Controller, Encoding, LocomotionNetwork, NetworkSettings, Policy, 
 use robot_model::RobotModel;
 
 use crate::error::ControllerError;
-use crate::rate_limit::{LimitReport, RateLimiter};
+use rate_limiter::{LimitReport, RateLimiter};
 
 /// Run-time settings of a [`PolicyRunner`] (the node's parameters of the same names).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,6 +117,26 @@ struct Blend {
     total_ticks: u64,
 }
 
+/// A swap offered while a cross-fade runs: checked, waiting for the fade to end.
+#[derive(Debug, Clone)]
+struct Queued {
+    name: String,
+    policy: Policy,
+    spec: RobotSpec,
+}
+
+/// What [`PolicyRunner::offer`] did with an accepted policy.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Offered {
+    /// It runs from the next tick (cross-faded from the running policy, if any).
+    Now,
+    /// A cross-fade is running: the policy waits for it to end, then runs. A later offer
+    /// replaces it (the latest request wins, the fades never overlap).
+    Queued,
+    /// It is the policy running now: nothing to do (and any queued swap is dropped).
+    AlreadyActive,
+}
+
 /// The CPG-RBF controller as a pure state machine; see the module docs.
 #[derive(Debug, Clone)]
 pub struct PolicyRunner {
@@ -125,6 +145,7 @@ pub struct PolicyRunner {
     network: LocomotionNetwork,
     active: String,
     blend: Option<Blend>,
+    queued: Option<Queued>,
     limiter: RateLimiter,
     target_rad: Vec<f64>,
     from_rad: Vec<f64>,
@@ -199,6 +220,7 @@ impl PolicyRunner {
             network,
             active: String::new(),
             blend: None,
+            queued: None,
             limiter,
             target_rad: vec![0.0; n],
             from_rad: vec![0.0; n],
@@ -261,14 +283,41 @@ impl PolicyRunner {
     /// Makes `policy` the active one at the next tick, keeping the CPG phase, and starts
     /// the cross-fade from the current policy's targets (none from standing: a gait is
     /// learned from an abrupt start, and a leaping Laikago gait faded in from standing
-    /// flips the robot). On error nothing changes.
+    /// flips the robot). Swaps are serialised: while a cross-fade runs, an accepted policy
+    /// is queued and starts when the fade ends ([`Offered::Queued`]; a later offer replaces
+    /// it). On error nothing changes.
     pub fn offer(
         &mut self,
         name: &str,
         policy: &Policy,
         spec: &RobotSpec,
-    ) -> Result<(), ControllerError> {
+    ) -> Result<Offered, ControllerError> {
         self.check(name, policy, spec)?;
+        if self.active == name && self.network.policy() == policy {
+            self.queued = None;
+            return Ok(Offered::AlreadyActive);
+        }
+        if self.blend.is_some() {
+            // Built now so that a misfit is refused now, not when the fade ends.
+            self.swapped_network(name, policy, spec)?;
+            self.queued = Some(Queued {
+                name: name.to_string(),
+                policy: policy.clone(),
+                spec: spec.clone(),
+            });
+            return Ok(Offered::Queued);
+        }
+        self.swap_now(name, policy, spec)?;
+        Ok(Offered::Now)
+    }
+
+    /// The running network swapped to `policy` (phase kept), not yet installed.
+    fn swapped_network(
+        &self,
+        name: &str,
+        policy: &Policy,
+        spec: &RobotSpec,
+    ) -> Result<LocomotionNetwork, ControllerError> {
         let mut next = self.network.clone();
         next.swap(spec, policy)
             .map_err(|e| ControllerError::Misfit {
@@ -281,6 +330,16 @@ impl PolicyRunner {
             name: "phi_rad".into(),
             reason: e.to_string(),
         })?;
+        Ok(next)
+    }
+
+    fn swap_now(
+        &mut self,
+        name: &str,
+        policy: &Policy,
+        spec: &RobotSpec,
+    ) -> Result<(), ControllerError> {
+        let next = self.swapped_network(name, policy, spec)?;
         let from = std::mem::replace(&mut self.network, next);
         let total_ticks = if self.active.is_empty() {
             0
@@ -293,7 +352,22 @@ impl PolicyRunner {
             total_ticks,
         });
         self.active = name.to_string();
+        self.queued = None;
         Ok(())
+    }
+
+    /// The policy waiting for the running cross-fade to end ("" if none).
+    pub fn queued_policy(&self) -> &str {
+        self.queued.as_ref().map(|q| q.name.as_str()).unwrap_or("")
+    }
+
+    /// The start/restart rule (see the `rate_limiter` crate): the next tick moves from
+    /// `measured_rad` (robot joint order; `None` = not measured, keeps the last command)
+    /// within the speed limit, e.g. a controller started while a bridge holds the robot
+    /// in another pose, or after the simulation restarted. The CPG and the policy go on.
+    /// Returns how many joints were taken from the measurement.
+    pub fn restart_from(&mut self, measured_rad: &[Option<f64>]) -> usize {
+        self.limiter.restart_from(measured_rad)
     }
 
     /// Starts from `policy` as if the network had been built for it (the phase of a fresh
@@ -318,6 +392,7 @@ impl PolicyRunner {
         })?;
         self.network = net;
         self.blend = None;
+        self.queued = None;
         self.active = name.to_string();
         Ok(())
     }
@@ -380,6 +455,15 @@ impl PolicyRunner {
             }
             if b.done_ticks >= b.total_ticks {
                 self.blend = None;
+            }
+        }
+        if self.blend.is_none()
+            && let Some(q) = self.queued.take()
+        {
+            // The queued swap starts with the next tick (checked when offered; a failure
+            // here, e.g. phi retuned out of range meanwhile, keeps the running policy).
+            if let Err(e) = self.swap_now(&q.name, &q.policy, &q.spec) {
+                log::warn!("queued policy {} not started: {e}", q.name);
             }
         }
         self.last_limits = self.limiter.apply(&self.target_rad);
@@ -719,6 +803,72 @@ mod tests {
         let mut last = r.positions_rad().to_vec();
         r.offer("a", &a, &morf.spec).unwrap();
         for _ in 0..100 {
+            let out = r.tick().to_vec();
+            assert!(max_step(&out, &last) <= 1.8 / 60.0 + 1e-12);
+            last = out;
+        }
+    }
+
+    /// 100 swap requests in 2 s: a swap during a cross-fade waits for it (the fades never
+    /// overlap), the latest request wins, every step stays within speed x dt.
+    #[test]
+    fn swaps_during_a_cross_fade_are_queued_and_the_latest_wins() {
+        let morf = morf();
+        let morf_d = morf_d();
+        let policies: Vec<(String, Policy, RobotSpec)> = (0..4)
+            .map(|k| {
+                let spec = if k % 2 == 0 { &morf.spec } else { &morf_d.spec };
+                let enc = if k % 2 == 0 { Encoding::Indirect } else { Encoding::SemiIndirect };
+                (format!("p{k}"), wild(spec, enc, 20 + k), spec.clone())
+            })
+            .collect();
+        let mut r = PolicyRunner::new(&morf, settings()).unwrap();
+        let (n0, p0, s0) = &policies[0];
+        assert_eq!(r.offer(n0, p0, s0).unwrap(), Offered::Now);
+        let mut last = r.positions_rad().to_vec();
+        let max = 1.8 / 60.0 + 1e-12;
+        let mut requested = n0.clone();
+        for k in 0..120u64 {
+            if k % 2 == 0 && k < 120 {
+                let (n, p, s) = &policies[(k as usize / 2) % 4];
+                let offered = r.offer(n, p, s).unwrap();
+                requested = n.clone();
+                if r.blend.is_some() && r.active_policy() != n {
+                    assert_eq!(offered, Offered::Queued, "request {k} during a fade");
+                }
+            }
+            let out = r.tick().to_vec();
+            assert!(max_step(&out, &last) <= max, "tick {k}: step {}", max_step(&out, &last));
+            last = out;
+        }
+        for _ in 0..200 {
+            let out = r.tick().to_vec();
+            assert!(max_step(&out, &last) <= max);
+            last = out;
+        }
+        assert_eq!(r.active_policy(), requested, "the last request runs in the end");
+        assert_eq!(r.queued_policy(), "");
+        assert!(r.blend.is_none());
+    }
+
+    #[test]
+    fn a_start_from_the_measured_pose_steps_within_the_limit() {
+        let morf = morf();
+        let mut r = PolicyRunner::new(&morf, settings()).unwrap();
+        let held: Vec<Option<f64>> = morf
+            .spec
+            .initial_pose_rad()
+            .iter()
+            .enumerate()
+            .map(|(j, q)| Some(q + if j % 3 == 1 { 0.6 } else { -0.4 }))
+            .collect();
+        assert_eq!(r.restart_from(&held), held.len());
+        let mut last: Vec<f64> = r.positions_rad().to_vec();
+        for ((a, b), j) in last.iter().zip(&held).zip(morf.spec.joints()) {
+            let want = b.unwrap().clamp(j.lower_rad, j.upper_rad);
+            assert_eq!(*a, want, "{}: starts at the measured pose", j.name);
+        }
+        for _ in 0..10 {
             let out = r.tick().to_vec();
             assert!(max_step(&out, &last) <= 1.8 / 60.0 + 1e-12);
             last = out;

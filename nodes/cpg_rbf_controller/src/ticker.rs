@@ -16,7 +16,7 @@ use std::{
 };
 
 use cpg_rbf_msgs::builtin_interfaces::Time;
-use ros_glue::{RosClock, Ticker};
+use ros_glue::{ClockJump, RosClock, Ticker};
 use tokio::sync::mpsc;
 
 /// Ticks on the monotonic clock at a fixed period, from a dedicated thread. Ticks the
@@ -102,6 +102,16 @@ impl TickSource {
                 None => anyhow::bail!("the control ticker thread stopped"),
             },
             TickSource::Sim(t) => Ok(t.tick().await?),
+        }
+    }
+
+    /// Sim time that jumped back before the last tick (the simulator restarted), seen by
+    /// the last [`TickSource::tick`]; the ticker has reset to the new time. Cleared by the
+    /// call. Never for the steady clock.
+    pub fn take_jump(&mut self) -> Option<ClockJump> {
+        match self {
+            TickSource::Steady(..) => None,
+            TickSource::Sim(t) => t.take_jump(),
         }
     }
 

@@ -23,7 +23,7 @@ use serde::Serialize;
 
 use crate::budget::BusBudget;
 use crate::config::{HardwareConfig, JointMap};
-use crate::convert::rate_limit;
+use rate_limiter::{max_step_rad, step_towards};
 use crate::error::BridgeError;
 use crate::model::{HardwareError, reg};
 use crate::port::{self, CommError, DxlBus, ReadOutcome};
@@ -188,12 +188,16 @@ struct Reading {
     current_a: Option<f64>,
 }
 
+/// The start-up move: a straight line in joint space from the measured pose to the initial
+/// pose, every joint arriving together. It advances by cycles, not by wall time (the
+/// rate_limiter rule): each cycle moves every joint by at most `startup_speed_rad_s x
+/// period`, so neither the configure time before it nor a loop stall during it makes a
+/// step bigger.
 #[derive(Debug, Clone)]
 struct StartupMove {
-    from: Vec<f64>,
     to: Vec<f64>,
-    start: Instant,
-    duration: Duration,
+    /// Per joint, the step of one cycle (rad): its share of the straight line.
+    step_rad: Vec<f64>,
 }
 
 /// Turns all torque off from another thread (a SIGINT/SIGTERM handler, a watchdog of the
@@ -491,10 +495,9 @@ impl Bridge {
                 "write max position limit",
             )?);
         }
-        // Profile Velocity (RAM): the servo itself caps its speed a little above the
-        // bridge's rate limit, a second guard.
-        let unit = self.config.servo_model.velocity_unit_rad_s();
-        let pv = (self.config.max_speed_rad_s * 1.2 / unit).ceil() as u32;
+        // Profile Velocity (RAM): the servo itself caps its speed at or just below the
+        // bridge's rate limit, a second guard that is never looser than the first.
+        let pv = self.config.profile_velocity_units();
         self.write_checked(
             bus,
             i,
@@ -648,9 +651,12 @@ impl Bridge {
         Ok(())
     }
 
-    /// Turns torque on and starts the slow move from the present pose to `initial_rad`
-    /// (configuration order, within the limits). Commands are accepted once the move is
-    /// done (state `Active`), which [`Self::cycle`] reports.
+    /// Turns torque on and starts the slow move from the present pose (read now, after
+    /// torque on is checked) to `initial_rad` (configuration order, within the limits). The
+    /// move advances one step of at most `startup_speed_rad_s x period` per
+    /// [`Self::cycle`], whatever the time between cycles (or since `configure`). Commands are
+    /// accepted once the move is done (state `Active`), which [`Self::cycle`] reports. `now`
+    /// is the watchdog's reference until the first cycle.
     pub fn activate(&mut self, initial_rad: &[f64], now: Instant) -> Result<(), BridgeError> {
         if self.latch.load(Ordering::SeqCst) {
             return Err(BridgeError::EStopped {
@@ -756,14 +762,24 @@ impl Bridge {
             .zip(initial_rad)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
+        let cycle_step = max_step_rad(self.config.startup_speed_rad_s, self.period());
         self.startup = Some(StartupMove {
-            from: start.clone(),
             to: initial_rad.to_vec(),
-            start: now,
-            duration: Duration::from_secs_f64(max_delta / self.config.startup_speed_rad_s),
+            step_rad: start
+                .iter()
+                .zip(initial_rad)
+                .map(|(a, b)| {
+                    if max_delta > 0.0 {
+                        cycle_step * (a - b).abs() / max_delta
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
         });
         self.goal_rad = start;
         self.target_rad = initial_rad.to_vec();
+        self.last_command_at = Some(now);
         self.rejoining.iter_mut().for_each(|r| *r = false);
         self.watchdog = WatchdogState::Fed;
         self.state = BridgeState::Activating;
@@ -1107,17 +1123,11 @@ impl Bridge {
         match self.state {
             BridgeState::Activating => {
                 if let Some(m) = &self.startup {
-                    let elapsed = now.saturating_duration_since(m.start);
-                    let s = if m.duration.is_zero() {
-                        1.0
-                    } else {
-                        (elapsed.as_secs_f64() / m.duration.as_secs_f64()).min(1.0)
-                    };
+                    // One cycle of the straight-line move (never more, however late).
                     for i in 0..n {
-                        self.goal_rad[i] = m.from[i] + (m.to[i] - m.from[i]) * s;
+                        self.goal_rad[i] = step_towards(self.goal_rad[i], m.to[i], m.step_rad[i]);
                     }
-                    if s >= 1.0 {
-                        self.goal_rad.clone_from(&m.to);
+                    if self.goal_rad.iter().zip(&m.to).all(|(g, t)| g == t) {
                         self.target_rad.clone_from(&m.to);
                         self.startup = None;
                         self.state = BridgeState::Active;
@@ -1143,14 +1153,15 @@ impl Bridge {
                             self.joints[i].calibration.clamp_rad(hold, self.goal_rad[i]);
                     }
                 }
-                let dt_s = dt.as_secs_f64();
                 for i in 0..n {
                     let v = if self.rejoining[i] {
                         self.config.startup_speed_rad_s
                     } else {
                         self.config.max_speed_rad_s
                     };
-                    self.goal_rad[i] = rate_limit(self.goal_rad[i], self.target_rad[i], v * dt_s);
+                    // speed x the cycle's time, capped at the period (a stall is one step).
+                    self.goal_rad[i] =
+                        step_towards(self.goal_rad[i], self.target_rad[i], max_step_rad(v, dt));
                     if self.rejoining[i] && (self.goal_rad[i] - self.target_rad[i]).abs() < 1e-9 {
                         self.rejoining[i] = false;
                     }

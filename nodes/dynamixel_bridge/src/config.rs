@@ -328,6 +328,16 @@ impl HardwareConfig {
         Ok(())
     }
 
+    /// Profile Velocity (register 112, in the model's velocity units) written to every servo:
+    /// the largest value at or below `max_speed_rad_s`, so that the servo's own limit is
+    /// never looser than the bridge's rate limit (1.8 rad/s on an XM430: 75 units, 1.799
+    /// rad/s). At least 1 (0 would mean no limit), which [`Self::validate`] guarantees is
+    /// within `max_speed_rad_s`.
+    pub fn profile_velocity_units(&self) -> u32 {
+        let unit = self.servo_model.velocity_unit_rad_s();
+        ((self.max_speed_rad_s / unit).floor() as u32).max(1)
+    }
+
     /// The bus budget for this configuration.
     pub fn bus_budget(&self) -> BusBudget {
         let (_, read_len) = self.read.block();
@@ -472,6 +482,17 @@ impl HardwareConfig {
                     ),
                 ));
             }
+        }
+        let unit = self.servo_model.velocity_unit_rad_s();
+        if self.max_speed_rad_s < unit {
+            return Err(bad(
+                "max_speed_rad_s",
+                format!(
+                    "{} is below one Profile Velocity unit of the {} ({unit:.4} rad/s): the servo's own limit could not be set at or below it",
+                    self.max_speed_rad_s,
+                    self.servo_model.name()
+                ),
+            ));
         }
         if self.joints.is_empty() {
             return Err(bad("joints", "is empty".into()));

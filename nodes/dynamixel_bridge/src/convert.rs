@@ -126,21 +126,6 @@ impl JointCalibration {
     }
 }
 
-/// One step of a rate limiter: from `previous` toward `target`, by at most `max_step`
-/// (both rad). Non-finite inputs never propagate: a NaN target keeps `previous`.
-pub fn rate_limit(previous: f64, target: f64, max_step: f64) -> f64 {
-    if target.is_nan() {
-        return previous;
-    }
-    let step = max_step.abs();
-    let delta = (target - previous).clamp(-step, step);
-    if delta.is_nan() {
-        previous
-    } else {
-        previous + delta
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,14 +202,5 @@ mod tests {
                 assert!((lo..=hi).contains(&t), "{v} -> {t} outside {lo}..={hi}");
             }
         }
-    }
-
-    #[test]
-    fn rate_limit_moves_at_most_max_step_and_ignores_nan() {
-        assert_eq!(rate_limit(0.0, 1.0, 0.1), 0.1);
-        assert_eq!(rate_limit(0.0, -1.0, 0.1), -0.1);
-        assert_eq!(rate_limit(0.0, 0.05, 0.1), 0.05);
-        assert_eq!(rate_limit(0.3, f64::NAN, 0.1), 0.3);
-        assert_eq!(rate_limit(0.3, f64::INFINITY, 0.1), 0.4);
     }
 }

@@ -187,8 +187,9 @@ impl HardwareBackend {
     /// to the initial pose (the move runs in the following cycles). A failed activation
     /// (a servo error, a joint lying outside its limits) leaves the bridge inactive with
     /// the reason in diagnostics: fix it and call `~/reset`. A failed configuration is an
-    /// error.
-    pub fn start_up(&mut self, now: Instant) -> Result<String, BridgeError> {
+    /// error. The start-up move starts after configuration (its time is read then), and
+    /// advances one capped step per cycle.
+    pub fn start_up(&mut self) -> Result<String, BridgeError> {
         let report = self
             .bridge
             .configure()
@@ -199,7 +200,7 @@ impl HardwareBackend {
             report.eeprom_writes,
             self.bridge.bus_budget()
         );
-        Ok(self.activate(now))
+        Ok(self.activate(Instant::now()))
     }
 
     fn activate(&mut self, now: Instant) -> String {
@@ -357,7 +358,7 @@ impl RobotBackend for HardwareBackend {
             });
         }
         if state == BridgeState::Unconfigured {
-            return self.start_up(now);
+            return self.start_up();
         }
         let mut notes = Vec::new();
         let faulty = self

@@ -59,7 +59,6 @@
 pub mod backend;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::Context as _;
 use dynamixel_bridge::{Bridge, HardwareConfig};
@@ -204,7 +203,7 @@ pub fn start(node: RosNode, handle_signals: bool) -> Result<RunningBridge, Bridg
         reason: e.to_string(),
     })?;
     let mut backend = HardwareBackend::new(bridge, &model, config.options.clone())?;
-    let outcome = backend.start_up(Instant::now())?;
+    let outcome = backend.start_up()?;
     log::info!(
         "{}: {} on {} ({}): {outcome}",
         node.fully_qualified_name(),

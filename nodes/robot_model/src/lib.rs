@@ -105,6 +105,17 @@ impl RobotModel {
         Ok(out)
     }
 
+    /// True if this model and `other` are the same physical robot: configurations of one
+    /// URDF file (MORF and MORF-D, which `extends` MORF's robot.yaml) with the same joints in
+    /// the same order. Alpha is not MORF although its joints have the same names. The rule
+    /// for accepting a policy: its `robot` must be the running robot or a configuration of
+    /// it (cpg_rbf_controller and policy_manager both ask this).
+    pub fn same_robot_as(&self, other: &RobotModel) -> bool {
+        let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        canonical(&self.urdf_path) == canonical(&other.urdf_path)
+            && self.spec.joint_names() == other.spec.joint_names()
+    }
+
     /// Index of a leg's joints in the joint vector.
     pub fn leg_joint_range(&self, leg: usize) -> std::ops::Range<usize> {
         let start: usize = self.spec.legs[..leg].iter().map(|l| l.joints.len()).sum();

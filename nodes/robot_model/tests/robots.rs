@@ -367,3 +367,21 @@ fn physics_hints_are_read_inherited_and_range_checked() {
         );
     }
 }
+
+/// `swap_policy alpha_indirect` ran on MORF: Alpha's joints have MORF's names. A policy's
+/// robot must be the running robot or a configuration of it (same URDF).
+#[test]
+fn only_configurations_of_one_urdf_are_the_same_robot() {
+    let load = |n: &str| RobotModel::load_by_name(n).expect(n);
+    let (morf, morf_d, alpha, laikago) = (load("morf"), load("morf_d"), load("alpha"), load("laikago"));
+    assert_eq!(
+        morf.spec.joint_names(),
+        alpha.spec.joint_names(),
+        "the premise: Alpha's joints have MORF's names"
+    );
+    assert!(morf.same_robot_as(&morf_d) && morf_d.same_robot_as(&morf));
+    assert!(morf.same_robot_as(&morf));
+    assert!(!morf.same_robot_as(&alpha), "alpha is not morf");
+    assert!(!alpha.same_robot_as(&morf_d));
+    assert!(!morf.same_robot_as(&laikago));
+}

@@ -147,9 +147,21 @@ impl RosClock {
             clock: self.clone(),
             period_ns,
             next_ns: None,
+            last_tick_ns: None,
+            jump: None,
             interval,
         }
     }
+}
+
+/// Simulation time that went backwards (a simulator restarted, a bag looped): seen by a
+/// [`Ticker`], which starts again from the new time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ClockJump {
+    /// The last tick before the jump.
+    pub from: Time,
+    /// The time read after it (earlier than `from`).
+    pub to: Time,
 }
 
 /// See [`RosClock::ticker`].
@@ -158,30 +170,72 @@ pub struct Ticker {
     clock: RosClock,
     period_ns: i64,
     next_ns: Option<i64>,
+    last_tick_ns: Option<i64>,
+    jump: Option<ClockJump>,
     interval: Option<tokio::time::Interval>,
 }
 
 impl Ticker {
     /// Waits for the next tick; returns the tick's time (with sim time the scheduled tick
     /// time, with the system clock the time it fired).
+    ///
+    /// Sim time that goes back before the last tick (the simulator restarted and `/clock`
+    /// starts again at 0) is detected, as ROS 2 time sources detect a jump: the ticker
+    /// resets and ticks at once at the new time, instead of waiting until the new clock
+    /// passes the old tick time. [`Ticker::take_jump`] says so after that tick.
     pub async fn tick(&mut self) -> Result<Time> {
         if let Some(interval) = &mut self.interval {
             interval.tick().await;
             return Ok(self.clock.now());
         }
-        let next = match self.next_ns {
+        let Some(rx) = &self.clock.sim else {
+            return Err(GlueError::Closed {
+                what: "the ticker's clock".into(),
+            });
+        };
+        let mut rx = rx.clone();
+        let mut next = match self.next_ns {
             Some(n) => n,
             None => self.clock.wait_for_time(Duration::MAX).await?.to_nanos(),
         };
-        self.clock.wait_until(Time::from_nanos(next)).await?;
-        let now = self.clock.now().to_nanos();
+        let last = self.last_tick_ns;
+        let seen = rx
+            .wait_for(|now| {
+                now.is_some_and(|now| {
+                    let now = now.to_nanos();
+                    now >= next || last.is_some_and(|l| now < l)
+                })
+            })
+            .await
+            .map_err(|_| GlueError::Closed {
+                what: "the /clock subscription".into(),
+            })?
+            .unwrap_or_default()
+            .to_nanos();
+        if let Some(l) = last
+            && seen < l
+        {
+            self.jump = Some(ClockJump {
+                from: Time::from_nanos(l),
+                to: Time::from_nanos(seen),
+            });
+            next = seen;
+        }
+        let now = self.clock.now().to_nanos().max(next);
         // Next tick one period after the scheduled one, skipping any missed ones.
         let mut following = next + self.period_ns;
         if following <= now {
             following = now + self.period_ns - (now - next) % self.period_ns;
         }
         self.next_ns = Some(following);
+        self.last_tick_ns = Some(next);
         Ok(Time::from_nanos(next))
+    }
+
+    /// The backward jump of sim time that the last [`Ticker::tick`] started again after,
+    /// if any (cleared by the call).
+    pub fn take_jump(&mut self) -> Option<ClockJump> {
+        self.jump.take()
     }
 }
 
@@ -227,6 +281,36 @@ mod tests {
         }
         let ticks = counter.await.expect("join");
         assert_eq!(ticks, [1_000_000_000, 1_100_000_000, 1_200_000_000]);
+    }
+
+    /// sim_bridge SIGKILLed and restarted: `/clock` starts again at 0. The controller's
+    /// ticker waited until the new clock passed its old tick time (131 s of silence).
+    #[tokio::test]
+    async fn a_sim_clock_that_jumps_back_resets_the_ticker_at_once() {
+        let (clock, feed) = RosClock::simulated();
+        feed.set(Time::from_nanos(100_000_000_000));
+        let mut ticker = clock.ticker(Duration::from_millis(100));
+        assert_eq!(ticker.tick().await.unwrap().to_nanos(), 100_000_000_000);
+        assert_eq!(ticker.take_jump(), None);
+        feed.set(Time::from_nanos(100_100_000_000));
+        assert_eq!(ticker.tick().await.unwrap().to_nanos(), 100_100_000_000);
+        // The simulator restarts: its clock begins again at 0.016 s.
+        feed.set(Time::from_nanos(16_000_000));
+        let t = tokio::time::timeout(Duration::from_secs(5), ticker.tick())
+            .await
+            .expect("ticks at once, not after the old time")
+            .unwrap();
+        assert_eq!(t.to_nanos(), 16_000_000);
+        assert_eq!(
+            ticker.take_jump(),
+            Some(ClockJump {
+                from: Time::from_nanos(100_100_000_000),
+                to: Time::from_nanos(16_000_000)
+            })
+        );
+        assert_eq!(ticker.take_jump(), None, "reported once");
+        feed.set(Time::from_nanos(116_000_000));
+        assert_eq!(ticker.tick().await.unwrap().to_nanos(), 116_000_000);
     }
 
     #[tokio::test]

@@ -44,7 +44,7 @@ pub mod qos;
 pub mod testing;
 
 pub use args::RosArgs;
-pub use clock::{RosClock, Ticker};
+pub use clock::{ClockJump, RosClock, Ticker};
 pub use error::{GlueError, ParamSource, Result};
 pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};

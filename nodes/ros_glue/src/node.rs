@@ -696,6 +696,39 @@ impl RosNode {
         Ok(rx)
     }
 
+    /// Subscribes `topic` keeping only the latest sample, mapped by `map` on the forwarding
+    /// task (e.g. a conversion that should not run on the caller's loop): a burst of
+    /// samples coalesces to the newest one, which is never dropped (unlike a full
+    /// [`Self::subscribe_channel`], which drops the newest). `changed()` on the receiver
+    /// wakes on each new value.
+    pub fn subscribe_latest<M: RosMessage, T: Send + Sync + 'static>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+        map: impl Fn(M) -> T + Send + 'static,
+    ) -> Result<tokio::sync::watch::Receiver<Option<T>>> {
+        let sub = self.subscription::<M>(topic, qos)?;
+        let absolute = self.resolve(topic)?;
+        let (tx, rx) = tokio::sync::watch::channel(None);
+        let task = tokio::spawn(async move {
+            let stream = sub.async_stream();
+            futures::pin_mut!(stream);
+            while let Some(item) = stream.next().await {
+                match item {
+                    Ok((msg, _)) => {
+                        tx.send_replace(Some(map(msg)));
+                        if tx.is_closed() {
+                            break;
+                        }
+                    }
+                    Err(e) => log::warn!("{absolute}: undecodable sample dropped: {e:?}"),
+                }
+            }
+        });
+        self.tasks.push(task);
+        Ok(rx)
+    }
+
     /// Keeps a background task alive as long as the node (aborted when it is dropped).
     pub fn attach_task(&mut self, task: JoinHandle<()>) {
         self.tasks.push(task);

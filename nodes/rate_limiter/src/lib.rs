@@ -1,9 +1,51 @@
-//! The last stage before the wire: every joint target moves at most `speed_limit x dt` per
-//! tick and stays inside the joint's limits, whatever the network, a policy swap or a
-//! frequency change asks for. Applied to every output of the controller, not only while
-//! blending, so that no code path can make a servo jump.
+//! The one rule for every path that moves a joint (controller output, a bridge's start-up
+//! ramp, its command following, a servo rejoining after recovery):
+//!
+//! 1. **Start where the joint is.** The first command of an activation, of a controller
+//!    start or restart starts from the measured pose when there is one
+//!    ([`RateLimiter::restart_from`]); a joint not measured keeps the last command (or the
+//!    initial pose).
+//! 2. **At most speed x period per step, whatever the timing.** A step is bounded by the
+//!    speed limit times the *nominal* period ([`max_step_rad`]), never times the time that
+//!    really elapsed: a loop that stalls for 0.4 s takes one ordinary step afterwards, not
+//!    one big one ([`step_towards`]).
+//! 3. **Inside the limits, never NaN.** Targets are clamped into the joint's range; a
+//!    non-finite target keeps the previous value.
+//!
+//! Pure code, no I/O: the controller (`cpg_rbf_controller`) and the Dynamixel bridge
+//! (`dynamixel_bridge`) both use it.
 
-use crate::error::ControllerError;
+use std::time::Duration;
+
+/// A setting of a [`RateLimiter`] that cannot be used; names the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RateLimitError {
+    #[error("rate_limiter.{field}: {reason}")]
+    BadSetting { field: String, reason: String },
+}
+
+/// The largest step of a joint per period: `speed_limit_rad_s x period` (rad). Rule 2: the
+/// nominal period, never the elapsed time.
+pub fn max_step_rad(speed_limit_rad_s: f64, period: Duration) -> f64 {
+    (speed_limit_rad_s * period.as_secs_f64()).abs()
+}
+
+/// One step from `previous` toward `target` by at most `max_step` (rad). A target within
+/// reach is returned exactly; a NaN target (or step) keeps `previous`; an infinite target
+/// moves by `max_step`.
+pub fn step_towards(previous: f64, target: f64, max_step: f64) -> f64 {
+    if target.is_nan() {
+        return previous;
+    }
+    let step = max_step.abs();
+    let delta = target - previous;
+    if delta.abs() <= step {
+        return target;
+    }
+    let next = previous + step.copysign(delta);
+    if next.is_nan() { previous } else { next }
+}
 
 /// Per-joint slew-rate and position limiter (pure, no I/O).
 ///
@@ -47,10 +89,10 @@ impl RateLimiter {
         lower_rad: &[f64],
         upper_rad: &[f64],
         start_rad: &[f64],
-    ) -> Result<RateLimiter, ControllerError> {
+    ) -> Result<RateLimiter, RateLimitError> {
         let n = speed_limit_rad_s.len();
-        let bad = |field: &str, reason: String| ControllerError::BadSetting {
-            name: format!("rate_limiter.{field}"),
+        let bad = |field: &str, reason: String| RateLimitError::BadSetting {
+            field: field.to_string(),
             reason,
         };
         for (field, len) in [
@@ -120,6 +162,21 @@ impl RateLimiter {
         &self.output_rad
     }
 
+    /// Rule 1, the start/restart: the output jumps (without a command: nothing is sent) to
+    /// the measured pose, clamped into the limits, so that the next [`RateLimiter::apply`]
+    /// moves from where each joint is. A joint whose measurement is `None` or not finite
+    /// keeps its current output. Returns how many joints were taken from the measurement.
+    pub fn restart_from(&mut self, measured_rad: &[Option<f64>]) -> usize {
+        let mut taken = 0;
+        for (j, m) in measured_rad.iter().enumerate().take(self.output_rad.len()) {
+            if let Some(v) = m.filter(|v| v.is_finite()) {
+                self.output_rad[j] = v.clamp(self.lower_rad[j], self.upper_rad[j]);
+                taken += 1;
+            }
+        }
+        taken
+    }
+
     /// Moves the output one tick towards `target_rad` (one value per joint; missing or
     /// extra values are ignored, as non-finite ones).
     pub fn apply(&mut self, target_rad: &[f64]) -> LimitReport {
@@ -135,13 +192,10 @@ impl RateLimiter {
                 report.position_limited += 1;
             }
             let last = self.output_rad[j];
-            let step = self.max_step_rad[j];
-            let next = if (goal - last).abs() <= step {
-                goal
-            } else {
+            let next = step_towards(last, goal, self.max_step_rad[j]);
+            if next != goal {
                 report.rate_limited += 1;
-                last + step.copysign(goal - last)
-            };
+            }
             self.output_rad[j] = next.clamp(lo, hi);
         }
         report
@@ -245,5 +299,39 @@ mod tests {
         assert!(e.to_string().contains("lower_rad"), "{e}");
         let e = RateLimiter::new(&[1.0], 0.1, &[1.0], &[0.0], &[0.0]).unwrap_err();
         assert!(e.to_string().contains("limits[0]"), "{e}");
+    }
+
+    #[test]
+    fn step_towards_moves_at_most_max_step_and_ignores_nan() {
+        assert_eq!(step_towards(0.0, 1.0, 0.1), 0.1);
+        assert_eq!(step_towards(0.0, -1.0, 0.1), -0.1);
+        assert_eq!(step_towards(0.0, 0.05, 0.1), 0.05);
+        assert_eq!(step_towards(0.3, f64::NAN, 0.1), 0.3);
+        assert_eq!(step_towards(0.3, f64::INFINITY, 0.1), 0.4);
+        assert_eq!(step_towards(0.3, 1.0, f64::NAN), 0.3);
+    }
+
+    #[test]
+    fn the_step_is_speed_times_the_nominal_period() {
+        let step = max_step_rad(1.8, Duration::from_millis(10));
+        assert!((step - 0.018).abs() < 1e-12, "{step}");
+    }
+
+    /// A controller (re)started while a bridge holds the robot elsewhere: its first
+    /// command must move from the measured pose, not from the initial pose.
+    #[test]
+    fn restart_from_the_measured_pose_then_steps_within_the_limit() {
+        let mut l = limiter(&[0.0, 0.0, 0.0]);
+        let taken = l.restart_from(&[Some(0.8), None, Some(f64::NAN)]);
+        assert_eq!(taken, 1);
+        assert_eq!(l.output_rad(), &[0.8, 0.0, 0.0], "unmeasured joints keep theirs");
+        let before = l.output_rad().to_vec();
+        l.apply(&[0.0, 0.0, 0.0]);
+        for (a, b) in l.output_rad().iter().zip(&before) {
+            assert!((a - b).abs() <= 1.8 / 60.0 + 1e-12);
+        }
+        assert!((l.output_rad()[0] - (0.8 - 0.03)).abs() < 1e-12);
+        l.restart_from(&[Some(5.0)]);
+        assert_eq!(l.output_rad()[0], 1.0, "a measurement outside the limits is clamped");
     }
 }
