@@ -18,6 +18,7 @@
 //! [`GaitCriteria`] turns it into a verdict; its defaults are the thresholds the README
 //! states. Legs that are broken (held up) are left out of every leg and joint measure.
 
+use std::cmp::Ordering::{Equal, Greater, Less};
 use std::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
@@ -281,7 +282,7 @@ fn phase_offset(
     touchdowns: (usize, usize),
     period_ticks: f64,
 ) -> Option<f64> {
-    if touchdowns.0 == 0 || touchdowns.1 == 0 || !(period_ticks > 0.0) {
+    if touchdowns.0 == 0 || touchdowns.1 == 0 || period_ticks.partial_cmp(&0.0) != Some(Greater) {
         return None;
     }
     let (pl, al) = stride_phase(left, period_ticks);
@@ -417,7 +418,8 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         ));
     }
     for (what, v) in [("roll", roll_p95_rad), ("pitch", pitch_p95_rad)] {
-        if !(v <= c.max_tilt_p95_rad) {
+        // NaN fails too.
+        if !matches!(v.partial_cmp(&c.max_tilt_p95_rad), Some(Less | Equal)) {
             failures.push(format!(
                 "p95 |{what}| {v:.2} rad (> {:.2})",
                 c.max_tilt_p95_rad
@@ -458,7 +460,11 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
             Some(_) => {}
         }
     }
-    if !(speed_m_s >= c.min_speed_m_s) {
+    // NaN fails too.
+    if !matches!(
+        speed_m_s.partial_cmp(&c.min_speed_m_s),
+        Some(Greater | Equal)
+    ) {
         failures.push(format!(
             "speed {speed_m_s:.3} m/s (< {:.3})",
             c.min_speed_m_s

@@ -188,20 +188,16 @@ pub async fn run_until(
     // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /active_policy
     // The latest sample only (a burst of swaps coalesces; the newest is never dropped),
     // converted on the subscription's task so that the loop's ticks are not held up.
-    let mut policies = node.subscribe_latest::<PolicyMsg, Converted>(
-        "active_policy",
-        qos::LATCHED,
-        |msg| {
+    let mut policies =
+        node.subscribe_latest::<PolicyMsg, Converted>("active_policy", qos::LATCHED, |msg| {
             let converted = convert::policy_from_msg(&msg).map_err(Arc::new);
             Arc::new((msg, converted))
-        },
-    )?;
+        })?;
     // ros2 topic echo /joint_states: the measured pose a start or restart moves from.
-    let joint_states = node.subscribe_latest::<JointState, Measured>(
-        "joint_states",
-        qos::SENSOR,
-        |msg| (Instant::now(), msg),
-    )?;
+    let joint_states =
+        node.subscribe_latest::<JointState, Measured>("joint_states", qos::SENSOR, |msg| {
+            (Instant::now(), msg)
+        })?;
     // ros2 param set /cpg_rbf_controller phi_scale 1.5
     let mut param_changes = node.params().subscribe();
     let params = node.params().clone();

@@ -818,7 +818,11 @@ mod tests {
         let policies: Vec<(String, Policy, RobotSpec)> = (0..4)
             .map(|k| {
                 let spec = if k % 2 == 0 { &morf.spec } else { &morf_d.spec };
-                let enc = if k % 2 == 0 { Encoding::Indirect } else { Encoding::SemiIndirect };
+                let enc = if k % 2 == 0 {
+                    Encoding::Indirect
+                } else {
+                    Encoding::SemiIndirect
+                };
                 (format!("p{k}"), wild(spec, enc, 20 + k), spec.clone())
             })
             .collect();
@@ -838,7 +842,11 @@ mod tests {
                 }
             }
             let out = r.tick().to_vec();
-            assert!(max_step(&out, &last) <= max, "tick {k}: step {}", max_step(&out, &last));
+            assert!(
+                max_step(&out, &last) <= max,
+                "tick {k}: step {}",
+                max_step(&out, &last)
+            );
             last = out;
         }
         for _ in 0..200 {
@@ -846,7 +854,11 @@ mod tests {
             assert!(max_step(&out, &last) <= max);
             last = out;
         }
-        assert_eq!(r.active_policy(), requested, "the last request runs in the end");
+        assert_eq!(
+            r.active_policy(),
+            requested,
+            "the last request runs in the end"
+        );
         assert_eq!(r.queued_policy(), "");
         assert!(r.blend.is_none());
     }

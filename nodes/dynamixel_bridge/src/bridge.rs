@@ -23,10 +23,10 @@ use serde::Serialize;
 
 use crate::budget::BusBudget;
 use crate::config::{HardwareConfig, JointMap};
-use rate_limiter::{max_step_rad, step_towards};
 use crate::error::BridgeError;
 use crate::model::{HardwareError, reg};
 use crate::port::{self, CommError, DxlBus, ReadOutcome};
+use rate_limiter::{max_step_rad, step_towards};
 
 /// Lifecycle state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]

@@ -4,7 +4,7 @@
 
 mod common;
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use common::{morf_bridge, morf_ids, morf_pose};
 use dynamixel_bridge::{BridgeError, BridgeState, model::reg};
@@ -190,7 +190,7 @@ fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
     for leg in 1..=6u8 {
         emu.with_servo(leg * 10 + 3, |s| s.set_shaft_position(125));
     }
-    bridge.configure().expect("configure");
+    let present = bridge.configure().expect("configure").present_rad;
     emu.clear_log();
     let t0 = Instant::now();
     let pose = morf_pose();
@@ -231,13 +231,19 @@ fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
         _ => unreachable!(),
     }
 
-    // Synthetic time: the per-cycle step of every goal is bounded by the start-up speed.
+    // Synthetic time: the per-cycle step of every goal is bounded by the start-up speed,
+    // the first one too (from the pose at torque-on), and a cycle late by 0.4 s moves
+    // no further than any other.
     let speed = bridge.config().startup_speed_rad_s;
-    let mut now = t0;
-    let mut previous: Vec<f64> = bridge.joints().iter().map(|_| f64::NAN).collect();
+    let mut now = t0 + Duration::from_millis(500);
+    let mut previous = present;
     let mut cycles = 0;
     loop {
-        now += bridge.period();
+        now += if cycles == 100 {
+            Duration::from_millis(400)
+        } else {
+            bridge.period()
+        };
         let r = bridge.cycle(now).expect("cycle");
         for (j, p) in r.joints.iter().zip(&mut previous) {
             if p.is_finite() {

@@ -324,7 +324,11 @@ mod tests {
         let mut l = limiter(&[0.0, 0.0, 0.0]);
         let taken = l.restart_from(&[Some(0.8), None, Some(f64::NAN)]);
         assert_eq!(taken, 1);
-        assert_eq!(l.output_rad(), &[0.8, 0.0, 0.0], "unmeasured joints keep theirs");
+        assert_eq!(
+            l.output_rad(),
+            &[0.8, 0.0, 0.0],
+            "unmeasured joints keep theirs"
+        );
         let before = l.output_rad().to_vec();
         l.apply(&[0.0, 0.0, 0.0]);
         for (a, b) in l.output_rad().iter().zip(&before) {
@@ -332,6 +336,10 @@ mod tests {
         }
         assert!((l.output_rad()[0] - (0.8 - 0.03)).abs() < 1e-12);
         l.restart_from(&[Some(5.0)]);
-        assert_eq!(l.output_rad()[0], 1.0, "a measurement outside the limits is clamped");
+        assert_eq!(
+            l.output_rad()[0],
+            1.0,
+            "a measurement outside the limits is clamped"
+        );
     }
 }

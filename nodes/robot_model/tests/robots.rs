@@ -373,7 +373,8 @@ fn physics_hints_are_read_inherited_and_range_checked() {
 #[test]
 fn only_configurations_of_one_urdf_are_the_same_robot() {
     let load = |n: &str| RobotModel::load_by_name(n).expect(n);
-    let (morf, morf_d, alpha, laikago) = (load("morf"), load("morf_d"), load("alpha"), load("laikago"));
+    let (morf, morf_d, alpha, laikago) =
+        (load("morf"), load("morf_d"), load("alpha"), load("laikago"));
     assert_eq!(
         morf.spec.joint_names(),
         alpha.spec.joint_names(),
