@@ -39,4 +39,15 @@ policy_manager:
     diagnostics:
       enabled: true
       recover_on_ok: true
+    # Restarts (SIGKILL included) while the suite runs: the active policy and the broken
+    # legs are saved to state_file after every change (empty: $ROS_HOME/cpg_rbf/
+    # <node>_domain<id>.state.json, ROS_HOME defaulting to ~/.ros; none: no file). At start
+    # the node listens recovery.wait_s seconds before it publishes a policy: for the
+    # bridges' latched leg_faults (servo faults, taken whatever the file says) and for the
+    # controller's state; the saved state is resumed only if the controller runs the saved
+    # policy (a restart), not after a fresh launch of the suite.
+    state_file: ""
+    recovery:
+      wait_s: 1.5
+      controller_state_topic: /cpg_rbf_controller/state
     use_sim_time: false

@@ -38,7 +38,20 @@ pub mod names {
     pub const DIAGNOSTICS_ENABLED: &str = "diagnostics.enabled";
     /// Servo OK recovers the leg.
     pub const DIAGNOSTICS_RECOVER_ON_OK: &str = "diagnostics.recover_on_ok";
+    /// File the manager saves its state to and resumes it from after a restart.
+    pub const STATE_FILE: &str = "state_file";
+    /// How long the manager listens for the running suite's state before it publishes.
+    pub const RECOVERY_WAIT_S: &str = "recovery.wait_s";
+    /// The controller's state topic (which policy it runs).
+    pub const RECOVERY_CONTROLLER_STATE_TOPIC: &str = "recovery.controller_state_topic";
 }
+
+/// The default of `recovery.controller_state_topic`.
+pub const DEFAULT_CONTROLLER_STATE_TOPIC: &str = "/cpg_rbf_controller/state";
+
+/// The default of `recovery.wait_s`, s: loopback discovery and a latched sample take
+/// 0.1-0.5 s; the controller publishes its state every tick (60 Hz).
+pub const DEFAULT_RECOVERY_WAIT_S: f64 = 1.5;
 
 /// The default fault map: MORF's right middle leg broken -> the MORF-D policy (MORF-D is
 /// MORF with R2 broken, robots/morf_d); healthy -> the MORF indirect policy (the paper's
@@ -77,6 +90,20 @@ pub struct ManagerConfig {
     pub diagnostics_enabled: bool,
     /// `diagnostics.recover_on_ok` (true, live): a servo OK recovers a leg a servo error broke.
     pub recover_on_ok: bool,
+    /// `state_file` (read-only, "" = `$ROS_HOME/cpg_rbf/<node>_domain<id>.state.json`,
+    /// `none` = no file): the state saved after every change and resumed after a restart
+    /// (see [`crate::state`]). `None` for `none`; `Some("")` for the default (the node
+    /// knows its name and domain).
+    pub state_file: Option<PathBuf>,
+    /// `recovery.wait_s` (1.5, read-only; 0 = do not wait): at start, how long to listen
+    /// for the bridges' latched `leg_faults` and the controller's state before the first
+    /// policy is published.
+    pub recovery_wait_s: f64,
+    /// `recovery.controller_state_topic` (read-only, `/cpg_rbf_controller/state`): the
+    /// controller's `~/state`, naming the policy it runs. The saved state is resumed only
+    /// if the controller runs its policy (a restart while the suite runs), not after a
+    /// fresh launch.
+    pub controller_state_topic: String,
 }
 
 /// The workspace root (the folder holding `config/` and `robots/`).
@@ -215,6 +242,32 @@ impl ManagerConfig {
                 "a status OK naming a leg recovers it if a servo error broke it",
             )
             .get()?;
+        let state_file: String = params
+            .declare(
+                names::STATE_FILE,
+                String::new(),
+                "file the state (active policy, broken legs) is saved to and resumed from after a restart; empty = $ROS_HOME/cpg_rbf/<node>_domain<id>.state.json, none = no file",
+            )
+            .read_only()
+            .get()?;
+        let recovery_wait_s: f64 = params
+            .declare(
+                names::RECOVERY_WAIT_S,
+                DEFAULT_RECOVERY_WAIT_S,
+                "at start, seconds to listen for the bridges' latched leg_faults and the controller's state before publishing a policy (0 = do not wait)",
+            )
+            .read_only()
+            .range(0.0, 30.0)
+            .get()?;
+        let controller_state_topic: String = params
+            .declare(
+                names::RECOVERY_CONTROLLER_STATE_TOPIC,
+                DEFAULT_CONTROLLER_STATE_TOPIC.to_string(),
+                "the controller's state topic: the saved state is resumed only if the controller runs its policy",
+            )
+            .read_only()
+            .validate(not_blank("a topic, e.g. /cpg_rbf_controller/state"))
+            .get()?;
         params.check_all_used()?;
         Ok(ManagerConfig {
             robot,
@@ -236,6 +289,12 @@ impl ManagerConfig {
             tracking_needs_bridge_report,
             diagnostics_enabled,
             recover_on_ok,
+            state_file: match state_file.trim() {
+                "none" => None,
+                f => Some(PathBuf::from(f)),
+            },
+            recovery_wait_s,
+            controller_state_topic: controller_state_topic.trim().to_string(),
         })
     }
 }

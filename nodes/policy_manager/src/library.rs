@@ -14,6 +14,14 @@ use std::{
 
 use cpg_rbf::Policy;
 
+/// Larger files are not read (reported as failed): the largest policy the suite makes (a
+/// direct encoding of a hexapod, 360 weights) is about 20 kB, and a stray 50 MB file would
+/// otherwise hold the scan up for seconds.
+pub const MAX_POLICY_FILE_BYTES: u64 = 1024 * 1024;
+
+/// Most policy files read from one folder (the rest are reported and skipped).
+pub const MAX_POLICY_FILES: usize = 1000;
+
 /// One loaded policy.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LibraryEntry {
@@ -134,6 +142,18 @@ impl PolicyLibrary {
             }
         };
         paths.sort();
+        if paths.len() > MAX_POLICY_FILES {
+            let text = format!(
+                "policy folder {}: {} policy files, only the first {MAX_POLICY_FILES} (by name) are read",
+                self.dir.display(),
+                paths.len()
+            );
+            if self.dir_error.as_ref() != Some(&text) {
+                report.dir_error = Some(text.clone());
+            }
+            self.dir_error = Some(text);
+            paths.truncate(MAX_POLICY_FILES);
+        }
         let mut seen: BTreeMap<String, PathBuf> = BTreeMap::new();
         for path in paths {
             let Some(stamp) = FileStamp::of(&path) else {
@@ -169,7 +189,16 @@ impl PolicyLibrary {
                 seen.remove(&name);
                 continue;
             }
-            match Policy::load(&path) {
+            let loaded = if stamp.len > MAX_POLICY_FILE_BYTES {
+                Err(format!(
+                    "{}: {} bytes, more than a policy file may have ({MAX_POLICY_FILE_BYTES}); not read",
+                    path.display(),
+                    stamp.len
+                ))
+            } else {
+                Policy::load(&path).map_err(|e| e.to_string())
+            };
+            match loaded {
                 Ok(policy) => {
                     self.failures.remove(&path);
                     let entry = LibraryEntry {
@@ -188,7 +217,7 @@ impl PolicyLibrary {
                         report.removed.push(name.clone());
                     }
                     seen.remove(&name);
-                    self.fail(&mut report, path, stamp, e.to_string());
+                    self.fail(&mut report, path, stamp, e);
                 }
             }
         }
@@ -376,5 +405,34 @@ mod tests {
             "{:?}",
             r.failed
         );
+    }
+
+    /// A 50 MB file dropped in the library delayed a request by 4-5 s: it is not read.
+    #[test]
+    fn a_file_larger_than_a_policy_is_reported_not_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let big = dir.path().join("huge.yaml");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(50 * 1024 * 1024).unwrap();
+        policy(Encoding::Indirect)
+            .save(dir.path().join("ok.yaml"))
+            .unwrap();
+        let mut lib = PolicyLibrary::new(dir.path());
+        let t0 = std::time::Instant::now();
+        let report = lib.scan();
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(1),
+            "{:?}",
+            t0.elapsed()
+        );
+        assert_eq!(lib.names(), ["ok"]);
+        assert_eq!(report.failed.len(), 1, "{report:?}");
+        assert!(
+            report.failed[0].error.contains("huge.yaml")
+                && report.failed[0].error.contains("bytes"),
+            "{}",
+            report.failed[0].error
+        );
+        assert!(lib.scan().failed.is_empty(), "reported once");
     }
 }

@@ -9,6 +9,7 @@ use robot_model::RobotModel;
 
 use crate::faults::{FaultMap, FaultSource, LegSet, format_legs, leg_names};
 use crate::library::{PolicyLibrary, ScanReport};
+use crate::state::SavedState;
 
 /// The result of a request.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -54,7 +55,8 @@ pub struct Listing {
 #[derive(Debug)]
 pub struct ManagerCore {
     base: RobotSpec,
-    specs: HashMap<String, Result<RobotSpec, String>>,
+    base_model: RobotModel,
+    models: HashMap<String, Result<RobotModel, String>>,
     library: PolicyLibrary,
     fault_map: FaultMap,
     active: Option<(String, Policy)>,
@@ -65,12 +67,13 @@ pub struct ManagerCore {
 
 impl ManagerCore {
     /// A manager of robot `base` (its legs and joints), with no active policy yet.
-    pub fn new(base: RobotSpec, library: PolicyLibrary, fault_map: FaultMap) -> ManagerCore {
-        let mut specs = HashMap::new();
-        specs.insert(base.name.clone(), Ok(base.clone()));
+    pub fn new(base: RobotModel, library: PolicyLibrary, fault_map: FaultMap) -> ManagerCore {
+        let mut models = HashMap::new();
+        models.insert(base.spec.name.clone(), Ok(base.clone()));
         ManagerCore {
-            base,
-            specs,
+            base: base.spec.clone(),
+            base_model: base,
+            models,
             library,
             fault_map,
             active: None,
@@ -139,38 +142,35 @@ impl ManagerCore {
         }
     }
 
-    fn spec(&mut self, robot: &str) -> Result<RobotSpec, String> {
-        self.specs
+    fn model(&mut self, robot: &str) -> Result<RobotModel, String> {
+        self.models
             .entry(robot.to_string())
-            .or_insert_with(|| {
-                RobotModel::load_by_name(robot)
-                    .map(|m| m.spec)
-                    .map_err(|e| e.to_string())
-            })
+            .or_insert_with(|| RobotModel::load_by_name(robot).map_err(|e| e.to_string()))
             .clone()
     }
 
-    /// Why library policy `name` cannot drive the robot, if it cannot.
+    /// Why library policy `name` cannot drive the robot, if it cannot: its `robot` must be
+    /// the running robot or a configuration of it (`RobotModel::same_robot_as`, the rule
+    /// cpg_rbf_controller applies too: MORF-D on MORF, not Alpha although its joints have
+    /// MORF's names), and it must lay out on that robot.
     pub fn misfit(&mut self, name: &str, policy: &Policy) -> Option<String> {
-        let spec = match self.spec(&policy.robot) {
-            Ok(s) => s,
+        let model = match self.model(&policy.robot) {
+            Ok(m) => m,
             Err(e) => return Some(format!("policy {name} is for robot {}: {e}", policy.robot)),
         };
-        if spec.joint_names() != self.base.joint_names() {
+        if !model.same_robot_as(&self.base_model) {
             return Some(format!(
-                "policy {name} is for robot {} ({} joints {}...), which is not robot {} ({} joints {}...)",
-                spec.name,
-                spec.num_joints(),
-                spec.joint_names().first().unwrap_or(&""),
+                "policy {name} is for robot {} ({}), which is not robot {} ({}) nor a configuration of it",
+                model.spec.name,
+                model.urdf_path.display(),
                 self.base.name,
-                self.base.num_joints(),
-                self.base.joint_names().first().unwrap_or(&""),
+                self.base_model.urdf_path.display(),
             ));
         }
-        if let Err(e) = policy.layout_on(&spec) {
+        if let Err(e) = policy.layout_on(&model.spec) {
             return Some(format!(
                 "policy {name} does not fit robot {}: {e}",
-                spec.name
+                model.spec.name
             ));
         }
         None
@@ -212,6 +212,66 @@ impl ManagerCore {
         }
         self.active = Some((name.to_string(), policy));
         Ok(true)
+    }
+
+    /// What to save so that a restarted manager resumes where this one is.
+    pub fn saved_state(&self) -> SavedState {
+        SavedState {
+            active_policy: self.active_name().to_string(),
+            broken_legs: self
+                .broken
+                .iter()
+                .map(|(l, s)| (l.clone(), s.as_str().to_string()))
+                .collect(),
+        }
+    }
+
+    /// Resumes a saved state (a restart while the suite runs): its broken legs (each with
+    /// its source) and its active policy, which must be in the library and fit; otherwise
+    /// the fault map's policy for those legs. Unknown legs refuse the whole state (nothing
+    /// changes).
+    pub fn restore(&mut self, saved: &SavedState) -> Outcome {
+        let legs: Vec<String> = saved.broken_legs.keys().cloned().collect();
+        if !legs.is_empty()
+            && let Err(reason) = self.check_legs(&legs)
+        {
+            return Outcome::refused(self, format!("saved state not resumed: {reason}"));
+        }
+        let before = self.broken_legs();
+        self.broken = saved
+            .broken_legs
+            .iter()
+            .map(|(l, s)| (l.clone(), FaultSource::from_msg(s)))
+            .collect();
+        let faults_changed = before != self.broken_legs();
+        let was = self.active_name().to_string();
+        let (message, policy_ok) = match self.activate(&saved.active_policy) {
+            Ok(_) => {
+                self.pending = None;
+                (
+                    format!(
+                        "resumed the saved state: {} active, broken legs {}",
+                        saved.active_policy,
+                        format_legs(&self.broken_legs())
+                    ),
+                    true,
+                )
+            }
+            Err(reason) => (format!("saved policy not resumed: {reason}"), false),
+        };
+        if !policy_ok && let Some(name) = self.fault_map.policy_for(&self.broken_legs()) {
+            let name = name.to_string();
+            if self.activate(&name).is_err() {
+                self.pending = Some(name);
+            }
+        }
+        Outcome {
+            success: policy_ok,
+            message,
+            active_policy: self.active_name().to_string(),
+            policy_changed: self.active_name() != was,
+            faults_changed,
+        }
     }
 
     /// Reads the policy folder again; activates a pending policy that just appeared (or was
@@ -487,6 +547,10 @@ mod tests {
         Policy::random(&laikago, Controller::CpgRbf, Encoding::Indirect, n, 0.01, 3)
             .save(dir.path().join("laikago_indirect.yaml"))
             .unwrap();
+        let alpha = model("alpha").spec;
+        Policy::random(&alpha, Controller::CpgRbf, Encoding::Indirect, n, 0.01, 4)
+            .save(dir.path().join("alpha_indirect.yaml"))
+            .unwrap();
         let map = FaultMap::parse(
             &s(&[
                 "none=morf_indirect",
@@ -498,7 +562,7 @@ mod tests {
         .unwrap();
         let mut lib = PolicyLibrary::new(dir.path());
         lib.scan();
-        (dir, ManagerCore::new(morf, lib, map))
+        (dir, ManagerCore::new(model("morf"), lib, map))
     }
 
     #[test]
@@ -510,10 +574,18 @@ mod tests {
         let l = m.list();
         assert_eq!(
             l.names,
-            ["laikago_indirect", "morf_d_semi_indirect", "morf_indirect"]
+            [
+                "alpha_indirect",
+                "laikago_indirect",
+                "morf_d_semi_indirect",
+                "morf_indirect"
+            ]
         );
-        assert_eq!(l.robots, ["laikago", "morf_d", "morf"]);
-        assert_eq!(l.encodings, ["indirect", "semi_indirect", "indirect"]);
+        assert_eq!(l.robots, ["alpha", "laikago", "morf_d", "morf"]);
+        assert_eq!(
+            l.encodings,
+            ["indirect", "indirect", "semi_indirect", "indirect"]
+        );
         assert_eq!(l.active_policy, "morf_indirect");
     }
 
@@ -526,6 +598,8 @@ mod tests {
             ("  ", "empty"),
             ("nope", "no policy `nope`"),
             ("laikago_indirect", "robot laikago"),
+            // Alpha's joints have MORF's names: it ran on MORF before.
+            ("alpha_indirect", "not robot morf"),
         ] {
             let o = m.swap(name);
             assert!(!o.success, "{name}: {o:?}");
@@ -610,7 +684,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let spec = model("morf").spec;
         let map = FaultMap::parse(&s(&["none=morf_indirect"]), &spec).unwrap();
-        let mut m = ManagerCore::new(spec.clone(), PolicyLibrary::new(dir.path()), map);
+        let mut m = ManagerCore::new(model("morf"), PolicyLibrary::new(dir.path()), map);
         m.rescan();
         let o = m.start("");
         assert!(!o.success, "{o:?}");
@@ -656,5 +730,34 @@ mod tests {
         let o = m.set_broken_legs(&[], FaultSource::ServoError);
         assert!(o.success && o.policy_changed, "{o:?}");
         assert_eq!(m.active_name(), "morf_indirect");
+    }
+
+    /// policy_manager restarted while R2 was broken: it forgot the fault and ran the healthy
+    /// policy on the broken robot. The saved state brings both back; a bad one changes
+    /// nothing.
+    #[test]
+    fn a_saved_state_is_resumed_and_a_bad_one_is_refused() {
+        let (_d, mut m) = library();
+        m.start("");
+        m.set_leg_fault(&s(&["R2"]), true, FaultSource::JointTracking);
+        let saved = m.saved_state();
+        assert_eq!(saved.active_policy, "morf_d_semi_indirect");
+        let (_d2, mut fresh) = library();
+        fresh.start("");
+        let o = fresh.restore(&saved);
+        assert!(o.success && o.policy_changed && o.faults_changed, "{o:?}");
+        assert_eq!(fresh.active_name(), "morf_d_semi_indirect");
+        assert_eq!(
+            fresh.broken_by().get("R2"),
+            Some(&FaultSource::JointTracking)
+        );
+        let mut bad = saved.clone();
+        bad.broken_legs.insert("X9".into(), "service".into());
+        let (_d3, mut other) = library();
+        other.start("");
+        let o = other.restore(&bad);
+        assert!(!o.success && !o.policy_changed, "{o:?}");
+        assert_eq!(other.active_name(), "morf_indirect");
+        assert!(other.broken_legs().is_empty());
     }
 }

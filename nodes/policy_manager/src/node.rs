@@ -1,12 +1,16 @@
 //! The node: parameters, endpoints and the event loop around a [`ManagerCore`].
 
-use std::{future::Future, time::Duration};
+use std::{
+    future::Future,
+    path::PathBuf,
+    time::{Duration, Instant},
+};
 
 use anyhow::Context as _;
 use cpg_rbf_msgs::{
     builtin_interfaces::Time,
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
-    msg::{LegFaults, Policy as PolicyMsg},
+    msg::{ControllerState, LegFaults, Policy as PolicyMsg},
     sensor_msgs::JointState,
     srv::{
         ListPolicies, ListPoliciesResponse, SetLegFault, SetLegFaultResponse, SwapPolicy,
@@ -19,7 +23,7 @@ use futures::StreamExt;
 use robot_model::RobotModel;
 use ros_glue::{
     NodeBuilder, ParamValue, RosNode, convert, qos,
-    ros2_client::{Publisher, QosProfile, qos::History},
+    ros2_client::{Gid, MessageInfo, Publisher, QosProfile, qos::History},
 };
 use tokio::sync::mpsc;
 
@@ -29,6 +33,7 @@ use crate::{
     faults::{FaultMap, FaultSource, bridge_follows_commands, format_legs, leg_reports},
     library::{PolicyLibrary, ScanReport},
     manager::{ManagerCore, Outcome},
+    state::{self, SavedState},
     tracking::TrackingMonitor,
 };
 
@@ -66,9 +71,19 @@ struct Outputs {
     faults: Publisher<LegFaults>,
     diagnostics: Publisher<DiagnosticArray>,
     fqn: String,
+    state_file: Option<PathBuf>,
 }
 
 impl Outputs {
+    /// Saves the state (after every change), so that a restarted manager resumes it.
+    fn save_state(&self, core: &ManagerCore) {
+        if let Some(path) = &self.state_file
+            && let Err(e) = state::save(path, &core.saved_state())
+        {
+            log::warn!("state_file {}: not saved: {e}", path.display());
+        }
+    }
+
     fn publish_policy(&self, core: &ManagerCore) {
         if let Some((name, policy)) = core.active()
             && let Err(e) = self.policy.publish(convert::policy_to_msg(name, policy))
@@ -163,6 +178,7 @@ impl Outputs {
         }
         if o.policy_changed || o.faults_changed {
             self.publish_status(core, stamp);
+            self.save_state(core);
         }
     }
 }
@@ -207,7 +223,7 @@ pub async fn run_until(
     }
     let fault_map = FaultMap::parse(&config.fault_policies, &robot.spec)?;
     let mut core = ManagerCore::new(
-        robot.spec.clone(),
+        robot.clone(),
         PolicyLibrary::new(&config.policy_dir),
         fault_map,
     );
@@ -238,6 +254,13 @@ pub async fn run_until(
         // ros2 topic echo /diagnostics
         diagnostics: node.publisher::<DiagnosticArray>("diagnostics", qos::STATE)?,
         fqn: fqn.clone(),
+        state_file: config.state_file.as_ref().map(|f| {
+            if f.as_os_str().is_empty() {
+                state::default_state_file(node.domain_id(), &fqn)
+            } else {
+                f.clone()
+            }
+        }),
     };
     // ros2 service call /policy_manager/swap_policy cpg_rbf_msgs/srv/SwapPolicy "{name: morf_d_semi_indirect}"
     let swap_srv = node.server::<SwapPolicy>("~/swap_policy")?;
@@ -249,6 +272,12 @@ pub async fn run_until(
     // Reliable and volatile, so that it matches volatile (`ros2 topic pub`) and latched
     // publishers alike (a transient-local reader would not match a volatile writer).
     let faults_in = node.subscription::<LegFaults>("leg_faults", qos::COMMAND)?;
+    // The same topic latched: a bridge's last sample (its servo faults) reaches a manager
+    // started (or restarted) after it.
+    let faults_latched = node.subscription::<LegFaults>("leg_faults", qos::LATCHED)?;
+    // ros2 topic echo /cpg_rbf_controller/state: which policy the controller runs.
+    let controller_state =
+        node.subscription::<ControllerState>(&config.controller_state_topic, qos::STATE)?;
     let own_faults = out.faults.gid();
     // ros2 topic pub /joint_states sensor_msgs/msg/JointState "{...}" (from the robot bridge)
     let mut joint_states = if config.tracking_enabled {
@@ -284,9 +313,27 @@ pub async fn run_until(
     rescan.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     rescan.tick().await; // the first tick is immediate: the library was just read
 
+    let faults_stream = faults_in.async_stream();
+    let latched_stream = faults_latched.async_stream();
+    futures::pin_mut!(faults_stream, latched_stream);
+    {
+        let controller_stream = controller_state.async_stream();
+        futures::pin_mut!(controller_stream);
+        let seen = listen_for_running_state(
+            Duration::from_secs_f64(config.recovery_wait_s),
+            &mut latched_stream,
+            &mut controller_stream,
+            own_faults,
+        )
+        .await;
+        recover(&mut core, &out, &seen);
+    }
+    drop(controller_state);
+
     out.publish_policy(&core);
-    out.publish_faults(&core, clock.now(), "");
+    out.publish_faults(&core, clock.now(), core.last_source().as_str());
     out.publish_status(&core, clock.now());
+    out.save_state(&core);
     log::info!(
         "{fqn} up: robot {}, library {} ({} policies), active {:?}, fault map {:?}",
         config.robot,
@@ -299,8 +346,10 @@ pub async fn run_until(
     let swap_requests = swap_srv.receive_request_stream();
     let list_requests = list_srv.receive_request_stream();
     let fault_requests = fault_srv.receive_request_stream();
-    let faults_stream = faults_in.async_stream();
-    futures::pin_mut!(swap_requests, list_requests, fault_requests, faults_stream);
+    // Volatile and latched samples alike (a sample may come on both: applying it twice
+    // changes nothing).
+    let mut all_faults = futures::stream::select(faults_stream, latched_stream);
+    futures::pin_mut!(swap_requests, list_requests, fault_requests);
     tokio::pin!(shutdown);
     let now_s = |clock: &ros_glue::RosClock| clock.now().as_secs_f64();
 
@@ -355,7 +404,7 @@ pub async fn run_until(
                 }
                 Err(e) => log::warn!("set_leg_fault: bad request: {e:?}"),
             },
-            Some(item) = faults_stream.next() => match item {
+            Some(item) = all_faults.next() => match item {
                 Ok((msg, info)) => {
                     if info.publisher_gid() == own_faults {
                         continue; // our own latched state
@@ -440,6 +489,131 @@ pub async fn run_until(
                 return Ok(());
             }
         }
+    }
+}
+
+/// What the running suite said while a starting manager listened.
+#[derive(Debug, Default)]
+struct RunningState {
+    /// The last `leg_faults` sample of each other publisher (a bridge's latched servo
+    /// faults), in arrival order.
+    faults: Vec<(Gid, LegFaults)>,
+    /// The policy the controller runs, if it said.
+    controller_policy: Option<String>,
+}
+
+/// Listens up to `wait` for other nodes' latched `leg_faults` and the controller's state;
+/// returns early once both were heard.
+async fn listen_for_running_state<F, C, E1, E2>(
+    wait: Duration,
+    faults: &mut F,
+    controller: &mut C,
+    own_faults: Gid,
+) -> RunningState
+where
+    F: futures::Stream<Item = Result<(LegFaults, MessageInfo), E1>> + Unpin,
+    C: futures::Stream<Item = Result<(ControllerState, MessageInfo), E2>> + Unpin,
+    E1: std::fmt::Debug,
+    E2: std::fmt::Debug,
+{
+    let mut seen = RunningState::default();
+    if wait.is_zero() {
+        return seen;
+    }
+    let start = Instant::now();
+    let deadline = tokio::time::sleep(wait);
+    tokio::pin!(deadline);
+    loop {
+        tokio::select! {
+            Some(item) = faults.next() => match item {
+                Ok((msg, info)) => {
+                    let gid = info.publisher_gid();
+                    if gid != own_faults {
+                        seen.faults.retain(|(g, _)| *g != gid);
+                        seen.faults.push((gid, msg));
+                    }
+                }
+                Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
+            },
+            Some(item) = controller.next() => match item {
+                Ok((msg, _)) => seen.controller_policy = Some(msg.active_policy),
+                Err(e) => log::warn!("controller state: undecodable sample: {e:?}"),
+            },
+            () = &mut deadline => break,
+        }
+        if seen.controller_policy.is_some() && !seen.faults.is_empty() {
+            break;
+        }
+    }
+    log::info!(
+        "listened {:.2} s for the running suite: controller runs {:?}, leg_faults from {} other publisher(s)",
+        start.elapsed().as_secs_f64(),
+        seen.controller_policy
+            .as_deref()
+            .unwrap_or("(no state heard)"),
+        seen.faults.len()
+    );
+    seen
+}
+
+/// Resumes what a restarted manager must not forget before it publishes: its saved state
+/// if the controller runs the saved policy (otherwise the file is from an earlier
+/// session), then the servo faults the bridges latched on `leg_faults`.
+fn recover(core: &mut ManagerCore, out: &Outputs, seen: &RunningState) {
+    if let Some(path) = &out.state_file {
+        match state::load(path) {
+            Ok(None) => {}
+            Ok(Some(saved)) => resume_saved(core, path, &saved, seen),
+            Err(e) => log::warn!("state_file: not resumed: {e}"),
+        }
+    }
+    for (_, msg) in &seen.faults {
+        let source = FaultSource::from_msg(&msg.source);
+        let o = core.set_broken_legs(&msg.broken_legs, source);
+        if o.faults_changed || o.policy_changed {
+            log::info!(
+                "recovered leg_faults {:?} from {:?} (latched): {}",
+                msg.broken_legs,
+                msg.source,
+                o.message
+            );
+        } else if !o.success {
+            log::warn!(
+                "latched leg_faults {:?} refused: {}",
+                msg.broken_legs,
+                o.message
+            );
+        }
+    }
+}
+
+fn resume_saved(
+    core: &mut ManagerCore,
+    path: &std::path::Path,
+    saved: &SavedState,
+    seen: &RunningState,
+) {
+    match seen.controller_policy.as_deref() {
+        Some(running) if !running.is_empty() && running == saved.active_policy => {
+            let o = core.restore(saved);
+            if o.success {
+                log::info!("state_file {}: {}", path.display(), o.message);
+            } else {
+                log::warn!("state_file {}: {}", path.display(), o.message);
+            }
+        }
+        running => log::info!(
+            "state_file {}: not resumed (saved {:?} with broken legs [{}], the controller runs {:?}): a fresh start",
+            path.display(),
+            saved.active_policy,
+            saved
+                .broken_legs
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", "),
+            running.unwrap_or("(no state heard)")
+        ),
     }
 }
 

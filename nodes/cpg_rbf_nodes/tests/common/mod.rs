@@ -17,12 +17,20 @@ impl NodeProcess {
             .unwrap()
             .to_string_lossy()
             .to_string();
-        let log = logs.join(format!("{name}.log"));
+        // A restarted node logs to a second file (the first one is kept).
+        let mut log = logs.join(format!("{name}.log"));
+        let mut k = 1;
+        while log.exists() {
+            k += 1;
+            log = logs.join(format!("{name}.{k}.log"));
+        }
         let out = std::fs::File::create(&log).unwrap();
         let child = Command::new(exe)
             .args(args)
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("RUST_LOG", "info")
+            // Files a node keeps (policy_manager's saved state) stay in the test's folder.
+            .env("ROS_HOME", logs)
             .stdout(out.try_clone().unwrap())
             .stderr(out)
             .stdin(Stdio::null())

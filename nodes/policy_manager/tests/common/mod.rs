@@ -10,8 +10,20 @@ pub use ros_glue::testing::{
     wild,
 };
 
+/// The manager in-process; its state file in the temporary folder (one per domain, so
+/// that the tests do not write into ~/.ros) unless `extra` names one.
 pub fn start_manager(domain: u16, extra: &[&str]) -> Running {
-    let builder = on_domain(policy_manager::builder(), domain, extra);
+    let state = format!(
+        "state_file:={}",
+        std::env::temp_dir()
+            .join(format!("policy_manager_test_domain{domain}.state.json"))
+            .display()
+    );
+    let mut args: Vec<&str> = extra.to_vec();
+    if !extra.iter().any(|a| a.starts_with("state_file:=")) {
+        args.extend(["-p", &state]);
+    }
+    let builder = on_domain(policy_manager::builder(), domain, &args);
     Running::spawn("policy_manager", |shutdown| {
         policy_manager::run_until(builder, shutdown.wait())
     })

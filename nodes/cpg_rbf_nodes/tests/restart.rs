@@ -1,0 +1,227 @@
+//! Restarts under the running suite (real executables over loopback DDS): policy_manager
+//! SIGKILLed while R2 is broken comes back with R2 broken and MORF-D's policy, and the
+//! controller never runs MORF's healthy policy in between (it ran it for 2.6 s before:
+//! the restarted manager forgot the fault). A fresh launch (controller and manager
+//! started anew) does not take the old saved state for the running one.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use common::NodeProcess;
+use cpg_rbf_msgs::msg::{ControllerState, LegFaults, Policy};
+use cpg_rbf_msgs::srv::{SetLegFault, SetLegFaultRequest};
+use futures::{FutureExt, StreamExt};
+use ros_glue::{RosNode, qos, testing::call};
+
+/// Waits (bounded) until the controller reports running `policy`; returns its tick then.
+async fn controller_runs<S, I, E>(
+    states: &mut S,
+    policy: &str,
+    limit: Duration,
+    nodes: &mut [&mut NodeProcess],
+) -> u64
+where
+    S: futures::Stream<Item = Result<(ControllerState, I), E>> + Unpin,
+{
+    let start = Instant::now();
+    let mut last = String::new();
+    while start.elapsed() < limit {
+        for n in nodes.iter_mut() {
+            n.assert_running();
+        }
+        if let Ok(Some(Ok((s, _)))) =
+            tokio::time::timeout(Duration::from_millis(500), states.next()).await
+        {
+            if s.active_policy == policy {
+                return s.tick;
+            }
+            last = s.active_policy;
+        }
+    }
+    panic!("the controller does not run {policy} within {limit:?} (runs {last:?})");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran() {
+    let logs = tempfile::tempdir().unwrap();
+    let domain = ros_glue::private_domain_id(80);
+    let mut sim = NodeProcess::start(
+        env!("CARGO_BIN_EXE_sim_bridge"),
+        domain,
+        &["--ros-args", "-p", "mode:=lockstep"],
+        logs.path(),
+    );
+    let controller_args = ["--ros-args", "-p", "use_sim_time:=true"];
+    let mut controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        &controller_args,
+        logs.path(),
+    );
+    let manager_args = ["--ros-args", "-p", "use_sim_time:=true"];
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &manager_args,
+        logs.path(),
+    );
+
+    let mut me = RosNode::builder("restart_test")
+        .domain_id(domain)
+        .build()
+        .unwrap();
+    let states = me
+        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
+        .unwrap();
+    let active = me
+        .subscription::<Policy>("active_policy", qos::LATCHED)
+        .unwrap();
+    let faults = me
+        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
+        .unwrap();
+    let fault = me
+        .client::<SetLegFault>("/policy_manager/set_leg_fault")
+        .unwrap();
+    let states = states.async_stream();
+    let active = active.async_stream();
+    let faults = faults.async_stream();
+    futures::pin_mut!(states, active, faults);
+
+    controller_runs(
+        &mut states,
+        "morf_indirect",
+        Duration::from_secs(60),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    // R2 declared broken (the operator; joint tracking would do the same, slower).
+    let r = call::<SetLegFault>(
+        &me,
+        &fault,
+        SetLegFaultRequest {
+            legs: vec!["R2".into()],
+            broken: true,
+        },
+    )
+    .await;
+    assert!(r.success, "{}", r.message);
+    assert_eq!(r.active_policy, "morf_d_semi_indirect");
+    controller_runs(
+        &mut states,
+        "morf_d_semi_indirect",
+        Duration::from_secs(30),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    // Drain what the first manager latched.
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    while let Some(Some(_)) = active.next().now_or_never() {}
+    while let Some(Some(_)) = faults.next().now_or_never() {}
+
+    // SIGKILL: no clean-up, the saved state is whatever the last change wrote.
+    manager.signal("KILL");
+    manager.wait_exit(Duration::from_secs(5));
+    let restarted = Instant::now();
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &manager_args,
+        logs.path(),
+    );
+
+    // The new manager's first latched policy and faults are those it had; meanwhile and
+    // for 5 s after, the controller runs MORF-D's policy on every tick.
+    let mut first_policy: Option<(String, f64)> = None;
+    let mut first_faults: Option<Vec<String>> = None;
+    let mut ticks = 0u64;
+    let mut last_tick = 0u64;
+    let deadline = Duration::from_secs(30);
+    loop {
+        if let (Some((_, at_s)), Some(_)) = (&first_policy, &first_faults)
+            && restarted.elapsed().as_secs_f64() > at_s + 5.0
+        {
+            break;
+        }
+        assert!(
+            restarted.elapsed() < deadline,
+            "the restarted manager published no policy ({first_policy:?}) or faults ({first_faults:?}) within {deadline:?}:\n{}",
+            manager.log_text()
+        );
+        for n in [&mut sim, &mut controller, &mut manager] {
+            n.assert_running();
+        }
+        tokio::select! {
+            Some(Ok((s, _))) = states.next() => {
+                assert_eq!(
+                    s.active_policy, "morf_d_semi_indirect",
+                    "the controller ran another policy {:.2} s after the manager's restart:\n{}",
+                    restarted.elapsed().as_secs_f64(),
+                    manager.log_text()
+                );
+                assert!(s.tick > last_tick, "the controller's ticks went back");
+                last_tick = s.tick;
+                ticks += 1;
+            }
+            Some(Ok((p, _))) = active.next(), if first_policy.is_none() => {
+                first_policy = Some((p.name, restarted.elapsed().as_secs_f64()));
+            }
+            Some(Ok((f, _))) = faults.next(), if first_faults.is_none() => {
+                first_faults = Some(f.broken_legs);
+            }
+            () = tokio::time::sleep(Duration::from_millis(200)) => {}
+        }
+    }
+    let (policy, after_s) = first_policy.unwrap();
+    eprintln!(
+        "restarted manager: {policy} latched {after_s:.2} s after the restart, faults {first_faults:?}; {ticks} controller states, all on morf_d_semi_indirect"
+    );
+    assert_eq!(policy, "morf_d_semi_indirect");
+    assert_eq!(first_faults.unwrap(), ["R2"]);
+    assert!(ticks > 60, "the controller kept ticking ({ticks} states)");
+    let log = manager.log_text();
+    assert!(log.contains("resumed the saved state"), "{log}");
+
+    // A fresh launch: controller and manager started anew (the simulation goes on). The
+    // controller runs nothing yet, so the saved state (MORF-D, R2 broken) is an earlier
+    // session's: the manager starts from its fault map's `none` entry.
+    manager.signal("KILL");
+    controller.signal("KILL");
+    manager.wait_exit(Duration::from_secs(5));
+    controller.wait_exit(Duration::from_secs(5));
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    while let Some(Some(_)) = active.next().now_or_never() {}
+    while let Some(Some(_)) = faults.next().now_or_never() {}
+    let mut controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        &controller_args,
+        logs.path(),
+    );
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &manager_args,
+        logs.path(),
+    );
+    let fresh = tokio::time::timeout(Duration::from_secs(30), active.next())
+        .await
+        .expect("a policy latched after the fresh launch");
+    assert_eq!(fresh.unwrap().unwrap().0.name, "morf_indirect");
+    let f = tokio::time::timeout(Duration::from_secs(30), faults.next())
+        .await
+        .expect("faults latched after the fresh launch");
+    assert!(f.unwrap().unwrap().0.broken_legs.is_empty());
+    controller_runs(
+        &mut states,
+        "morf_indirect",
+        Duration::from_secs(30),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    assert!(
+        manager.log_text().contains("not resumed"),
+        "{}",
+        manager.log_text()
+    );
+}
