@@ -18,6 +18,9 @@ hardware_bridge:
     broken_pose_rad: [0.0, 1.570796, -1.745329]
     # joint_trajectory commands older than this vs the node's clock are dropped (0 = no check)
     command_max_age_s: 0.5
+    # ... and stamped ahead of the node's clock by more than this (0 = no check; a sender stamping
+    # with the system clock while the bridge runs on simulated time needs 0)
+    command_max_future_s: 0.5
     # diagnostics (per-servo status, leg faults) period; leg faults are also published at once
     diagnostics_period_s: 1.0
     drop_warning_period_s: 1.0

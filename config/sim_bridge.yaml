@@ -31,6 +31,9 @@ sim_bridge:
       workers: 1
     # joint_trajectory commands older than this vs the sim time are dropped (0 = no check)
     command_max_age_s: 0.5
+    # ... and stamped ahead of the sim time by more than this (0 = no check; a sender stamping
+    # with the system clock while the bridge runs on simulated time needs 0)
+    command_max_future_s: 0.5
     diagnostics_period_s: 1.0
     drop_warning_period_s: 1.0
     imu_frame_id: base_link

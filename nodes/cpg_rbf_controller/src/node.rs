@@ -410,19 +410,10 @@ fn measured_pose(
 }
 
 /// Starts and restarts, for diagnostics.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 struct Restarts {
     started_from: &'static str,
     clock_jumps: u64,
-}
-
-impl Default for Restarts {
-    fn default() -> Self {
-        Restarts {
-            started_from: "",
-            clock_jumps: 0,
-        }
-    }
 }
 
 /// The `~/state` message of a tick.

@@ -8,7 +8,10 @@
 //!   accelerations and efforts empty or one per name);
 //! - every number of every point is finite;
 //! - its `header.stamp` is not older than `max_age` against the bridge's clock (a zero
-//!   stamp means "now" and is never stale; `max_age` zero disables the check).
+//!   stamp means "now" and is never stale; `max_age` zero disables the check), nor ahead
+//!   of it by more than `max_future` (a stamp decades ahead was accepted; zero disables
+//!   the check, e.g. for a sender stamping with the system clock while the bridge runs
+//!   on simulated time).
 //!
 //! The first point is applied at once (a controller sends one point per tick); positions
 //! outside a joint's limits are clamped to them and counted, not dropped.
@@ -37,11 +40,13 @@ pub enum DropReason {
     NonFinite,
     /// The header stamp is older than the configured age.
     Stale,
+    /// Stamped ahead of the bridge's clock by more than the tolerance.
+    Future,
 }
 
 impl DropReason {
     /// Every reason, in diagnostics order.
-    pub const ALL: [DropReason; 7] = [
+    pub const ALL: [DropReason; 8] = [
         DropReason::NoJoints,
         DropReason::UnknownJoint,
         DropReason::DuplicateJoint,
@@ -49,6 +54,7 @@ impl DropReason {
         DropReason::CountMismatch,
         DropReason::NonFinite,
         DropReason::Stale,
+        DropReason::Future,
     ];
 
     /// Snake-case name, the diagnostics key `dropped_<name>`.
@@ -61,6 +67,7 @@ impl DropReason {
             DropReason::CountMismatch => "count_mismatch",
             DropReason::NonFinite => "non_finite",
             DropReason::Stale => "stale",
+            DropReason::Future => "future",
         }
     }
 
@@ -102,6 +109,7 @@ pub struct CommandChecker {
     index: HashMap<String, usize>,
     limits: Vec<(f64, f64)>,
     max_age_ns: i64,
+    max_future_ns: i64,
 }
 
 impl CommandChecker {
@@ -115,7 +123,15 @@ impl CommandChecker {
                 .collect(),
             limits: joints.iter().map(|j| (j.lower_rad, j.upper_rad)).collect(),
             max_age_ns: i64::try_from(max_age.as_nanos()).unwrap_or(i64::MAX),
+            max_future_ns: 0,
         }
+    }
+
+    /// The same, dropping commands stamped ahead of the bridge's clock by more than
+    /// `max_future` (zero: no check).
+    pub fn with_max_future(mut self, max_future: Duration) -> CommandChecker {
+        self.max_future_ns = i64::try_from(max_future.as_nanos()).unwrap_or(i64::MAX);
+        self
     }
 
     /// Checks `msg` at time `now` of the bridge's clock (`None`: no time yet, no staleness
@@ -213,6 +229,24 @@ impl CommandChecker {
                         stamp.as_secs_f64(),
                         age_ns as f64 * 1e-9,
                         self.max_age_ns as f64 * 1e-9
+                    ),
+                );
+            }
+        }
+        if let Some(now) = now
+            && self.max_future_ns > 0
+            && stamp != Time::default()
+        {
+            let ahead_ns = stamp.to_nanos().saturating_sub(now.to_nanos());
+            if ahead_ns > self.max_future_ns {
+                return reject(
+                    DropReason::Future,
+                    format!(
+                        "stamp {:.3} s is {:.3} s ahead of the bridge's time {:.3} s (limit {:.3} s)",
+                        stamp.as_secs_f64(),
+                        ahead_ns as f64 * 1e-9,
+                        now.as_secs_f64(),
+                        self.max_future_ns as f64 * 1e-9
                     ),
                 );
             }
@@ -430,6 +464,36 @@ mod tests {
             off.check(&msg(&["a"], &[0.0], 1), now).is_ok(),
             "check disabled"
         );
+    }
+
+    /// A joint_trajectory stamped decades ahead was accepted by sim_bridge.
+    #[test]
+    fn stamps_ahead_by_more_than_the_tolerance_are_dropped() {
+        let c = CommandChecker::new(&joints(), Duration::from_millis(500))
+            .with_max_future(Duration::from_millis(500));
+        let now = Some(Time {
+            sec: 100,
+            nanosec: 0,
+        });
+        let decades = msg(&["a"], &[0.0], 100 + 30 * 365 * 86_400);
+        let r = c.check(&decades, now).unwrap_err();
+        assert_eq!(r.reason, DropReason::Future);
+        assert!(
+            r.detail.contains("ahead") && r.detail.contains("limit 0.500"),
+            "{}",
+            r.detail
+        );
+        assert_eq!(
+            reason(c.check(&msg(&["a"], &[0.0], 101), now)),
+            DropReason::Future
+        );
+        let mut near = msg(&["a"], &[0.0], 100);
+        near.header.stamp.nanosec = 400_000_000;
+        assert!(c.check(&near, now).is_ok(), "within the tolerance");
+        assert!(c.check(&msg(&["a"], &[0.0], 0), now).is_ok(), "zero = now");
+        assert!(c.check(&decades, None).is_ok(), "no clock yet");
+        let off = CommandChecker::new(&joints(), Duration::from_millis(500));
+        assert!(off.check(&decades, now).is_ok(), "check disabled");
     }
 
     #[test]

@@ -25,10 +25,13 @@
 //! (`<node>` is the node's name, e.g. `hardware_bridge`):
 //!
 //! - `"<node>: commands"`: OK, or WARN when commands were dropped since the previous
-//!   array. Values: `accepted`, `clamped`, `refused_by_backend`, `dropped_total`,
-//!   `dropped_<reason>` for every [`DropReason`] (`no_joints`, `unknown_joint`,
-//!   `duplicate_joint`, `no_points`, `count_mismatch`, `non_finite`, `stale`),
-//!   `last_drop_reason`, `last_drop_detail`, `command_max_age_s`.
+//!   array, or when commands stopped (none applied for longer than `command_max_age_s`
+//!   after the first one: the bridge holds the last targets; message starting
+//!   `commands stopped`). Values: `accepted`, `clamped`, `refused_by_backend`,
+//!   `dropped_total`, `dropped_<reason>` for every [`DropReason`] (`no_joints`,
+//!   `unknown_joint`, `duplicate_joint`, `no_points`, `count_mismatch`, `non_finite`,
+//!   `stale`, `future`), `last_drop_reason`, `last_drop_detail`, `command_max_age_s`,
+//!   `command_max_future_s`, `last_command_age_s` (empty before the first command).
 //! - `"<node>: loop"`: OK. Values: `mode` (`paced`/`lockstep`), `ticks`, `period_s`,
 //!   `missed_ticks` (paced: ticks skipped because the loop was late), `lockstep_timeouts`,
 //!   `time_s` (the bridge's time), `broken_legs` (comma-separated, virtual breakage).
@@ -103,6 +106,9 @@ pub struct BridgeSettings {
     /// Commands whose stamp is older than this (vs the bridge's time) are dropped; zero
     /// disables the check. Parameter `command_max_age_s`, default 0.5.
     pub command_max_age: Duration,
+    /// Commands stamped ahead of the bridge's time by more than this are dropped; zero
+    /// disables the check. Parameter `command_max_future_s`, default 0.5.
+    pub command_max_future: Duration,
     /// Period of the diagnostics array. Parameter `diagnostics_period_s`, default 1.0.
     pub diagnostics_period: Duration,
     /// At most one warning per drop reason per this period. Parameter
@@ -126,6 +132,7 @@ impl Default for BridgeSettings {
     fn default() -> Self {
         BridgeSettings {
             command_max_age: Duration::from_millis(500),
+            command_max_future: Duration::from_millis(500),
             diagnostics_period: Duration::from_secs(1),
             drop_warning_period: Duration::from_secs(1),
             imu_frame_id: "base_link".into(),
@@ -146,6 +153,15 @@ impl BridgeSettings {
                 "command_max_age_s",
                 d.command_max_age.as_secs_f64(),
                 "joint_trajectory commands older than this (header stamp vs the bridge's clock) are dropped; 0 = no check",
+            )
+            .range(0.0, 3600.0)
+            .read_only()
+            .get()?;
+        let max_future: f64 = params
+            .declare(
+                "command_max_future_s",
+                d.command_max_future.as_secs_f64(),
+                "joint_trajectory commands stamped ahead of the bridge's clock by more than this are dropped; 0 = no check (a sender stamping with the system clock while the bridge runs on simulated time)",
             )
             .range(0.0, 3600.0)
             .read_only()
@@ -183,6 +199,7 @@ impl BridgeSettings {
         };
         Ok(BridgeSettings {
             command_max_age: Duration::from_secs_f64(max_age),
+            command_max_future: Duration::from_secs_f64(max_future),
             diagnostics_period: Duration::from_secs_f64(diag),
             drop_warning_period: Duration::from_secs_f64(warn),
             imu_frame_id: frame("imu_frame_id", &d.imu_frame_id, "frame_id of imu messages")?,
@@ -283,6 +300,8 @@ struct MonitorInner {
     lockstep_timeouts: u64,
     recording: Option<Recording>,
     last_targets_rad: Vec<f64>,
+    /// When the last command was applied (wall time).
+    last_applied_at: Option<Instant>,
 }
 
 /// A view on a running bridge for tests and benchmarks: counters, ticks, recordings.
@@ -441,7 +460,8 @@ pub fn spawn_bridge<B: RobotBackend>(
     }
     let name = node.fully_qualified_name().to_string();
     let node_name = node.name().to_string();
-    let checker = CommandChecker::new(backend.joints(), settings.command_max_age);
+    let checker = CommandChecker::new(backend.joints(), settings.command_max_age)
+        .with_max_future(settings.command_max_future);
     let bridge = Bridge {
         checker,
         warnings: DropWarnings::new(settings.drop_warning_period),
@@ -748,6 +768,7 @@ impl<B: RobotBackend> Bridge<B> {
                 match applied {
                     Ok(()) => {
                         m.counters.accepted += 1;
+                        m.last_applied_at = Some(at);
                         if !clamped.is_empty() {
                             m.counters.clamped += 1;
                         }
@@ -1044,13 +1065,39 @@ impl<B: RobotBackend> Bridge<B> {
             "command_max_age_s".into(),
             self.settings.command_max_age.as_secs_f64().to_string(),
         ));
-        let (level, message) = if new_drops > 0 {
-            (
+        values.push((
+            "command_max_future_s".into(),
+            self.settings.command_max_future.as_secs_f64().to_string(),
+        ));
+        // Commands stopped (the controller died): the targets are held, and said so once
+        // they are older than the max age, as the hardware bridge's watchdog does.
+        let age = self.monitor.lock().last_applied_at.map(|t| t.elapsed());
+        values.push((
+            "last_command_age_s".into(),
+            age.map(|a| format!("{:.3}", a.as_secs_f64()))
+                .unwrap_or_default(),
+        ));
+        let max_age = self.settings.command_max_age;
+        let stopped = age.filter(|a| !max_age.is_zero() && *a > max_age);
+        let (level, message) = match (stopped, new_drops) {
+            (Some(a), n) => (
                 Level::Warn,
-                format!("{new_drops} command(s) dropped since the last report"),
-            )
-        } else {
-            (Level::Ok, format!("{} commands accepted", c.accepted))
+                format!(
+                    "commands stopped: none for {:.1} s (command_max_age_s {}), holding the last targets{}",
+                    a.as_secs_f64(),
+                    max_age.as_secs_f64(),
+                    if n > 0 {
+                        format!("; {n} command(s) dropped since the last report")
+                    } else {
+                        String::new()
+                    }
+                ),
+            ),
+            (None, n) if n > 0 => (
+                Level::Warn,
+                format!("{n} command(s) dropped since the last report"),
+            ),
+            (None, _) => (Level::Ok, format!("{} commands accepted", c.accepted)),
         };
         statuses.push(self.status(level, "commands", message, String::new(), values));
 

@@ -251,12 +251,21 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
         traj(&names, &far[..17], zero),
         traj(&names, &nan, zero),
         traj(&names, &far, Time::from_nanos(100_000_000)),
+        // Stamped decades ahead of the sim time (it was accepted).
+        traj(
+            &names,
+            &far,
+            Time {
+                sec: 30 * 365 * 86_400,
+                nanosec: 0,
+            },
+        ),
     ] {
         publisher.publish(m).expect("publish");
     }
-    let snap = eventually("four drops", WAIT, || {
+    let snap = eventually("five drops", WAIT, || {
         let s = running.monitor().snapshot();
-        (s.counters.dropped_total() >= 4).then_some(s)
+        (s.counters.dropped_total() >= 5).then_some(s)
     })
     .await;
     for r in [
@@ -264,6 +273,7 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
         DropReason::CountMismatch,
         DropReason::NonFinite,
         DropReason::Stale,
+        DropReason::Future,
     ] {
         assert_eq!(snap.counters.dropped(r), 1, "{r}: {snap:?}");
     }
@@ -279,7 +289,7 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     let status = first_where(&diags, "diagnostics with the drops", |a| {
         a.status
             .iter()
-            .any(|s| s.name == "sim_bridge: commands" && value(s, "dropped_total") == Some("4"))
+            .any(|s| s.name == "sim_bridge: commands" && value(s, "dropped_total") == Some("5"))
     })
     .await;
     let s = status
@@ -291,6 +301,7 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     assert_eq!(value(s, "dropped_count_mismatch"), Some("1"));
     assert_eq!(value(s, "dropped_non_finite"), Some("1"));
     assert_eq!(value(s, "dropped_stale"), Some("1"));
+    assert_eq!(value(s, "dropped_future"), Some("1"));
     // 0.5 s later the joints are still at the initial pose.
     let later = Time::from_nanos(snap.ticks as i64 * 16_666_667 + 500_000_000);
     let state = first_where(&js, "joint_states 0.5 s later", |m| m.header.stamp >= later).await;
@@ -599,6 +610,92 @@ async fn run_episode_returns_what_legged_sim_computes_for_the_same_policy_and_se
         assert_eq!(r.termination, "error", "{what}");
         assert!(r.message.contains(needle), "{what}: {:?}", r.message);
     }
+    running.stop().await.expect("stop");
+}
+
+/// After the controller died, sim_bridge held the last targets with its diagnostics OK:
+/// once no command came for longer than command_max_age_s the commands status is WARN
+/// ("commands stopped"), and OK again when commands come back. Paced mode (wall time).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_resume() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let running = start_sim(domain, &["-p", "diagnostics_period_s:=0.1"]);
+    let mut peer = node("stopping_controller", domain, &[]);
+    let publisher = peer
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let diags = peer
+        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
+        .expect("diagnostics");
+    peer.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .expect("bridge subscribed");
+    let model = morf();
+    let names: Vec<String> = model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let pose = model.spec.initial_pose_rad();
+    let commands = |a: &DiagnosticArray| {
+        a.status
+            .iter()
+            .find(|s| s.name == "sim_bridge: commands")
+            .cloned()
+    };
+    // Before the first command: OK (nothing has stopped).
+    let before = first_where(&diags, "diagnostics", |a| commands(a).is_some()).await;
+    let before = commands(&before).unwrap();
+    assert_eq!(before.level, DiagnosticStatus::OK, "{before:?}");
+    assert_eq!(value(&before, "last_command_age_s"), Some(""));
+    // A controller at 60 Hz for 1 s: OK throughout.
+    let send = |n: usize| {
+        let publisher = &publisher;
+        let names = &names;
+        let pose = &pose;
+        async move {
+            for _ in 0..n {
+                publisher
+                    .publish(traj(names, pose, Time::default()))
+                    .expect("publish");
+                tokio::time::sleep(Duration::from_millis(16)).await;
+            }
+        }
+    };
+    send(60).await;
+    let sending = first_where(&diags, "diagnostics while commanded", |a| {
+        commands(a).is_some_and(|s| value(&s, "accepted").is_some_and(|v| v != "0"))
+    })
+    .await;
+    let sending = commands(&sending).unwrap();
+    assert_eq!(sending.level, DiagnosticStatus::OK, "{sending:?}");
+    // The controller dies: WARN within the max age (0.5 s) and a diagnostics period.
+    let died = std::time::Instant::now();
+    let stopped = first_where(&diags, "commands stopped", |a| {
+        commands(a).is_some_and(|s| s.level == DiagnosticStatus::WARN)
+    })
+    .await;
+    let after = died.elapsed();
+    let s = commands(&stopped).unwrap();
+    assert!(s.message.starts_with("commands stopped"), "{s:?}");
+    let age: f64 = value(&s, "last_command_age_s").unwrap().parse().unwrap();
+    assert!(age > 0.5, "{s:?}");
+    assert!(
+        after > Duration::from_millis(400) && after < Duration::from_millis(900),
+        "WARN {after:?} after the last command (max age 0.5 s, period 0.1 s)"
+    );
+    eprintln!(
+        "commands stopped: WARN {after:?} after the last command: {}",
+        s.message
+    );
+    // Commands again: OK again (within the max age of the last one).
+    send(20).await;
+    let ok = first_where(&diags, "OK again", |a| {
+        commands(a).is_some_and(|s| s.level == DiagnosticStatus::OK)
+    })
+    .await;
+    assert!(commands(&ok).unwrap().message.contains("accepted"));
     running.stop().await.expect("stop");
 }
 
