@@ -75,7 +75,13 @@ fn trajectory(names: &[String], pose_rad: &[f64], stamp: Time, k: usize) -> Join
 
 async fn paced(samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
-    let running = sim_bridge::start(node("sim_bridge", domain, &[]), false).expect("sim_bridge");
+    // The commands are stamped with the system clock, decades ahead of the sim time:
+    // no future-stamp check.
+    let running = sim_bridge::start(
+        node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
+        false,
+    )
+    .expect("sim_bridge");
     let mut peer = node("controller", domain, &[]);
     let publisher = peer
         .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
@@ -235,7 +241,13 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
     let dir = tempfile::tempdir().expect("tempdir");
-    let running = sim_bridge::start(node("sim_bridge", domain, &[]), false).expect("sim_bridge");
+    // The commands are stamped with the system clock, decades ahead of the sim time:
+    // no future-stamp check.
+    let running = sim_bridge::start(
+        node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
+        false,
+    )
+    .expect("sim_bridge");
     let mut peer = node("controller", domain, &[]);
     let publisher = peer
         .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
