@@ -58,10 +58,14 @@ impl PiBbSettings {
                 format!("{} must be in 2..=10000", self.rollouts),
             ));
         }
-        if !(self.exploration_variance.is_finite() && self.exploration_variance > 0.0) {
+        // NaN fails too. 1e308 passed and failed later as "policy theta[0]: -inf".
+        if !(self.exploration_variance > 0.0 && self.exploration_variance <= MAX_VARIANCE) {
             return Err(bad(
                 "exploration_variance",
-                format!("{} must be > 0", self.exploration_variance),
+                format!(
+                    "{} must be in (0, {MAX_VARIANCE}] (a variance; the paper's scale is 0.01)",
+                    self.exploration_variance
+                ),
             ));
         }
         if !(self.decay.is_finite() && self.decay > 0.0 && self.decay <= 1.0) {
@@ -73,10 +77,13 @@ impl PiBbSettings {
                 format!("{} must be in (0, 700]", self.temperature),
             ));
         }
-        if !(self.initial_variance_factor.is_finite() && self.initial_variance_factor >= 0.0) {
+        if !(self.initial_variance_factor >= 0.0 && self.initial_variance() <= MAX_VARIANCE) {
             return Err(bad(
                 "initial_variance_factor",
-                format!("{} must be >= 0", self.initial_variance_factor),
+                format!(
+                    "{} must be >= 0 and x exploration_variance {} at most {MAX_VARIANCE}",
+                    self.initial_variance_factor, self.exploration_variance
+                ),
             ));
         }
         Ok(())
@@ -87,6 +94,11 @@ impl PiBbSettings {
         self.initial_variance_factor * self.exploration_variance
     }
 }
+
+/// The largest exploration (and initial) variance of the weights: a standard deviation of
+/// 10 per weight, far past any use (the output map saturates); larger ones only overflow
+/// theta later.
+pub const MAX_VARIANCE: f64 = 100.0;
 
 /// Mixes a seed with a path of integers (splitmix64), for independent, reproducible
 /// random streams: `derive_seed(seed, &[iteration, rollout])`.

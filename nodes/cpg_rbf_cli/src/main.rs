@@ -44,14 +44,15 @@ enum Command {
         /// Folder of the runs.
         #[arg(long, default_value = "runs")]
         runs: PathBuf,
-        /// Threads for the rollouts of an iteration (0 = all cores).
-        #[arg(long, default_value_t = 0)]
+        /// Threads for the rollouts of an iteration (0 = all cores; more than the cores are
+        /// capped at them; at most 1024).
+        #[arg(long, default_value_t = 0, value_parser = parse_threads)]
         threads: usize,
-        /// Override the experiment's iterations.
-        #[arg(long)]
+        /// Override the experiment's iterations (1..=100000).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=pibb_training::MAX_ITERATIONS))]
         iterations: Option<u64>,
-        /// Override the experiment's repeats.
-        #[arg(long)]
+        /// Override the experiment's repeats (1..=1000).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(pibb_training::MAX_REPEATS)))]
         repeats: Option<u32>,
         /// Override the experiment's first seed.
         #[arg(long)]
@@ -63,7 +64,7 @@ enum Command {
         #[arg(long, conflicts_with = "plain")]
         quiet: bool,
         /// Stop after this many iterations of this start (as if killed; for testing resume).
-        #[arg(long, hide = true)]
+        #[arg(long, hide = true, value_parser = clap::value_parser!(u64).range(1..=pibb_training::MAX_ITERATIONS))]
         stop_after: Option<u64>,
     },
     /// Run one simulated episode of a policy; print the result as JSON and (with --plot)
@@ -77,8 +78,8 @@ enum Command {
         /// Episode seed (the CPG's random start phase).
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Counted episode length, s.
-        #[arg(long, default_value_t = 5.0)]
+        /// Counted episode length, s (at most 3600).
+        #[arg(long, default_value_t = 5.0, value_parser = parse_episode_s)]
         duration_s: f64,
         /// Write episode.png / episode.svg into this folder.
         #[arg(long)]
@@ -117,8 +118,8 @@ enum Command {
     Sim2sim {
         /// Policy files (default: every config/policies/*.yaml).
         policies: Vec<PathBuf>,
-        /// Episodes (seeds 0..N) per policy and engine.
-        #[arg(long, default_value_t = 5)]
+        /// Episodes (seeds 0..N) per policy and engine (1..=1000).
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
         seeds: u64,
         /// Also the verdict in rapier with the physics step halved, contact stiffness x2,
         /// friction 0.6 and 1.2, link masses -10 % and +10 %.
@@ -148,13 +149,41 @@ enum Command {
         /// Seed of the random policy.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// How many CPG periods to record.
-        #[arg(long, default_value_t = 1.0)]
+        /// How many CPG periods to record (at most 1000).
+        #[arg(long, default_value_t = 1.0, value_parser = parse_periods)]
         periods: f64,
         /// Output folder (default: out/trajectories/<robot>_<encoding>).
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// `--threads`: 0 (every core) up to `MAX_THREADS` (above the cores: capped at them).
+fn parse_threads(s: &str) -> std::result::Result<usize, String> {
+    let n: usize = s.trim().parse().map_err(|e| format!("{e}"))?;
+    pibb_training::check_threads(n).map_err(|e| match e {
+        pibb_training::TrainError::InvalidSetting { reason, .. } => reason,
+        other => other.to_string(),
+    })?;
+    Ok(n)
+}
+
+/// A finite number in (0, max].
+fn positive_at_most(s: &str, max: f64) -> std::result::Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 && v <= max {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not in (0, {max}]"))
+    }
+}
+
+fn parse_episode_s(s: &str) -> std::result::Result<f64, String> {
+    positive_at_most(s, legged_sim::MAX_EPISODE_S)
+}
+
+fn parse_periods(s: &str) -> std::result::Result<f64, String> {
+    positive_at_most(s, trajectories::MAX_PERIODS)
 }
 
 fn main() {
@@ -221,6 +250,10 @@ fn run(cli: Cli) -> Result<()> {
                 stop_after,
                 observer: None,
             };
+            let cores = pibb_training::cores();
+            if threads > cores {
+                eprintln!("note: --threads {threads} capped at the {cores} cores of this machine");
+            }
             for path in experiments {
                 let mut exp = pibb_training::Experiment::load(&path)?;
                 exp.iterations = iterations.unwrap_or(exp.iterations);

@@ -68,8 +68,14 @@ pub fn load_policy(spec: &RobotSpec, source: &PolicySource) -> Result<Policy> {
     })
 }
 
+/// Most CPG periods recorded (`--periods`).
+pub const MAX_PERIODS: f64 = 1000.0;
+
 /// Runs the network for `periods` CPG periods from a pre-run limit cycle and records it.
 pub fn record(spec: &RobotSpec, policy: &Policy, periods: f64) -> Result<TrajectoryRecord> {
+    if !(periods.is_finite() && periods > 0.0 && periods <= MAX_PERIODS) {
+        anyhow::bail!("--periods {periods} must be in (0, {MAX_PERIODS}]");
+    }
     let mut net = LocomotionNetwork::new(spec, policy)?;
     let period = net.limit_cycle().period_updates;
     let ticks = (periods * period).ceil() as usize;

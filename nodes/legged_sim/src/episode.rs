@@ -73,20 +73,30 @@ impl Default for EpisodeSettings {
     }
 }
 
+/// The longest episode (and settle time), s: an hour of simulated time, 216,000 ticks at
+/// 60 Hz (its trace a few tens of MB). `--duration 1e12` tried to allocate 1.4 PB.
+pub const MAX_EPISODE_S: f64 = 3600.0;
+
 impl EpisodeSettings {
     pub fn validate(&self) -> Result<(), SimError> {
         let bad = |field: &str, reason: String| SimError::InvalidSetting {
             field: format!("episode.{field}"),
             reason,
         };
-        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+        if !(self.duration_s.is_finite()
+            && self.duration_s > 0.0
+            && self.duration_s <= MAX_EPISODE_S)
+        {
             return Err(bad(
                 "duration_s",
-                format!("{} must be > 0", self.duration_s),
+                format!("{} must be in (0, {MAX_EPISODE_S}]", self.duration_s),
             ));
         }
-        if !(self.settle_s.is_finite() && self.settle_s >= 0.0) {
-            return Err(bad("settle_s", format!("{} must be >= 0", self.settle_s)));
+        if !(self.settle_s.is_finite() && self.settle_s >= 0.0 && self.settle_s <= MAX_EPISODE_S) {
+            return Err(bad(
+                "settle_s",
+                format!("{} must be in [0, {MAX_EPISODE_S}]", self.settle_s),
+            ));
         }
         if !(self.flip_tilt_rad.is_finite() && self.flip_tilt_rad > 0.0) {
             return Err(bad(

@@ -26,8 +26,8 @@ pub mod sim;
 mod world;
 
 pub use episode::{
-    Controller, EpisodeResult, EpisodeRunner, EpisodeSettings, RolloutSettings, run_episode,
-    run_parallel,
+    Controller, EpisodeResult, EpisodeRunner, EpisodeSettings, MAX_EPISODE_S, RolloutSettings,
+    run_episode, run_parallel,
 };
 pub use error::SimError;
 pub use robot_model::{self, RobotModel};

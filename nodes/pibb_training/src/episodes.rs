@@ -62,8 +62,41 @@ impl std::fmt::Debug for LocalBackend {
     }
 }
 
+/// The cores of this machine (at least 1).
+pub fn cores() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// The most rollout threads one may ask for (a count above the cores is capped at them).
+pub const MAX_THREADS: usize = 1024;
+
+/// Rollout threads to run for a requested count: 0 and counts above the machine's cores
+/// give the cores; more than [`MAX_THREADS`] is refused.
+pub fn check_threads(threads: usize) -> Result<usize, TrainError> {
+    if threads > MAX_THREADS {
+        return Err(TrainError::InvalidSetting {
+            field: "threads".into(),
+            reason: format!(
+                "{threads} is more than {MAX_THREADS} (0 = every core; counts above the {} cores of this machine are capped at them)",
+                cores()
+            ),
+        });
+    }
+    let cores = cores();
+    Ok(if threads == 0 || threads > cores {
+        cores
+    } else {
+        threads
+    })
+}
+
 impl LocalBackend {
-    /// `threads` = 0 uses every core.
+    /// `threads` = 0 uses every core, and so does a count above the cores (capped: a
+    /// rollout keeps a core busy, and the results do not depend on the thread count);
+    /// more than [`MAX_THREADS`] is refused (`--threads 100000` spawned over 6,000 threads
+    /// and held the machine at load 4,000).
     pub fn new(
         model: RobotModel,
         sim_settings: SimSettings,
@@ -71,6 +104,7 @@ impl LocalBackend {
         prerun: Prerun,
         threads: usize,
     ) -> Result<LocalBackend, TrainError> {
+        let threads = check_threads(threads)?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()

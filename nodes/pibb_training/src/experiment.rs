@@ -139,6 +139,12 @@ pub struct Experiment {
     pub history_every: u64,
 }
 
+/// Most PI^BB iterations of a run.
+pub const MAX_ITERATIONS: u64 = 100_000;
+
+/// Most repeats of an experiment.
+pub const MAX_REPEATS: u32 = 1000;
+
 impl Experiment {
     /// Reads and validates an experiment file; relative paths in it are resolved against
     /// the file's folder.
@@ -179,16 +185,29 @@ impl Experiment {
                 format!("{:?} must be non-empty [A-Za-z0-9_-]", self.name),
             ));
         }
-        if self.iterations == 0 || self.iterations > 100_000 {
+        if self.iterations == 0 || self.iterations > MAX_ITERATIONS {
             return Err(bad(
                 "iterations",
-                format!("{} must be in 1..=100000", self.iterations),
+                format!("{} must be in 1..={MAX_ITERATIONS}", self.iterations),
             ));
         }
-        if self.repeats == 0 || self.repeats > 1000 {
+        if self.repeats == 0 || self.repeats > MAX_REPEATS {
             return Err(bad(
                 "repeats",
-                format!("{} must be in 1..=1000", self.repeats),
+                format!("{} must be in 1..={MAX_REPEATS}", self.repeats),
+            ));
+        }
+        if self.seed.checked_add(u64::from(self.repeats) - 1).is_none() {
+            return Err(bad(
+                "seed",
+                format!(
+                    "{} with {} repeats: the seeds {}..{}+{} do not fit in 64 bits (they would wrap to seed_0)",
+                    self.seed,
+                    self.repeats,
+                    self.seed,
+                    self.seed,
+                    self.repeats - 1
+                ),
             ));
         }
         if self.evaluation_episodes == 0 || self.evaluation_episodes > 64 {
@@ -348,6 +367,26 @@ mod tests {
                 "sim.control_hz",
             ),
             (MINIMAL.replace("seed: 4\n", ""), "missing field `seed`"),
+            // Passed, and failed later naming neither file nor setting.
+            (
+                format!("{MINIMAL}pibb: {{exploration_variance: 1.0e308}}\n"),
+                "pibb.exploration_variance",
+            ),
+            (
+                format!("{MINIMAL}pibb: {{exploration_variance: .nan}}\n"),
+                "pibb.exploration_variance",
+            ),
+            (
+                format!("{MINIMAL}pibb: {{initial_variance_factor: 1.0e300}}\n"),
+                "pibb.initial_variance_factor",
+            ),
+            // Silently wrapped to seed_0.
+            (
+                MINIMAL
+                    .replace("seed: 4", "seed: 18446744073709551615")
+                    .replace("repeats: 1", "repeats: 2"),
+                "do not fit in 64 bits",
+            ),
         ];
         for (text, expected) in cases {
             let err = Experiment::load(write(dir.path(), "bad_experiment.yaml", &text))

@@ -14,9 +14,11 @@ pub mod experiment;
 pub mod results;
 pub mod run;
 
-pub use episodes::{EpisodeBackend, EpisodeJob, LocalBackend, Rollout};
+pub use episodes::{
+    EpisodeBackend, EpisodeJob, LocalBackend, MAX_THREADS, Rollout, check_threads, cores,
+};
 pub use error::TrainError;
-pub use experiment::{Experiment, InitialPolicy, Prerun};
+pub use experiment::{Experiment, InitialPolicy, MAX_ITERATIONS, MAX_REPEATS, Prerun};
 pub use run::{
     BEST_GAIT_EVALUATION, BEST_GAIT_POLICY, BestGait, Checkpoint, FinalEvaluation, IterationEvent,
     Observer, ProgressMode, RunOptions, RunSummary, run_dir, train_repeat,
