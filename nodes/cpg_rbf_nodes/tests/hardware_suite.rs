@@ -3,14 +3,16 @@
 //! exactly as it would open /dev/ttyUSB0. The controller walks MORF's indirect policy on the
 //! servos; an overload injected on R2's CF servo makes the bridge report the leg faulty,
 //! policy_manager swaps to the MORF-D policy, and the controller holds R2 at its broken pose
-//! while the other legs keep stepping.
+//! while the other legs keep stepping. policy_manager SIGKILLed and restarted without its
+//! saved state recovers R2 from the bridge's latched `leg_faults` before it publishes: the
+//! controller never runs MORF's healthy policy on the broken robot.
 
 mod common;
 
 use std::time::{Duration, Instant};
 
 use common::NodeProcess;
-use cpg_rbf_msgs::msg::Policy;
+use cpg_rbf_msgs::msg::{ControllerState, Policy};
 use futures::StreamExt;
 use ros_glue::{RosNode, qos};
 use servo_bus_emulator::{Emulator, EmulatorConfig, hw_error};
@@ -158,4 +160,62 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
             span(&l1)
         );
     }
+
+    // policy_manager killed and restarted with no saved state: only the bridge's latched
+    // leg_faults (servo_error, R2) can tell it that R2 is broken.
+    let states = me
+        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
+        .unwrap();
+    let states = states.async_stream();
+    futures::pin_mut!(states);
+    manager.signal("KILL");
+    manager.wait_exit(Duration::from_secs(5));
+    while let Some(Some(_)) = futures::FutureExt::now_or_never(active.next()) {}
+    let restarted = Instant::now();
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &["--ros-args", "-p", "state_file:=none"],
+        dir.path(),
+    );
+    let mut first: Option<(String, f64)> = None;
+    let mut states_seen = 0u32;
+    loop {
+        if let Some((_, at)) = &first
+            && restarted.elapsed().as_secs_f64() > at + 3.0
+        {
+            break;
+        }
+        assert!(
+            restarted.elapsed() < Duration::from_secs(30),
+            "the restarted manager published no policy:\n{}",
+            manager.log_text()
+        );
+        for n in [&mut bridge, &mut controller, &mut manager] {
+            n.assert_running();
+        }
+        tokio::select! {
+            Some(Ok((s, _))) = states.next() => {
+                assert_eq!(
+                    s.active_policy, "morf_d_semi_indirect",
+                    "the controller ran another policy {:.2} s after the manager's restart:\n{}",
+                    restarted.elapsed().as_secs_f64(),
+                    manager.log_text()
+                );
+                states_seen += 1;
+            }
+            Some(Ok((p, _))) = active.next(), if first.is_none() => {
+                first = Some((p.name, restarted.elapsed().as_secs_f64()));
+            }
+            () = tokio::time::sleep(Duration::from_millis(200)) => {}
+        }
+    }
+    let (name, at) = first.unwrap();
+    eprintln!(
+        "restarted manager (no state file): {name} latched {at:.2} s after the restart; {states_seen} controller states, all MORF-D's"
+    );
+    assert_eq!(name, "morf_d_semi_indirect");
+    assert!(states_seen > 60, "{states_seen} controller states");
+    let log = manager.log_text();
+    assert!(log.contains("recovered leg_faults"), "{log}");
 }
