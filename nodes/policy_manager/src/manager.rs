@@ -11,6 +11,27 @@ use crate::faults::{FaultMap, FaultSource, LegSet, format_legs, leg_names};
 use crate::library::{PolicyLibrary, ScanReport};
 use crate::state::SavedState;
 
+/// Longest policy or leg name accepted in a request, bytes (a policy is named by its file
+/// stem). Longer ones are refused without echoing them: a reply of 100 kB or more (a
+/// `swap_policy` with a huge name, quoted back) was fragmented by rustdds and rejected by
+/// Cyclone DDS, and that client got no reply afterwards.
+pub const MAX_NAME_BYTES: usize = 255;
+
+/// Most legs named in one request or sample.
+pub const MAX_LEGS: usize = 64;
+
+/// `s` for a message or a log line: as it is up to 80 bytes, else its start and its size.
+pub fn shown(s: &str) -> String {
+    if s.len() <= 80 {
+        return s.to_string();
+    }
+    let mut end = 60;
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}... ({} bytes)", &s[..end], s.len())
+}
+
 /// The result of a request.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Outcome {
@@ -345,6 +366,16 @@ impl ManagerCore {
         if name.is_empty() {
             return Outcome::refused(self, "empty policy name".into());
         }
+        if name.len() > MAX_NAME_BYTES {
+            return Outcome::refused(
+                self,
+                format!(
+                    "policy name {:?} is longer than {MAX_NAME_BYTES} bytes (a policy is named by its file stem); keeping {:?}",
+                    shown(name),
+                    self.active_name()
+                ),
+            );
+        }
         match self.activate(name) {
             Ok(changed) => {
                 self.pending = None;
@@ -370,11 +401,25 @@ impl ManagerCore {
         if legs.is_empty() {
             return Err("no legs given".into());
         }
+        if legs.len() > MAX_LEGS {
+            return Err(format!(
+                "{} legs given, more than {MAX_LEGS} (robot {} has {})",
+                legs.len(),
+                self.base.name,
+                self.base.legs.len()
+            ));
+        }
         let mut set = LegSet::new();
         for leg in legs {
             let leg = leg.trim();
             if leg.is_empty() {
                 return Err("empty leg name".into());
+            }
+            if leg.len() > MAX_NAME_BYTES {
+                return Err(format!(
+                    "leg name {:?} is longer than {MAX_NAME_BYTES} bytes",
+                    shown(leg)
+                ));
             }
             if self.base.leg_index(leg).is_none() {
                 return Err(format!(
@@ -608,6 +653,14 @@ mod tests {
             assert!(!o.policy_changed && !o.faults_changed);
             assert_eq!(m.active_name(), "morf_indirect");
         }
+        // A huge name is refused without quoting it back (a 100 kB reply did not reach a
+        // Cyclone DDS client).
+        let huge = "x".repeat(1_000_000);
+        let o = m.swap(&huge);
+        assert!(o.message.len() < 300, "{} bytes", o.message.len());
+        assert!(!o.success, "{}", o.message);
+        assert!(o.message.contains("longer than 255 bytes"), "{}", o.message);
+        assert_eq!(m.active_name(), "morf_indirect");
         let o = m.swap("morf_d_semi_indirect");
         assert!(o.success && o.policy_changed, "{o:?}");
         let o = m.swap("morf_d_semi_indirect");
@@ -635,10 +688,13 @@ mod tests {
         let (_d, mut m) = library();
         m.start("");
         m.set_leg_fault(&s(&["R2"]), true, FaultSource::Service);
-        for legs in [s(&[]), s(&[""]), s(&["R2", "X9"]), s(&["l2"])] {
+        let huge = vec!["L".repeat(1_000_000)];
+        let many = vec!["R2".to_string(); 65];
+        for legs in [s(&[]), s(&[""]), s(&["R2", "X9"]), s(&["l2"]), huge, many] {
             for broken in [true, false] {
                 let o = m.set_leg_fault(&legs, broken, FaultSource::Service);
-                assert!(!o.success, "{legs:?}: {o:?}");
+                assert!(!o.success, "{}", o.message);
+                assert!(o.message.len() < 300, "{} bytes", o.message.len());
                 assert_eq!(m.broken_legs(), ["R2".to_string()].into(), "{legs:?}");
                 assert_eq!(m.active_name(), "morf_d_semi_indirect");
             }

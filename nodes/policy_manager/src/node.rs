@@ -359,7 +359,7 @@ pub async fn run_until(
                 Ok((id, req)) => {
                     rescan_now(&mut core, &out, &clock);
                     let o = core.swap(&req.name);
-                    out.apply(&core, &o, clock.now(), core.last_source(), &format!("swap_policy {:?}", req.name));
+                    out.apply(&core, &o, clock.now(), core.last_source(), &format!("swap_policy {:?}", crate::manager::shown(&req.name)));
                     let reply = SwapPolicyResponse {
                         success: o.success,
                         message: o.message,
@@ -392,7 +392,7 @@ pub async fn run_until(
                     rescan_now(&mut core, &out, &clock);
                     let o = core.set_leg_fault(&req.legs, req.broken, FaultSource::Service);
                     out.apply(&core, &o, clock.now(), FaultSource::Service,
-                        &format!("set_leg_fault {:?} broken={}", req.legs, req.broken));
+                        &format!("set_leg_fault {:?} broken={}", crate::manager::shown(&req.legs.join(",")), req.broken));
                     let reply = SetLegFaultResponse {
                         success: o.success,
                         message: o.message,
@@ -412,7 +412,7 @@ pub async fn run_until(
                     let source = FaultSource::from_msg(&msg.source);
                     let o = core.set_broken_legs(&msg.broken_legs, source);
                     out.apply(&core, &o, clock.now(), source,
-                        &format!("leg_faults {:?} from {:?}", msg.broken_legs, msg.source));
+                        &format!("leg_faults {:?} from {:?}", crate::manager::shown(&msg.broken_legs.join(",")), crate::manager::shown(&msg.source)));
                 }
                 Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
             },

@@ -123,7 +123,11 @@ async fn a_cyclone_client_calls_swap_list_and_set_leg_fault_like_rmw_cyclonedds(
         })
     );
     let swap = "cpg_rbf_msgs/srv/SwapPolicy";
+    // A 100 kB name (a peer argument is at most 128 kB): refused with a short reply (quoted back, the reply was fragmented
+    // by rustdds and rejected by Cyclone, and that client got no replies afterwards).
+    let huge = "x".repeat(100_000);
     for (name, ok, active) in [
+        (huge.as_str(), false, "morf_indirect"),
         ("nope", false, "morf_indirect"),
         ("laikago_indirect", false, "morf_indirect"),
         ("", false, "morf_indirect"),
@@ -136,9 +140,15 @@ async fn a_cyclone_client_calls_swap_list_and_set_leg_fault_like_rmw_cyclonedds(
             json!({"name": name}),
         )
         .await;
+        let name = policy_manager::manager::shown(name);
         assert_eq!(r["success"], json!(ok), "swap {name:?}: {r}");
         assert_eq!(r["active_policy"], json!(active), "swap {name:?}: {r}");
-        assert!(r["message"].as_str().is_some_and(|m| !m.is_empty()), "{r}");
+        assert!(
+            r["message"]
+                .as_str()
+                .is_some_and(|m| !m.is_empty() && m.len() < 1000),
+            "{r}"
+        );
     }
     let fault = "cpg_rbf_msgs/srv/SetLegFault";
     for (req, ok, active) in [
