@@ -225,3 +225,153 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
         manager.log_text()
     );
 }
+
+/// The controller SIGKILLed mid-walk while sim_bridge holds the last targets, then started
+/// again: its first command was up to 1.69 rad from the held pose (it started from its
+/// initial pose). Now its first 10 commands move from the measured pose within the servo
+/// speed limit x tick.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit() {
+    let logs = tempfile::tempdir().unwrap();
+    let domain = ros_glue::private_domain_id(80);
+    let mut sim = NodeProcess::start(
+        env!("CARGO_BIN_EXE_sim_bridge"),
+        domain,
+        &["--ros-args", "-p", "mode:=paced"],
+        logs.path(),
+    );
+    let controller_args = ["--ros-args", "-p", "use_sim_time:=true"];
+    let mut controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        &controller_args,
+        logs.path(),
+    );
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &["--ros-args", "-p", "use_sim_time:=true"],
+        logs.path(),
+    );
+    let mut me = RosNode::builder("controller_restart_test")
+        .domain_id(domain)
+        .build()
+        .unwrap();
+    let states = me
+        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
+        .unwrap();
+    let joints = me
+        .subscription::<cpg_rbf_msgs::sensor_msgs::JointState>("joint_states", qos::SENSOR)
+        .unwrap();
+    let traj = me
+        .subscription::<cpg_rbf_msgs::trajectory_msgs::JointTrajectory>(
+            "joint_trajectory",
+            qos::COMMAND,
+        )
+        .unwrap();
+    let states = states.async_stream();
+    let joints = joints.async_stream();
+    let traj = traj.async_stream();
+    futures::pin_mut!(states, joints, traj);
+    // Walking for 3 s: the legs are far from the initial pose somewhere in a stride.
+    let tick = controller_runs(
+        &mut states,
+        "morf_indirect",
+        Duration::from_secs(60),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    loop {
+        let (s, _) = states.next().await.unwrap().unwrap();
+        if s.tick > tick + 180 {
+            break;
+        }
+    }
+    controller.signal("KILL");
+    controller.wait_exit(Duration::from_secs(5));
+    // The bridge holds the last targets: let the joints settle, then take the held pose.
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    while let Some(Some(_)) = joints.next().now_or_never() {}
+    let (held, _) = tokio::time::timeout(Duration::from_secs(5), joints.next())
+        .await
+        .expect("joint_states")
+        .unwrap()
+        .unwrap();
+    while let Some(Some(_)) = traj.next().now_or_never() {}
+    let model = robot_model::RobotModel::load_by_name("morf").unwrap();
+    let initial = model.spec.initial_pose_rad();
+    let names: Vec<String> = model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let held_rad: Vec<f64> = names
+        .iter()
+        .map(|n| held.position[held.name.iter().position(|h| h == n).unwrap()])
+        .collect();
+    let away = held_rad
+        .iter()
+        .zip(&initial)
+        .map(|(h, i)| (h - i).abs())
+        .fold(0.0, f64::max);
+    let limit: Vec<f64> = model
+        .actuators
+        .iter()
+        .map(|a| a.speed_limit_rad_s / 60.0)
+        .collect();
+
+    let mut controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        &controller_args,
+        logs.path(),
+    );
+    let mut previous = held_rad.clone();
+    let mut largest = 0.0f64;
+    for k in 0..10 {
+        let (cmd, _) = tokio::time::timeout(Duration::from_secs(30), traj.next())
+            .await
+            .unwrap_or_else(|_| {
+                panic!(
+                    "command {k} of the restarted controller:\n{}",
+                    controller.log_text()
+                )
+            })
+            .unwrap()
+            .unwrap();
+        assert_eq!(cmd.joint_names, names);
+        let p = &cmd.points[0].positions;
+        for j in 0..names.len() {
+            let step = (p[j] - previous[j]).abs();
+            // The first step is from the pose the controller measured, a few ms after
+            // ours: the held joints sway by less than 0.01 rad.
+            let slack = if k == 0 { 0.01 } else { 1e-9 };
+            largest = largest.max(step);
+            assert!(
+                step <= limit[j] + slack,
+                "command {k}, {}: {step:.4} rad from {:.4} (limit {:.4}); the held pose is {away:.2} rad from the initial one",
+                names[j],
+                previous[j],
+                limit[j]
+            );
+        }
+        previous = p.clone();
+    }
+    eprintln!(
+        "restarted controller: largest step {largest:.4} rad over its first 10 commands (limit {:.4}); the held pose was up to {away:.2} rad from the initial pose",
+        limit.iter().copied().fold(f64::MAX, f64::min)
+    );
+    assert!(
+        away > 0.1,
+        "the held pose is the initial pose: nothing tested"
+    );
+    assert!(
+        controller.log_text().contains("measured pose"),
+        "{}",
+        controller.log_text()
+    );
+    for n in [&mut sim, &mut controller, &mut manager] {
+        n.assert_running();
+    }
+}
