@@ -375,3 +375,134 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
         n.assert_running();
     }
 }
+
+/// sim_bridge SIGKILLed and started again: its /clock starts again at 0, and the
+/// controller (on sim time) sent nothing until the new clock passed its old tick time
+/// (131 s in one run). Now it notices the jump back and commands the new simulation within
+/// a few seconds, moving from its pose within the speed limit.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again() {
+    let logs = tempfile::tempdir().unwrap();
+    let domain = ros_glue::private_domain_id(80);
+    let sim_args = ["--ros-args", "-p", "mode:=paced"];
+    let mut sim = NodeProcess::start(
+        env!("CARGO_BIN_EXE_sim_bridge"),
+        domain,
+        &sim_args,
+        logs.path(),
+    );
+    let mut controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        &["--ros-args", "-p", "use_sim_time:=true"],
+        logs.path(),
+    );
+    let mut manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        &["--ros-args", "-p", "use_sim_time:=true"],
+        logs.path(),
+    );
+    let mut me = RosNode::builder("sim_restart_test")
+        .domain_id(domain)
+        .build()
+        .unwrap();
+    let states = me
+        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
+        .unwrap();
+    let traj = me
+        .subscription::<cpg_rbf_msgs::trajectory_msgs::JointTrajectory>(
+            "joint_trajectory",
+            qos::COMMAND,
+        )
+        .unwrap();
+    let states = states.async_stream();
+    let traj = traj.async_stream();
+    futures::pin_mut!(states, traj);
+    let tick = controller_runs(
+        &mut states,
+        "morf_indirect",
+        Duration::from_secs(60),
+        &mut [&mut sim, &mut controller, &mut manager],
+    )
+    .await;
+    // 5 s of sim time on the first simulation.
+    loop {
+        let (s, _) = states.next().await.unwrap().unwrap();
+        if s.tick > tick + 300 {
+            break;
+        }
+    }
+    sim.signal("KILL");
+    sim.wait_exit(Duration::from_secs(5));
+    // The last command's stamp: the old clock.
+    let mut old_t = 0.0f64;
+    while let Ok(Some(Ok((m, _)))) =
+        tokio::time::timeout(Duration::from_millis(300), traj.next()).await
+    {
+        old_t = old_t.max(m.header.stamp.sec as f64 + m.header.stamp.nanosec as f64 * 1e-9);
+    }
+    assert!(old_t > 4.0, "old clock {old_t}");
+    let restarted = Instant::now();
+    let mut sim = NodeProcess::start(
+        env!("CARGO_BIN_EXE_sim_bridge"),
+        domain,
+        &sim_args,
+        logs.path(),
+    );
+    let model = robot_model::RobotModel::load_by_name("morf").unwrap();
+    let limit = model
+        .actuators
+        .iter()
+        .map(|a| a.speed_limit_rad_s)
+        .fold(f64::MIN, f64::max)
+        / 60.0;
+    let initial = model.spec.initial_pose_rad();
+    // The new simulation starts in the initial pose: the first command moves from there.
+    let mut previous = initial.clone();
+    let mut first_after: Option<f64> = None;
+    let mut largest = 0.0f64;
+    let mut n = 0;
+    while n < 10 {
+        assert!(
+            restarted.elapsed() < Duration::from_secs(15),
+            "no command on the new clock within 15 s (old clock {old_t:.2} s):\n{}",
+            controller.log_text()
+        );
+        sim.assert_running();
+        let Ok(Some(Ok((m, _)))) =
+            tokio::time::timeout(Duration::from_millis(500), traj.next()).await
+        else {
+            continue;
+        };
+        let t = m.header.stamp.sec as f64 + m.header.stamp.nanosec as f64 * 1e-9;
+        if t >= old_t {
+            continue; // the old clock
+        }
+        first_after.get_or_insert(restarted.elapsed().as_secs_f64());
+        let p = &m.points[0].positions;
+        for (j, (a, b)) in p.iter().zip(&previous).enumerate() {
+            let step = (a - b).abs();
+            largest = largest.max(step);
+            // The first one from the pose the controller measured (the new simulation's
+            // standing pose, settled by a few mm).
+            let slack = if n == 0 { 0.02 } else { 1e-9 };
+            assert!(
+                step <= limit + slack,
+                "command {n} on the new clock, joint {j}: {step:.4} rad (limit {limit:.4})"
+            );
+        }
+        previous = p.clone();
+        n += 1;
+    }
+    let after = first_after.unwrap();
+    eprintln!(
+        "restarted simulation: old clock {old_t:.2} s; first command on the new clock {after:.2} s after the restart; largest step {largest:.4} rad over 10 (limit {limit:.4})"
+    );
+    assert!(after < 5.0, "{after:.2} s");
+    let log = controller.log_text();
+    assert!(log.contains("jump"), "{log}");
+    for n in [&mut sim, &mut controller, &mut manager] {
+        n.assert_running();
+    }
+}
