@@ -219,6 +219,7 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
     let dir = tempfile::tempdir().unwrap();
     let robot = morf();
     let laikago = robot_model::RobotModel::load_by_name("laikago").unwrap();
+    let alpha = robot_model::RobotModel::load_by_name("alpha").unwrap();
     let a = gentle(&robot.spec, Encoding::SemiIndirect, 31);
     let file = save(dir.path(), "a", &a);
     let mut probe = Probe::new(domain);
@@ -249,7 +250,12 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
     let misfits = [
         (
             policy_to_msg("laikago", &gentle(&laikago.spec, Encoding::Indirect, 32)),
-            "joints",
+            "not the running robot morf",
+        ),
+        // Alpha's joints have MORF's names: its policies ran on MORF before.
+        (
+            policy_to_msg("alpha", &gentle(&alpha.spec, Encoding::Indirect, 32)),
+            "not the running robot morf",
         ),
         (policy_to_msg("fast", &fast), "rate_hz"),
         (nan, "weights"),
