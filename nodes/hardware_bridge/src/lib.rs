@@ -24,7 +24,7 @@
 //! | `port` | `""` | serial port overriding the file's (`/dev/ttyUSB0`); empty = the file's |
 //! | `hold_until_first_command` | true | see above |
 //! | `broken_pose_rad` | `[0.0, 1.570796, -1.745329]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's) |
-//! | common bridge parameters | | `command_max_age_s`, `diagnostics_period_s`, `drop_warning_period_s` ([`robot_bridge::BridgeSettings`]) |
+//! | common bridge parameters | | `command_max_age_s`, `command_max_future_s`, `diagnostics_period_s`, `drop_warning_period_s` ([`robot_bridge::BridgeSettings`]) |
 //!
 //! Endpoints: `joint_trajectory` (sub), `joint_states` (every cycle; joints not read this
 //! cycle are left out; velocity when hardware.yaml reads it, effort = current x the

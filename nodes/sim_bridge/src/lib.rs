@@ -19,7 +19,7 @@
 //! | `physics.spawn_clearance_m` | legged_sim's | clearance at spawn |
 //! | `episode.max_duration_s` | 120.0 | `~/run_episode`: longest episode a request may ask for |
 //! | `episode.workers` | 1 | `~/run_episode`: episodes run at the same time |
-//! | common bridge parameters | | `command_max_age_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
+//! | common bridge parameters | | `command_max_age_s`, `command_max_future_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
 //!
 //! Endpoints: those of [`robot_bridge::node`] (`joint_trajectory`, `joint_states`, `imu`,
 //! `odom`, `/clock` every tick in both modes, `diagnostics`, `~/reset`,
