@@ -24,7 +24,7 @@
 //! | `port` | `""` | serial port overriding the file's (`/dev/ttyUSB0`); empty = the file's |
 //! | `hold_until_first_command` | true | see above |
 //! | `broken_pose_rad` | `[0.0, 1.570796, -1.745329]` | role-order pose a leg broken by `~/set_leg_broken` is held at (MORF-D's) |
-//! | common bridge parameters | | `command_max_age_s`, `diagnostics_period_s`, `drop_warning_period_s` ([`robot_bridge::BridgeSettings`]) |
+//! | common bridge parameters | | `command_max_age_s`, `command_max_future_s`, `diagnostics_period_s`, `drop_warning_period_s` ([`robot_bridge::BridgeSettings`]) |
 //!
 //! Endpoints: `joint_trajectory` (sub), `joint_states` (every cycle; joints not read this
 //! cycle are left out; velocity when hardware.yaml reads it, effort = current x the
@@ -59,7 +59,6 @@
 pub mod backend;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::Context as _;
 use dynamixel_bridge::{Bridge, HardwareConfig};
@@ -76,6 +75,8 @@ pub const NODE_NAME: &str = "hardware_bridge";
 pub const DEFAULT_HARDWARE_CONFIG: &str = "robots/morf/hardware.yaml";
 
 /// MORF-D's held pose of its broken leg (robots/morf_d/robot.yaml), role order TC, CF, FT.
+// MORF-D's pose written as robots/morf_d/robot.yaml and the config files write it.
+#[allow(clippy::approx_constant)]
 pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.570796, -1.745329];
 
 /// Everything the node reads from its parameters.
@@ -204,7 +205,7 @@ pub fn start(node: RosNode, handle_signals: bool) -> Result<RunningBridge, Bridg
         reason: e.to_string(),
     })?;
     let mut backend = HardwareBackend::new(bridge, &model, config.options.clone())?;
-    let outcome = backend.start_up(Instant::now())?;
+    let outcome = backend.start_up()?;
     log::info!(
         "{}: {} on {} ({}): {outcome}",
         node.fully_qualified_name(),

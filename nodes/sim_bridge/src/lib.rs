@@ -19,7 +19,7 @@
 //! | `physics.spawn_clearance_m` | legged_sim's | clearance at spawn |
 //! | `episode.max_duration_s` | 120.0 | `~/run_episode`: longest episode a request may ask for |
 //! | `episode.workers` | 1 | `~/run_episode`: episodes run at the same time |
-//! | common bridge parameters | | `command_max_age_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
+//! | common bridge parameters | | `command_max_age_s`, `command_max_future_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
 //!
 //! Endpoints: those of [`robot_bridge::node`] (`joint_trajectory`, `joint_states`, `imu`,
 //! `odom`, `/clock` every tick in both modes, `diagnostics`, `~/reset`,
@@ -49,6 +49,8 @@ pub const NODE_NAME: &str = "sim_bridge";
 
 /// MORF-D's held pose of its broken leg (robots/morf_d/robot.yaml), role order TC, CF, FT:
 /// femur 75 deg up, tibia 57 deg below it, the foot ~0.2 m above the ground.
+// MORF-D's pose written as robots/morf_d/robot.yaml and the config files write it.
+#[allow(clippy::approx_constant)]
 pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.570796, -1.745329];
 
 /// Everything the node reads from its parameters.
