@@ -8,20 +8,23 @@ network:
   rate_hz: 60.0
   rbf_kernels: 20
   rbf_variance: 0.04
+  output:
+    map: tanh
+    max_excursion_rad: 1.0
 weights:
   all:
     hip:
-    - -1.069712356377172
-    - -0.6701910336573782
+    - -0.6896029995723666
+    - -0.27310425389103676
     thigh:
-    - 2.7923063138460873
-    - 0.27922571889298486
+    - 1.9381200341899694
+    - 0.34413512805791513
     calf:
-    - 1.9012978427439844
-    - -0.07365299104700697
+    - 1.160422697093816
+    - -0.3170629308909866
 provenance:
   seed: 1
-  iteration: 350
-  return: 3.3309309987693454
+  iteration: 185
+  return: 2.2803408088090853
   experiment: laikago_cpg_only
-  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.326 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 1 repeats (iteration 185; real gait on 75 % of 4 fresh episodes, mean velocity 0.214 m/s); cpg-rbf export-policies

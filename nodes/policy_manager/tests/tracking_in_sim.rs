@@ -21,13 +21,12 @@ use robot_model::RobotModel;
 const RATE_HZ: f64 = 60.0;
 
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
-/// laikago_indirect's gait leaps: its thighs are commanded over 4 rad at the 4 rad/s
+/// laikago_direct's gait leaps: its thighs are commanded over 4 rad at the 4 rad/s
 /// target-rate limit while the body's weight holds them back at the motors' torque limit;
-/// the RF thigh moves 3.0 of 4.3 rad commanded, a mean error of 0.81 rad over 2 s by 2.6 s
-/// (the LF thigh: 0.80 rad by 4.2 s). laikago_direct's RF thigh likewise: 2.50 of 4.13 rad
-/// commanded, a mean error of 0.81 rad by 3.9 s. Both are the paper's unbounded form, trained
-/// before Laikago's joint ranges became Unitree's, and not yet retrained.
-const NOT_FOLLOWED: &[&str] = &["laikago_direct", "laikago_indirect"];
+/// the RF thigh moves 2.50 of 4.13 rad commanded, a mean error of 0.81 rad over 2 s by
+/// 3.9 s. It is the paper's unbounded form, trained before Laikago's joint ranges became
+/// Unitree's, and not yet retrained (laikago_indirect tripped it too until it was).
+const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
 
 fn policies_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/policies")
