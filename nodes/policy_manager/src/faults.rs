@@ -9,6 +9,8 @@ use cpg_rbf_msgs::{
     msg::LegFaults,
 };
 
+pub use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
+
 use crate::error::ManagerError;
 
 /// A set of leg names (robot config names, e.g. "R2"), sorted.
@@ -156,10 +158,6 @@ pub fn leg_names(spec: &RobotSpec) -> Vec<String> {
 ///   "{status: [{level: 2, name: 'hardware_bridge: servo 52', message: overload, values: [{key: leg, value: R2}]}]}"
 /// ```
 pub const DIAG_KEY_LEG: &str = "leg";
-/// Key of a bridge's diagnostics value `true`/`false`: whether the robot follows its
-/// commands now (robot_bridge's `"<node>: loop"` status). Joint tracking is suspended while
-/// a bridge says `false` (standing up, torque off, e-stop) and re-armed afterwards.
-pub const DIAG_KEY_FOLLOWS_COMMANDS: &str = "follows_commands";
 
 /// What the bridges' statuses in `a` say about following commands: `Some(false)` if any
 /// says `false`, `Some(true)` if some say `true` and none `false`, `None` if none says.

@@ -39,6 +39,8 @@ pub use backend::{
 pub use command::{CommandChecker, DropReason, InputCounters};
 pub use error::BridgeError;
 pub use node::{
-    BridgeMonitor, BridgeSettings, DIAG_KEY_FOLLOWS_COMMANDS, MonitorSnapshot, Pacing, Recording,
-    RunningBridge, ServiceCall, service_channel, spawn_bridge,
+    BridgeMonitor, BridgeSettings, MonitorSnapshot, Pacing, Recording, RunningBridge, ServiceCall,
+    service_channel, spawn_bridge,
 };
+/// Defined in `ros_glue` (policy_manager reads it); re-exported where it is published.
+pub use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;

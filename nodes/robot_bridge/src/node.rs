@@ -67,6 +67,7 @@ use cpg_rbf_msgs::{
     std_srvs::{Trigger, TriggerResponse},
     trajectory_msgs::JointTrajectory,
 };
+use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
 use ros_glue::{
     Params, RosNode, qos,
     ros2_client::{Publisher, Subscription},
@@ -1175,10 +1176,6 @@ impl<B: RobotBackend> Bridge<B> {
         }
     }
 }
-
-/// Key of the `"<node>: loop"` diagnostics value saying whether the robot follows its
-/// commands now (`true`/`false`); see [`RobotBackend::follows_commands`].
-pub const DIAG_KEY_FOLLOWS_COMMANDS: &str = "follows_commands";
 
 async fn sleep_until_opt(deadline: Option<tokio::time::Instant>) {
     match deadline {

@@ -14,6 +14,7 @@
 //! - [`qos`]: every QoS profile of the suite.
 //! - [`clock`]: system time, or sim time from `/clock` as `rosgraph_msgs/msg/Clock`.
 //! - [`logging`]: `RUST_LOG` logging to stderr and `/rosout`.
+//! - [`diagnostics`]: diagnostics keys one node publishes and another reads.
 //!
 //! ```no_run
 //! use cpg_rbf_msgs::{sensor_msgs::JointState, trajectory_msgs::JointTrajectory};
@@ -33,6 +34,7 @@
 pub mod args;
 pub mod clock;
 pub mod convert;
+pub mod diagnostics;
 mod error;
 pub mod logging;
 pub mod names;
