@@ -136,10 +136,8 @@ impl ControllerConfig {
     }
 }
 
-/// The workspace root (the folder holding `config/` and `robots/`).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+/// The workspace root: [`ros_glue::workspace_root`].
+pub use ros_glue::workspace_root;
 
 /// `path` as given if absolute or present relative to the working directory, else
 /// relative to the workspace root.

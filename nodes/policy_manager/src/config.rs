@@ -1,7 +1,7 @@
 //! The node's parameters, declared and validated in one place
 //! (`config/policy_manager.yaml` holds the shipped values).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use ros_glue::{GlueError, Params};
 
@@ -106,10 +106,8 @@ pub struct ManagerConfig {
     pub controller_state_topic: String,
 }
 
-/// The workspace root (the folder holding `config/` and `robots/`).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+/// The workspace root: [`ros_glue::workspace_root`].
+pub use ros_glue::workspace_root;
 
 /// The policy folder when parameter `policy_dir` is empty: `$CPG_RBF_POLICY_DIR`, else
 /// `./config/policies` if it exists, else the workspace's `config/policies`.

@@ -52,3 +52,9 @@ pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};
 /// Re-exported so nodes need no direct dependency for the endpoint types.
 pub use ros2_client;
+
+/// The workspace root (the folder holding `config/` and `robots/`; every crate of the
+/// suite sits at `nodes/<crate>`), where nodes look for shipped files by default.
+pub fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}

@@ -21,9 +21,9 @@ use crate::{NodeBuilder, RosArgs, RosNode};
 /// A bound for every wait of the tests (discovery takes 0.1-0.3 s; the machine is noisy).
 pub const WAIT: Duration = Duration::from_secs(30);
 
-/// The workspace root (every crate of the suite sits at `nodes/<crate>`).
+/// The workspace root: [`crate::workspace_root`].
 pub fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    crate::workspace_root()
 }
 
 /// ROS arguments `test --ros-args <extra...>`.

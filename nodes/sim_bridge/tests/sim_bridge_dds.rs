@@ -17,11 +17,10 @@ use cpg_rbf_msgs::{
     std_srvs::{Trigger, TriggerRequest},
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
-use futures::StreamExt;
 use legged_sim::{RobotModel, RolloutSettings, gait};
 use robot_bridge::{
     DropReason, RunningBridge,
-    testing::{WAIT, eventually, node, repo_root},
+    testing::{WAIT, diag_value, eventually, first_where, node, repo_root},
 };
 use ros_glue::{RosNode, convert::policy_to_msg, private_domain_id, qos, ros2_client};
 
@@ -33,33 +32,6 @@ fn start_sim(domain: u16, extra: &[&str]) -> RunningBridge {
 
 fn morf() -> RobotModel {
     RobotModel::load_by_name("morf").expect("morf")
-}
-
-/// The first sample on `sub` for which `keep` holds.
-async fn first_where<M: 'static + ros2_client::Message>(
-    sub: &ros2_client::Subscription<M>,
-    what: &str,
-    mut keep: impl FnMut(&M) -> bool,
-) -> M {
-    let stream = sub.async_stream();
-    futures::pin_mut!(stream);
-    tokio::time::timeout(WAIT, async {
-        loop {
-            let (m, _) = stream.next().await.expect("stream").expect("sample");
-            if keep(&m) {
-                return m;
-            }
-        }
-    })
-    .await
-    .unwrap_or_else(|_| panic!("timed out waiting for {what}"))
-}
-
-fn value<'a>(s: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
-    s.values
-        .iter()
-        .find(|kv| kv.key == key)
-        .map(|kv| kv.value.as_str())
 }
 
 fn traj(names: &[String], positions: &[f64], stamp: Time) -> JointTrajectory {
@@ -287,9 +259,9 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
         "no target was ever handed to the simulation"
     );
     let status = first_where(&diags, "diagnostics with the drops", |a| {
-        a.status
-            .iter()
-            .any(|s| s.name == "sim_bridge: commands" && value(s, "dropped_total") == Some("5"))
+        a.status.iter().any(|s| {
+            s.name == "sim_bridge: commands" && diag_value(s, "dropped_total") == Some("5")
+        })
     })
     .await;
     let s = status
@@ -297,11 +269,11 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
         .iter()
         .find(|s| s.name == "sim_bridge: commands")
         .expect("commands status");
-    assert_eq!(value(s, "dropped_unknown_joint"), Some("1"));
-    assert_eq!(value(s, "dropped_count_mismatch"), Some("1"));
-    assert_eq!(value(s, "dropped_non_finite"), Some("1"));
-    assert_eq!(value(s, "dropped_stale"), Some("1"));
-    assert_eq!(value(s, "dropped_future"), Some("1"));
+    assert_eq!(diag_value(s, "dropped_unknown_joint"), Some("1"));
+    assert_eq!(diag_value(s, "dropped_count_mismatch"), Some("1"));
+    assert_eq!(diag_value(s, "dropped_non_finite"), Some("1"));
+    assert_eq!(diag_value(s, "dropped_stale"), Some("1"));
+    assert_eq!(diag_value(s, "dropped_future"), Some("1"));
     // 0.5 s later the joints are still at the initial pose.
     let later = Time::from_nanos(snap.ticks as i64 * 16_666_667 + 500_000_000);
     let state = first_where(&js, "joint_states 0.5 s later", |m| m.header.stamp >= later).await;
@@ -399,7 +371,7 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
         a.status
             .iter()
             .find(|s| s.name == "sim_bridge: loop")
-            .and_then(|s| value(s, "broken_legs"))
+            .and_then(|s| diag_value(s, "broken_legs"))
             .map(str::to_string)
     };
 
@@ -648,7 +620,7 @@ async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_res
     let before = first_where(&diags, "diagnostics", |a| commands(a).is_some()).await;
     let before = commands(&before).unwrap();
     assert_eq!(before.level, DiagnosticStatus::OK, "{before:?}");
-    assert_eq!(value(&before, "last_command_age_s"), Some(""));
+    assert_eq!(diag_value(&before, "last_command_age_s"), Some(""));
     // A controller at 60 Hz for 1 s: OK throughout.
     let send = |n: usize| {
         let publisher = &publisher;
@@ -665,7 +637,7 @@ async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_res
     };
     send(60).await;
     let sending = first_where(&diags, "diagnostics while commanded", |a| {
-        commands(a).is_some_and(|s| value(&s, "accepted").is_some_and(|v| v != "0"))
+        commands(a).is_some_and(|s| diag_value(&s, "accepted").is_some_and(|v| v != "0"))
     })
     .await;
     let sending = commands(&sending).unwrap();
@@ -679,7 +651,10 @@ async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_res
     let after = died.elapsed();
     let s = commands(&stopped).unwrap();
     assert!(s.message.starts_with("commands stopped"), "{s:?}");
-    let age: f64 = value(&s, "last_command_age_s").unwrap().parse().unwrap();
+    let age: f64 = diag_value(&s, "last_command_age_s")
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(age > 0.5, "{s:?}");
     assert!(
         after > Duration::from_millis(400) && after < Duration::from_millis(900),
