@@ -66,6 +66,7 @@ fn bad(arg: &str, reason: impl Into<String>) -> GlueError {
     GlueError::BadRosArg {
         arg: arg.to_string(),
         reason: reason.into(),
+        cause: None,
     }
 }
 

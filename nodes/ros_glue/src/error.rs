@@ -37,6 +37,9 @@ pub enum GlueError {
         arg: String,
         /// What is wrong with it.
         reason: String,
+        /// The error behind `reason`, if another error caused it.
+        #[source]
+        cause: Option<BoxError>,
     },
     /// A params file could not be read.
     #[error("cannot read params file {path}: {source}")]
@@ -53,6 +56,14 @@ pub enum GlueError {
         path: PathBuf,
         /// What is wrong with it.
         reason: String,
+    },
+    /// A params file is not valid YAML.
+    #[error("params file {path}: {source}")]
+    ParamsYaml {
+        /// The file.
+        path: PathBuf,
+        /// The YAML parser's error.
+        source: serde_yaml::Error,
     },
     /// A parameter value has the wrong type or is out of range.
     #[error("parameter `{name}` (from {source_}): {reason}")]
@@ -95,6 +106,9 @@ pub enum GlueError {
         name: String,
         /// What is wrong with it.
         reason: String,
+        /// The error behind `reason` (ros2-client's name check), if any.
+        #[source]
+        cause: Option<BoxError>,
     },
     /// An environment variable has an unusable value.
     #[error("environment variable {var}={value:?}: {reason}")]
@@ -105,6 +119,9 @@ pub enum GlueError {
         value: String,
         /// What is wrong with it.
         reason: String,
+        /// The error behind `reason` (e.g. a number that does not parse), if any.
+        #[source]
+        cause: Option<BoxError>,
     },
     /// A setting has an unusable value.
     #[error("setting `{name}` = {value:?}: {reason}")]
@@ -117,12 +134,12 @@ pub enum GlueError {
         reason: String,
     },
     /// The DDS layer refused to create something.
-    #[error("DDS: cannot create {what}: {reason}")]
+    #[error("DDS: cannot create {what}: {source}")]
     Dds {
         /// What was being created (participant, topic `/x`, ...).
         what: String,
-        /// The DDS error, as text.
-        reason: String,
+        /// The error of rustdds or ros2-client.
+        source: BoxError,
     },
     /// A node needs a running tokio runtime (it spawns its background tasks there).
     #[error("no tokio runtime: build the node inside #[tokio::main] or Runtime::block_on")]
@@ -143,14 +160,48 @@ pub enum GlueError {
     },
 }
 
+/// Another crate's error kept as the cause of a [`GlueError`].
+pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
+
 /// Result with [`GlueError`].
 pub type Result<T, E = GlueError> = std::result::Result<T, E>;
 
 impl GlueError {
-    pub(crate) fn dds(what: impl Into<String>, e: impl std::fmt::Display) -> GlueError {
+    pub(crate) fn dds(
+        what: impl Into<String>,
+        e: impl std::error::Error + Send + Sync + 'static,
+    ) -> GlueError {
         GlueError::Dds {
             what: what.into(),
-            reason: e.to_string(),
+            source: Box::new(e),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error as _;
+    use std::path::Path;
+
+    use super::*;
+
+    #[test]
+    fn wrapped_errors_keep_their_cause() {
+        // Not YAML: the parser's error is the source, and still quoted in the message.
+        let e = crate::params::parse_params_yaml("a: [", Path::new("x.yaml"), "/n").unwrap_err();
+        assert!(matches!(e, GlueError::ParamsYaml { .. }), "{e:?}");
+        let cause = e.source().expect("a source");
+        assert!(cause.downcast_ref::<serde_yaml::Error>().is_some());
+        assert_eq!(e.to_string(), format!("params file x.yaml: {cause}"));
+
+        // Our own checks have no cause.
+        let e = crate::names::resolve("a//b", "/", "n", &[]).unwrap_err();
+        assert!(matches!(e, GlueError::BadName { .. }), "{e:?}");
+        assert!(e.source().is_none());
+
+        let e = GlueError::dds("topic /x", std::io::Error::other("refused"));
+        assert_eq!(e.to_string(), "DDS: cannot create topic /x: refused");
+        let cause = e.source().expect("a source");
+        assert!(cause.downcast_ref::<std::io::Error>().is_some());
     }
 }

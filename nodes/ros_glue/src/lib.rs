@@ -47,7 +47,7 @@ pub mod testing;
 
 pub use args::RosArgs;
 pub use clock::{ClockJump, RosClock, Ticker};
-pub use error::{GlueError, ParamSource, Result};
+pub use error::{BoxError, GlueError, ParamSource, Result};
 pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};
 /// Re-exported so nodes need no direct dependency for the endpoint types.

@@ -15,6 +15,7 @@ fn bad(name: &str, reason: impl Into<String>) -> GlueError {
     GlueError::BadName {
         name: name.to_string(),
         reason: reason.into(),
+        cause: None,
     }
 }
 
@@ -116,11 +117,13 @@ pub fn resolve(name: &str, namespace: &str, node: &str, remaps: &[Remap]) -> Res
         let from = expand(&rule.from, namespace, node).map_err(|e| GlueError::BadRosArg {
             arg: format!("-r {}:={}", rule.from, rule.to),
             reason: e.to_string(),
+            cause: Some(Box::new(e)),
         })?;
         if from == full {
             return expand(&rule.to, namespace, node).map_err(|e| GlueError::BadRosArg {
                 arg: format!("-r {}:={}", rule.from, rule.to),
                 reason: e.to_string(),
+                cause: Some(Box::new(e)),
             });
         }
     }

@@ -176,6 +176,7 @@ impl NodeBuilder {
                     var: ENV_INTERFACES,
                     value: v.clone(),
                     reason,
+                    cause: None,
                 })?;
                 v.split([',', ' '])
                     .filter(|s| !s.is_empty())
@@ -228,6 +229,7 @@ impl NodeBuilder {
         let node_name = NodeName::new(&namespace, &name).map_err(|e| GlueError::BadName {
             name: fqn.clone(),
             reason: e.to_string(),
+            cause: Some(Box::new(e)),
         })?;
         let mut node = context
             .new_node(node_name, options)
@@ -307,6 +309,7 @@ fn domain_id_from_env() -> Result<u16> {
             var: ENV_DOMAIN_ID,
             value: v.clone(),
             reason: e.to_string(),
+            cause: Some(Box::new(e)),
         }),
     }
 }

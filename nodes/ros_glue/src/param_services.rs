@@ -172,6 +172,7 @@ where
     let name = Name::new(fqn, service).map_err(|e| GlueError::BadName {
         name: format!("{fqn}/{service}"),
         reason: e.to_string(),
+        cause: Some(Box::new(e)),
     })?;
     node.create_server(
         mapping,

@@ -336,7 +336,10 @@ pub fn parse_params_yaml(text: &str, path: &Path, node_fqn: &str) -> Result<Vec<
         path: path.to_path_buf(),
         reason,
     };
-    let doc: Yaml = serde_yaml::from_str(text).map_err(|e| bad(e.to_string()))?;
+    let doc: Yaml = serde_yaml::from_str(text).map_err(|source| GlueError::ParamsYaml {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let top = match doc {
         Yaml::Null => return Ok(vec![]),
         Yaml::Mapping(m) => m,
