@@ -146,10 +146,32 @@ mod tests {
 
     #[tokio::test]
     async fn a_slow_receiver_loses_ticks_and_they_are_counted() {
-        let mut t = SteadyTicker::start(Duration::from_millis(1)).unwrap();
-        t.tick().await.expect("tick");
-        std::thread::sleep(Duration::from_millis(30));
-        t.tick().await.expect("the buffered tick");
-        assert!(t.missed() > 0, "missed {}", t.missed());
+        let period = Duration::from_millis(1);
+        let stall = Duration::from_millis(30);
+        let mut t = SteadyTicker::start(period).unwrap();
+        let first = t.tick().await.expect("tick");
+        std::thread::sleep(stall);
+        let buffered = t.tick().await.expect("the buffered tick");
+        let fresh = t.tick().await.expect("the first tick sent after the stall");
+        let missed = t.missed();
+        let now = Instant::now();
+        assert!(first < buffered && buffered < fresh);
+        // Deadlines are exact multiples of the period: those from `first` to `fresh` were
+        // each either received (these 3) or counted as missed, and none before `first`.
+        let periods = |d: Duration| (d.as_secs_f64() / period.as_secs_f64()).round() as u64;
+        let skipped = periods(fresh - first) + 1 - 3;
+        // The thread may already have counted deadlines after `fresh` (the channel is full
+        // again), never more than have passed since.
+        let later = (now - fresh).as_nanos() as u64 / period.as_nanos() as u64;
+        assert!(
+            (skipped..=skipped + later).contains(&missed),
+            "missed {missed}, skipped {skipped}, {later} deadlines since"
+        );
+        // Tolerance: most of the ~29 deadlines inside the 30 ms stall were skipped (the
+        // ticker thread may run a few periods late on a loaded machine).
+        assert!(
+            skipped >= periods(stall) - 5,
+            "skipped {skipped} in a {stall:?} stall"
+        );
     }
 }

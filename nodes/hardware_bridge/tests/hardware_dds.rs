@@ -578,6 +578,7 @@ fn regression_robot_yaml_stance_at_ft_minus_100_deg_fits_the_hardware_limits() {
     //! robots/morf/robot.yaml stands with FT at -100 deg, but hardware.yaml limited FT to
     //! the published -80..0 deg, so Bridge::activate refused the pose policies are trained
     //! from and hardware_bridge could never stand MORF up.
+    use robot_bridge::RobotBackend;
     let model = robot_model::RobotModel::load_by_name("morf").expect("morf");
     let path = repo().join("robots/morf/hardware.yaml");
     let bridge =
@@ -591,5 +592,30 @@ fn regression_robot_yaml_stance_at_ft_minus_100_deg_fits_the_hardware_limits() {
             broken_pose_rad: hardware_bridge::DEFAULT_BROKEN_POSE_RAD.to_vec(),
         },
     );
-    assert!(backend.is_ok(), "{:?}", backend.err());
+    let backend = backend.expect("hardware.yaml's limits hold MORF's initial pose");
+    let initial = model.spec.initial_pose_rad();
+    let joints = backend.joints();
+    assert_eq!(joints.len(), 18);
+    assert_eq!(initial.len(), joints.len());
+    for (j, &q) in joints.iter().zip(&initial) {
+        // The backend's limits (robot's range tightened by hardware.yaml's) hold the
+        // initial pose Bridge::activate moves to.
+        assert!(
+            j.lower_rad <= q && q <= j.upper_rad,
+            "{}: {q} rad outside [{}, {}]",
+            j.name,
+            j.lower_rad,
+            j.upper_rad
+        );
+    }
+    // The case of the regression: every FT joint stands bent beyond -90 deg, outside the
+    // published -80..0 deg the old hardware.yaml used.
+    let ft: Vec<f64> = joints
+        .iter()
+        .zip(&initial)
+        .filter(|(j, _)| j.name.ends_with("_ft"))
+        .map(|(_, &q)| q)
+        .collect();
+    assert_eq!(ft.len(), 6);
+    assert!(ft.iter().all(|&q| q < (-90f64).to_radians()), "{ft:?}");
 }

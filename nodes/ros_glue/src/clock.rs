@@ -325,7 +325,19 @@ mod tests {
 
     #[test]
     fn system_clock_reads_unix_time() {
+        use std::time::{SystemTime, UNIX_EPOCH};
+        let unix = || SystemTime::now().duration_since(UNIX_EPOCH).unwrap();
+        let before = unix();
         let t = RosClock::system().now();
-        assert!(t.sec > 1_600_000_000, "{t:?}");
+        let after = unix();
+        assert!(t.sec >= 0 && t.nanosec < 1_000_000_000, "{t:?}");
+        let read = Duration::new(t.sec as u64, t.nanosec);
+        // The same clock read between two reads of SystemTime; 1 ms of slack for a clock
+        // step between the reads (NTP), none is needed for rounding (nanoseconds).
+        let slack = Duration::from_millis(1);
+        assert!(
+            read + slack >= before && read <= after + slack,
+            "{read:?} not within [{before:?}, {after:?}]"
+        );
     }
 }
