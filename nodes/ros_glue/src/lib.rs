@@ -14,6 +14,7 @@
 //! - [`qos`]: every QoS profile of the suite.
 //! - [`clock`]: system time, or sim time from `/clock` as `rosgraph_msgs/msg/Clock`.
 //! - [`logging`]: `RUST_LOG` logging to stderr and `/rosout`.
+//! - [`diagnostics`]: diagnostics keys one node publishes and another reads.
 //!
 //! ```no_run
 //! use cpg_rbf_msgs::{sensor_msgs::JointState, trajectory_msgs::JointTrajectory};
@@ -33,6 +34,7 @@
 pub mod args;
 pub mod clock;
 pub mod convert;
+pub mod diagnostics;
 mod error;
 pub mod logging;
 pub mod names;
@@ -45,8 +47,14 @@ pub mod testing;
 
 pub use args::RosArgs;
 pub use clock::{ClockJump, RosClock, Ticker};
-pub use error::{GlueError, ParamSource, Result};
+pub use error::{BoxError, GlueError, ParamSource, Result};
 pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};
 /// Re-exported so nodes need no direct dependency for the endpoint types.
 pub use ros2_client;
+
+/// The workspace root (the folder holding `config/` and `robots/`; every crate of the
+/// suite sits at `nodes/<crate>`), where nodes look for shipped files by default.
+pub fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
