@@ -385,24 +385,8 @@ async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again(
     let logs = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(80);
     let sim_args = ["--ros-args", "-p", "mode:=paced"];
-    let mut sim = NodeProcess::start(
-        env!("CARGO_BIN_EXE_sim_bridge"),
-        domain,
-        &sim_args,
-        logs.path(),
-    );
-    let mut controller = NodeProcess::start(
-        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
-    let mut manager = NodeProcess::start(
-        env!("CARGO_BIN_EXE_policy_manager"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
+    let (mut sim, mut controller, mut manager) =
+        common::start_sim_suite(domain, &sim_args, logs.path());
     let mut me = RosNode::builder("sim_restart_test")
         .domain_id(domain)
         .build()

@@ -56,24 +56,8 @@ where
 async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks() {
     let logs = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(20);
-    let mut sim = NodeProcess::start(
-        env!("CARGO_BIN_EXE_sim_bridge"),
-        domain,
-        &["--ros-args", "-p", "mode:=lockstep"],
-        logs.path(),
-    );
-    let mut controller = NodeProcess::start(
-        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
-    let mut manager = NodeProcess::start(
-        env!("CARGO_BIN_EXE_policy_manager"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
+    let (mut sim, mut controller, mut manager) =
+        common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
 
     let mut me = RosNode::builder("suite_test")
         .domain_id(domain)

@@ -9,7 +9,6 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::NodeProcess;
 use cpg_rbf_msgs::msg::{ControllerState, Policy};
 use cpg_rbf_msgs::rosgraph_msgs::Clock;
 use cpg_rbf_msgs::srv::{SwapPolicy, SwapPolicyRequest};
@@ -80,24 +79,8 @@ fn steps(samples: &[(f64, Vec<f64>)]) -> (f64, u64, f64) {
 async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the_last_one_wins() {
     let logs = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(120);
-    let mut sim = NodeProcess::start(
-        env!("CARGO_BIN_EXE_sim_bridge"),
-        domain,
-        &["--ros-args", "-p", "mode:=paced"],
-        logs.path(),
-    );
-    let mut controller = NodeProcess::start(
-        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
-    let mut manager = NodeProcess::start(
-        env!("CARGO_BIN_EXE_policy_manager"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
+    let (mut sim, mut controller, mut manager) =
+        common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
     let mut me = RosNode::builder("swap_storm_test")
         .domain_id(domain)
         .build()

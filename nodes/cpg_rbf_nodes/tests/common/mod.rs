@@ -89,3 +89,29 @@ impl Drop for NodeProcess {
         let _ = self.child.wait();
     }
 }
+
+/// The arguments of a node that runs on the simulation's `/clock`.
+pub const ON_SIM_TIME: &[&str] = &["--ros-args", "-p", "use_sim_time:=true"];
+
+/// The simulated suite as `launch_scripts/sim.sh` starts it: sim_bridge with `sim_args`,
+/// then cpg_rbf_controller and policy_manager on its clock. (sim, controller, manager).
+pub fn start_sim_suite(
+    domain: u16,
+    sim_args: &[&str],
+    logs: &std::path::Path,
+) -> (NodeProcess, NodeProcess, NodeProcess) {
+    let sim = NodeProcess::start(env!("CARGO_BIN_EXE_sim_bridge"), domain, sim_args, logs);
+    let controller = NodeProcess::start(
+        env!("CARGO_BIN_EXE_cpg_rbf_controller"),
+        domain,
+        ON_SIM_TIME,
+        logs,
+    );
+    let manager = NodeProcess::start(
+        env!("CARGO_BIN_EXE_policy_manager"),
+        domain,
+        ON_SIM_TIME,
+        logs,
+    );
+    (sim, controller, manager)
+}
