@@ -8,20 +8,23 @@ network:
   rate_hz: 60.0
   rbf_kernels: 20
   rbf_variance: 0.04
+  output:
+    map: tanh
+    max_excursion_rad: 1.0
 weights:
   all:
     TC:
-    - 2.8817827543688432
-    - -0.17350663911182587
+    - 2.6838182252607816
+    - -0.1009668826106538
     CF:
-    - 1.8166680953682117
-    - -0.7208307486148493
+    - 0.8893788618969385
+    - -0.10622683594025804
     FT:
-    - 1.0053271302599058
-    - 3.1102802550277504
+    - 0.015523751500888312
+    - 0.4576362920192617
 provenance:
-  seed: 3
+  seed: 1
   iteration: 350
-  return: 1.0917200090442107
+  return: -0.6155737523505336
   experiment: alpha_cpg_only
-  note: best of 5 repeats by final evaluation (4 episodes, mean velocity 0.158 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 1 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, mean velocity 0.082 m/s); cpg-rbf export-policies

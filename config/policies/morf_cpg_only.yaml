@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 2.6722219906495925
-    - -0.10356595278996074
+    - 2.377834420531435
+    - -0.09308674730036634
     CF:
-    - 0.7298256449309777
-    - 0.09053149820488975
+    - 0.6571816098680241
+    - -0.007424172227834331
     FT:
-    - -0.017038593657781046
-    - 0.17011527074135288
+    - 0.523303615385647
+    - 0.681261340599253
 provenance:
-  seed: 2
-  iteration: 65
-  return: 0.45601164454965515
+  seed: 1
+  iteration: 350
+  return: 0.28791521365753886
   experiment: morf_cpg_only
-  note: best real-gait policy of 2 repeats (iteration 65; real gait on 75 % of 4 fresh episodes, mean velocity 0.052 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 2 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, mean velocity 0.059 m/s); cpg-rbf export-policies

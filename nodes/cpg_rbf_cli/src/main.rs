@@ -98,9 +98,10 @@ enum Command {
         #[arg(long)]
         fig8: Vec<String>,
     },
-    /// Copy the policy worth shipping of each experiment to <out>/<experiment>.yaml: the
-    /// best real-gait policy of its repeats (the verdict on most fresh episodes, then the
-    /// highest return), else the last policy with the best final return.
+    /// Copy the policy worth shipping of each experiment to <out>/<experiment>.yaml: of
+    /// every repeat's best real-gait and last policy, the one with the verdict on the largest
+    /// share (at least half) of its fresh final episodes, then the highest return; else the
+    /// last policy with the best final return.
     ExportPolicies {
         #[arg(long, default_value = "runs")]
         runs: PathBuf,

@@ -11,6 +11,7 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// DejaVu Sans (Bitstream Vera license, see fonts/LICENSE-DejaVu.txt).
 static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -188,6 +189,21 @@ fn bounds(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - pad * span, hi + pad * span)
 }
 
+/// Figure title: font size, line pitch, top offset and side margin (px). One line takes
+/// the 40 px header the figures always had; each further line adds a line pitch.
+const TITLE_FONT_PX: u32 = 24;
+const TITLE_LINE_PX: u32 = 28;
+const TITLE_TOP_PX: u32 = 8;
+const TITLE_MARGIN_PX: u32 = 10;
+
+fn title_font() -> FontDesc<'static> {
+    ("sans-serif", TITLE_FONT_PX).into_font()
+}
+
+fn title_height(lines: usize) -> u32 {
+    40 + TITLE_LINE_PX * (lines.max(1) as u32 - 1)
+}
+
 /// A grid of panels with a title.
 #[derive(Debug, Clone)]
 pub struct Figure {
@@ -227,10 +243,40 @@ impl Figure {
 
     fn size(&self) -> (u32, u32) {
         let (rows, cols) = self.grid();
+        let width = cols as u32 * self.panel_size.0;
         (
-            cols as u32 * self.panel_size.0,
-            rows as u32 * self.panel_size.1 + 40,
+            width,
+            rows as u32 * self.panel_size.1 + title_height(self.title_lines(width).len()),
         )
+    }
+
+    /// The title broken at spaces into lines that fit `width` px less a margin (a single
+    /// word wider than that stays whole), so a long verdict is read, not clipped.
+    fn title_lines(&self, width: u32) -> Vec<String> {
+        register_font();
+        let font = title_font();
+        let max_px = width.saturating_sub(2 * TITLE_MARGIN_PX);
+        // Width in px of a line; if the font cannot measure it, 0.6 em per character.
+        let fits = |line: &str| {
+            let px = font
+                .box_size(line)
+                .map_or(line.chars().count() as u32 * TITLE_FONT_PX * 3 / 5, |b| b.0);
+            px <= max_px
+        };
+        let mut lines: Vec<String> = Vec::new();
+        for word in self.title.split(' ').filter(|w| !w.is_empty()) {
+            match lines.last_mut() {
+                Some(line) if fits(&format!("{line} {word}")) => {
+                    line.push(' ');
+                    line.push_str(word);
+                }
+                _ => lines.push(word.to_string()),
+            }
+        }
+        if lines.is_empty() {
+            lines.push(String::new());
+        }
+        lines
     }
 
     /// Writes `<stem>.png` and `<stem>.svg`; returns both paths.
@@ -278,10 +324,21 @@ impl Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let root = root
-            .titled(&self.title, ("sans-serif", 24).into_font())
-            .map_err(e)?;
-        let areas = root.split_evenly(self.grid());
+        let width = root.dim_in_pixel().0;
+        let lines = self.title_lines(width);
+        let (header, body) = root.split_vertically(title_height(lines.len()));
+        let style = TextStyle::from(title_font()).pos(Pos::new(HPos::Center, VPos::Top));
+        for (i, line) in lines.iter().enumerate() {
+            let y = TITLE_TOP_PX + (i as u32 * TITLE_LINE_PX);
+            header
+                .draw(&Text::new(
+                    line.as_str(),
+                    ((width / 2) as i32, y as i32),
+                    style.clone(),
+                ))
+                .map_err(e)?;
+        }
+        let areas = body.split_evenly(self.grid());
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
             draw_panel(panel, area)?;
         }
@@ -478,6 +535,36 @@ mod tests {
             + 9;
         let x: f64 = text[start..].split('"').next().unwrap().parse().unwrap();
         assert_eq!(x, 260.0, "caption x");
+    }
+
+    #[test]
+    fn a_long_title_wraps_inside_the_figure() {
+        let panel = Panel::new("p", "x", "y").line(Series::new(
+            "l",
+            vec![(0.0, 0.0), (1.0, 1.0)],
+            PALETTE[0],
+        ));
+        let words: Vec<String> = (0..60).map(|i| format!("failure{i}")).collect();
+        let fig = Figure::new(words.join(" "), 2).panel(panel);
+        let (width, height) = fig.size();
+        let lines = fig.title_lines(width);
+        assert!(lines.len() >= 3, "{lines:?}");
+        // Every word, in order, on lines that fit inside the margins.
+        assert_eq!(lines.join(" "), words.join(" "));
+        for line in &lines {
+            let px = title_font().box_size(line).unwrap().0;
+            assert!(px <= width - 2 * TITLE_MARGIN_PX, "{line}: {px} px");
+        }
+        // The header grows by a line pitch per extra line, the panel keeps its size.
+        assert_eq!(height, 340 + 40 + TITLE_LINE_PX * (lines.len() as u32 - 1));
+        let dir = tempfile::tempdir().unwrap();
+        let [_, svg] = fig.save(&dir.path().join("long")).unwrap();
+        let text = std::fs::read_to_string(svg).unwrap();
+        for line in &lines {
+            assert!(text.contains(line.as_str()), "{line} not drawn");
+        }
+        // A short title stays on one line.
+        assert_eq!(Figure::new("one line", 1).title_lines(520), ["one line"]);
     }
 
     #[test]

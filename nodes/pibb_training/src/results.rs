@@ -110,23 +110,36 @@ impl ExperimentData {
     }
 }
 
-/// The policy of an experiment worth shipping: the run whose best real-gait policy got the
-/// verdict on most final episodes (then the highest mean return); if no run found a real
-/// gait, the run whose last policy has the highest final return. Returns the run, the
-/// policy file and its evaluation, and whether it is a real-gait policy.
+/// The policy of an experiment worth shipping. Every repeat offers two candidates, each
+/// evaluated on fresh final episodes: its best real-gait policy (the theta with the highest
+/// return among those that got the verdict during training) and its last policy. A candidate
+/// is a real gait when it got the verdict on at least half of its final episodes;
+/// the shipped policy is the real gait with the largest real-gait fraction, then the highest
+/// mean return. If no candidate is a real gait, it is the last policy with the highest final
+/// return. A best-gait theta that lost the verdict on fresh episodes does not beat a last
+/// policy that kept it. Returns the run, the policy file and its evaluation, and whether it
+/// is a real-gait policy.
 pub fn policy_to_ship(e: &ExperimentData) -> Option<(&RunData, PathBuf, &FinalEvaluation, bool)> {
-    let key = |f: &FinalEvaluation| (f.real_gait_fraction, f.mean_return);
-    let gait = e
-        .runs
-        .iter()
-        .filter_map(|r| r.best_gait_evaluation.as_ref().map(|f| (r, f)))
-        .max_by(|a, b| {
-            key(a.1)
-                .partial_cmp(&key(b.1))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
-    if let Some((r, f)) = gait {
-        return Some((r, r.dir.join(crate::run::BEST_GAIT_POLICY), f, true));
+    let is_real = |f: &FinalEvaluation| f.real_gait_fraction >= 0.5;
+    let candidates = e.runs.iter().flat_map(|r| {
+        [
+            r.best_gait_evaluation
+                .as_ref()
+                .map(|f| (r, r.dir.join(crate::run::BEST_GAIT_POLICY), f)),
+            r.final_evaluation
+                .as_ref()
+                .map(|f| (r, r.dir.join("latest_policy.yaml"), f)),
+        ]
+        .into_iter()
+        .flatten()
+    });
+    let gait = candidates.filter(|(_, _, f)| is_real(f)).max_by(|a, b| {
+        a.2.real_gait_fraction
+            .total_cmp(&b.2.real_gait_fraction)
+            .then(a.2.mean_return.total_cmp(&b.2.mean_return))
+    });
+    if let Some((r, file, f)) = gait {
+        return Some((r, file, f, true));
     }
     e.runs
         .iter()
@@ -764,6 +777,68 @@ mod tests {
         // moving average of 5 reaches 10 at iteration 12 (mean of 8..=12)
         assert_eq!(first_iteration_reaching(&log, 10.0), Some(12));
         assert_eq!(first_iteration_reaching(&log, 100.0), None);
+    }
+
+    fn evaluation(real_gait_fraction: f64, mean_return: f64) -> FinalEvaluation {
+        FinalEvaluation {
+            iterations: 1,
+            episodes: Vec::new(),
+            gaits: Vec::new(),
+            mean_return,
+            mean_velocity_m_s: 0.0,
+            real_gait_fraction,
+        }
+    }
+
+    fn run(seed: u64, best_gait: Option<FinalEvaluation>, last: FinalEvaluation) -> RunData {
+        RunData {
+            dir: PathBuf::from(format!("seed_{seed}")),
+            seed,
+            log: Vec::new(),
+            final_evaluation: Some(last),
+            best_gait_evaluation: best_gait,
+            history: Vec::new(),
+        }
+    }
+
+    fn shipped(runs: Vec<RunData>) -> (u64, String, bool) {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../config/experiments/morf_indirect.yaml"
+        );
+        let e = ExperimentData {
+            experiment: Experiment::load(path).unwrap(),
+            runs,
+        };
+        let (r, file, _, real) = policy_to_ship(&e).unwrap();
+        (
+            r.seed,
+            file.file_name().unwrap().to_string_lossy().into_owned(),
+            real,
+        )
+    }
+
+    #[test]
+    fn the_shipped_policy_is_the_candidate_that_kept_the_verdict() {
+        // A best-gait theta that lost the verdict on fresh episodes (0 of 4) loses to the
+        // same run's last policy that kept it (4 of 4), whatever their returns.
+        let runs = vec![run(1, Some(evaluation(0.0, -0.5)), evaluation(1.0, -0.6))];
+        assert_eq!(shipped(runs), (1, "latest_policy.yaml".into(), true));
+        // Real on most episodes first, then the return, across repeats.
+        let runs = vec![
+            run(1, Some(evaluation(0.75, -0.2)), evaluation(0.0, -0.1)),
+            run(2, Some(evaluation(1.0, -0.9)), evaluation(0.5, 0.0)),
+        ];
+        assert_eq!(
+            shipped(runs),
+            (2, crate::run::BEST_GAIT_POLICY.into(), true)
+        );
+        // Under half the episodes: no real gait, the last policy with the best return.
+        let runs = vec![
+            run(1, Some(evaluation(0.25, -0.2)), evaluation(0.25, -0.3)),
+            run(2, None, evaluation(0.0, -0.1)),
+        ];
+        assert_eq!(shipped(runs), (2, "latest_policy.yaml".into(), false));
     }
 
     #[test]

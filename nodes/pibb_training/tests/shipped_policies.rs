@@ -14,6 +14,7 @@ use pibb_training::{EpisodeBackend, EpisodeJob, Experiment, LocalBackend};
 
 /// Real gaits in rapier on at least two of the three test episodes.
 const REAL_GAITS: &[&str] = &[
+    "alpha_cpg_only",
     "alpha_indirect",
     "laikago_cpg_only",
     "laikago_indirect",
@@ -22,29 +23,23 @@ const REAL_GAITS: &[&str] = &[
     "morf_semi_indirect",
 ];
 
-/// Not a real gait on any test episode: (policy, what fails). "Unbounded form": trained
-/// before the bounded output map and the robot's real joint ranges (the paper's `clamp`
-/// form), not yet retrained.
+/// Not a real gait on any test episode: (policy, what fails on them).
 const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
-        "alpha_cpg_only",
-        "unbounded form: 57 % of joint-ticks at a limit",
-    ),
-    (
         "alpha_direct",
-        "unbounded form: 68 % at a limit, pitch 0.64 rad",
+        "pitch 0.35-0.40 rad, roll 0.36 rad, 23-24 % at a limit, L2 lifted",
     ),
     (
         "alpha_semi_indirect",
-        "unbounded form: 63 % at a limit, roll 0.56 rad, middle legs lifted",
+        "pitch 0.51-0.54 rad, 40-43 % rate-limited, middle legs lifted",
     ),
     (
         "laikago_direct",
-        "unbounded form: body on the ground 49 % of ticks",
+        "pitch 0.43-0.56 rad, 17-22 % at a limit, body down 8-16 %",
     ),
     (
         "laikago_semi_indirect",
-        "unbounded form: body on the ground 34 %, 45 % at a limit",
+        "rolls 0.68-0.78 rad, 14 % at a limit, duty factors 0.08-0.31",
     ),
     (
         "morf_d_cpg_only",
@@ -60,7 +55,7 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "morf_d_semi_indirect",
-        "holds L2 up (duty 0.01), 33 % rate-limited",
+        "holds L2 up (duty 0.20-0.22), 30-31 % rate-limited",
     ),
     (
         "morf_d_semi_indirect_prior",

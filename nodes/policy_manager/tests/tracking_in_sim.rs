@@ -5,7 +5,7 @@
 //!
 //! - No shipped policy makes a healthy leg faulty (legs broken in the policy's robot, such
 //!   as MORF-D's R2, are broken in the simulation and not watched, as in the node), but
-//!   one whose leg really does not follow ([`NOT_FOLLOWED`]).
+//!   those whose legs really do not follow ([`NOT_FOLLOWED`]).
 //! - MORF's middle leg R2 broken in the simulation mid-walk is found, and only it, within
 //!   one window.
 
@@ -21,12 +21,14 @@ use robot_model::RobotModel;
 const RATE_HZ: f64 = 60.0;
 
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
-/// laikago_direct's gait leaps: its thighs are commanded over 4 rad at the 4 rad/s
-/// target-rate limit while the body's weight holds them back at the motors' torque limit;
-/// the RF thigh moves 2.50 of 4.13 rad commanded, a mean error of 0.81 rad over 2 s by
-/// 3.9 s. It is the paper's unbounded form, trained before Laikago's joint ranges became
-/// Unitree's, and not yet retrained (laikago_indirect tripped it too until it was).
-const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
+/// Neither is a real gait (`pibb_training/tests/shipped_policies.rs`); both are the policy
+/// with the best final return of runs that found none, and lean on their hips:
+/// - laikago_direct leaps: a hip commanded through 1.80 rad moves 0.91 rad of it while the
+///   body's weight holds it at the motor's torque limit (mean error 0.95 rad over 2 s by
+///   2.0 s);
+/// - laikago_semi_indirect rolls 0.7-0.9 rad onto one side: the front hips move 0.11-0.13
+///   rad of 0.45-0.54 rad commanded (by 3.0 and 4.5 s), later the hind hips lag 0.8 rad.
+const NOT_FOLLOWED: &[&str] = &["laikago_direct", "laikago_semi_indirect"];
 
 fn policies_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/policies")
