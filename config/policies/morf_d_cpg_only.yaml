@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - -0.2408180059022538
-    - -0.6277266271745715
+    - -0.1587925183712951
+    - -0.6334663288148391
     CF:
-    - -0.13465442979524944
-    - -0.07115143551437908
+    - -0.08695822818369442
+    - 0.04844538067785766
     FT:
-    - 0.5488482565648993
-    - 0.4807644686397797
+    - 0.15609177783080871
+    - 0.20756805184378255
 provenance:
-  seed: 1
+  seed: 2
   iteration: 350
-  return: 0.03370001178040122
+  return: 0.05573718377203391
   experiment: morf_d_cpg_only
-  note: 'NO REAL GAIT: no repeat of 1 found one; the last policy with the best final return (4 episodes, mean velocity 0.014 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 2 found one; the last policy with the best final return (4 episodes, mean velocity 0.012 m/s); cpg-rbf export-policies'

@@ -169,7 +169,7 @@ fn plot(
     let first = model.leg_joint_range(0);
     let mut joints = Panel::new(
         format!(
-            "leg {}: angle (solid), target (thin); all joints: {:.1} % at a limit, {:.1} % rate-limited",
+            "{} angle, target (thin); all joints {:.0} % at limit, {:.0} % rate-limited",
             legs[0].name,
             100.0 * g.at_limit,
             100.0 * g.rate_limited

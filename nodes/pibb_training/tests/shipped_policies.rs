@@ -43,15 +43,15 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "morf_d_cpg_only",
-        "barely moves (0.013 m/s), feet on the ground 95-100 %",
+        "barely moves (0.011 m/s), feet on the ground 96-100 %",
     ),
     (
         "morf_d_direct",
-        "18-21 % at a limit, 40-45 % rate-limited, no L/R alternation",
+        "15 % at a limit, 35-36 % rate-limited, L3 or R3 never down",
     ),
     (
         "morf_d_indirect",
-        "barely moves (0.009-0.016 m/s): R1 and R3 stay down",
+        "barely moves (0.007-0.008 m/s): R1 and R3 stay down",
     ),
     (
         "morf_d_semi_indirect",
