@@ -14,6 +14,8 @@
 //! without waiting for a goal; empty = wait for goals). Results are bit-identical whatever
 //! the backend: the servers get the experiment's `legged_sim::RolloutSettings`.
 
+pub mod scheduler;
+
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
