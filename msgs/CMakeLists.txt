@@ -14,6 +14,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Policy.msg"
   "msg/ControllerState.msg"
   "msg/LegFaults.msg"
+  "msg/EpisodeWorkerStatus.msg"
   "srv/SwapPolicy.srv"
   "srv/ListPolicies.srv"
   "srv/SetLegFault.srv"

@@ -6,6 +6,7 @@ pub(crate) fn visit<V: TypeVisitor>(v: &mut V) {
     v.message::<msg::Policy>();
     v.message::<msg::ControllerState>();
     v.message::<msg::LegFaults>();
+    v.message::<msg::EpisodeWorkerStatus>();
     v.message::<srv::SwapPolicyRequest>();
     v.message::<srv::SwapPolicyResponse>();
     v.service::<srv::SwapPolicy>();
@@ -145,6 +146,34 @@ pub mod msg {
             pub broken_legs: Vec<String>,
             /// What reported the latest change: one of the `SOURCE_*` constants.
             pub source: String,
+        }
+    }
+
+    ros_message! {
+        /// An episode worker's status and heartbeat, on `/episode_workers` (reliable,
+        /// transient local, depth 1), ~10 Hz per worker:
+        /// `ros2 topic echo --qos-durability transient_local --qos-reliability reliable /episode_workers`.
+        #[derive(Default)]
+        ros_type = "cpg_rbf_msgs/msg/EpisodeWorkerStatus";
+        pub struct EpisodeWorkerStatus {
+            /// Stamp of this heartbeat (the worker's system clock).
+            pub header: Header,
+            /// Unique name in the pool (the worker node's fully qualified name).
+            pub name: String,
+            /// Host it runs on.
+            pub host: String,
+            /// Changes at every start of the worker.
+            pub instance: u64,
+            /// Its RunEpisode service (absolute name).
+            pub service: String,
+            /// Episodes it runs at the same time.
+            pub capacity: u32,
+            /// Episodes running now.
+            pub busy: u32,
+            /// Robot folders it can simulate.
+            pub robots: Vec<String>,
+            /// Heartbeat number.
+            pub sequence: u64,
         }
     }
 
@@ -350,6 +379,12 @@ pub mod srv {
             pub termination: String,
             /// The gait report (JSON of `cpg_rbf::GaitReport`), empty on failure.
             pub gait_report_json: String,
+            /// The robot the episode ran on (the policy's).
+            pub robot: String,
+            /// The request's policy name, echoed.
+            pub policy_name: String,
+            /// The request's seed, echoed.
+            pub seed: u64,
         }
     }
 

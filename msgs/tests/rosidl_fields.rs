@@ -313,6 +313,7 @@ fn rust_types_match_the_rosidl_definitions_field_by_field() {
         "cpg_rbf_msgs/msg/Policy",
         "cpg_rbf_msgs/msg/ControllerState",
         "cpg_rbf_msgs/msg/LegFaults",
+        "cpg_rbf_msgs/msg/EpisodeWorkerStatus",
         "cpg_rbf_msgs/srv/RunEpisode_Request",
         "cpg_rbf_msgs/action/Train_Feedback",
     ] {

@@ -74,7 +74,8 @@ pub fn termination_name(t: &Termination) -> &'static str {
     }
 }
 
-/// A successful RunEpisode response for an episode's score and gait report.
+/// A successful RunEpisode response for an episode's score and gait report (`robot`,
+/// `policy_name` and `seed` left empty for the server to fill in).
 pub fn episode_response(
     score: &EpisodeScore,
     gait: Option<&GaitReport>,
@@ -102,6 +103,9 @@ pub fn episode_response(
         gait_report_json: gait
             .map(|g| serde_json::to_string(g).expect("a gait report serialises"))
             .unwrap_or_default(),
+        robot: String::new(),
+        policy_name: String::new(),
+        seed: 0,
     }
 }
 

@@ -15,6 +15,7 @@
 //! the reason and `termination: error`.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use cpg_rbf_msgs::srv::{RunEpisode, RunEpisodeRequest, RunEpisodeResponse};
@@ -180,8 +181,17 @@ fn failure(message: String) -> RunEpisodeResponse {
 /// Serves the calls arriving on `calls` until the channel closes: each on a blocking
 /// thread, at most `settings.workers` at once.
 pub async fn serve(
+    calls: mpsc::Receiver<ServiceCall<RunEpisode>>,
+    settings: EpisodeServiceSettings,
+) {
+    serve_counting(calls, settings, Arc::new(AtomicUsize::new(0))).await
+}
+
+/// [`serve`], keeping in `busy` the number of episodes running.
+pub async fn serve_counting(
     mut calls: mpsc::Receiver<ServiceCall<RunEpisode>>,
     settings: EpisodeServiceSettings,
+    busy: Arc<AtomicUsize>,
 ) {
     let pool = Arc::new(Mutex::new(Pool::default()));
     let settings = Arc::new(settings);
@@ -191,19 +201,33 @@ pub async fn serve(
             break;
         };
         let (pool, settings) = (Arc::clone(&pool), Arc::clone(&settings));
+        let busy = Arc::clone(&busy);
+        busy.fetch_add(1, Ordering::SeqCst);
         tokio::spawn(async move {
             let request = call.request.clone();
+            let (policy_name, seed, robot) = (
+                request.policy.name.clone(),
+                request.seed,
+                request.policy.robot.clone(),
+            );
             let outcome =
                 tokio::task::spawn_blocking(move || run_one(&pool, &settings, &request)).await;
             drop(permit);
-            let response = match outcome {
-                Ok(Ok(result)) => response(&result),
+            busy.fetch_sub(1, Ordering::SeqCst);
+            let mut response = match outcome {
+                // Ran on the policy's robot folder (run_one loads that one).
+                Ok(Ok(result)) => RunEpisodeResponse {
+                    robot,
+                    ..response(&result)
+                },
                 Ok(Err(reason)) => {
                     log::warn!("run_episode refused: {reason}");
                     failure(reason)
                 }
                 Err(e) => failure(format!("the episode failed: {e}")),
             };
+            response.policy_name = policy_name;
+            response.seed = seed;
             call.reply(response);
         });
     }

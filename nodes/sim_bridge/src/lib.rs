@@ -33,6 +33,7 @@
 
 pub mod backend;
 pub mod episode;
+pub mod worker;
 
 use std::time::Duration;
 
@@ -105,67 +106,7 @@ impl SimBridgeConfig {
             )
             .read_only()
             .get()?;
-        let d = SimSettings::default();
-        let physics = SimSettings {
-            control_hz: params
-                .declare("physics.control_hz", d.control_hz, "control rate in Hz")
-                .range(1.0, 10_000.0)
-                .read_only()
-                .get()?,
-            substeps: params
-                .declare(
-                    "physics.substeps",
-                    0usize,
-                    "physics steps per control tick (0 = the robot folder's recommendation)",
-                )
-                .range(0.0, 64.0)
-                .read_only()
-                .get()?,
-            solver_iterations: params
-                .declare(
-                    "physics.solver_iterations",
-                    d.solver_iterations,
-                    "rapier solver iterations per physics step",
-                )
-                .range(1.0, 64.0)
-                .read_only()
-                .get()?,
-            pgs_iterations: params
-                .declare(
-                    "physics.pgs_iterations",
-                    0usize,
-                    "PGS sweeps per solver iteration (0 = the robot folder's recommendation)",
-                )
-                .range(0.0, 64.0)
-                .read_only()
-                .get()?,
-            ground_friction: params
-                .declare(
-                    "physics.ground_friction",
-                    d.ground_friction,
-                    "Coulomb friction of the ground",
-                )
-                .range(0.0, 100.0)
-                .read_only()
-                .get()?,
-            gravity_m_s2: params
-                .declare("physics.gravity_m_s2", d.gravity_m_s2, "gravity in m/s^2")
-                .range(0.0, 100.0)
-                .read_only()
-                .get()?,
-            spawn_clearance_m: params
-                .declare(
-                    "physics.spawn_clearance_m",
-                    d.spawn_clearance_m,
-                    "height of the lowest collision shape above the ground at spawn, m",
-                )
-                .range(0.0, 10.0)
-                .read_only()
-                .get()?,
-            // The rest of the physics (contacts, damping, restitution) as declared by
-            // SimSettings' defaults, the same as training's.
-            ..d
-        };
+        let physics = declare_physics(params)?;
         let e = EpisodeServiceSettings::default();
         let episode = EpisodeServiceSettings {
             physics: physics.clone(),
@@ -204,6 +145,72 @@ impl SimBridgeConfig {
             bridge,
         })
     }
+}
+
+/// Declares the `physics.*` parameters (read-only): `substeps` and `pgs_iterations` 0 =
+/// the robot's recommendation. Shared by the node and the episode worker.
+pub fn declare_physics(params: &Params) -> Result<SimSettings, BridgeError> {
+    let d = SimSettings::default();
+    Ok(SimSettings {
+        control_hz: params
+            .declare("physics.control_hz", d.control_hz, "control rate in Hz")
+            .range(1.0, 10_000.0)
+            .read_only()
+            .get()?,
+        substeps: params
+            .declare(
+                "physics.substeps",
+                0usize,
+                "physics steps per control tick (0 = the robot folder's recommendation)",
+            )
+            .range(0.0, 64.0)
+            .read_only()
+            .get()?,
+        solver_iterations: params
+            .declare(
+                "physics.solver_iterations",
+                d.solver_iterations,
+                "rapier solver iterations per physics step",
+            )
+            .range(1.0, 64.0)
+            .read_only()
+            .get()?,
+        pgs_iterations: params
+            .declare(
+                "physics.pgs_iterations",
+                0usize,
+                "PGS sweeps per solver iteration (0 = the robot folder's recommendation)",
+            )
+            .range(0.0, 64.0)
+            .read_only()
+            .get()?,
+        ground_friction: params
+            .declare(
+                "physics.ground_friction",
+                d.ground_friction,
+                "Coulomb friction of the ground",
+            )
+            .range(0.0, 100.0)
+            .read_only()
+            .get()?,
+        gravity_m_s2: params
+            .declare("physics.gravity_m_s2", d.gravity_m_s2, "gravity in m/s^2")
+            .range(0.0, 100.0)
+            .read_only()
+            .get()?,
+        spawn_clearance_m: params
+            .declare(
+                "physics.spawn_clearance_m",
+                d.spawn_clearance_m,
+                "height of the lowest collision shape above the ground at spawn, m",
+            )
+            .range(0.0, 10.0)
+            .read_only()
+            .get()?,
+        // The rest of the physics (contacts, damping, restitution) as declared by
+        // SimSettings' defaults, the same as training's.
+        ..d
+    })
 }
 
 /// Loads a robot by folder name, or by path when the value contains a `/`.
