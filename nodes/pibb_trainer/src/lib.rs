@@ -1,27 +1,36 @@
 //! The `pibb_trainer` node: PI^BB training (the `pibb_training` library) as a ROS 2 action,
-//! with the rollouts of each iteration run by episode servers over DDS (sim_bridge's
-//! `~/run_episode`, cpg_rbf_msgs/srv/RunEpisode) or in-process.
+//! with the rollouts of each iteration run by a pool of episode workers over DDS
+//! (`episode_worker`, see `sim_bridge::worker`) or in-process.
 //!
 //! ```text
 //! ros2 action send_goal /pibb_trainer/train cpg_rbf_msgs/action/Train \
 //!     "{experiment_yaml_path: config/experiments/morf_indirect.yaml, iterations: 20}" --feedback
 //! ```
 //!
-//! Parameters: `runs_dir` (runs), `backend` (`dds` or `local`), `episode_servers` (RunEpisode
-//! service names, default `[/sim_bridge/run_episode]`; several servers share the rollouts
-//! of an iteration), `episode_timeout_s` (60: a rollout not answered by then is sent again,
-//! once), `threads` (local backend; 0 = all cores), `experiment` (a file to train at start
-//! without waiting for a goal; empty = wait for goals). Results are bit-identical whatever
-//! the backend: the servers get the experiment's `legged_sim::RolloutSettings`.
+//! Parameters: `runs_dir` (runs), `backend` (`dds` or `local`), `threads` (local backend;
+//! 0 = all cores), `experiment` (a file to train at start without waiting for a goal;
+//! empty = wait for goals), and for the pool (dds backend): `worker_status_topic`
+//! (`/episode_workers`: where workers announce themselves; the pool is whoever is alive
+//! there), `worker_heartbeat_timeout_s` (1.0: a worker silent this long is dead and its
+//! episodes go to others), `episode_timeout_s` (60: an episode not answered this long after
+//! its worker took it is sent again; the first valid answer wins), `max_rejections` (3: an
+//! episode whose answers were invalid this many times ends the run), `worker_wait_s` (0:
+//! how long an iteration may wait with no worker alive, 0 = forever; the wait is logged
+//! every 5 s). Each episode goes to one worker's own RunEpisode service, at most as many
+//! at once as the worker's announced capacity ([`scheduler`]). Results are bit-identical
+//! whatever the backend and whatever the pool does: the workers get the experiment's
+//! `legged_sim::RolloutSettings` and the results are put back in episode order.
 
 pub mod scheduler;
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use cpg_rbf_msgs::action::{Train, TrainFeedback, TrainGoal, TrainResult};
+use cpg_rbf_msgs::msg::EpisodeWorkerStatus;
 use cpg_rbf_msgs::srv::{RunEpisode, RunEpisodeRequest, RunEpisodeResponse};
 use pibb_training::{
     EpisodeBackend, EpisodeJob, Experiment, IterationEvent, LocalBackend, ProgressMode, Rollout,
@@ -30,140 +39,394 @@ use pibb_training::{
 use ros_glue::RosNode;
 use ros_glue::convert::{episode_from_response, policy_to_msg};
 use ros_glue::ros2_client::action::{AsyncActionServer, GoalEndStatus};
-use ros_glue::ros2_client::service::Client;
+use ros_glue::ros2_client::service::{Client, RmwRequestId};
+use scheduler::{PoolEvent, Scheduler, SchedulerSettings, Verdict, WorkerInfo};
+use tokio::sync::{mpsc, oneshot};
 
 type EpisodeClient = Client<RunEpisodeRequest, RunEpisodeResponse>;
 
-/// Rollouts over DDS: each job is a RunEpisode request to one of the servers (round
-/// robin); all of an iteration's requests are in flight at once and answered replies are
-/// matched by request id. Unanswered requests are sent again once after the timeout.
+/// A request to the async side for a client of a worker's service (clients are made on
+/// the node, which the training thread does not hold): the service name and where the
+/// matched client (or why there is none) goes.
+pub type ClientRequest = (String, oneshot::Sender<Result<EpisodeClient, String>>);
+
+/// The default topic of the workers' status.
+pub const WORKER_STATUS_TOPIC: &str = "/episode_workers";
+
+/// Settings of the pool (dds backend).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoolSettings {
+    pub status_topic: String,
+    pub scheduler: SchedulerSettings,
+}
+
+impl Default for PoolSettings {
+    fn default() -> Self {
+        PoolSettings {
+            status_topic: WORKER_STATUS_TOPIC.into(),
+            scheduler: SchedulerSettings::default(),
+        }
+    }
+}
+
+/// The rollout of a RunEpisode answer, or why it is not valid for the episode asked: a
+/// failed call, another robot, another episode (policy name or seed), a non-finite return
+/// or metric (a cost of transport may be NaN: the robot did not move forward).
+pub fn check_reply(
+    r: &RunEpisodeResponse,
+    robot: &str,
+    policy_name: &str,
+    seed: u64,
+) -> Result<Rollout, String> {
+    if !r.success {
+        return Err(format!("episode failed: {}", r.message));
+    }
+    if r.robot != robot {
+        return Err(format!("ran robot {:?}, asked {robot:?}", r.robot));
+    }
+    if r.policy_name != policy_name || r.seed != seed {
+        return Err(format!(
+            "answer for episode {:?} seed {}, asked {policy_name:?} seed {seed}",
+            r.policy_name, r.seed
+        ));
+    }
+    let metrics = [
+        ("return_value", r.return_value),
+        ("distance_m", r.distance_m),
+        ("instability", r.instability),
+        ("collision", r.collision),
+        ("slippage", r.slippage),
+        ("body_contact", r.body_contact),
+        ("at_limit", r.at_limit),
+        ("attitude", r.attitude),
+        ("rate_limited", r.rate_limited),
+        ("height_sd_m", r.height_sd_m),
+        ("mean_power_w", r.mean_power_w),
+        ("sim_time_s", r.sim_time_s),
+    ];
+    if let Some((name, v)) = metrics.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(format!("{name} is {v}"));
+    }
+    let (score, gait, sim_time_s) = episode_from_response(r)?;
+    Ok(Rollout {
+        score,
+        gait,
+        sim_time_s,
+    })
+}
+
+/// What one worker did for a run (dds backend).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct WorkerTally {
+    /// Episodes whose result came from it.
+    pub episodes: u64,
+    /// Batch (1 = the first `run_batch` of the run) it joined in, and the first one it
+    /// delivered a result in.
+    pub joined_batch: u64,
+    pub first_result_batch: Option<u64>,
+}
+
+/// Per worker name, shared between the backend and [`train`]'s outcome.
+pub type PoolTally = Arc<std::sync::Mutex<BTreeMap<String, WorkerTally>>>;
+
+/// A worker seen on the status topic.
+struct Link {
+    service: String,
+    info: WorkerInfo,
+    client: Option<EpisodeClient>,
+    /// A client being made.
+    making: Option<oneshot::Receiver<Result<EpisodeClient, String>>>,
+}
+
+/// Rollouts over DDS on the pool of workers that announce themselves on the status topic,
+/// scheduled by [`Scheduler`]: each episode is one RunEpisode request to one worker.
 pub struct DdsBackend {
     handle: tokio::runtime::Handle,
-    servers: Vec<(String, EpisodeClient)>,
+    status: mpsc::Receiver<EpisodeWorkerStatus>,
+    clients: mpsc::UnboundedSender<ClientRequest>,
+    links: BTreeMap<String, Link>,
+    scheduler: Scheduler<Rollout>,
+    /// (worker, request id) -> attempt
+    in_flight: BTreeMap<(String, RmwRequestId), u64>,
     settings_yaml: String,
-    timeout: Duration,
+    robot: String,
+    status_topic: String,
+    start: Instant,
+    batch: u64,
+    tally: PoolTally,
 }
 
 impl std::fmt::Debug for DdsBackend {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let names: Vec<&str> = self.servers.iter().map(|(n, _)| n.as_str()).collect();
         f.debug_struct("DdsBackend")
-            .field("servers", &names)
-            .field("timeout", &self.timeout)
+            .field("workers", &self.scheduler.workers())
+            .field("robot", &self.robot)
             .finish()
     }
 }
 
 impl DdsBackend {
-    /// `servers`: (service name, client); `settings_yaml`: the experiment's
-    /// `RolloutSettings`. Must be used from a blocking thread of `handle`'s runtime.
+    /// `status`: the workers' status samples; `clients`: where client requests go (served
+    /// by [`serve_client_requests`]); `settings_yaml`: the experiment's `RolloutSettings`;
+    /// `robot`: the robot folder of its policies. Must be used from a blocking thread of
+    /// `handle`'s runtime.
     pub fn new(
         handle: tokio::runtime::Handle,
-        servers: Vec<(String, EpisodeClient)>,
+        status: mpsc::Receiver<EpisodeWorkerStatus>,
+        clients: mpsc::UnboundedSender<ClientRequest>,
         settings_yaml: String,
-        timeout: Duration,
+        robot: String,
+        pool: &PoolSettings,
     ) -> DdsBackend {
         DdsBackend {
             handle,
-            servers,
+            status,
+            clients,
+            links: BTreeMap::new(),
+            scheduler: Scheduler::new(pool.scheduler.clone()),
+            in_flight: BTreeMap::new(),
             settings_yaml,
-            timeout,
+            robot,
+            status_topic: pool.status_topic.clone(),
+            start: Instant::now(),
+            batch: 0,
+            tally: PoolTally::default(),
         }
     }
 
-    async fn run_async(&self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError> {
-        let backend_error = |reason: String| TrainError::InvalidSetting {
-            field: "episode_servers".into(),
-            reason,
-        };
-        if self.servers.is_empty() {
-            return Err(backend_error("no episode server configured".into()));
-        }
-        let mut results: Vec<Option<Rollout>> = vec![None; jobs.len()];
-        for attempt in 0..2 {
-            // (server index, request id, job index) of the requests in flight
-            let mut pending = Vec::new();
-            for (j, job) in jobs
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| results[*j].is_none())
-            {
-                let s = (j + attempt) % self.servers.len();
-                let request = RunEpisodeRequest {
-                    policy: policy_to_msg(&format!("rollout_{j}"), &job.policy),
-                    seed: job.seed,
-                    duration_s: 0.0,
-                    settings_yaml: self.settings_yaml.clone(),
-                };
-                let id = self.servers[s]
-                    .1
-                    .async_send_request(request)
-                    .await
-                    .map_err(|e| {
-                        backend_error(format!("{}: cannot send: {e:?}", self.servers[s].0))
-                    })?;
-                pending.push((s, id, j));
+    /// What each worker did so far.
+    pub fn tally(&self) -> PoolTally {
+        Arc::clone(&self.tally)
+    }
+
+    fn now(&self) -> Duration {
+        self.start.elapsed()
+    }
+
+    fn log_events(&mut self, events: Vec<PoolEvent>) {
+        for e in events {
+            match e {
+                PoolEvent::Joined { worker, capacity } => {
+                    log::info!("episode worker {worker} joined ({capacity} at once)");
+                    let mut t = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+                    t.entry(worker).or_default().joined_batch = self.batch.max(1);
+                }
+                PoolEvent::Lost {
+                    worker,
+                    reason,
+                    requeued,
+                } => {
+                    log::warn!(
+                        "episode worker {worker} lost ({reason}): {requeued} episode(s) go to others"
+                    );
+                    self.in_flight.retain(|(w, _), _| *w != worker);
+                    // If it comes back, its client is made (and matched) again.
+                    if let Some(link) = self.links.get_mut(&worker) {
+                        link.client = None;
+                        link.making = None;
+                    }
+                }
+                PoolEvent::NeverReceived { worker, episode } => {
+                    log::warn!("episode {episode} never reached {worker}: sent again")
+                }
+                PoolEvent::TimedOut { worker, episode } => log::warn!(
+                    "episode {episode} not answered by {worker} within {:.1} s: sent again",
+                    self.scheduler.settings().episode_timeout.as_secs_f64()
+                ),
             }
-            let deadline = Instant::now() + self.timeout;
-            while !pending.is_empty() && Instant::now() < deadline {
-                let mut got_any = false;
-                for (s, (name, client)) in self.servers.iter().enumerate() {
-                    while let Some((id, response)) = client
-                        .receive_response()
-                        .map_err(|e| backend_error(format!("{name}: {e:?}")))?
-                    {
-                        got_any = true;
-                        if let Some(k) = pending.iter().position(|p| p.0 == s && p.1 == id) {
-                            let j = pending.swap_remove(k).2;
-                            let (score, gait, sim_time_s) = episode_from_response(&response)
-                                .map_err(|reason| {
-                                    backend_error(format!("{name}: rollout {j}: {reason}"))
-                                })?;
-                            results[j] = Some(Rollout {
-                                score,
-                                gait,
-                                sim_time_s,
-                            });
+        }
+    }
+
+    /// Reads the status samples and the clients made; true if anything came.
+    fn poll_pool(&mut self) -> bool {
+        let mut any = false;
+        while let Ok(s) = self.status.try_recv() {
+            any = true;
+            let info = WorkerInfo {
+                name: s.name.clone(),
+                instance: s.instance,
+                capacity: s.capacity as usize,
+                robots: s.robots.clone(),
+                busy: Some(s.busy as usize),
+            };
+            let link = self.links.entry(s.name.clone()).or_insert_with(|| Link {
+                service: s.service.clone(),
+                info: info.clone(),
+                client: None,
+                making: None,
+            });
+            // A new service or a new instance: a new client, matched with it before use (a
+            // request written before the match is lost).
+            if link.service != s.service || link.info.instance != s.instance {
+                link.service = s.service.clone();
+                link.client = None;
+                link.making = None;
+            }
+            link.info = info.clone();
+            if link.client.is_some() {
+                let events = self.scheduler.heartbeat(self.now(), info);
+                self.log_events(events);
+            } else if link.making.is_none() {
+                let (tx, rx) = oneshot::channel();
+                if self.clients.send((s.service.clone(), tx)).is_ok() {
+                    link.making = Some(rx);
+                }
+            }
+        }
+        let now = self.now();
+        let mut joined = Vec::new();
+        for (name, link) in self.links.iter_mut() {
+            let Some(rx) = link.making.as_mut() else {
+                continue;
+            };
+            match rx.try_recv() {
+                Ok(Ok(client)) => {
+                    link.client = Some(client);
+                    link.making = None;
+                    joined.push(link.info.clone());
+                }
+                Ok(Err(reason)) => {
+                    log::warn!("episode worker {name}: {reason}");
+                    link.making = None;
+                }
+                Err(oneshot::error::TryRecvError::Empty) => {}
+                Err(oneshot::error::TryRecvError::Closed) => link.making = None,
+            }
+        }
+        for info in joined {
+            any = true;
+            let events = self.scheduler.heartbeat(now, info);
+            self.log_events(events);
+        }
+        any
+    }
+
+    async fn run_async(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError> {
+        self.batch += 1;
+        let batch = self.batch;
+        let name = |j: usize| format!("b{batch}_rollout_{j}");
+        self.scheduler
+            .start_batch(jobs.len(), &self.robot, self.now());
+        let mut last_wait_note: Option<Instant> = None;
+        let waiting_since = Instant::now();
+        loop {
+            let mut any = self.poll_pool();
+            let events = self.scheduler.expire(self.now());
+            self.log_events(events);
+            // Answers.
+            let mut answers = Vec::new();
+            for (worker, link) in &self.links {
+                let Some(client) = &link.client else { continue };
+                loop {
+                    match client.receive_response() {
+                        Ok(Some((id, response))) => answers.push((worker.clone(), id, response)),
+                        Ok(None) => break,
+                        Err(e) => {
+                            log::warn!("episode worker {worker}: undecodable answer: {e:?}");
+                            break;
                         }
                     }
                 }
-                if !got_any {
-                    tokio::time::sleep(Duration::from_millis(1)).await;
+            }
+            for (worker, id, response) in answers {
+                any = true;
+                let Some(attempt) = self.in_flight.remove(&(worker.clone(), id)) else {
+                    continue;
+                };
+                let Some((_, j)) = self.scheduler.attempt(attempt) else {
+                    continue;
+                };
+                let checked = check_reply(&response, &self.robot, &name(j), jobs[j].seed);
+                match self.scheduler.complete(attempt, checked) {
+                    Verdict::Rejected(reason) => {
+                        log::warn!("episode {j} from {worker} rejected: {reason}; run again")
+                    }
+                    Verdict::Accepted => {
+                        let mut t = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+                        let w = t.entry(worker).or_default();
+                        w.episodes += 1;
+                        w.first_result_batch.get_or_insert(batch);
+                    }
+                    Verdict::Duplicate | Verdict::Unknown => {}
                 }
             }
-            if pending.is_empty() {
-                break;
+            if let Some(reason) = self.scheduler.failure(self.now()) {
+                return Err(TrainError::Episodes { reason });
             }
-            log::warn!(
-                "{} rollouts unanswered after {:?}; sending them again",
-                pending.len(),
-                self.timeout
-            );
+            if let Some(results) = self.scheduler.take_results() {
+                return Ok(results);
+            }
+            // Requests.
+            for a in self.scheduler.assign(self.now()) {
+                any = true;
+                let request = RunEpisodeRequest {
+                    policy: policy_to_msg(&name(a.episode), &jobs[a.episode].policy),
+                    seed: jobs[a.episode].seed,
+                    duration_s: 0.0,
+                    settings_yaml: self.settings_yaml.clone(),
+                };
+                let client = self
+                    .links
+                    .get(&a.worker)
+                    .and_then(|l| l.client.as_ref())
+                    .expect("the scheduler only knows workers with a client");
+                match client.async_send_request(request).await {
+                    Ok(id) => {
+                        self.in_flight.insert((a.worker.clone(), id), a.attempt);
+                    }
+                    Err(e) => {
+                        let reason = format!("cannot send: {e:?}");
+                        self.scheduler.complete(a.attempt, Err(reason));
+                    }
+                }
+            }
+            if self.scheduler.waiting_for_workers()
+                && last_wait_note.is_none_or(|t| t.elapsed() >= Duration::from_secs(5))
+            {
+                last_wait_note = Some(Instant::now());
+                log::warn!(
+                    "waiting for episode workers on {} that run {} ({} of {} episodes queued, {:.0} s so far)",
+                    self.status_topic,
+                    self.robot,
+                    self.scheduler.queued(),
+                    jobs.len(),
+                    waiting_since.elapsed().as_secs_f64()
+                );
+            } else if !self.scheduler.waiting_for_workers() && last_wait_note.take().is_some() {
+                log::info!("episode workers are back: {:?}", self.scheduler.workers());
+            }
+            if !any {
+                tokio::time::sleep(Duration::from_millis(1)).await;
+            }
         }
-        results
-            .into_iter()
-            .enumerate()
-            .map(|(j, r)| r.ok_or_else(|| backend_error(format!("rollout {j} was never answered"))))
-            .collect()
     }
 }
 
 impl EpisodeBackend for DdsBackend {
     fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError> {
-        self.handle.block_on(self.run_async(jobs))
+        let handle = self.handle.clone();
+        handle.block_on(self.run_async(jobs))
     }
+}
+
+/// Serves one [`ClientRequest`]: a client of `service` on `node`, once matched (waits up
+/// to `wait`).
+async fn make_client(node: &mut RosNode, (service, reply): ClientRequest, wait: Duration) {
+    let made = match node.client::<RunEpisode>(&service) {
+        Ok(c) => match node.wait_for_service(&c, wait).await {
+            Ok(()) => Ok(c),
+            Err(e) => Err(format!("{service}: {e}")),
+        },
+        Err(e) => Err(format!("{service}: {e}")),
+    };
+    let _ = reply.send(made);
 }
 
 /// How rollouts are run.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Backend {
-    Dds {
-        servers: Vec<String>,
-        timeout: Duration,
-    },
-    Local {
-        threads: usize,
-    },
+    Dds(PoolSettings),
+    Local { threads: usize },
 }
 
 /// What a training request produced.
@@ -172,6 +435,8 @@ pub struct TrainOutcome {
     pub best_return: f64,
     pub best_policy_path: PathBuf,
     pub iterations: u64,
+    /// What each worker of the pool did (empty for the local backend).
+    pub pool: BTreeMap<String, WorkerTally>,
 }
 
 /// Trains every repeat of the experiment at `path` (iterations overridden when non-zero),
@@ -196,6 +461,8 @@ pub async fn train(
         stop_after: None,
         observer: Some(on_iteration),
     };
+    let mut client_requests: Option<mpsc::UnboundedReceiver<ClientRequest>> = None;
+    let tally = PoolTally::default();
     let mut boxed: Box<dyn EpisodeBackend + Send> = match backend {
         Backend::Local { threads } => Box::new(LocalBackend::new(
             robot.clone(),
@@ -204,33 +471,48 @@ pub async fn train(
             exp.prerun.clone(),
             *threads,
         )?),
-        Backend::Dds { servers, timeout } => {
-            let mut clients = Vec::new();
-            for name in servers {
-                let client = node.client::<RunEpisode>(name)?;
-                // Discovery takes well under a second on one host; wait up to the episode
-                // timeout (5..30 s) before calling a server missing.
-                let wait = (*timeout).clamp(Duration::from_secs(5), Duration::from_secs(30));
-                node.wait_for_service(&client, wait)
-                    .await
-                    .with_context(|| format!("episode server {name}"))?;
-                clients.push((name.clone(), client));
-            }
+        Backend::Dds(pool) => {
+            let status = node.subscribe_channel::<EpisodeWorkerStatus>(
+                &pool.status_topic,
+                ros_glue::qos::STATUS_READER,
+                4096,
+            )?;
+            let (tx, rx) = mpsc::unbounded_channel();
+            client_requests = Some(rx);
             let yaml = exp.rollout_settings(&robot).to_yaml();
-            Box::new(DdsBackend::new(
+            let robot_folder = exp.robot.clone();
+            let mut backend = DdsBackend::new(
                 tokio::runtime::Handle::current(),
-                clients,
+                status,
+                tx,
                 yaml,
-                *timeout,
-            ))
+                robot_folder,
+                pool,
+            );
+            backend.tally = Arc::clone(&tally);
+            Box::new(backend)
         }
     };
     let exp2 = exp.clone();
-    let summaries = tokio::task::spawn_blocking(move || {
+    let training = tokio::task::spawn_blocking(move || {
         pibb_training::train_with(&exp2, boxed.as_mut(), &robot, &opts)
-    })
-    .await
-    .context("the training thread")??;
+    });
+    tokio::pin!(training);
+    // Clients of the workers' services are made here, on the node, while training runs.
+    let summaries = loop {
+        let next_request = async {
+            match client_requests.as_mut() {
+                Some(rx) => rx.recv().await,
+                None => std::future::pending().await,
+            }
+        };
+        tokio::select! {
+            out = &mut training => break out.context("the training thread")??,
+            Some(request) = next_request => {
+                make_client(node, request, Duration::from_secs(5)).await;
+            }
+        }
+    };
     let best = summaries
         .iter()
         .filter(|s| s.best_return.is_some())
@@ -244,6 +526,7 @@ pub async fn train(
         best_return: best.best_return.unwrap_or(f64::NAN),
         best_policy_path: best.dir.join("best_policy.yaml"),
         iterations: best.iterations_done,
+        pool: tally.lock().unwrap_or_else(|e| e.into_inner()).clone(),
     })
 }
 
@@ -275,21 +558,46 @@ pub async fn run() -> Result<()> {
             }
         })
         .get()?;
-    let servers: Vec<String> = p
+    let d = PoolSettings::default();
+    let status_topic: String = p
         .declare(
-            "episode_servers",
-            vec!["/sim_bridge/run_episode".to_string()],
-            "RunEpisode services that run the rollouts (dds backend)",
+            "worker_status_topic",
+            d.status_topic.clone(),
+            "topic the episode workers announce themselves on (dds backend)",
         )
         .read_only()
+        .get()?;
+    let heartbeat_s: f64 = p
+        .declare(
+            "worker_heartbeat_timeout_s",
+            d.scheduler.heartbeat_timeout.as_secs_f64(),
+            "seconds without a status after which a worker is dead and its episodes go to others",
+        )
+        .range(0.05, 3600.0)
         .get()?;
     let timeout_s: f64 = p
         .declare(
             "episode_timeout_s",
-            60.0,
-            "seconds before an unanswered rollout is sent again",
+            d.scheduler.episode_timeout.as_secs_f64(),
+            "seconds after its worker took it before an unanswered episode is sent again",
         )
         .range(0.1, 3600.0)
+        .get()?;
+    let max_rejections: i64 = p
+        .declare(
+            "max_rejections",
+            i64::from(d.scheduler.max_rejections),
+            "invalid answers to one episode that end the run",
+        )
+        .range(1.0, 1000.0)
+        .get()?;
+    let wait_s: f64 = p
+        .declare(
+            "worker_wait_s",
+            0.0,
+            "seconds an iteration may wait with no worker alive (0 = forever)",
+        )
+        .range(0.0, 1.0e9)
         .get()?;
     let threads: i64 = p
         .declare(
@@ -311,10 +619,15 @@ pub async fn run() -> Result<()> {
         "local" => Backend::Local {
             threads: threads as usize,
         },
-        _ => Backend::Dds {
-            servers,
-            timeout: Duration::from_secs_f64(timeout_s),
-        },
+        _ => Backend::Dds(PoolSettings {
+            status_topic,
+            scheduler: SchedulerSettings {
+                heartbeat_timeout: Duration::from_secs_f64(heartbeat_s),
+                episode_timeout: Duration::from_secs_f64(timeout_s),
+                max_rejections: max_rejections as u32,
+                max_wait_without_workers: (wait_s > 0.0).then(|| Duration::from_secs_f64(wait_s)),
+            },
+        }),
     };
     let runs_dir = PathBuf::from(runs_dir);
     let quiet: pibb_training::Observer = Arc::new(|_e: &IterationEvent| {});
@@ -335,6 +648,14 @@ pub async fn run() -> Result<()> {
             out.iterations,
             out.best_policy_path.display()
         );
+        for (worker, t) in &out.pool {
+            log::info!(
+                "episode worker {worker}: {} episode(s), joined in batch {}, first result in batch {:?}",
+                t.episodes,
+                t.joined_batch,
+                t.first_result_batch
+            );
+        }
         return Ok(());
     }
 

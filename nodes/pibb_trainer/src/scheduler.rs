@@ -30,6 +30,8 @@ pub struct WorkerInfo {
     pub capacity: usize,
     /// Robot folders it can simulate.
     pub robots: Vec<String>,
+    /// Episodes it says it is running (`None`: it does not say).
+    pub busy: Option<usize>,
 }
 
 /// Timeouts and bounds of the scheduler.
@@ -93,6 +95,11 @@ pub enum PoolEvent {
         worker: String,
         reason: String,
         requeued: usize,
+    },
+    /// `worker` says it is idle while `episode`, sent to it, is unanswered: sent again.
+    NeverReceived {
+        worker: String,
+        episode: usize,
     },
     /// An episode took longer than the timeout on `worker`; sent again.
     TimedOut {
@@ -175,7 +182,38 @@ impl<R> Scheduler<R> {
         if let Some(w) = self.workers.get_mut(&info.name) {
             if w.info.instance == info.instance {
                 w.last_seen = now;
+                // A worker that says it runs nothing while episodes sent to it more than a
+                // heartbeat timeout ago are unanswered never got them (a request sent
+                // before its service was matched is lost): they go back to the queue.
+                let lost: Vec<u64> = if info.busy == Some(0) {
+                    w.running
+                        .iter()
+                        .copied()
+                        .filter(|id| {
+                            self.attempts.get(id).is_some_and(|a| {
+                                now.saturating_sub(a.started) > self.settings.heartbeat_timeout
+                            })
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
                 w.info = info;
+                let name = w.info.name.clone();
+                for id in lost {
+                    if let Some(w) = self.workers.get_mut(&name) {
+                        w.running.remove(&id);
+                    }
+                    if let Some(a) = self.attempts.remove(&id)
+                        && a.batch == self.batch
+                        && self.requeue(a.episode)
+                    {
+                        events.push(PoolEvent::NeverReceived {
+                            worker: name.clone(),
+                            episode: a.episode,
+                        });
+                    }
+                }
                 self.update_waiting(now);
                 return events;
             }
@@ -239,34 +277,24 @@ impl<R> Scheduler<R> {
     }
 
     /// Gives queued episodes to workers with free slots (the one with the most free slots
-    /// first, so that work spreads); an episode rejected by a worker goes elsewhere when
-    /// another worker has a free slot.
+    /// first, so that work spreads). An episode rejected by a worker waits for one that
+    /// has not rejected it while such a worker is alive (busy or not); only when every
+    /// live worker has, it goes to any of them. Episodes behind a waiting one are not held
+    /// up.
     pub fn assign(&mut self, now: Duration) -> Vec<Assignment> {
         let mut out = Vec::new();
-        while let Some(&episode) = self.queue.front() {
-            let rejected_by: BTreeSet<&str> = self.rejections[episode]
-                .iter()
-                .map(|(w, _)| w.as_str())
-                .collect();
-            let free = |w: &Worker| w.info.capacity.saturating_sub(w.running.len());
-            let candidates = || {
-                self.workers
-                    .values()
-                    .filter(|w| free(w) > 0 && w.info.robots.iter().any(|r| *r == self.robot))
+        let mut k = 0;
+        while k < self.queue.len() {
+            let episode = self.queue[k];
+            let Some(worker) = self.worker_for(episode) else {
+                if self.rejections[episode].is_empty() {
+                    // No free slot for a fresh episode: none for the others either.
+                    break;
+                }
+                k += 1;
+                continue;
             };
-            // Most free slots first; ties by name (deterministic).
-            let best = |it: &mut dyn Iterator<Item = &Worker>| {
-                it.fold(None::<&Worker>, |best, w| match best {
-                    Some(b) if free(b) >= free(w) => Some(b),
-                    _ => Some(w),
-                })
-                .map(|w| w.info.name.clone())
-            };
-            let chosen =
-                best(&mut candidates().filter(|w| !rejected_by.contains(w.info.name.as_str())))
-                    .or_else(|| best(&mut candidates()));
-            let Some(worker) = chosen else { break };
-            self.queue.pop_front();
+            self.queue.remove(k);
             let attempt = self.next_attempt;
             self.next_attempt += 1;
             self.attempts.insert(
@@ -291,6 +319,32 @@ impl<R> Scheduler<R> {
             });
         }
         out
+    }
+
+    /// The worker with a free slot that should run `episode` now, if any.
+    fn worker_for(&self, episode: usize) -> Option<String> {
+        let rejected_by: BTreeSet<&str> = self.rejections[episode]
+            .iter()
+            .map(|(w, _)| w.as_str())
+            .collect();
+        let capable = |w: &&Worker| w.info.capacity > 0 && w.info.robots.contains(&self.robot);
+        let untried_alive = self
+            .workers
+            .values()
+            .filter(capable)
+            .any(|w| !rejected_by.contains(w.info.name.as_str()));
+        let free = |w: &Worker| w.info.capacity.saturating_sub(w.running.len());
+        // Most free slots first; ties by name (the map's order: deterministic).
+        self.workers
+            .values()
+            .filter(capable)
+            .filter(|w| free(w) > 0)
+            .filter(|w| !untried_alive || !rejected_by.contains(w.info.name.as_str()))
+            .fold(None::<&Worker>, |best, w| match best {
+                Some(b) if free(b) >= free(w) => Some(b),
+                _ => Some(w),
+            })
+            .map(|w| w.info.name.clone())
     }
 
     /// The answer to `attempt`: `Ok` a result that passed validation, `Err` why it did not
@@ -461,6 +515,7 @@ mod tests {
             instance: 1,
             capacity,
             robots: vec!["morf".into()],
+            busy: None,
         }
     }
 
@@ -640,6 +695,33 @@ mod tests {
     }
 
     #[test]
+    fn a_rejected_episode_waits_for_a_busy_honest_worker_rather_than_the_liars_free_slots() {
+        let mut s = Scheduler::<usize>::new(settings());
+        s.heartbeat(ms(0), info("honest", 1));
+        s.heartbeat(ms(0), info("liar", 4));
+        s.start_batch(3, "morf", ms(0));
+        let given = s.assign(ms(0));
+        assert!(
+            given.iter().all(|a| a.worker == "liar"),
+            "most free slots first"
+        );
+        for a in &given {
+            s.complete(a.attempt, Err("NaN".into()));
+        }
+        for k in 0..3 {
+            let a = s.assign(ms(k + 1));
+            assert_eq!(
+                a.len(),
+                1,
+                "one at a time on the honest worker, none on the liar"
+            );
+            assert_eq!(a[0].worker, "honest");
+            s.complete(a[0].attempt, Ok(a[0].episode));
+        }
+        assert_eq!(s.take_results().unwrap(), vec![0, 1, 2]);
+    }
+
+    #[test]
     fn an_episode_rejected_everywhere_ends_the_batch_with_the_reasons() {
         let mut s = Scheduler::<usize>::new(settings());
         s.heartbeat(ms(0), info("liar", 1));
@@ -723,6 +805,37 @@ mod tests {
         assert_eq!(s.failure(ms(29_000)), None);
         let f = s.failure(ms(30_001)).expect("bounded");
         assert!(f.contains("worker_wait_s"), "{f}");
+    }
+
+    #[test]
+    fn a_request_the_worker_never_got_is_sent_again_when_it_says_it_is_idle() {
+        let mut s = Scheduler::<usize>::new(settings());
+        s.heartbeat(ms(0), info("a", 1));
+        s.start_batch(1, "morf", ms(0));
+        let lost = s.assign(ms(0));
+        let idle = WorkerInfo {
+            busy: Some(0),
+            ..info("a", 1)
+        };
+        // Within the heartbeat timeout an idle status may predate the request: kept.
+        assert!(s.heartbeat(ms(900), idle.clone()).is_empty());
+        assert_eq!(
+            s.heartbeat(ms(1100), idle.clone()),
+            [PoolEvent::NeverReceived {
+                worker: "a".into(),
+                episode: 0
+            }]
+        );
+        let again = s.assign(ms(1100));
+        assert_eq!(again.len(), 1, "the slot is free again");
+        // A busy status keeps what runs.
+        let busy = WorkerInfo {
+            busy: Some(1),
+            ..info("a", 1)
+        };
+        assert!(s.heartbeat(ms(5000), busy).is_empty());
+        assert_eq!(s.complete(lost[0].attempt, Ok(1)), Verdict::Unknown);
+        assert_eq!(s.complete(again[0].attempt, Ok(2)), Verdict::Accepted);
     }
 
     #[test]

@@ -1,16 +1,18 @@
-//! PI^BB driven over DDS: two RunEpisode servers (each running legged_sim rollouts from the
-//! request's settings, as sim_bridge's `run_episode` does) share the rollouts, and the run
-//! ends bit-identical to the same experiment trained in-process.
+//! PI^BB driven over DDS by a pool of episode workers (sim_bridge's worker, in this
+//! process, on a private domain): the run ends bit-identical to the same experiment
+//! trained in-process, with two honest workers, and with a worker that answers garbage
+//! (rejected, re-run on the honest one).
 
 use std::path::Path;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
+use cpg_rbf_msgs::msg::EpisodeWorkerStatus;
 use cpg_rbf_msgs::srv::{RunEpisode, RunEpisodeResponse};
-use pibb_trainer::{Backend, train};
+use pibb_trainer::{Backend, PoolSettings, train};
 use pibb_training::IterationEvent;
-use ros_glue::RosNode;
-use ros_glue::convert::{episode_response, policy_from_msg};
+use ros_glue::{RosArgs, RosNode, qos};
 
 const EXPERIMENT: &str = "\
 name: dds_test
@@ -24,32 +26,64 @@ evaluate_every: 2
 episode: { duration_s: 0.5, settle_s: 0.05, reward: { body_contact_weight: 2.0 } }
 ";
 
-fn episode_server(domain: u16, name: &str) -> RosNode {
-    let mut node = RosNode::builder(name).domain_id(domain).build().unwrap();
-    let robot = robot_model::RobotModel::load_by_name("morf").unwrap();
-    node.serve::<RunEpisode, _>("~/run_episode", move |req| {
-        let run = || -> Result<RunEpisodeResponse, String> {
-            let (_, policy) = policy_from_msg(&req.policy).map_err(|e| e.to_string())?;
-            let settings = legged_sim::RolloutSettings::from_yaml(&req.settings_yaml)
-                .map_err(|e| e.to_string())?;
-            let r = settings
-                .run(&robot, &policy, req.seed)
-                .map_err(|e| e.to_string())?;
-            Ok(episode_response(
-                &r.score,
-                Some(&r.gait),
-                r.sim_time_s,
-                r.wall_time_s,
-            ))
-        };
-        run().unwrap_or_else(|message| RunEpisodeResponse {
-            success: false,
-            message,
+fn node(name: &str, domain: u16, extra: &[&str]) -> RosNode {
+    let mut args = vec!["prog", "--ros-args"];
+    args.extend_from_slice(extra);
+    RosNode::builder(name)
+        .domain_id(domain)
+        .args(RosArgs::parse(args).unwrap())
+        .rosout(false)
+        .build()
+        .unwrap()
+}
+
+fn worker(domain: u16, name: &str) -> sim_bridge::worker::RunningWorker {
+    sim_bridge::worker::start(node(
+        name,
+        domain,
+        &["-p", "capacity:=1", "-p", "robots:=[morf]"],
+    ))
+    .expect("the worker starts")
+}
+
+/// A worker that announces itself like a real one and answers every request at once with
+/// a non-finite return; counts the requests it got.
+fn liar(domain: u16, asked: Arc<AtomicUsize>) -> RosNode {
+    let mut n = node("liar", domain, &[]);
+    let publisher = n
+        .publisher::<EpisodeWorkerStatus>("/episode_workers", qos::LATCHED)
+        .unwrap();
+    n.serve::<RunEpisode, _>("~/run_episode", move |req| {
+        asked.fetch_add(1, Ordering::SeqCst);
+        RunEpisodeResponse {
+            success: true,
+            termination: "completed".into(),
+            return_value: f64::NAN,
+            robot: req.policy.robot.clone(),
+            policy_name: req.policy.name.clone(),
+            seed: req.seed,
             ..Default::default()
-        })
+        }
     })
     .unwrap();
-    node
+    let beat = tokio::spawn(async move {
+        for sequence in 0.. {
+            let status = EpisodeWorkerStatus {
+                name: "/liar".into(),
+                host: "test".into(),
+                instance: 1,
+                service: "/liar/run_episode".into(),
+                capacity: 4,
+                robots: vec!["morf".into()],
+                sequence,
+                ..Default::default()
+            };
+            let _ = publisher.async_publish(status).await;
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    });
+    n.attach_task(beat);
+    n
 }
 
 fn files(runs: &Path) -> (String, String) {
@@ -62,34 +96,18 @@ fn files(runs: &Path) -> (String, String) {
     (policy, ck.to_string())
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn training_over_dds_equals_training_in_process() {
-    let dir = tempfile::tempdir().unwrap();
-    let exp = dir.path().join("dds_test.yaml");
+async fn train_both_ways(dir: &Path, trainer: &mut RosNode) -> Vec<u64> {
+    let exp = dir.join("dds_test.yaml");
     std::fs::write(&exp, EXPERIMENT).unwrap();
-    let domain = ros_glue::private_domain_id(150);
-    let _a = episode_server(domain, "episodes_a");
-    let _b = episode_server(domain, "episodes_b");
-    let mut trainer = RosNode::builder("pibb_trainer")
-        .domain_id(domain)
-        .build()
-        .unwrap();
-
     let events = Arc::new(std::sync::Mutex::new(Vec::<IterationEvent>::new()));
     let seen = events.clone();
-    let dds = Backend::Dds {
-        servers: vec![
-            "/episodes_a/run_episode".into(),
-            "/episodes_b/run_episode".into(),
-        ],
-        timeout: Duration::from_secs(60),
-    };
+    let dds = Backend::Dds(PoolSettings::default());
     let out = tokio::time::timeout(
         Duration::from_secs(300),
         train(
-            &mut trainer,
+            trainer,
             &dds,
-            dir.path().join("dds"),
+            dir.join("dds"),
             exp.clone(),
             0,
             Arc::new(move |e| seen.lock().unwrap().push(e.clone())),
@@ -100,58 +118,47 @@ async fn training_over_dds_equals_training_in_process() {
     .unwrap();
     assert_eq!(out.iterations, 3);
     assert!(out.best_policy_path.is_file());
+
+    let local = Backend::Local { threads: 2 };
+    let quiet = Arc::new(|_: &IterationEvent| {});
+    train(trainer, &local, dir.join("local"), exp, 0, quiet)
+        .await
+        .unwrap();
+    assert_eq!(
+        files(&dir.join("dds")),
+        files(&dir.join("local")),
+        "DDS and in-process runs differ"
+    );
     let iterations: Vec<u64> = events.lock().unwrap().iter().map(|e| e.iteration).collect();
+    iterations
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn training_on_a_pool_of_two_equals_training_in_process() {
+    let dir = tempfile::tempdir().unwrap();
+    let domain = ros_glue::private_domain_id(150);
+    let _a = worker(domain, "worker_a");
+    let _b = worker(domain, "worker_b");
+    let mut trainer = node("pibb_trainer", domain, &[]);
+    let iterations = train_both_ways(dir.path(), &mut trainer).await;
     assert_eq!(
         iterations,
         [1, 2, 3],
         "one observer call per committed iteration"
     );
-
-    let local = Backend::Local { threads: 2 };
-    let quiet = Arc::new(|_: &IterationEvent| {});
-    train(
-        &mut trainer,
-        &local,
-        dir.path().join("local"),
-        exp,
-        0,
-        quiet,
-    )
-    .await
-    .unwrap();
-    assert_eq!(
-        files(&dir.path().join("dds")),
-        files(&dir.path().join("local")),
-        "DDS and in-process runs differ"
-    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_missing_episode_server_is_a_clear_error() {
+async fn garbage_answers_are_rejected_and_run_elsewhere() {
     let dir = tempfile::tempdir().unwrap();
-    let exp = dir.path().join("dds_test.yaml");
-    std::fs::write(&exp, EXPERIMENT).unwrap();
     let domain = ros_glue::private_domain_id(150);
-    let mut trainer = RosNode::builder("pibb_trainer")
-        .domain_id(domain)
-        .build()
-        .unwrap();
-    let dds = Backend::Dds {
-        servers: vec!["/nobody/run_episode".into()],
-        timeout: Duration::from_secs(1),
-    };
-    let err = train(
-        &mut trainer,
-        &dds,
-        dir.path().join("runs"),
-        exp,
-        0,
-        Arc::new(|_: &IterationEvent| {}),
-    )
-    .await
-    .unwrap_err();
+    let asked = Arc::new(AtomicUsize::new(0));
+    let _liar = liar(domain, asked.clone());
+    let _honest = worker(domain, "honest");
+    let mut trainer = node("pibb_trainer", domain, &[]);
+    train_both_ways(dir.path(), &mut trainer).await;
     assert!(
-        format!("{err:#}").contains("/nobody/run_episode"),
-        "{err:#}"
+        asked.load(Ordering::SeqCst) > 0,
+        "the liar was given episodes (and its answers were all rejected)"
     );
 }

@@ -15,6 +15,9 @@ pub enum TrainError {
     Parse { path: PathBuf, message: String },
     #[error("setting {field}: {reason}")]
     InvalidSetting { field: String, reason: String },
+    /// Rollouts that could not be run (a pool of episode workers that failed at run time).
+    #[error("episodes: {reason}")]
+    Episodes { reason: String },
     #[error("{}: {field}: {reason}", path.display())]
     InvalidFile {
         path: PathBuf,

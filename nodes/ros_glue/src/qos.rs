@@ -38,6 +38,14 @@ pub const LATCHED: QosProfile = QosProfile::subscription_default()
     .durability(Durability::TransientLocal)
     .history(History::KeepLast { depth: 1 });
 
+/// Reading a latched topic that many writers publish often (the episode workers' status
+/// heartbeats on `/episode_workers`): as [`LATCHED`] (it matches the same writers) but
+/// keep last 100, so that a burst of samples from many writers is not cut to the newest.
+pub const STATUS_READER: QosProfile = QosProfile::subscription_default()
+    .reliability(RELIABLE)
+    .durability(Durability::TransientLocal)
+    .history(History::KeepLast { depth: 100 });
+
 /// `/clock`: best effort, volatile, keep last 1 (as ROS 2 simulators publish it).
 pub const CLOCK: QosProfile = QosProfile::subscription_default()
     .reliability(Reliability::BestEffort)
