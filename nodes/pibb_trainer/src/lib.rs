@@ -411,7 +411,7 @@ impl EpisodeBackend for DdsBackend {
 
 /// Serves one [`ClientRequest`]: a client of `service` on `node`, once matched (waits up
 /// to `wait`).
-async fn make_client(node: &mut RosNode, (service, reply): ClientRequest, wait: Duration) {
+pub async fn make_client(node: &mut RosNode, (service, reply): ClientRequest, wait: Duration) {
     let made = match node.client::<RunEpisode>(&service) {
         Ok(c) => match node.wait_for_service(&c, wait).await {
             Ok(()) => Ok(c),
