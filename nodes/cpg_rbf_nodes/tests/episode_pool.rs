@@ -105,10 +105,14 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
         Arc::new(move |e: &IterationEvent| {
             commits.lock().unwrap().push((e.iteration, Instant::now()));
             if e.iteration == 2 {
-                // Mid-iteration: the next one is under way once its first episodes went out.
-                std::thread::sleep(Duration::from_millis(150));
-                b.lock().unwrap().as_ref().unwrap().signal("KILL");
-                *killed_at.lock().unwrap() = Some(Instant::now());
+                // Mid-iteration: 100 ms into the next one (an iteration takes ~0.3 s on
+                // two workers), from another thread (this one trains).
+                let (b, killed_at) = (b.clone(), killed_at.clone());
+                std::thread::spawn(move || {
+                    std::thread::sleep(Duration::from_millis(100));
+                    b.lock().unwrap().as_ref().unwrap().signal("KILL");
+                    *killed_at.lock().unwrap() = Some(Instant::now());
+                });
             }
             if e.iteration == 4 {
                 *c.lock().unwrap() = Some(worker(domain, "worker_c", &logs));
@@ -145,6 +149,7 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
         .collect();
     let two_worker_iteration = gaps[0];
     let killed = killed_at.lock().unwrap().expect("b was killed");
+    assert!(killed < commits[2].1, "b was killed during iteration 3");
     let after_kill = (commits[2].1 - killed).as_secs_f64();
     // The iteration under way when b died finishes on a alone: at most the heartbeat
     // timeout (1 s) + the episode b was running + a's share of b's episodes.
@@ -193,7 +198,17 @@ async fn with_every_worker_dead_the_trainer_waits_says_so_and_goes_on() {
     trainer.assert_running();
 
     let a = worker(domain, "worker_a", &logs);
-    wait_for_log(&trainer, "iteration 1/4", 1, limit);
+    // The first iteration committed (its checkpoint written).
+    let checkpoint = runs.join("pool_test/seed_9/checkpoint.json");
+    let start = Instant::now();
+    while !checkpoint.is_file() {
+        assert!(
+            start.elapsed() < limit,
+            "no iteration:\n{}",
+            trainer.log_text()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     a.signal("KILL");
     let killed = Instant::now();
     wait_for_log(&trainer, "episode worker /worker_a lost", 1, limit);
