@@ -14,7 +14,7 @@ use common::NodeProcess;
 use pibb_trainer::{Backend, PoolSettings};
 use pibb_training::{Experiment, IterationEvent, ProgressMode, RunOptions};
 
-fn experiment(iterations: u32) -> String {
+fn experiment(iterations: u32, duration_s: f64) -> String {
     format!(
         "\
 name: pool_test
@@ -25,7 +25,7 @@ iterations: {iterations}
 repeats: 1
 seed: 9
 evaluate_every: 3
-episode: {{ duration_s: 0.5, settle_s: 0.05 }}
+episode: {{ duration_s: {duration_s}, settle_s: 0.05 }}
 "
     )
 }
@@ -85,7 +85,9 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
     let dir = tempfile::tempdir().unwrap();
     let logs = dir.path();
     let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(8)).unwrap();
+    // The paper's 5-s episodes (~0.1 s of wall each here): an iteration's 11 take ~0.7 s on
+    // two workers, so b is running one when it is killed 150 ms into an iteration.
+    std::fs::write(&exp, experiment(8, 5.0)).unwrap();
     let domain = ros_glue::private_domain_id(170);
     let _a = worker(domain, "worker_a", logs);
     let b = Arc::new(Mutex::new(Some(worker(domain, "worker_b", logs))));
@@ -105,11 +107,11 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
         Arc::new(move |e: &IterationEvent| {
             commits.lock().unwrap().push((e.iteration, Instant::now()));
             if e.iteration == 2 {
-                // Mid-iteration: 100 ms into the next one (an iteration takes ~0.3 s on
-                // two workers), from another thread (this one trains).
+                // Mid-iteration: 150 ms into the next one, from another thread (this one
+                // trains).
                 let (b, killed_at) = (b.clone(), killed_at.clone());
                 std::thread::spawn(move || {
-                    std::thread::sleep(Duration::from_millis(100));
+                    std::thread::sleep(Duration::from_millis(150));
                     b.lock().unwrap().as_ref().unwrap().signal("KILL");
                     *killed_at.lock().unwrap() = Some(Instant::now());
                 });
@@ -160,6 +162,11 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
         out.pool
     );
     assert!(after_kill <= bound, "{after_kill} s > {bound} s");
+    assert!(
+        after_kill > 0.9,
+        "b was running an episode of the iteration when it died (which then waited for the \
+         heartbeat timeout): {after_kill} s"
+    );
     let tally = |w: &str| out.pool.get(w).cloned().unwrap_or_default();
     assert!(tally("/worker_b").episodes > 0, "b worked before it died");
     let c_tally = tally("/worker_c");
@@ -176,7 +183,7 @@ async fn with_every_worker_dead_the_trainer_waits_says_so_and_goes_on() {
     let logs = dir.path().join("logs");
     std::fs::create_dir(&logs).unwrap();
     let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(4)).unwrap();
+    std::fs::write(&exp, experiment(4, 0.5)).unwrap();
     let domain = ros_glue::private_domain_id(170);
     let runs = dir.path().join("dds");
     let mut trainer = NodeProcess::start(

@@ -21,6 +21,9 @@
 //! | `episode.workers` | 1 | `~/run_episode`: episodes run at the same time |
 //! | common bridge parameters | | `command_max_age_s`, `command_max_future_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
 //!
+//! The same crate holds the episode worker ([`worker`], the `episode_worker` executable):
+//! `~/run_episode` alone, for a trainer's pool, with no live simulation and no `/clock`.
+//!
 //! Endpoints: those of [`robot_bridge::node`] (`joint_trajectory`, `joint_states`, `imu`,
 //! `odom`, `/clock` every tick in both modes, `diagnostics`, `~/reset`,
 //! `~/set_leg_broken`) plus `~/run_episode` ([`episode`]).
