@@ -75,10 +75,12 @@ async fn pool_round(
     let jobs_owned = jobs.to_vec();
     let expected = capacities.len();
     let batches = tokio::task::spawn_blocking(move || {
-        // A first batch to let every worker join (not timed), then the timed one.
+        // Batches to let every worker join and build its simulations (not timed), then
+        // the timed one.
         while backend.tally().lock().unwrap().len() < expected {
             backend.run_batch(&jobs_owned[..1]).unwrap();
         }
+        backend.run_batch(&jobs_owned).unwrap();
         let t = Instant::now();
         let out = backend.run_batch(&jobs_owned).unwrap();
         (t.elapsed().as_secs_f64(), out)
@@ -109,7 +111,7 @@ async fn main() {
             seed: 1000 + k,
         })
         .collect();
-    let mut local = |threads: usize| {
+    let local = |threads: usize| {
         let mut b = LocalBackend::new(
             robot.clone(),
             exp.sim_settings(&robot),
@@ -118,7 +120,8 @@ async fn main() {
             threads,
         )
         .unwrap();
-        b.run_batch(&jobs[..1]).unwrap();
+        // A first batch builds the simulations (not timed).
+        b.run_batch(&jobs).unwrap();
         let t = Instant::now();
         let out = b.run_batch(&jobs).unwrap();
         (t.elapsed().as_secs_f64(), out)

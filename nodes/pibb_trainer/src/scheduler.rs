@@ -448,7 +448,7 @@ impl<R> Scheduler<R> {
     fn has_capable_worker(&self) -> bool {
         self.workers
             .values()
-            .any(|w| w.info.capacity > 0 && w.info.robots.iter().any(|r| *r == self.robot))
+            .any(|w| w.info.capacity > 0 && w.info.robots.contains(&self.robot))
     }
 
     fn update_waiting(&mut self, now: Duration) {
