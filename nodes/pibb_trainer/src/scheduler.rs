@@ -951,7 +951,7 @@ mod tests {
                 });
             }
             for w in pool.iter_mut().filter(|w| w.died.is_none()) {
-                if (now - w.born).as_millis() % beat.as_millis() == 0 {
+                if (now - w.born).as_millis().is_multiple_of(beat.as_millis()) {
                     s.heartbeat(now, w.info.clone());
                 }
                 let finished: Vec<(u64, usize, Duration)> =
