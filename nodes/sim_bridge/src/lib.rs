@@ -21,6 +21,9 @@
 //! | `episode.workers` | 1 | `~/run_episode`: episodes run at the same time |
 //! | common bridge parameters | | `command_max_age_s`, `command_max_future_s`, `diagnostics_period_s`, `drop_warning_period_s`, `imu_frame_id`, `odom_frame_id`, `base_frame_id` ([`robot_bridge::BridgeSettings`]) |
 //!
+//! The same crate holds the episode worker ([`worker`], the `episode_worker` executable):
+//! `~/run_episode` alone, for a trainer's pool, with no live simulation and no `/clock`.
+//!
 //! Endpoints: those of [`robot_bridge::node`] (`joint_trajectory`, `joint_states`, `imu`,
 //! `odom`, `/clock` every tick in both modes, `diagnostics`, `~/reset`,
 //! `~/set_leg_broken`) plus `~/run_episode` ([`episode`]).
@@ -33,6 +36,7 @@
 
 pub mod backend;
 pub mod episode;
+pub mod worker;
 
 use std::time::Duration;
 
@@ -105,67 +109,7 @@ impl SimBridgeConfig {
             )
             .read_only()
             .get()?;
-        let d = SimSettings::default();
-        let physics = SimSettings {
-            control_hz: params
-                .declare("physics.control_hz", d.control_hz, "control rate in Hz")
-                .range(1.0, 10_000.0)
-                .read_only()
-                .get()?,
-            substeps: params
-                .declare(
-                    "physics.substeps",
-                    0usize,
-                    "physics steps per control tick (0 = the robot folder's recommendation)",
-                )
-                .range(0.0, 64.0)
-                .read_only()
-                .get()?,
-            solver_iterations: params
-                .declare(
-                    "physics.solver_iterations",
-                    d.solver_iterations,
-                    "rapier solver iterations per physics step",
-                )
-                .range(1.0, 64.0)
-                .read_only()
-                .get()?,
-            pgs_iterations: params
-                .declare(
-                    "physics.pgs_iterations",
-                    0usize,
-                    "PGS sweeps per solver iteration (0 = the robot folder's recommendation)",
-                )
-                .range(0.0, 64.0)
-                .read_only()
-                .get()?,
-            ground_friction: params
-                .declare(
-                    "physics.ground_friction",
-                    d.ground_friction,
-                    "Coulomb friction of the ground",
-                )
-                .range(0.0, 100.0)
-                .read_only()
-                .get()?,
-            gravity_m_s2: params
-                .declare("physics.gravity_m_s2", d.gravity_m_s2, "gravity in m/s^2")
-                .range(0.0, 100.0)
-                .read_only()
-                .get()?,
-            spawn_clearance_m: params
-                .declare(
-                    "physics.spawn_clearance_m",
-                    d.spawn_clearance_m,
-                    "height of the lowest collision shape above the ground at spawn, m",
-                )
-                .range(0.0, 10.0)
-                .read_only()
-                .get()?,
-            // The rest of the physics (contacts, damping, restitution) as declared by
-            // SimSettings' defaults, the same as training's.
-            ..d
-        };
+        let physics = declare_physics(params)?;
         let e = EpisodeServiceSettings::default();
         let episode = EpisodeServiceSettings {
             physics: physics.clone(),
@@ -204,6 +148,72 @@ impl SimBridgeConfig {
             bridge,
         })
     }
+}
+
+/// Declares the `physics.*` parameters (read-only): `substeps` and `pgs_iterations` 0 =
+/// the robot's recommendation. Shared by the node and the episode worker.
+pub fn declare_physics(params: &Params) -> Result<SimSettings, BridgeError> {
+    let d = SimSettings::default();
+    Ok(SimSettings {
+        control_hz: params
+            .declare("physics.control_hz", d.control_hz, "control rate in Hz")
+            .range(1.0, 10_000.0)
+            .read_only()
+            .get()?,
+        substeps: params
+            .declare(
+                "physics.substeps",
+                0usize,
+                "physics steps per control tick (0 = the robot folder's recommendation)",
+            )
+            .range(0.0, 64.0)
+            .read_only()
+            .get()?,
+        solver_iterations: params
+            .declare(
+                "physics.solver_iterations",
+                d.solver_iterations,
+                "rapier solver iterations per physics step",
+            )
+            .range(1.0, 64.0)
+            .read_only()
+            .get()?,
+        pgs_iterations: params
+            .declare(
+                "physics.pgs_iterations",
+                0usize,
+                "PGS sweeps per solver iteration (0 = the robot folder's recommendation)",
+            )
+            .range(0.0, 64.0)
+            .read_only()
+            .get()?,
+        ground_friction: params
+            .declare(
+                "physics.ground_friction",
+                d.ground_friction,
+                "Coulomb friction of the ground",
+            )
+            .range(0.0, 100.0)
+            .read_only()
+            .get()?,
+        gravity_m_s2: params
+            .declare("physics.gravity_m_s2", d.gravity_m_s2, "gravity in m/s^2")
+            .range(0.0, 100.0)
+            .read_only()
+            .get()?,
+        spawn_clearance_m: params
+            .declare(
+                "physics.spawn_clearance_m",
+                d.spawn_clearance_m,
+                "height of the lowest collision shape above the ground at spawn, m",
+            )
+            .range(0.0, 10.0)
+            .read_only()
+            .get()?,
+        // The rest of the physics (contacts, damping, restitution) as declared by
+        // SimSettings' defaults, the same as training's.
+        ..d
+    })
 }
 
 /// Loads a robot by folder name, or by path when the value contains a `/`.
