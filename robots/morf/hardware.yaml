@@ -44,9 +44,15 @@ read:
   velocity: false
   current: false
 hardware_error_period_cycles: 10
+# A servo that does not answer costs at most one reply timeout (its wire time + return
+# delay + USB latency + reply_timeout_us, ~4.2 ms here) per cycle, and is excluded (leg
+# fault "lost") after exclude_after_missed_cycles cycles in a row; a cycle in which no servo
+# answers at all is a bus fault and excludes nothing. One excluded servo is pinged every
+# probe_period_cycles, in the room the cycle leaves in its period.
 comm:
   retries: 1
-  exclude_after_missed_cycles: 3
+  reply_timeout_us: 3000
+  exclude_after_missed_cycles: 5
   probe_period_cycles: 50
 watchdog:
   hold_after_ms: 200

@@ -136,6 +136,12 @@ pub struct CycleReport {
     pub faulty_legs: Vec<LegFault>,
     /// Whether the hardware error / torque status was read this cycle.
     pub status_read: bool,
+    /// Consecutive cycles in which no polled servo answered at all (0: the bus answers).
+    /// Such a cycle is taken as a bus or timing fault (adapter, cable, power, this
+    /// process stalled), not as every servo going silent: no servo's miss count advances
+    /// and none is excluded; the read is retried at once on the first such cycle, and
+    /// every cycle after.
+    pub bus_missed_cycles: u32,
 }
 
 impl CycleReport {
@@ -257,6 +263,12 @@ pub struct Bridge {
     missed: Vec<u32>,
     excluded: Vec<bool>,
     rejoining: Vec<bool>,
+    /// Which excluded servo the next probe pings (round robin).
+    probe_turn: usize,
+    /// Consecutive cycles in which no polled servo answered.
+    bus_missed: u32,
+    /// The cycle since which a probe ping waits for room in a period.
+    probe_due_since: Option<u64>,
     last_cycle_at: Option<Instant>,
     last_command_at: Option<Instant>,
     startup: Option<StartupMove>,
@@ -307,6 +319,9 @@ impl Bridge {
             missed: vec![0; n],
             excluded: vec![false; n],
             rejoining: vec![false; n],
+            probe_turn: 0,
+            bus_missed: 0,
+            probe_due_since: None,
             last_cycle_at: None,
             last_command_at: None,
             startup: None,
@@ -379,6 +394,16 @@ impl Bridge {
             joint: self.joints[i].name.clone(),
             operation,
             message,
+        }
+    }
+
+    /// How long the control cycle waits for each reply (`comm.reply_timeout_us`).
+    fn reply_timing(&self) -> port::ReplyTiming {
+        port::ReplyTiming {
+            baud_rate: self.config.baud_rate,
+            return_delay: Duration::from_micros(u64::from(self.config.return_delay_us)),
+            usb_latency: Duration::from_secs_f64(self.config.usb_latency_ms.max(0.0) * 1e-3),
+            slack: Duration::from_micros(u64::from(self.config.comm.reply_timeout_us)),
         }
     }
 
@@ -630,12 +655,14 @@ impl Bridge {
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
             .unzip();
-        let out = port::sync_read_accounted(
+        let out = port::sync_read_bounded(
             bus,
             &ids,
             reg::TORQUE_ENABLE,
             crate::budget::STATUS_READ_LEN,
             self.config.comm.retries,
+            self.config.comm.retries,
+            &self.reply_timing(),
         )
         .map_err(|e| BridgeError::BusWrite {
             operation: "read hardware error status",
@@ -1093,10 +1120,16 @@ impl Bridge {
 
     /// One control cycle at time `now`: start-up move / watchdog / rate limiting, one
     /// SYNC_WRITE of goal positions (when torque is meant to be on), one SYNC_READ of the
-    /// configured registers (with retries per failed ID), and the periodic status read.
+    /// configured registers (replies matched by ID, each waited for at most
+    /// `comm.reply_timeout_us` beyond its wire time; retries only for corrupt replies), a
+    /// bounded probe ping of one excluded servo every `comm.probe_period_cycles`, and the
+    /// periodic status read. A silent servo costs at most one reply timeout per cycle until
+    /// it is excluded (`comm.exclude_after_missed_cycles`), then nothing but the probe.
     /// Per-servo problems are reported in the result, not as `Err`; `Err` means the port
     /// itself failed or the bridge is not configured.
     pub fn cycle(&mut self, now: Instant) -> Result<CycleReport, BridgeError> {
+        // Wall time, for the room left in this period (`now` may be synthetic in tests).
+        let started = Instant::now();
         if self.state == BridgeState::Unconfigured {
             return Err(BridgeError::WrongState {
                 operation: "cycle",
@@ -1219,11 +1252,48 @@ impl Bridge {
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
             .unzip();
-        let out = port::sync_read_accounted(&mut bus, &ids, address, len, self.config.comm.retries)
-            .map_err(|e| BridgeError::BusWrite {
-                operation: "read present position",
-                message: e.to_string(),
-            })?;
+        let timing = self.reply_timing();
+        let retries = self.config.comm.retries;
+        let read = |bus: &mut DxlBus| {
+            port::sync_read_bounded(bus, &ids, address, len, retries, retries, &timing).map_err(
+                |e| BridgeError::BusWrite {
+                    operation: "read present position",
+                    message: e.to_string(),
+                },
+            )
+        };
+        let silent = |out: &[ReadOutcome]| {
+            ids.len() > 1
+                && out.iter().all(|o| {
+                    matches!(
+                        o,
+                        ReadOutcome::Missing {
+                            error: CommError::Timeout,
+                            ..
+                        }
+                    )
+                })
+        };
+        let mut out = read(&mut bus)?;
+        // No servo answered at all: a bus or timing fault, not 18 silent servos. Retried
+        // at once the first time (a hiccup of the adapter or of this process), and no
+        // servo's miss count advances while it lasts.
+        if silent(&out) && self.bus_missed == 0 {
+            out = read(&mut bus)?;
+        }
+        let bus_silent = silent(&out);
+        if bus_silent {
+            self.bus_missed += 1;
+            if self.bus_missed == 1 || self.bus_missed.is_power_of_two() {
+                log::error!(
+                    "no servo answers ({} cycles): bus, adapter or servo power",
+                    self.bus_missed
+                );
+            }
+        } else if self.bus_missed > 0 {
+            log::info!("the bus answers again after {} cycles", self.bus_missed);
+            self.bus_missed = 0;
+        }
         let mut comm: Vec<CommStatus> = (0..n)
             .map(|i| CommStatus::Excluded {
                 missed_cycles: self.missed[i],
@@ -1259,13 +1329,19 @@ impl Bridge {
                     comm[i] = CommStatus::Ok { attempts };
                 }
                 ReadOutcome::Missing { error, attempts } => {
-                    self.missed[i] += 1;
                     self.reading[i] = Reading::default();
-                    log::warn!(
-                        "servo {} ({}): no reading ({error})",
-                        self.joints[i].id,
-                        self.joints[i].name
-                    );
+                    if !bus_silent {
+                        log::warn!(
+                            "servo {} ({}): no reading ({error})",
+                            self.joints[i].id,
+                            self.joints[i].name
+                        );
+                    }
+                    comm[i] = CommStatus::Missing { error, attempts };
+                    if bus_silent {
+                        continue;
+                    }
+                    self.missed[i] += 1;
                     if self.missed[i] >= self.config.comm.exclude_after_missed_cycles.max(1) {
                         self.excluded[i] = true;
                         log::error!(
@@ -1275,7 +1351,6 @@ impl Bridge {
                             self.missed[i]
                         );
                     }
-                    comm[i] = CommStatus::Missing { error, attempts };
                 }
             }
         }
@@ -1285,14 +1360,37 @@ impl Bridge {
             }
         }
 
-        // 4. Probe excluded servos now and then.
-        let probe = self.config.comm.probe_period_cycles.max(1);
-        if self.cycle.is_multiple_of(u64::from(probe)) {
-            for (i, c) in comm.iter().enumerate() {
-                if self.excluded[i]
-                    && !matches!(c, CommStatus::Missing { .. })
-                    && bus.ping(self.joints[i].id).is_ok()
-                {
+        // 4. Hardware error status: periodically, and at once on an alert bit.
+        let hw_period = u64::from(self.config.hardware_error_period_cycles);
+        let status_read =
+            alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
+        if status_read {
+            self.status_due = false;
+            self.read_status(&mut bus)?;
+        }
+
+        // 5. Probe excluded servos now and then: one bounded ping of one of them (in turn)
+        //    every `probe_period_cycles`, in the part of the period the cycle left free
+        //    (so that it delays no cycle), or after one more probe period of waiting for
+        //    such room (at most one reply timeout then).
+        let probe = u64::from(self.config.comm.probe_period_cycles.max(1));
+        if self.cycle.is_multiple_of(probe) && self.probe_due_since.is_none() {
+            self.probe_due_since = Some(self.cycle);
+        }
+        if let Some(since) = self.probe_due_since
+            && !bus_silent
+        {
+            let candidates: Vec<usize> = (0..n)
+                .filter(|&i| self.excluded[i] && !matches!(comm[i], CommStatus::Missing { .. }))
+                .collect();
+            let fits = started.elapsed() + timing.ping_wait() <= period;
+            if candidates.is_empty() {
+                self.probe_due_since = None;
+            } else if fits || self.cycle - since >= probe {
+                self.probe_due_since = None;
+                let i = candidates[self.probe_turn % candidates.len()];
+                self.probe_turn = self.probe_turn.wrapping_add(1);
+                if port::ping_bounded(&mut bus, self.joints[i].id, &timing).is_ok() {
                     log::info!(
                         "servo {} ({}) answers again",
                         self.joints[i].id,
@@ -1303,15 +1401,6 @@ impl Bridge {
                     self.status_due = true;
                 }
             }
-        }
-
-        // 5. Hardware error status: periodically, and at once on an alert bit.
-        let hw_period = u64::from(self.config.hardware_error_period_cycles);
-        let status_read =
-            alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
-        if status_read {
-            self.status_due = false;
-            self.read_status(&mut bus)?;
         }
         drop(bus);
 
@@ -1369,6 +1458,7 @@ impl Bridge {
             joints,
             faulty_legs: legs,
             status_read,
+            bus_missed_cycles: self.bus_missed,
         }
     }
 }

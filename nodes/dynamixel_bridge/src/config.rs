@@ -52,14 +52,23 @@ impl ReadConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommConfig {
-    /// Individual READ retries for a servo whose sync-read reply failed (timeout, CRC).
+    /// In the control cycle: individual READ retries for a servo whose sync-read reply was
+    /// unusable (CRC, status error), and follow-up SYNC_READs of the servos left unanswered
+    /// after a reply timeout (see `port::sync_read_bounded`); a servo that did not answer is
+    /// not asked again in the same cycle. Start-up and recovery also retry this many times.
     #[serde(default = "default_retries")]
     pub retries: u32,
+    /// In the control cycle, each reply (sync read, retry, probe ping) is waited for at most
+    /// its wire time + return delay + USB latency + this (us). A servo that does not answer
+    /// costs at most that once per cycle. 0..=100000.
+    #[serde(default = "default_reply_timeout_us")]
+    pub reply_timeout_us: u32,
     /// After this many consecutive cycles without a reading, a servo is left out of the
-    /// sync read (reported `Excluded` each cycle; each timeout costs the whole bus ~34 ms).
+    /// sync read (reported `Excluded` each cycle).
     #[serde(default = "default_exclude_after")]
     pub exclude_after_missed_cycles: u32,
-    /// An excluded servo is pinged every this many cycles and taken back when it answers.
+    /// Every this many cycles one excluded servo (in turn) gets one bounded ping, and is
+    /// taken back when it answers.
     #[serde(default = "default_probe_period")]
     pub probe_period_cycles: u32,
 }
@@ -67,8 +76,11 @@ pub struct CommConfig {
 fn default_retries() -> u32 {
     1
 }
+fn default_reply_timeout_us() -> u32 {
+    3000
+}
 fn default_exclude_after() -> u32 {
-    3
+    5
 }
 fn default_probe_period() -> u32 {
     50
@@ -78,6 +90,7 @@ impl Default for CommConfig {
     fn default() -> Self {
         Self {
             retries: default_retries(),
+            reply_timeout_us: default_reply_timeout_us(),
             exclude_after_missed_cycles: default_exclude_after(),
             probe_period_cycles: default_probe_period(),
         }
@@ -454,6 +467,15 @@ impl HardwareConfig {
             return Err(bad(
                 "bus_headroom",
                 format!("{} must be in (0, 1]", self.bus_headroom),
+            ));
+        }
+        if self.comm.reply_timeout_us > 100_000 {
+            return Err(bad(
+                "comm.reply_timeout_us",
+                format!(
+                    "{} us: at most 100000 (each silent servo costs it once per cycle)",
+                    self.comm.reply_timeout_us
+                ),
             ));
         }
         if self.watchdog.hold_after_ms == 0 {

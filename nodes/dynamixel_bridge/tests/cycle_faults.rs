@@ -21,7 +21,7 @@ fn silent_servo_is_reported_missing_and_every_other_id_is_read() {
                     j.comm,
                     CommStatus::Missing {
                         error: CommError::Timeout,
-                        attempts: 2
+                        attempts: 1
                     }
                 ),
                 "{:?}",
@@ -32,9 +32,15 @@ fn silent_servo_is_reported_missing_and_every_other_id_is_read() {
                 "no stale position for a missing servo"
             );
         } else {
-            // The IDs after the silent one fail in the sync read (dynamixel2 0.9.1) and are
-            // recovered by the individual retries.
-            assert!(j.comm.is_ok(), "{} ({}): {:?}", j.name, j.id, j.comm);
+            // Replies are matched by ID: the IDs after the silent one are read in the sync
+            // read itself, and the silent one is not retried (issue 11).
+            assert_eq!(
+                j.comm,
+                CommStatus::Ok { attempts: 1 },
+                "{} ({})",
+                j.name,
+                j.id
+            );
             assert!(j.position_rad.is_some(), "{}", j.name);
         }
     }
@@ -94,6 +100,80 @@ fn silent_servo_is_excluded_then_taken_back_when_it_answers() {
     assert!(
         back,
         "servo 41 was not taken back after answering the probe ping"
+    );
+}
+
+/// A bus on which no servo answers (adapter hiccup, this process stalled, cable or servo
+/// power) is a bus fault, not 18 silent servos: none is excluded however long it lasts,
+/// so all are read again in the first cycle after it (issue 11: a machine-load hiccup
+/// must never turn a healthy bus into "all servos missing").
+#[test]
+fn a_whole_bus_silence_excludes_no_servo() {
+    let (emu, mut bridge, mut now) = active_morf_bridge();
+    let ids = common::morf_ids();
+    for &id in &ids {
+        emu.set_silent(id, FaultBudget::Always);
+    }
+    let cycles = bridge.config().comm.exclude_after_missed_cycles * 3;
+    for k in 1..=cycles {
+        now += bridge.period();
+        let r = bridge.cycle(now).expect("cycle");
+        assert_eq!(r.bus_missed_cycles, k, "cycle {k}");
+        assert!(
+            r.joints.iter().all(|j| matches!(
+                j.comm,
+                CommStatus::Missing {
+                    error: CommError::Timeout,
+                    ..
+                }
+            )),
+            "cycle {k}: {:?}",
+            r.joints.iter().map(|j| &j.comm).collect::<Vec<_>>()
+        );
+        assert!(r.faulty_legs.is_empty(), "cycle {k}: {:?}", r.faulty_legs);
+    }
+    for &id in &ids {
+        emu.set_silent(id, FaultBudget::Off);
+    }
+    now += bridge.period();
+    let r = bridge.cycle(now).expect("cycle");
+    assert_eq!(r.bus_missed_cycles, 0);
+    assert!(
+        r.all_read(),
+        "{:?}",
+        r.joints.iter().map(|j| &j.comm).collect::<Vec<_>>()
+    );
+    assert!(r.faulty_legs.is_empty(), "{:?}", r.faulty_legs);
+}
+
+/// One servo answering is enough for the others' silence to count: three silent servos of
+/// one leg are excluded (leg fault `Lost`) while the other 15 are read.
+#[test]
+fn several_silent_servos_are_excluded_while_the_others_are_read() {
+    let (emu, mut bridge, mut now) = active_morf_bridge();
+    for id in [51, 52, 53] {
+        emu.set_silent(id, FaultBudget::Always);
+    }
+    let limit = bridge.config().comm.exclude_after_missed_cycles;
+    let mut last = None;
+    for _ in 0..limit {
+        now += bridge.period();
+        last = Some(bridge.cycle(now).expect("cycle"));
+    }
+    let r = last.expect("report");
+    assert_eq!(r.bus_missed_cycles, 0);
+    let leg = r
+        .faulty_legs
+        .iter()
+        .find(|l| l.leg == "R2")
+        .expect("R2 faulty");
+    assert_eq!(leg.reasons.len(), 3, "{leg:?}");
+    assert_eq!(r.faulty_legs.len(), 1, "{:?}", r.faulty_legs);
+    assert!(
+        r.joints
+            .iter()
+            .filter(|j| ![51, 52, 53].contains(&j.id))
+            .all(|j| j.comm == CommStatus::Ok { attempts: 1 })
     );
 }
 
