@@ -60,6 +60,13 @@ watchdog:
 startup_speed_rad_s: 0.3
 max_speed_rad_s: 1.8
 write_position_limits: true
+# Guided calibration (dxl_bridge_check calibrate, README of dynamixel_bridge): the pose
+# the legs are put in by hand, per joint role (rad): TC 0 (leg at right angles to the body's
+# long axis), CF 0 (femur level with the body), FT -90 deg (tibia at right angles to the
+# femur, pointing down). The tool writes calibration.yaml beside this file and uncomments
+# the line below; its directions and offsets then replace those in joints.
+reference_pose_rad: { tc: 0.0, cf: 0.0, ft: -1.57079633 }
+# calibration: calibration.yaml
 # Servo IDs: leg x 10 + joint (MORF's scheme, 11..63). The leg numbers are a setting.
 id_scheme:
   legs: { L1: 1, L2: 2, L3: 3, R1: 4, R2: 5, R3: 6 }

@@ -262,6 +262,15 @@ pub struct HardwareConfig {
     pub write_position_limits: bool,
     #[serde(default)]
     pub id_scheme: IdScheme,
+    /// The servo calibration, a file written by `dxl_bridge_check calibrate` (relative to
+    /// this file's folder): its `direction` and `zero_offset_ticks` of every joint replace
+    /// the ones in `joints`. A missing or malformed file is an error naming it and the field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<PathBuf>,
+    /// The reference pose of the guided calibration (rad), per joint role (the joint name
+    /// after its last `_`, e.g. `tc`): the pose the user puts the legs in by hand.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub reference_pose_rad: BTreeMap<String, f64>,
     pub joints: Vec<JointConfig>,
 }
 
@@ -279,6 +288,7 @@ impl HardwareConfig {
     /// its robot folder): every configured joint must be one of them, each of them must
     /// have a servo, and a joint's limits are the robot's range unless the file tightens
     /// it. `None` (a bus without a robot) skips that and needs the limits in the file.
+    /// With `calibration` set, the calibration file is read and applied first.
     pub fn load(path: &Path, robot: Option<&[RobotJoint<'_>]>) -> Result<Self, BridgeError> {
         let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
             path: path.to_path_buf(),
@@ -287,17 +297,48 @@ impl HardwareConfig {
         Self::from_yaml_str(&text, path, robot)
     }
 
-    /// Parses and validates YAML text; `path` is only used in error messages.
+    /// [`Self::load`] without applying the calibration file (the directions and offsets of
+    /// `joints`): what the guided calibration starts from.
+    pub fn load_uncalibrated(
+        path: &Path,
+        robot: Option<&[RobotJoint<'_>]>,
+    ) -> Result<Self, BridgeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path, robot, false)
+    }
+
+    /// Parses and validates YAML text; `path` names the file in error messages, and a
+    /// relative `calibration` is taken from its folder.
     pub fn from_yaml_str(
         text: &str,
         path: &Path,
         robot: Option<&[RobotJoint<'_>]>,
+    ) -> Result<Self, BridgeError> {
+        Self::parse(text, path, robot, true)
+    }
+
+    fn parse(
+        text: &str,
+        path: &Path,
+        robot: Option<&[RobotJoint<'_>]>,
+        calibrated: bool,
     ) -> Result<Self, BridgeError> {
         let mut config: Self = serde_yaml::from_str(text).map_err(|source| BridgeError::Parse {
             path: path.to_path_buf(),
             line: source.location().map(|l| l.line()),
             source,
         })?;
+        if calibrated && let Some(file) = config.calibration.clone() {
+            let file = match path.parent() {
+                Some(dir) if file.is_relative() => dir.join(file),
+                _ => file,
+            };
+            let cal = crate::calibration::CalibrationFile::load(path, &file)?;
+            cal.apply(&mut config, path, &file)?;
+        }
         if let Some(robot) = robot {
             config.take_robot_ranges(path, robot)?;
         }
@@ -376,7 +417,7 @@ impl HardwareConfig {
             })
     }
 
-    fn id_of(&self, joint: &JointConfig) -> Result<u8, String> {
+    pub(crate) fn id_of(&self, joint: &JointConfig) -> Result<u8, String> {
         if let Some(id) = joint.id {
             return Ok(id);
         }

@@ -134,6 +134,18 @@ pub enum BridgeError {
         operation: &'static str,
         failures: Vec<BridgeError>,
     },
+    /// The calibration file named by a hardware.yaml (`path`, field `calibration`) is
+    /// missing or does not fit it; `field` is the calibration file's field.
+    #[error("{}: calibration: {}: {field}: {reason}", path.display(), file.display())]
+    Calibration {
+        path: PathBuf,
+        file: PathBuf,
+        field: String,
+        reason: String,
+    },
+    /// The guided calibration was stopped or refused its result; nothing was written.
+    #[error("calibration refused: {0}")]
+    CalibrationRefused(String),
     /// Signal handling could not be set up.
     #[error("signal handling: {0}")]
     Signal(String),

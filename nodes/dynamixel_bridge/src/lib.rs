@@ -8,6 +8,7 @@
 //! * [`convert`]: rad <-> ticks with direction and zero offset, clamping, rate limiting.
 //! * [`bridge`]: lifecycle (configure / activate / deactivate), start-up sequence, control
 //!   cycle with every ID accounted for, watchdog, e-stop, recovery.
+//! * [`calibration`]: the calibration file and the guided calibration of a first power-on.
 //! * [`signals`]: torque off on SIGINT/SIGTERM.
 //! * [`port`]: the use of `dynamixel2` 0.9.1 and the workarounds for its defects.
 //!
@@ -16,6 +17,7 @@
 
 pub mod bridge;
 pub mod budget;
+pub mod calibration;
 pub mod config;
 pub mod convert;
 pub mod error;

@@ -491,8 +491,17 @@ impl RobotBackend for HardwareBackend {
         let state = self.bridge.state();
         let watchdog = self.bridge.watchdog();
         let c = self.bridge.config();
+        let bus_missed = self.last_report.as_ref().map_or(0, |r| r.bus_missed_cycles);
         let (level, message) = if let Some(e) = &self.last_error {
             (Level::Error, format!("bus failed: {e}"))
+        } else if bus_missed > 0 {
+            (
+                Level::Error,
+                format!(
+                    "no servo answers ({bus_missed} cycles): check the adapter, the cable and \
+                     the servo power"
+                ),
+            )
         } else if let Some(e) = &self.activation_error {
             (Level::Error, format!("{e}; fix it and call ~/reset"))
         } else {
@@ -552,6 +561,7 @@ impl RobotBackend for HardwareBackend {
                     "all_servos_read".into(),
                     report.is_some_and(|r| r.all_read()).to_string(),
                 ),
+                ("bus_missed_cycles".into(), bus_missed.to_string()),
                 ("port".into(), c.port.display().to_string()),
                 ("baud_rate".into(), c.baud_rate.to_string()),
                 ("control_rate_hz".into(), c.control_rate_hz.to_string()),

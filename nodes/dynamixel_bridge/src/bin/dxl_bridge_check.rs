@@ -5,7 +5,13 @@
 //!
 //! ```text
 //! dxl_bridge_check robots/morf/hardware.yaml [--robot morf] [--port /dev/ttyUSB0] [--hold]
+//! dxl_bridge_check calibrate robots/morf/hardware.yaml [--robot morf] [--port P] [--out FILE]
 //! ```
+//!
+//! `calibrate`: the guided calibration of a first power-on (`dynamixel_bridge::calibration`,
+//! README): answers y/n on stdin; writes the calibration file (default `calibration.yaml`
+//! beside the hardware.yaml) and makes the hardware.yaml name it (its other lines kept).
+//! Exit 0 written, 1 refused or failed (nothing written), 2 bad arguments.
 //!
 //! The joint limits are the robot's (its URDF ranges): `--robot` names the robot folder;
 //! without it, the folder holding the hardware.yaml if it has a robot.yaml.
@@ -16,12 +22,19 @@ use std::time::{Duration, Instant};
 use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, signals};
 
 fn usage() -> ! {
-    eprintln!("usage: dxl_bridge_check <hardware.yaml> [--robot NAME|PATH] [--port PATH] [--hold]");
+    eprintln!(
+        "usage: dxl_bridge_check <hardware.yaml> [--robot NAME|PATH] [--port PATH] [--hold]\n       \
+         dxl_bridge_check calibrate <hardware.yaml> [--robot NAME|PATH] [--port PATH] [--out FILE]"
+    );
     std::process::exit(2);
 }
 
 fn main() {
-    let mut args = std::env::args().skip(1);
+    let mut args = std::env::args().skip(1).peekable();
+    if args.peek().map(String::as_str) == Some("calibrate") {
+        args.next();
+        calibrate_main(args);
+    }
     let mut config_path: Option<PathBuf> = None;
     let mut port: Option<PathBuf> = None;
     let mut hold = false;
@@ -134,4 +147,74 @@ fn run(
             std::thread::sleep(d);
         }
     }
+}
+
+fn calibrate_main(mut args: impl Iterator<Item = String>) -> ! {
+    let mut config_path: Option<PathBuf> = None;
+    let mut port: Option<PathBuf> = None;
+    let mut robot: Option<String> = None;
+    let mut out: Option<PathBuf> = None;
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--port" => port = Some(args.next().unwrap_or_else(|| usage()).into()),
+            "--robot" => robot = Some(args.next().unwrap_or_else(|| usage())),
+            "--out" => out = Some(args.next().unwrap_or_else(|| usage()).into()),
+            "-h" | "--help" => usage(),
+            _ if config_path.is_none() => config_path = Some(a.into()),
+            _ => usage(),
+        }
+    }
+    let Some(config_path) = config_path else {
+        usage()
+    };
+    let model = match load_robot(&config_path, robot.as_deref()) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("dxl_bridge_check: {e}");
+            std::process::exit(2);
+        }
+    };
+    let out = out.unwrap_or_else(|| {
+        config_path
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .join("calibration.yaml")
+    });
+    match calibrate(&config_path, &model, port, &out) {
+        Ok(()) => std::process::exit(0),
+        Err(e) => {
+            eprintln!("dxl_bridge_check: {e}");
+            std::process::exit(1);
+        }
+    }
+}
+
+fn calibrate(
+    config_path: &std::path::Path,
+    model: &robot_model::RobotModel,
+    port: Option<PathBuf>,
+    out: &std::path::Path,
+) -> Result<(), BridgeError> {
+    let joints = dynamixel_bridge::RobotJoint::of(model);
+    let mut config = HardwareConfig::load_uncalibrated(config_path, Some(&joints))?;
+    if let Some(p) = port {
+        config.port = p;
+    }
+    let standing = dynamixel_bridge::calibration::standing_pose(&config, model)?;
+    let stdin = std::io::stdin();
+    let result = dynamixel_bridge::calibration::calibrate(
+        &config,
+        config_path,
+        &standing,
+        dynamixel_bridge::calibration::Settings::default(),
+        stdin.lock(),
+        std::io::stdout(),
+    )?;
+    dynamixel_bridge::calibration::write(&result.file, config_path, out, Some(&joints))?;
+    println!(
+        "wrote {} and made {} name it",
+        out.display(),
+        config_path.display()
+    );
+    Ok(())
 }
