@@ -325,14 +325,28 @@ fn servo_err(
     }
 }
 
-fn tr<T>(
-    r: Result<dynamixel2::Response<T>, dynamixel2::TransferError>,
+/// One transaction with the library's timing, tried up to 3 times (a late reply on a
+/// loaded machine is discarded by the next instruction); every step here is idempotent.
+fn tx<T>(
+    bus: &mut DxlBus,
+    mut f: impl FnMut(&mut DxlBus) -> Result<dynamixel2::Response<T>, dynamixel2::TransferError>,
     name: &str,
     id: u8,
     operation: &'static str,
 ) -> Result<T, BridgeError> {
-    r.map(|x| x.data)
-        .map_err(|e| servo_err(name, id, operation, CommError::from(&e)))
+    let mut last = None;
+    for _ in 0..3 {
+        match f(bus) {
+            Ok(r) => return Ok(r.data),
+            Err(e) => last = Some(CommError::from(&e)),
+        }
+    }
+    Err(servo_err(
+        name,
+        id,
+        operation,
+        last.map_or_else(String::new, |e| e.to_string()),
+    ))
 }
 
 /// Runs the guided calibration on `config`'s bus (loaded with
@@ -407,23 +421,36 @@ pub fn calibrate<R: BufRead, W: Write>(
             .find(|m| m.id == s.id)
             .map_or("?", |m| m.name.as_str());
         let steps = [
-            bus.write_u8(s.id, reg::OPERATING_MODE, s.mode).map(|_| ()),
-            bus.write_u16(s.id, PWM_LIMIT, s.pwm).map(|_| ()),
-            bus.write_u32(s.id, reg::MIN_POSITION_LIMIT, s.min)
-                .map(|_| ()),
-            bus.write_u32(s.id, reg::MAX_POSITION_LIMIT, s.max)
-                .map(|_| ()),
+            tx(
+                &mut bus,
+                |b| b.write_u8(s.id, reg::OPERATING_MODE, s.mode),
+                name,
+                s.id,
+                "restore operating mode",
+            ),
+            tx(
+                &mut bus,
+                |b| b.write_u16(s.id, PWM_LIMIT, s.pwm),
+                name,
+                s.id,
+                "restore pwm limit",
+            ),
+            tx(
+                &mut bus,
+                |b| b.write_u32(s.id, reg::MIN_POSITION_LIMIT, s.min),
+                name,
+                s.id,
+                "restore min position limit",
+            ),
+            tx(
+                &mut bus,
+                |b| b.write_u32(s.id, reg::MAX_POSITION_LIMIT, s.max),
+                name,
+                s.id,
+                "restore max position limit",
+            ),
         ];
-        for r in steps {
-            if let Err(e) = r {
-                restore_failures.push(servo_err(
-                    name,
-                    s.id,
-                    "restore settings",
-                    CommError::from(&e),
-                ));
-            }
-        }
+        restore_failures.extend(steps.into_iter().filter_map(Result::err));
     }
     let calibration = result?;
     if !restore_failures.is_empty() {
@@ -510,8 +537,9 @@ fn run<R: BufRead, W: Write>(
     let centre = config.servo_model.centre_ticks();
     let mut readings = Vec::with_capacity(maps.len());
     for m in &maps {
-        let t = tr(
-            bus.read_u32(m.id, reg::PRESENT_POSITION),
+        let t = tx(
+            bus,
+            |b| b.read_u32(m.id, reg::PRESENT_POSITION),
             &m.name,
             m.id,
             "read present position",
@@ -534,21 +562,30 @@ fn run<R: BufRead, W: Write>(
         };
         let s = Saved {
             id,
-            mode: tr(
-                bus.read_u8(id, reg::OPERATING_MODE),
+            mode: tx(
+                bus,
+                |b| b.read_u8(id, reg::OPERATING_MODE),
                 name,
                 id,
                 "read operating mode",
             )?,
-            pwm: tr(bus.read_u16(id, PWM_LIMIT), name, id, "read pwm limit")?,
-            min: tr(
-                bus.read_u32(id, reg::MIN_POSITION_LIMIT),
+            pwm: tx(
+                bus,
+                |b| b.read_u16(id, PWM_LIMIT),
+                name,
+                id,
+                "read pwm limit",
+            )?,
+            min: tx(
+                bus,
+                |b| b.read_u32(id, reg::MIN_POSITION_LIMIT),
                 name,
                 id,
                 "read min position limit",
             )?,
-            max: tr(
-                bus.read_u32(id, reg::MAX_POSITION_LIMIT),
+            max: tx(
+                bus,
+                |b| b.read_u32(id, reg::MAX_POSITION_LIMIT),
                 name,
                 id,
                 "read max position limit",
@@ -556,58 +593,67 @@ fn run<R: BufRead, W: Write>(
         };
         saved.push(s);
         let (lo, hi) = config.servo_model.position_range_ticks();
-        tr(
-            bus.write_u8(id, reg::OPERATING_MODE, reg::MODE_POSITION),
+        tx(
+            bus,
+            |b| b.write_u8(id, reg::OPERATING_MODE, reg::MODE_POSITION),
             name,
             id,
             "write operating mode",
         )?;
-        tr(
-            bus.write_u16(id, PWM_LIMIT, settings.pwm_limit),
+        tx(
+            bus,
+            |b| b.write_u16(id, PWM_LIMIT, settings.pwm_limit),
             name,
             id,
             "write pwm limit",
         )?;
-        tr(
-            bus.write_u32(id, reg::MIN_POSITION_LIMIT, lo as u32),
+        tx(
+            bus,
+            |b| b.write_u32(id, reg::MIN_POSITION_LIMIT, lo as u32),
             name,
             id,
             "write min position limit",
         )?;
-        tr(
-            bus.write_u32(id, reg::MAX_POSITION_LIMIT, hi as u32),
+        tx(
+            bus,
+            |b| b.write_u32(id, reg::MAX_POSITION_LIMIT, hi as u32),
             name,
             id,
             "write max position limit",
         )?;
-        tr(
-            bus.write_u32(id, reg::PROFILE_VELOCITY, pv),
+        tx(
+            bus,
+            |b| b.write_u32(id, reg::PROFILE_VELOCITY, pv),
             name,
             id,
             "write profile velocity",
         )?;
-        let start = tr(
-            bus.read_u32(id, reg::PRESENT_POSITION),
+        let start = tx(
+            bus,
+            |b| b.read_u32(id, reg::PRESENT_POSITION),
             name,
             id,
             "read present position",
         )? as i32;
         let target = (f64::from(start) + c.direction.sign() * step * tpr).round() as i32;
         let target = target.clamp(lo, hi);
-        tr(
-            bus.write_u32(id, reg::GOAL_POSITION, start as u32),
+        tx(
+            bus,
+            |b| b.write_u32(id, reg::GOAL_POSITION, start as u32),
             name,
             id,
             "write goal position",
         )?;
-        tr(
-            bus.write_u8(id, reg::TORQUE_ENABLE, 1),
+        tx(
+            bus,
+            |b| b.write_u8(id, reg::TORQUE_ENABLE, 1),
             name,
             id,
             "torque on",
         )?;
-        tr(
-            bus.write_u32(id, reg::GOAL_POSITION, target as u32),
+        tx(
+            bus,
+            |b| b.write_u32(id, reg::GOAL_POSITION, target as u32),
             name,
             id,
             "write goal position",
@@ -618,15 +664,17 @@ fn run<R: BufRead, W: Write>(
             motion_hint(name, step)
         );
         let answer = ask.yes_no(&question);
-        tr(
-            bus.write_u32(id, reg::GOAL_POSITION, start as u32),
+        tx(
+            bus,
+            |b| b.write_u32(id, reg::GOAL_POSITION, start as u32),
             name,
             id,
             "write goal position",
         )?;
         let back = wait_at(bus, name, id, start, settings.move_timeout);
-        tr(
-            bus.write_u8(id, reg::TORQUE_ENABLE, 0),
+        tx(
+            bus,
+            |b| b.write_u8(id, reg::TORQUE_ENABLE, 0),
             name,
             id,
             "torque off",
@@ -722,8 +770,9 @@ fn wait_at(
 ) -> Result<i32, BridgeError> {
     let t0 = Instant::now();
     loop {
-        let p = tr(
-            bus.read_u32(id, reg::PRESENT_POSITION),
+        let p = tx(
+            bus,
+            |b| b.read_u32(id, reg::PRESENT_POSITION),
             name,
             id,
             "read present position",
