@@ -9,12 +9,12 @@
 #     the bridge checks IDs and model by ping but never changes ID or baud rate;
 #   * set the USB adapter's latency timer to 1 ms
 #     (echo 1 > /sys/bus/usb-serial/devices/ttyUSB0/latency_timer), as the authors did;
-#   * CALIBRATE direction and zero_offset_ticks per servo: put the joint at a known URDF
-#     angle q (rad; e.g. the standing pose of robots/morf/robot.yaml, FT -100 deg: FT's
-#     URDF zero, a straight leg, is outside its range), read Present Position,
-#     zero_offset_ticks = reading - 2048 - q / (2 pi / 4096); direction = -1 if the servo's
-#     ticks decrease when the joint angle increases. The values shipped here (direction 1,
-#     offset 0) are placeholders for an uncalibrated robot.
+#   * CALIBRATE direction and zero_offset_ticks per servo with the robot hung up:
+#     dxl_bridge_check calibrate robots/morf/hardware.yaml (guided: reference pose below,
+#     a 0.1-rad check of each joint's direction; README of dynamixel_bridge, with the first
+#     power-on checklist). It writes calibration.yaml and sets the calibration: line below.
+#     The values in joints (direction 1, offset 0) are placeholders for an uncalibrated
+#     robot, used only while no calibration file is named.
 #
 # Joint limits: NOT here. A joint's range is declared once, in the robot's URDF
 #   (robots/morf/morf.urdf <limit>s, MORF's real joint limiter: TC front -110..22 deg
