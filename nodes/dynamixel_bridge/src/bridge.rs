@@ -649,21 +649,33 @@ impl Bridge {
         }
     }
 
-    /// Reads Torque Enable .. Hardware Error Status (64..=70) of every non-excluded servo.
-    fn read_status(&mut self, bus: &mut DxlBus) -> Result<(), BridgeError> {
+    /// Reads Torque Enable .. Hardware Error Status (64..=70) of every non-excluded servo:
+    /// in the control cycle (`in_cycle`) with its bounded reply timeouts, else (activation,
+    /// recovery) with the library's, so that late replies on a loaded machine are not left
+    /// on the bus for the writes that follow.
+    fn read_status(&mut self, bus: &mut DxlBus, in_cycle: bool) -> Result<(), BridgeError> {
         let (idx, ids): (Vec<usize>, Vec<u8>) = (0..self.joints.len())
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
             .unzip();
-        let out = port::sync_read_bounded(
-            bus,
-            &ids,
+        let (address, len, retries) = (
             reg::TORQUE_ENABLE,
             crate::budget::STATUS_READ_LEN,
             self.config.comm.retries,
-            self.config.comm.retries,
-            &self.reply_timing(),
-        )
+        );
+        let out = if in_cycle {
+            port::sync_read_bounded(
+                bus,
+                &ids,
+                address,
+                len,
+                retries,
+                retries,
+                &self.reply_timing(),
+            )
+        } else {
+            port::sync_read_accounted(bus, &ids, address, len, retries)
+        }
         .map_err(|e| BridgeError::BusWrite {
             operation: "read hardware error status",
             message: e.to_string(),
@@ -728,7 +740,7 @@ impl Bridge {
         }
         let bus = self.bus("activate")?;
         let mut bus = lock_bus(&bus);
-        self.read_status(&mut bus)?;
+        self.read_status(&mut bus, false)?;
         let faulty: Vec<BridgeError> = (0..self.joints.len())
             .filter(|&i| !self.hw_error[i].is_empty())
             .map(|i| {
@@ -1000,7 +1012,7 @@ impl Bridge {
         }
         let bus = self.bus("recover")?;
         let mut bus = lock_bus(&bus);
-        self.read_status(&mut bus)?;
+        self.read_status(&mut bus, false)?;
         let active = matches!(self.state, BridgeState::Active | BridgeState::Activating);
         let faulty: Vec<usize> = (0..self.joints.len())
             .filter(|&i| {
@@ -1366,7 +1378,7 @@ impl Bridge {
             alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
         if status_read {
             self.status_due = false;
-            self.read_status(&mut bus)?;
+            self.read_status(&mut bus, true)?;
         }
 
         // 5. Probe excluded servos now and then: one bounded ping of one of them (in turn)

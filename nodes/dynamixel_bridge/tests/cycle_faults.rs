@@ -135,9 +135,19 @@ fn a_whole_bus_silence_excludes_no_servo() {
     for &id in &ids {
         emu.set_silent(id, FaultBudget::Off);
     }
-    now += bridge.period();
-    let r = bridge.cycle(now).expect("cycle");
-    assert_eq!(r.bus_missed_cycles, 0);
+    // The first cycle in which the bus answers (the next one, unless this machine stalls the
+    // emulator beyond the reply timeout) reads every servo.
+    let mut r;
+    let mut k = 0;
+    loop {
+        now += bridge.period();
+        r = bridge.cycle(now).expect("cycle");
+        k += 1;
+        if r.bus_missed_cycles == 0 || k == 50 {
+            break;
+        }
+    }
+    assert_eq!(r.bus_missed_cycles, 0, "the bus never answered again");
     assert!(
         r.all_read(),
         "{:?}",

@@ -268,12 +268,15 @@ impl Servo {
         // Velocity unit 0.229 rpm = 0.229 * 4096 / 60 ticks/s.
         let v = (self.velocity_ticks_s / (0.229 * 4096.0 / 60.0)).round() as i32;
         self.put(reg::PRESENT_VELOCITY, &v.to_le_bytes());
-        // A crude load model: current (2.69 mA units) proportional to speed, sign of motion.
+        // A crude load model: current (2.69 mA units) proportional to speed, sign of motion,
+        // and at least one unit while the servo moves (a truncated v / 4 gave 0 mA at the
+        // slow start of a move, while the velocity already showed it).
         let c = if self.torque_enabled() {
-            (v / 4).clamp(-1193, 1193) as i16
+            let c = (v / 4).clamp(-1193, 1193);
+            if c == 0 { v.signum() } else { c }
         } else {
             0
-        };
+        } as i16;
         self.put(reg::PRESENT_CURRENT, &c.to_le_bytes());
         let moving = u8::from(self.velocity_ticks_s.abs() > 1.0);
         self.table[reg::MOVING as usize] = moving;
