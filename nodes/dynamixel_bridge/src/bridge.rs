@@ -1383,8 +1383,8 @@ impl Bridge {
 
         // 5. Probe excluded servos now and then: one bounded ping of one of them (in turn)
         //    every `probe_period_cycles`, in the part of the period the cycle left free
-        //    (so that it delays no cycle), or after one more probe period of waiting for
-        //    such room (at most one reply timeout then).
+        //    (so that it delays no cycle), or, when no cycle left room for a fifth of a
+        //    probe period, anyway (at most one reply timeout then).
         let probe = u64::from(self.config.comm.probe_period_cycles.max(1));
         if self.cycle.is_multiple_of(probe) && self.probe_due_since.is_none() {
             self.probe_due_since = Some(self.cycle);
@@ -1398,7 +1398,7 @@ impl Bridge {
             let fits = started.elapsed() + timing.ping_wait() <= period;
             if candidates.is_empty() {
                 self.probe_due_since = None;
-            } else if fits || self.cycle - since >= probe {
+            } else if fits || self.cycle - since >= probe.div_ceil(5) {
                 self.probe_due_since = None;
                 let i = candidates[self.probe_turn % candidates.len()];
                 self.probe_turn = self.probe_turn.wrapping_add(1);

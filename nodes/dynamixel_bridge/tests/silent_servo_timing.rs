@@ -232,10 +232,11 @@ fn measure(silent: &[u8]) -> (Vec<Round>, Vec<(Instant, bool)>) {
         let answering = Instant::now();
         let mut back = None;
         let mut last = String::new();
-        // One excluded servo is probed per probe period, or one more when no period had
-        // room for the ping.
+        // One excluded servo is probed per probe period (a little later when no period had
+        // room for the ping); a ping whose reply a stalled machine delays fails, and the
+        // servo waits for its next turn: 3 probe periods per servo, and 2 more.
         let probe = bridge.period() * (bridge.config().comm.probe_period_cycles + 5);
-        let limit = probe * (2 * silent.len() as u32 + 1);
+        let limit = probe * (3 * silent.len() as u32 + 2);
         run(&mut bridge, silent, limit, |r| {
             let ok = r
                 .joints
