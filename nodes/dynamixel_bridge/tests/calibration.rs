@@ -16,13 +16,17 @@ use servo_bus_emulator::{EmulatorConfig, Event};
 
 const TPR: f64 = 4096.0 / TAU;
 
-/// The reference angle of each MORF joint (the shipped `reference_pose_rad`).
+/// The reference angle of each MORF joint (the shipped `reference_pose_rad`: TC 0, CF 0,
+/// FT at its upper limit, -90 deg).
 fn reference(name: &str) -> f64 {
-    match &name[3..] {
-        "tc" => 0.0,
-        "cf" => 0.0,
-        _ => -1.57079633,
-    }
+    static POSE: std::sync::OnceLock<std::collections::BTreeMap<String, f64>> =
+        std::sync::OnceLock::new();
+    let pose = POSE.get_or_init(|| {
+        common::load_for_morf(None, &common::morf_hardware_yaml())
+            .expect("shipped")
+            .reference_pose_rad
+    });
+    pose[&name[3..]]
 }
 
 /// The robot as built: per joint (configuration order) its true direction and offset.
