@@ -9,12 +9,12 @@
 #     the bridge checks IDs and model by ping but never changes ID or baud rate;
 #   * set the USB adapter's latency timer to 1 ms
 #     (echo 1 > /sys/bus/usb-serial/devices/ttyUSB0/latency_timer), as the authors did;
-#   * CALIBRATE direction and zero_offset_ticks per servo: put the joint at a known URDF
-#     angle q (rad; e.g. the standing pose of robots/morf/robot.yaml, FT -100 deg: FT's
-#     URDF zero, a straight leg, is outside its range), read Present Position,
-#     zero_offset_ticks = reading - 2048 - q / (2 pi / 4096); direction = -1 if the servo's
-#     ticks decrease when the joint angle increases. The values shipped here (direction 1,
-#     offset 0) are placeholders for an uncalibrated robot.
+#   * CALIBRATE direction and zero_offset_ticks per servo with the robot hung up:
+#     dxl_bridge_check calibrate robots/morf/hardware.yaml (guided: reference pose below,
+#     a 0.1-rad check of each joint's direction; README of dynamixel_bridge, with the first
+#     power-on checklist). It writes calibration.yaml and sets the calibration: line below.
+#     The values in joints (direction 1, offset 0) are placeholders for an uncalibrated
+#     robot, used only while no calibration file is named.
 #
 # Joint limits: NOT here. A joint's range is declared once, in the robot's URDF
 #   (robots/morf/morf.urdf <limit>s, MORF's real joint limiter: TC front -110..22 deg
@@ -44,9 +44,15 @@ read:
   velocity: false
   current: false
 hardware_error_period_cycles: 10
+# A servo that does not answer costs at most one reply timeout (its wire time + return
+# delay + USB latency + reply_timeout_us, ~4.2 ms here) per cycle, and is excluded (leg
+# fault "lost") after exclude_after_missed_cycles cycles in a row; a cycle in which no servo
+# answers at all is a bus fault and excludes nothing. One excluded servo is pinged every
+# probe_period_cycles, in the room the cycle leaves in its period.
 comm:
   retries: 1
-  exclude_after_missed_cycles: 3
+  reply_timeout_us: 3000
+  exclude_after_missed_cycles: 5
   probe_period_cycles: 50
 watchdog:
   hold_after_ms: 200
@@ -54,6 +60,13 @@ watchdog:
 startup_speed_rad_s: 0.3
 max_speed_rad_s: 1.8
 write_position_limits: true
+# Guided calibration (dxl_bridge_check calibrate, README of dynamixel_bridge): the pose
+# the legs are put in by hand, per joint role (rad): TC 0 (leg at right angles to the body's
+# long axis), CF 0 (femur level with the body), FT -90 deg (tibia at right angles to the
+# femur, pointing down). The tool writes calibration.yaml beside this file and uncomments
+# the line below; its directions and offsets then replace those in joints.
+reference_pose_rad: { tc: 0.0, cf: 0.0, ft: -1.57079633 }
+# calibration: calibration.yaml
 # Servo IDs: leg x 10 + joint (MORF's scheme, 11..63). The leg numbers are a setting.
 id_scheme:
   legs: { L1: 1, L2: 2, L3: 3, R1: 4, R2: 5, R3: 6 }

@@ -52,14 +52,23 @@ impl ReadConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommConfig {
-    /// Individual READ retries for a servo whose sync-read reply failed (timeout, CRC).
+    /// In the control cycle: individual READ retries for a servo whose sync-read reply was
+    /// unusable (CRC, status error), and follow-up SYNC_READs of the servos left unanswered
+    /// after a reply timeout (see `port::sync_read_bounded`); a servo that did not answer is
+    /// not asked again in the same cycle. Start-up and recovery also retry this many times.
     #[serde(default = "default_retries")]
     pub retries: u32,
+    /// In the control cycle, each reply (sync read, retry, probe ping) is waited for at most
+    /// its wire time + return delay + USB latency + this (us). A servo that does not answer
+    /// costs at most that once per cycle. 0..=100000.
+    #[serde(default = "default_reply_timeout_us")]
+    pub reply_timeout_us: u32,
     /// After this many consecutive cycles without a reading, a servo is left out of the
-    /// sync read (reported `Excluded` each cycle; each timeout costs the whole bus ~34 ms).
+    /// sync read (reported `Excluded` each cycle).
     #[serde(default = "default_exclude_after")]
     pub exclude_after_missed_cycles: u32,
-    /// An excluded servo is pinged every this many cycles and taken back when it answers.
+    /// Every this many cycles one excluded servo (in turn) gets one bounded ping, and is
+    /// taken back when it answers.
     #[serde(default = "default_probe_period")]
     pub probe_period_cycles: u32,
 }
@@ -67,8 +76,11 @@ pub struct CommConfig {
 fn default_retries() -> u32 {
     1
 }
+fn default_reply_timeout_us() -> u32 {
+    3000
+}
 fn default_exclude_after() -> u32 {
-    3
+    5
 }
 fn default_probe_period() -> u32 {
     50
@@ -78,6 +90,7 @@ impl Default for CommConfig {
     fn default() -> Self {
         Self {
             retries: default_retries(),
+            reply_timeout_us: default_reply_timeout_us(),
             exclude_after_missed_cycles: default_exclude_after(),
             probe_period_cycles: default_probe_period(),
         }
@@ -249,6 +262,15 @@ pub struct HardwareConfig {
     pub write_position_limits: bool,
     #[serde(default)]
     pub id_scheme: IdScheme,
+    /// The servo calibration, a file written by `dxl_bridge_check calibrate` (relative to
+    /// this file's folder): its `direction` and `zero_offset_ticks` of every joint replace
+    /// the ones in `joints`. A missing or malformed file is an error naming it and the field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<PathBuf>,
+    /// The reference pose of the guided calibration (rad), per joint role (the joint name
+    /// after its last `_`, e.g. `tc`): the pose the user puts the legs in by hand.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub reference_pose_rad: BTreeMap<String, f64>,
     pub joints: Vec<JointConfig>,
 }
 
@@ -266,6 +288,7 @@ impl HardwareConfig {
     /// its robot folder): every configured joint must be one of them, each of them must
     /// have a servo, and a joint's limits are the robot's range unless the file tightens
     /// it. `None` (a bus without a robot) skips that and needs the limits in the file.
+    /// With `calibration` set, the calibration file is read and applied first.
     pub fn load(path: &Path, robot: Option<&[RobotJoint<'_>]>) -> Result<Self, BridgeError> {
         let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
             path: path.to_path_buf(),
@@ -274,17 +297,48 @@ impl HardwareConfig {
         Self::from_yaml_str(&text, path, robot)
     }
 
-    /// Parses and validates YAML text; `path` is only used in error messages.
+    /// [`Self::load`] without applying the calibration file (the directions and offsets of
+    /// `joints`): what the guided calibration starts from.
+    pub fn load_uncalibrated(
+        path: &Path,
+        robot: Option<&[RobotJoint<'_>]>,
+    ) -> Result<Self, BridgeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path, robot, false)
+    }
+
+    /// Parses and validates YAML text; `path` names the file in error messages, and a
+    /// relative `calibration` is taken from its folder.
     pub fn from_yaml_str(
         text: &str,
         path: &Path,
         robot: Option<&[RobotJoint<'_>]>,
+    ) -> Result<Self, BridgeError> {
+        Self::parse(text, path, robot, true)
+    }
+
+    fn parse(
+        text: &str,
+        path: &Path,
+        robot: Option<&[RobotJoint<'_>]>,
+        calibrated: bool,
     ) -> Result<Self, BridgeError> {
         let mut config: Self = serde_yaml::from_str(text).map_err(|source| BridgeError::Parse {
             path: path.to_path_buf(),
             line: source.location().map(|l| l.line()),
             source,
         })?;
+        if calibrated && let Some(file) = config.calibration.clone() {
+            let file = match path.parent() {
+                Some(dir) if file.is_relative() => dir.join(file),
+                _ => file,
+            };
+            let cal = crate::calibration::CalibrationFile::load(path, &file)?;
+            cal.apply(&mut config, path, &file)?;
+        }
         if let Some(robot) = robot {
             config.take_robot_ranges(path, robot)?;
         }
@@ -363,7 +417,7 @@ impl HardwareConfig {
             })
     }
 
-    fn id_of(&self, joint: &JointConfig) -> Result<u8, String> {
+    pub(crate) fn id_of(&self, joint: &JointConfig) -> Result<u8, String> {
         if let Some(id) = joint.id {
             return Ok(id);
         }
@@ -454,6 +508,15 @@ impl HardwareConfig {
             return Err(bad(
                 "bus_headroom",
                 format!("{} must be in (0, 1]", self.bus_headroom),
+            ));
+        }
+        if self.comm.reply_timeout_us > 100_000 {
+            return Err(bad(
+                "comm.reply_timeout_us",
+                format!(
+                    "{} us: at most 100000 (each silent servo costs it once per cycle)",
+                    self.comm.reply_timeout_us
+                ),
             ));
         }
         if self.watchdog.hold_after_ms == 0 {
