@@ -1,11 +1,4 @@
-//! `cpg-rbf`: the command-line entry to the CPG-RBF locomotion framework.
-//!
-//! ```text
-//! cpg-rbf robots                                   # the robot folders found
-//! cpg-rbf trajectories --robot morf                # a fresh random policy's trajectories
-//! cpg-rbf trajectories --policy policies/morf_indirect.yaml --periods 2
-//! cpg-rbf sim2sim --robustness                     # every shipped policy in rapier and MuJoCo
-//! ```
+#![doc = include_str!("../README.md")]
 
 mod episode;
 mod figures;

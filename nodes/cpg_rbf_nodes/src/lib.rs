@@ -1,1 +1,1 @@
-//! The node executables live in src/bin/; this library holds what their tests share.
+#![doc = include_str!("../README.md")]

@@ -1,9 +1,4 @@
-//! Figures in the style of the paper, written as PNG and SVG with `plotters`.
-//!
-//! A [`Figure`] is a grid of [`Panel`]s; a panel holds line [`Series`] (optionally with a
-//! shaded band, e.g. a standard error) or a bar chart with error bars ([`Bars`]). The same
-//! drawing code renders both backends. Text uses the embedded DejaVu Sans font, so no
-//! system font library is needed.
+#![doc = include_str!("../README.md")]
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;

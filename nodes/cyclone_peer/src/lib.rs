@@ -1,8 +1,4 @@
-//! The Rust side of the real-peer tests: runs `tests/python/cyclone_peer.py` (Eclipse
-//! Cyclone DDS from PyPI, in the venv made by `tests/python/setup.sh`) with ROS 2's wire
-//! conventions and reads the JSON lines it prints. Tests that use it fail, never skip, when
-//! the venv is missing. The peer finds the repository's interfaces (msgs/) and the extra
-//! test definitions in tests/python/interfaces (rcl_interfaces).
+#![doc = include_str!("../README.md")]
 
 use std::{
     io::{BufRead, BufReader, Read},

@@ -1,12 +1,4 @@
-//! PI^BB training of CPG-RBF policies (paper section V, experiments VI-B) over simulated
-//! episodes.
-//!
-//! * [`Experiment`]: one YAML file under `config/experiments/`;
-//! * [`EpisodeBackend`]: policy + seed in, episode result out; [`LocalBackend`] runs the
-//!   rollouts of an iteration in parallel on rapier, bit-identical whatever the threads;
-//! * [`train_repeat`] / [`train`]: runs with logs, policies and atomic checkpoints that a
-//!   killed run resumes from;
-//! * [`results`]: learning curves, converged sub-returns and the results table.
+#![doc = include_str!("../README.md")]
 
 pub mod episodes;
 pub mod error;

@@ -1,19 +1,4 @@
-//! The one rule for every path that moves a joint (controller output, a bridge's start-up
-//! ramp, its command following, a servo rejoining after recovery):
-//!
-//! 1. **Start where the joint is.** The first command of an activation, of a controller
-//!    start or restart starts from the measured pose when there is one
-//!    ([`RateLimiter::restart_from`]); a joint not measured keeps the last command (or the
-//!    initial pose).
-//! 2. **At most speed x period per step, whatever the timing.** A step is bounded by the
-//!    speed limit times the *nominal* period ([`max_step_rad`]), never times the time that
-//!    really elapsed: a loop that stalls for 0.4 s takes one ordinary step afterwards, not
-//!    one big one ([`step_towards`]).
-//! 3. **Inside the limits, never NaN.** Targets are clamped into the joint's range; a
-//!    non-finite target keeps the previous value.
-//!
-//! Pure code, no I/O: the controller (`cpg_rbf_controller`) and the Dynamixel bridge
-//! (`dynamixel_bridge`) both use it.
+#![doc = include_str!("../README.md")]
 
 use std::time::Duration;
 

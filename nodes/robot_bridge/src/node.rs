@@ -1,49 +1,7 @@
 //! The node over a [`RobotBackend`]: one loop that ticks the backend (paced on wall time,
 //! or in lockstep with the commands), checks and applies commands, publishes state and
-//! diagnostics, and serves the bridge services.
-//!
-//! Endpoints (names relative to the node's namespace, `~/` under the node):
-//!
-//! | endpoint | type | QoS | CLI |
-//! |---|---|---|---|
-//! | `joint_trajectory` (sub) | trajectory_msgs/msg/JointTrajectory | [`qos::COMMAND`] | `ros2 topic pub /joint_trajectory trajectory_msgs/msg/JointTrajectory "{joint_names: [l1_tc], points: [{positions: [0.1]}]}"` |
-//! | `joint_states` | sensor_msgs/msg/JointState | [`qos::SENSOR`] | `ros2 topic echo /joint_states` |
-//! | `imu` (if the backend has one) | sensor_msgs/msg/Imu | [`qos::SENSOR`] | `ros2 topic echo /imu` |
-//! | `odom` (if the backend knows it) | nav_msgs/msg/Odometry | [`qos::SENSOR`] | `ros2 topic echo /odom` |
-//! | `/clock` (backends with their own time) | rosgraph_msgs/msg/Clock | [`qos::CLOCK`] | `ros2 topic echo /clock` |
-//! | `diagnostics` | diagnostic_msgs/msg/DiagnosticArray | [`qos::STATE`] | `ros2 topic echo /diagnostics` |
-//! | `leg_faults` (on change) | cpg_rbf_msgs/msg/LegFaults | [`qos::LATCHED`] | `ros2 topic echo --qos-durability transient_local /leg_faults` |
-//! | `~/reset` | std_srvs/srv/Trigger | services | `ros2 service call /sim_bridge/reset std_srvs/srv/Trigger` |
-//! | `~/set_leg_broken` | cpg_rbf_msgs/srv/SetLegBroken | services | `ros2 service call /sim_bridge/set_leg_broken cpg_rbf_msgs/srv/SetLegBroken "{leg: L2, broken: true}"` |
-//! | `~/<trigger>` (backend's) | std_srvs/srv/Trigger | services | `ros2 service call /hardware_bridge/estop std_srvs/srv/Trigger` |
-//!
-//! # Diagnostics format
-//!
-//! Every `diagnostics_period_s` (and at once when the set of faulty legs changes or a leg is
-//! broken or repaired with `~/set_leg_broken`) one
-//! `DiagnosticArray` stamped with the bridge's time, holding these `DiagnosticStatus`es
-//! (`<node>` is the node's name, e.g. `hardware_bridge`):
-//!
-//! - `"<node>: commands"`: OK, or WARN when commands were dropped since the previous
-//!   array, or when commands stopped (none applied for longer than `command_max_age_s`
-//!   after the first one: the bridge holds the last targets; message starting
-//!   `commands stopped`). Values: `accepted`, `clamped`, `refused_by_backend`,
-//!   `dropped_total`, `dropped_<reason>` for every [`DropReason`] (`no_joints`,
-//!   `unknown_joint`, `duplicate_joint`, `no_points`, `count_mismatch`, `non_finite`,
-//!   `stale`, `future`), `last_drop_reason`, `last_drop_detail`, `command_max_age_s`,
-//!   `command_max_future_s`, `last_command_age_s` (empty before the first command).
-//! - `"<node>: loop"`: OK. Values: `mode` (`paced`/`lockstep`), `ticks`, `period_s`,
-//!   `missed_ticks` (paced: ticks skipped because the loop was late), `lockstep_timeouts`,
-//!   `time_s` (the bridge's time), `broken_legs` (comma-separated, virtual breakage).
-//! - the backend's statuses, each named `"<node>: <component>"` (at least
-//!   `"<node>: backend"`; hardware adds one per servo, `"<node>: servo <id> (<joint>)"`).
-//! - one per faulty leg ([`RobotBackend::faults`], e.g. a servo hardware error or a lost
-//!   servo): level ERROR, name `"<node>: leg <LEG>"`, message the causes joined by `; `,
-//!   `hardware_id` empty, values `leg` = `<LEG>` (robot config leg name, the key to use),
-//!   `source` = `servo_error`, `joints` = the joints involved (comma-separated), `reasons`.
-//!   The same legs are published on `leg_faults` (`cpg_rbf_msgs/msg/LegFaults`, source
-//!   `servo_error`, `broken_legs` = every faulty leg) whenever the set changes, including
-//!   back to empty.
+//! diagnostics, and serves the bridge services. The endpoints, parameters and the
+//! diagnostics format are written once, in the crate README (the crate doc).
 
 use std::sync::{
     Arc, Mutex, MutexGuard,

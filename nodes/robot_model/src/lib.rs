@@ -1,13 +1,4 @@
-//! A robot is a folder: `robots/<name>/robot.yaml` (legs, gait, initial pose, servo model)
-//! plus the URDF it names. This crate loads one into a validated [`cpg_rbf::robot::RobotSpec`]
-//! for the network and the rest of the robot's configuration for a simulator or a bridge
-//! ([`RobotModel`]). It knows nothing of any physics engine.
-//!
-//! ```no_run
-//! let robot = robot_model::RobotModel::load_by_name("morf")?;
-//! assert_eq!(robot.spec.num_joints(), 18);
-//! # Ok::<(), robot_model::ModelError>(())
-//! ```
+#![doc = include_str!("../README.md")]
 
 pub mod config;
 pub mod error;
