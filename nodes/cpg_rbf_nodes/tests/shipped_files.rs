@@ -1,7 +1,7 @@
 //! Every file the repository ships loads with the loader that reads it in use: the
 //! experiments (pibb_training), the policies (cpg_rbf, on the robot each names), the node
-//! parameter files in `config/` (each node's own config), the robots and MORF's
-//! hardware.yaml. Counts guard against a glob that silently finds nothing.
+//! parameter files in `config/` (each node's own config), the robots with their reference
+//! gaits and MORF's hardware.yaml. Counts guard against a glob that silently finds nothing.
 
 use std::path::{Path, PathBuf};
 
@@ -138,12 +138,21 @@ fn every_robot_and_the_hardware_config_load() {
         .filter(|d| d.join("robot.yaml").is_file())
         .collect();
     dirs.sort();
+    let mut gaits = 0;
     for dir in &dirs {
-        RobotModel::load(dir.join("robot.yaml"))
+        let model = RobotModel::load(dir.join("robot.yaml"))
             .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
         found += 1;
+        // The reference gait (a CPG-only policy) as the simulation and its benchmark load it.
+        let gait = legged_sim::gait::reference_gait_path(&model);
+        if gait.is_file() {
+            legged_sim::gait::reference_gait(&model)
+                .unwrap_or_else(|e| panic!("{}: {e}", gait.display()));
+            gaits += 1;
+        }
     }
     assert!(found >= 4, "{found} robots found");
+    assert_eq!(gaits, found, "every robot folder ships a reference_gait.yaml");
 
     // hardware.yaml as hardware_bridge reads it: against MORF's joints, then the backend
     // (limits that hold the initial pose).
