@@ -4,11 +4,9 @@ pub mod config;
 pub mod error;
 pub mod node;
 pub mod runner;
-pub mod ticker;
 
 pub use config::ControllerConfig;
 pub use error::ControllerError;
 pub use node::{NODE_NAME, builder, run, run_until, state_msg};
 pub use rate_limiter::{LimitReport, RateLimiter};
 pub use runner::{PolicyRunner, RunnerSettings, RunnerState, standing_policy};
-pub use ticker::{SteadyTicker, TickSource};

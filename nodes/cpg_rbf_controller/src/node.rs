@@ -24,7 +24,6 @@ use crate::{
     config::{ControllerConfig, names, resolve_path},
     error::ControllerError,
     runner::{Offered, PolicyRunner, RunnerState},
-    ticker::TickSource,
 };
 
 /// The node's default name.
@@ -202,7 +201,10 @@ pub async fn run_until(
     let mut param_changes = node.params().subscribe();
     let params = node.params().clone();
 
-    let mut ticks = TickSource::new(node.clock(), period).context("starting the control ticker")?;
+    // The suite's one tick rule (ros_glue::ticker): on the system clock a thread sleeping to
+    // absolute deadlines (tokio's timer has 1 ms resolution), on sim time one tick per period
+    // of /clock stamped with the scheduled tick time; lost ticks counted.
+    let mut ticks = node.clock().ticker(period).with_thread_name("control-ticker");
     let joint_names = runner.joint_names();
     let mut refusals = Refusals::default();
     let mut last_accepted: Option<PolicyMsg> = None;

@@ -26,6 +26,7 @@ use cpg_rbf_msgs::{
     trajectory_msgs::JointTrajectory,
 };
 use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
+use ros_glue::ticker::SteadyTicker;
 use ros_glue::{
     Params, RosNode, qos,
     ros2_client::{Publisher, Subscription},
@@ -524,45 +525,6 @@ enum Wake {
     Stop,
 }
 
-/// A wall-clock ticker on its own thread (std sleeps have microsecond resolution; tokio's
-/// timer has 1 ms): sends each tick's scheduled instant, skips ticks the loop missed.
-fn spawn_ticker(
-    period: Duration,
-    missed: Arc<AtomicU64>,
-) -> Result<mpsc::Receiver<Instant>, BridgeError> {
-    let (tx, rx) = mpsc::channel::<Instant>(1);
-    std::thread::Builder::new()
-        .name("bridge-ticker".into())
-        .spawn(move || {
-            let start = Instant::now();
-            let period_ns = period.as_nanos().max(1);
-            let mut k: u128 = 1;
-            loop {
-                let next = start + Duration::from_nanos((k * period_ns) as u64);
-                let now = Instant::now();
-                if next > now {
-                    std::thread::sleep(next - now);
-                }
-                match tx.try_send(next) {
-                    Ok(()) => {}
-                    Err(mpsc::error::TrySendError::Full(_)) => {
-                        missed.fetch_add(1, Ordering::Relaxed);
-                    }
-                    Err(mpsc::error::TrySendError::Closed(_)) => break,
-                }
-                k += 1;
-                let elapsed = Instant::now().saturating_duration_since(start).as_nanos();
-                let due = elapsed / period_ns + 1;
-                if due > k {
-                    missed.fetch_add((due - k) as u64, Ordering::Relaxed);
-                    k = due;
-                }
-            }
-        })
-        .map_err(|e| BridgeError::backend("starting the ticker thread", e))?;
-    Ok(rx)
-}
-
 /// Re-publish `/clock` this often while a lockstep tick waits for its command (a
 /// controller that missed the best-effort sample catches up without the timeout).
 const CLOCK_REPUBLISH: Duration = Duration::from_millis(20);
@@ -580,10 +542,12 @@ impl<B: RobotBackend> Bridge<B> {
         self.blocking = self.backend_blocks();
         let period = self.backend.period();
         let mut ticker = match self.settings.pacing {
-            Pacing::Paced => Some(spawn_ticker(
-                period,
-                Arc::clone(&self.monitor.missed_ticks),
-            )?),
+            // The suite's one tick rule (ros_glue::ticker): deadlines on a fixed grid, a late
+            // tick fires once, the deadlines passed over counted in `missed_ticks`.
+            Pacing::Paced => Some(
+                SteadyTicker::start("bridge-ticker", period, Arc::clone(&self.monitor.missed_ticks))
+                    .map_err(|e| BridgeError::backend("starting the ticker thread", e))?,
+            ),
             Pacing::Lockstep { .. } => None,
         };
         let mut diag = tokio::time::interval(self.settings.diagnostics_period);
@@ -617,7 +581,7 @@ impl<B: RobotBackend> Bridge<B> {
                     Some(call) = inputs.set_leg.recv() => self.on_set_leg(&node, call),
                     Some((k, call)) = inputs.triggers.recv() => self.on_trigger(k, call),
                     _ = diag.tick() => self.publish_diagnostics(&node),
-                    Some(scheduled) = async { ticker.as_mut()?.recv().await }, if ticker.is_some() => {
+                    Some(scheduled) = async { ticker.as_mut()?.tick().await }, if ticker.is_some() => {
                         let now = Instant::now();
                         if let Some(r) = self.monitor.lock().recording.as_mut()
                             && r.tick_lateness.len() < MAX_RECORDED

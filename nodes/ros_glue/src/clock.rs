@@ -6,12 +6,17 @@
 //! ([`cpg_rbf_msgs::rosgraph_msgs::Clock`], best effort depth 1) and feeds a [`RosClock`].
 //! Check what a node sees with `ros2 topic echo /clock`.
 
+use std::sync::{
+    Arc,
+    atomic::{AtomicU64, Ordering},
+};
 use std::time::{Duration, Instant};
 
 use cpg_rbf_msgs::builtin_interfaces::Time;
 use tokio::sync::watch;
 
 use crate::error::{GlueError, Result};
+use crate::ticker::{SteadyTicker, TickSchedule};
 
 /// The time source of a node. Cheap to clone; all clones see the same time.
 #[derive(Clone, Debug)]
@@ -131,25 +136,21 @@ impl RosClock {
         self.wait_until(Time::from_nanos(end)).await
     }
 
-    /// A ticker firing every `period` of this clock's time (a controller's update rate):
-    /// with the system clock a tokio interval that skips missed ticks; with sim time one
-    /// tick per `period` of `/clock` (ticks missed in a big jump are skipped too).
+    /// A ticker firing every `period` of this clock's time (a controller's update rate),
+    /// on the suite's one tick rule ([`crate::ticker`]): with the system clock a
+    /// [`SteadyTicker`] thread (started at the first [`Ticker::tick`], first tick one period
+    /// later); with sim time one tick per `period` of `/clock`, the first at the first time
+    /// seen. Either way a late tick fires once and the deadlines passed over are counted
+    /// ([`Ticker::missed`]).
     pub fn ticker(&self, period: Duration) -> Ticker {
-        let period_ns = i64::try_from(period.as_nanos()).unwrap_or(i64::MAX).max(1);
-        let interval = if self.sim.is_none() {
-            let mut i = tokio::time::interval(period);
-            i.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-            Some(i)
-        } else {
-            None
-        };
         Ticker {
             clock: self.clone(),
-            period_ns,
-            next_ns: None,
-            last_tick_ns: None,
+            period,
+            thread_name: "ros-ticker".into(),
+            schedule: None,
+            steady: None,
             jump: None,
-            interval,
+            missed: Arc::new(AtomicU64::new(0)),
         }
     }
 }
@@ -168,42 +169,63 @@ pub struct ClockJump {
 #[derive(Debug)]
 pub struct Ticker {
     clock: RosClock,
-    period_ns: i64,
-    next_ns: Option<i64>,
-    last_tick_ns: Option<i64>,
+    period: Duration,
+    thread_name: String,
+    /// Sim time: the grid, from the first time seen.
+    schedule: Option<TickSchedule>,
+    /// System clock: the ticker thread, from the first tick on.
+    steady: Option<SteadyTicker>,
     jump: Option<ClockJump>,
-    interval: Option<tokio::time::Interval>,
+    missed: Arc<AtomicU64>,
 }
 
 impl Ticker {
-    /// Waits for the next tick; returns the tick's time (with sim time the scheduled tick
-    /// time, with the system clock the time it fired).
+    /// Names the ticker thread of a system-clock ticker (`ps -L`, `top -H`).
+    pub fn with_thread_name(mut self, name: impl Into<String>) -> Ticker {
+        self.thread_name = name.into();
+        self
+    }
+
+    /// Waits for the next tick (cancel-safe); returns the tick's time (with sim time the
+    /// scheduled tick time, with the system clock the time it fired).
     ///
     /// Sim time that goes back before the last tick (the simulator restarted and `/clock`
     /// starts again at 0) is detected, as ROS 2 time sources detect a jump: the ticker
     /// resets and ticks at once at the new time, instead of waiting until the new clock
     /// passes the old tick time. [`Ticker::take_jump`] says so after that tick.
     pub async fn tick(&mut self) -> Result<Time> {
-        if let Some(interval) = &mut self.interval {
-            interval.tick().await;
-            return Ok(self.clock.now());
-        }
         let Some(rx) = &self.clock.sim else {
-            return Err(GlueError::Closed {
-                what: "the ticker's clock".into(),
-            });
+            if self.steady.is_none() {
+                let steady =
+                    SteadyTicker::start(&self.thread_name, self.period, Arc::clone(&self.missed))
+                        .map_err(|source| GlueError::Thread {
+                            what: format!("ticker thread {}", self.thread_name),
+                            source,
+                        })?;
+                self.steady = Some(steady);
+            }
+            let steady = self.steady.as_mut().expect("started above");
+            return match steady.tick().await {
+                Some(_) => Ok(self.clock.now()),
+                None => Err(GlueError::Closed {
+                    what: format!("ticker thread {}", self.thread_name),
+                }),
+            };
         };
         let mut rx = rx.clone();
-        let mut next = match self.next_ns {
-            Some(n) => n,
-            None => self.clock.wait_for_time(Duration::MAX).await?.to_nanos(),
+        let mut schedule = match &self.schedule {
+            Some(s) => s.clone(),
+            None => {
+                let first = self.clock.wait_for_time(Duration::MAX).await?.to_nanos();
+                TickSchedule::new(self.period, first)
+            }
         };
-        let last = self.last_tick_ns;
+        let next = schedule.next_ns();
         let seen = rx
             .wait_for(|now| {
                 now.is_some_and(|now| {
                     let now = now.to_nanos();
-                    now >= next || last.is_some_and(|l| now < l)
+                    now >= next || schedule.jumped_back(now)
                 })
             })
             .await
@@ -212,30 +234,31 @@ impl Ticker {
             })?
             .unwrap_or_default()
             .to_nanos();
-        if let Some(l) = last
-            && seen < l
+        if let Some(last) = schedule.last_ns()
+            && schedule.jumped_back(seen)
         {
             self.jump = Some(ClockJump {
-                from: Time::from_nanos(l),
+                from: Time::from_nanos(last),
                 to: Time::from_nanos(seen),
             });
-            next = seen;
+            schedule.restart_at(seen);
         }
-        let now = self.clock.now().to_nanos().max(next);
-        // Next tick one period after the scheduled one, skipping any missed ones.
-        let mut following = next + self.period_ns;
-        if following <= now {
-            following = now + self.period_ns - (now - next) % self.period_ns;
-        }
-        self.next_ns = Some(following);
-        self.last_tick_ns = Some(next);
-        Ok(Time::from_nanos(next))
+        let fired = schedule.fire(self.clock.now().to_nanos());
+        self.missed.fetch_add(fired.skipped, Ordering::Relaxed);
+        self.schedule = Some(schedule);
+        Ok(Time::from_nanos(fired.deadline_ns))
     }
 
     /// The backward jump of sim time that the last [`Ticker::tick`] started again after,
     /// if any (cleared by the call).
     pub fn take_jump(&mut self) -> Option<ClockJump> {
         self.jump.take()
+    }
+
+    /// Ticks lost so far: with the system clock, ticks the caller was too late to take and
+    /// deadlines the thread passed over; with sim time, deadlines `/clock` jumped over.
+    pub fn missed(&self) -> u64 {
+        self.missed.load(Ordering::Relaxed)
     }
 }
 
@@ -311,6 +334,36 @@ mod tests {
         assert_eq!(ticker.take_jump(), None, "reported once");
         feed.set(Time::from_nanos(116_000_000));
         assert_eq!(ticker.tick().await.unwrap().to_nanos(), 116_000_000);
+    }
+
+    #[tokio::test]
+    async fn a_sim_clock_that_jumps_forward_skips_and_counts_the_ticks_passed_over() {
+        let (clock, feed) = RosClock::simulated();
+        feed.set(Time::from_nanos(1_000_000_000));
+        let mut ticker = clock.ticker(Duration::from_millis(100));
+        assert_eq!(ticker.tick().await.unwrap().to_nanos(), 1_000_000_000);
+        // /clock jumps by 3.5 periods: the tick due at 1.1 s fires (late) once, 1.2 s and
+        // 1.3 s are passed over and counted, the next is due at 1.4 s.
+        feed.set(Time::from_nanos(1_350_000_000));
+        assert_eq!(ticker.tick().await.unwrap().to_nanos(), 1_100_000_000);
+        assert_eq!(ticker.missed(), 2);
+        feed.set(Time::from_nanos(1_400_000_000));
+        assert_eq!(ticker.tick().await.unwrap().to_nanos(), 1_400_000_000);
+        assert_eq!(ticker.missed(), 2);
+        assert_eq!(ticker.take_jump(), None);
+    }
+
+    #[tokio::test]
+    async fn a_system_clock_ticker_ticks_from_its_thread_one_period_apart() {
+        let clock = RosClock::system();
+        let period = Duration::from_millis(20);
+        let mut ticker = clock.ticker(period).with_thread_name("test-ticker");
+        let t0 = ticker.tick().await.unwrap().to_nanos();
+        let t1 = ticker.tick().await.unwrap().to_nanos();
+        // Stamps are the system clock when each tick arrived: about one period apart (at
+        // least half of one; the tick itself is never early, its stamp may be read late).
+        assert!(t1 - t0 >= period.as_nanos() as i64 / 2, "{t0} -> {t1}");
+        assert_eq!(ticker.take_jump(), None);
     }
 
     #[tokio::test]

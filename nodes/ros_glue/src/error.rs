@@ -152,6 +152,14 @@ pub enum GlueError {
         /// The timeout, in seconds.
         seconds: f64,
     },
+    /// A thread of the node (a ticker) could not be started.
+    #[error("cannot start {what}: {source}")]
+    Thread {
+        /// What was started.
+        what: String,
+        #[source]
+        source: std::io::Error,
+    },
     /// The node is shutting down, or its background task ended.
     #[error("{what} is no longer running")]
     Closed {

@@ -11,6 +11,7 @@ pub mod node;
 pub mod param_services;
 pub mod params;
 pub mod qos;
+pub mod ticker;
 #[cfg(feature = "testing")]
 pub mod testing;
 
