@@ -2,9 +2,13 @@
 
 pub mod backend;
 pub mod command;
+pub mod diagnostics;
 mod error;
+pub mod messages;
 pub mod mock;
+pub mod monitor;
 pub mod node;
+pub mod settings;
 #[cfg(feature = "testing")]
 pub mod testing;
 
@@ -14,9 +18,11 @@ pub use backend::{
 };
 pub use command::{CommandChecker, DropReason, InputCounters};
 pub use error::BridgeError;
-pub use node::{
-    BridgeMonitor, BridgeSettings, MonitorSnapshot, Pacing, Recording, RunningBridge, ServiceCall,
-    service_channel, spawn_bridge,
-};
+pub use monitor::{BridgeMonitor, MonitorSnapshot, Recording};
+pub use node::{RunningBridge, spawn_bridge};
+pub use settings::{BridgeSettings, Pacing};
+/// Defined in `ros_glue` (any node may serve a service into its loop); re-exported for the
+/// bridge crates that use it.
+pub use ros_glue::service::{ServiceCall, service_channel};
 /// Defined in `ros_glue` (policy_manager reads it); re-exported where it is published.
 pub use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;

@@ -3,19 +3,12 @@
 //! diagnostics, and serves the bridge services. The endpoints, parameters and the
 //! diagnostics format are written once, in the crate README (the crate doc).
 
-use std::sync::{
-    Arc, Mutex, MutexGuard,
-    atomic::{AtomicU64, Ordering},
-};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use cpg_rbf_msgs::{
-    RosService,
     builtin_interfaces::Time,
-    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
-    geometry_msgs::{
-        Point, Pose, PoseWithCovariance, Quaternion, Twist, TwistWithCovariance, Vector3,
-    },
+    diagnostic_msgs::DiagnosticArray,
     msg::LegFaults,
     nav_msgs::Odometry,
     rosgraph_msgs::Clock,
@@ -25,298 +18,22 @@ use cpg_rbf_msgs::{
     std_srvs::{Trigger, TriggerResponse},
     trajectory_msgs::JointTrajectory,
 };
-use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
+use ros_glue::service::{ServiceCall, service_channel};
 use ros_glue::ticker::SteadyTicker;
 use ros_glue::{
-    Params, RosNode, qos,
+    RosNode, qos,
     ros2_client::{Publisher, Subscription},
 };
-use tokio::sync::{Notify, mpsc, oneshot};
+use tokio::sync::{Notify, mpsc};
 
-use crate::backend::{Level, RobotBackend, SignalStop, StatusReport};
+use crate::backend::{RobotBackend, SignalStop, StatusReport};
 use crate::command::{
-    AcceptedCommand, CommandChecker, DropReason, DropWarnings, InputCounters, Rejected,
+    AcceptedCommand, CommandChecker, DropWarnings, Rejected,
 };
 use crate::error::BridgeError;
-
-/// How the loop ticks the backend.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Pacing {
-    /// One tick per backend period on wall time (real-time factor 1).
-    Paced,
-    /// As fast as possible: tick n+1 runs as soon as a command for tick n (stamp zero or
-    /// not older than tick n's time) has been applied, or after `timeout` without one.
-    Lockstep { timeout: Duration },
-}
-
-impl Pacing {
-    /// `paced` or `lockstep`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Pacing::Paced => "paced",
-            Pacing::Lockstep { .. } => "lockstep",
-        }
-    }
-}
-
-/// The settings every bridge node has (see [`BridgeSettings::declare`] for the
-/// parameters).
-#[derive(Debug, Clone, PartialEq)]
-pub struct BridgeSettings {
-    /// Commands whose stamp is older than this (vs the bridge's time) are dropped; zero
-    /// disables the check. Parameter `command_max_age_s`, default 0.5.
-    pub command_max_age: Duration,
-    /// Commands stamped ahead of the bridge's time by more than this are dropped; zero
-    /// disables the check. Parameter `command_max_future_s`, default 0.5.
-    pub command_max_future: Duration,
-    /// Period of the diagnostics array. Parameter `diagnostics_period_s`, default 1.0.
-    pub diagnostics_period: Duration,
-    /// At most one warning per drop reason per this period. Parameter
-    /// `drop_warning_period_s`, default 1.0.
-    pub drop_warning_period: Duration,
-    /// `header.frame_id` of `imu`. Parameter `imu_frame_id`, default `base_link` (the
-    /// simulated IMU sits at the base link origin).
-    pub imu_frame_id: String,
-    /// Odometry pose frame. Parameter `odom_frame_id`, default `odom`.
-    pub odom_frame_id: String,
-    /// Odometry child frame. Parameter `base_frame_id`, default `base_link`.
-    pub base_frame_id: String,
-    /// Not a parameter of every bridge (sim_bridge's `mode`); default paced.
-    pub pacing: Pacing,
-    /// Stop on SIGINT/SIGTERM (calling the backend's [`SignalStop`] first). The
-    /// executables set it; in-process tests leave it off. Default false.
-    pub handle_signals: bool,
-}
-
-impl Default for BridgeSettings {
-    fn default() -> Self {
-        BridgeSettings {
-            command_max_age: Duration::from_millis(500),
-            command_max_future: Duration::from_millis(500),
-            diagnostics_period: Duration::from_secs(1),
-            drop_warning_period: Duration::from_secs(1),
-            imu_frame_id: "base_link".into(),
-            odom_frame_id: "odom".into(),
-            base_frame_id: "base_link".into(),
-            pacing: Pacing::Paced,
-            handle_signals: false,
-        }
-    }
-}
-
-impl BridgeSettings {
-    /// Declares the common bridge parameters (all read-only) and returns their values.
-    pub fn declare(params: &Params) -> Result<BridgeSettings, BridgeError> {
-        let d = BridgeSettings::default();
-        let max_age: f64 = params
-            .declare(
-                "command_max_age_s",
-                d.command_max_age.as_secs_f64(),
-                "joint_trajectory commands older than this (header stamp vs the bridge's clock) are dropped; 0 = no check",
-            )
-            .range(0.0, 3600.0)
-            .read_only()
-            .get()?;
-        let max_future: f64 = params
-            .declare(
-                "command_max_future_s",
-                d.command_max_future.as_secs_f64(),
-                "joint_trajectory commands stamped ahead of the bridge's clock by more than this are dropped; 0 = no check (a sender stamping with the system clock while the bridge runs on simulated time)",
-            )
-            .range(0.0, 3600.0)
-            .read_only()
-            .get()?;
-        let diag: f64 = params
-            .declare(
-                "diagnostics_period_s",
-                d.diagnostics_period.as_secs_f64(),
-                "period of the diagnostics array in s (also published at once when a leg fault changes)",
-            )
-            .range(0.01, 3600.0)
-            .read_only()
-            .get()?;
-        let warn: f64 = params
-            .declare(
-                "drop_warning_period_s",
-                d.drop_warning_period.as_secs_f64(),
-                "at most one warning per drop reason per this many seconds",
-            )
-            .range(0.0, 3600.0)
-            .read_only()
-            .get()?;
-        let frame = |name: &str, default: &str, what: &str| {
-            params
-                .declare(name, default.to_string(), what)
-                .read_only()
-                .validate(|s: &String| {
-                    if s.trim().is_empty() {
-                        Err("a frame id cannot be empty".into())
-                    } else {
-                        Ok(())
-                    }
-                })
-                .get()
-        };
-        Ok(BridgeSettings {
-            command_max_age: Duration::from_secs_f64(max_age),
-            command_max_future: Duration::from_secs_f64(max_future),
-            diagnostics_period: Duration::from_secs_f64(diag),
-            drop_warning_period: Duration::from_secs_f64(warn),
-            imu_frame_id: frame("imu_frame_id", &d.imu_frame_id, "frame_id of imu messages")?,
-            odom_frame_id: frame(
-                "odom_frame_id",
-                &d.odom_frame_id,
-                "frame of the odometry pose (REP-105 odom)",
-            )?,
-            base_frame_id: frame(
-                "base_frame_id",
-                &d.base_frame_id,
-                "child frame of the odometry (the body, REP-105 base_link)",
-            )?,
-            pacing: d.pacing,
-            handle_signals: d.handle_signals,
-        })
-    }
-}
-
-/// A call of service `S` handed to the node's loop: answer it with [`ServiceCall::reply`].
-#[derive(Debug)]
-pub struct ServiceCall<S: RosService> {
-    pub request: S::Request,
-    reply: oneshot::Sender<S::Response>,
-}
-
-impl<S: RosService> ServiceCall<S> {
-    /// Sends the response back to the caller.
-    pub fn reply(self, response: S::Response) {
-        // The serving task is gone only when the node stops.
-        let _ = self.reply.send(response);
-    }
-}
-
-/// Serves `S` on `service` (resolved) from a task that forwards each request into the
-/// returned channel and sends back what the receiver replies (replies may be sent in any
-/// order). For handlers that live in a node's loop or need `spawn_blocking`.
-pub fn service_channel<S: RosService>(
-    node: &mut RosNode,
-    service: &str,
-) -> Result<mpsc::Receiver<ServiceCall<S>>, BridgeError> {
-    use futures::StreamExt;
-    let server = Arc::new(node.server::<S>(service)?);
-    let absolute = node.resolve(service)?;
-    let (tx, rx) = mpsc::channel::<ServiceCall<S>>(16);
-    let task = tokio::spawn(async move {
-        let requests = server.receive_request_stream();
-        futures::pin_mut!(requests);
-        while let Some(request) = requests.next().await {
-            match request {
-                Ok((id, request)) => {
-                    let (reply_tx, reply_rx) = oneshot::channel();
-                    if tx
-                        .send(ServiceCall {
-                            request,
-                            reply: reply_tx,
-                        })
-                        .await
-                        .is_err()
-                    {
-                        break;
-                    }
-                    // Each reply on its own task: a slow handler (an episode) does not hold
-                    // up the next request.
-                    let server = Arc::clone(&server);
-                    let absolute = absolute.clone();
-                    tokio::spawn(async move {
-                        let Ok(response) = reply_rx.await else { return };
-                        if let Err(e) = server.async_send_response(id, response).await {
-                            log::warn!("{absolute}: cannot send the reply: {e:?}");
-                        }
-                    });
-                }
-                Err(e) => log::warn!("{absolute}: bad request: {e:?}"),
-            }
-        }
-    });
-    node.attach_task(task);
-    Ok(rx)
-}
-
-/// What the loop recorded for a benchmark ([`BridgeMonitor::start_recording`]).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Recording {
-    /// Per applied command: its header stamp and the system time it was applied at
-    /// (Unix ns): the latency when the sender stamps with the system clock.
-    pub applied: Vec<(Time, i64)>,
-    /// Per paced tick: how late the loop started the tick after its scheduled instant.
-    pub tick_lateness: Vec<Duration>,
-    /// Per paced tick: the interval since the previous tick started.
-    pub tick_intervals: Vec<Duration>,
-}
-
-#[derive(Debug, Default)]
-struct MonitorInner {
-    counters: InputCounters,
-    ticks: u64,
-    lockstep_timeouts: u64,
-    recording: Option<Recording>,
-    last_targets_rad: Vec<f64>,
-    /// When the last command was applied (wall time).
-    last_applied_at: Option<Instant>,
-}
-
-/// A view on a running bridge for tests and benchmarks: counters, ticks, recordings.
-#[derive(Debug, Clone, Default)]
-pub struct BridgeMonitor {
-    inner: Arc<Mutex<MonitorInner>>,
-    missed_ticks: Arc<AtomicU64>,
-}
-
-/// A snapshot of [`BridgeMonitor`]'s counters.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct MonitorSnapshot {
-    pub counters: InputCounters,
-    /// Backend ticks since start.
-    pub ticks: u64,
-    /// Lockstep ticks taken after the timeout, without a command.
-    pub lockstep_timeouts: u64,
-    /// Paced ticks skipped because the loop was late.
-    pub missed_ticks: u64,
-}
-
-const MAX_RECORDED: usize = 1_000_000;
-
-impl BridgeMonitor {
-    fn lock(&self) -> MutexGuard<'_, MonitorInner> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Counters now.
-    pub fn snapshot(&self) -> MonitorSnapshot {
-        let m = self.lock();
-        MonitorSnapshot {
-            counters: m.counters.clone(),
-            ticks: m.ticks,
-            lockstep_timeouts: m.lockstep_timeouts,
-            missed_ticks: self.missed_ticks.load(Ordering::Relaxed),
-        }
-    }
-
-    /// The targets (rad, joint-vector order) the node has handed to the backend so far
-    /// (the initial pose until the first command; updated on every applied command).
-    pub fn last_targets_rad(&self) -> Vec<f64> {
-        self.lock().last_targets_rad.clone()
-    }
-
-    /// Starts (or restarts) recording latencies and tick times.
-    pub fn start_recording(&self) {
-        self.lock().recording = Some(Recording::default());
-    }
-
-    /// Stops recording and returns what was recorded.
-    pub fn take_recording(&self) -> Recording {
-        self.lock().recording.take().unwrap_or_default()
-    }
-}
+use crate::monitor::{BridgeMonitor, MAX_RECORDED};
+use crate::settings::{BridgeSettings, Pacing};
+use crate::{diagnostics, messages};
 
 /// A bridge loop running on a tokio task.
 #[derive(Debug)]
@@ -803,88 +520,25 @@ impl<B: RobotBackend> Bridge<B> {
     fn publish_state(&self, node: &RosNode) {
         self.publish_clock();
         let stamp = self.stamp(node);
-        let readings = self.backend.joint_readings();
-        let joints = self.backend.joints();
-        let mut msg = JointState {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            ..Default::default()
-        };
-        let present: Vec<usize> = (0..joints.len().min(readings.len()))
-            .filter(|&i| readings[i].position_rad.is_some())
-            .collect();
-        for &i in &present {
-            msg.name.push(joints[i].name.clone());
-            msg.position
-                .push(readings[i].position_rad.unwrap_or(f64::NAN));
-        }
-        if present
-            .iter()
-            .all(|&i| readings[i].velocity_rad_s.is_some())
-        {
-            msg.velocity = present
-                .iter()
-                .map(|&i| readings[i].velocity_rad_s.unwrap_or(f64::NAN))
-                .collect();
-        }
-        if present.iter().all(|&i| readings[i].effort_nm.is_some()) {
-            msg.effort = present
-                .iter()
-                .map(|&i| readings[i].effort_nm.unwrap_or(f64::NAN))
-                .collect();
-        }
-        // Nothing measured yet (hardware before its first cycle): no message.
-        if !msg.name.is_empty()
+        let joint_states =
+            messages::joint_state(stamp, self.backend.joints(), &self.backend.joint_readings());
+        if let Some(msg) = joint_states
             && let Err(e) = self.endpoints.joint_states.publish(msg)
         {
             log::debug!("joint_states: {e:?}");
         }
-        if let (Some(p), Some(imu)) = (&self.endpoints.imu, self.backend.imu()) {
-            let [x, y, z, w] = imu.orientation_xyzw;
-            let msg = Imu {
-                header: Header {
-                    stamp,
-                    frame_id: self.settings.imu_frame_id.clone(),
-                },
-                orientation: Quaternion { x, y, z, w },
-                angular_velocity: vector3(imu.angular_velocity_rad_s),
-                linear_acceleration: vector3(imu.linear_acceleration_m_s2),
-                ..Default::default()
-            };
-            if let Err(e) = p.publish(msg) {
-                log::debug!("imu: {e:?}");
-            }
+        if let (Some(p), Some(imu)) = (&self.endpoints.imu, self.backend.imu())
+            && let Err(e) = p.publish(messages::imu(stamp, &self.settings.imu_frame_id, &imu))
+        {
+            log::debug!("imu: {e:?}");
         }
         if let (Some(p), Some(o)) = (&self.endpoints.odom, self.backend.odometry()) {
-            let [x, y, z, w] = o.orientation_xyzw;
-            let [px, py, pz] = o.position_m;
-            let msg = Odometry {
-                header: Header {
-                    stamp,
-                    frame_id: self.settings.odom_frame_id.clone(),
-                },
-                child_frame_id: self.settings.base_frame_id.clone(),
-                pose: PoseWithCovariance {
-                    pose: Pose {
-                        position: Point {
-                            x: px,
-                            y: py,
-                            z: pz,
-                        },
-                        orientation: Quaternion { x, y, z, w },
-                    },
-                    covariance: [0.0; 36],
-                },
-                twist: TwistWithCovariance {
-                    twist: Twist {
-                        linear: vector3(o.linear_velocity_m_s),
-                        angular: vector3(o.angular_velocity_rad_s),
-                    },
-                    covariance: [0.0; 36],
-                },
-            };
+            let msg = messages::odometry(
+                stamp,
+                &self.settings.odom_frame_id,
+                &self.settings.base_frame_id,
+                &o,
+            );
             if let Err(e) = p.publish(msg) {
                 log::debug!("odom: {e:?}");
             }
@@ -916,14 +570,7 @@ impl<B: RobotBackend> Bridge<B> {
             now_faulty.join(", "),
             self.published_faults.join(", ")
         );
-        let msg = LegFaults {
-            header: Header {
-                stamp: self.stamp(node),
-                frame_id: String::new(),
-            },
-            broken_legs: now_faulty.clone(),
-            source: LegFaults::SOURCE_SERVO_ERROR.into(),
-        };
+        let msg = messages::leg_faults(self.stamp(node), now_faulty.clone());
         if let Err(e) = self.endpoints.leg_faults.publish(msg) {
             log::warn!("leg_faults: {e:?}");
         }
@@ -931,99 +578,20 @@ impl<B: RobotBackend> Bridge<B> {
         self.publish_diagnostics(node);
     }
 
-    fn status(
-        &self,
-        level: Level,
-        name: &str,
-        message: String,
-        hardware_id: String,
-        values: Vec<(String, String)>,
-    ) -> DiagnosticStatus {
-        DiagnosticStatus {
-            level: level.as_byte(),
-            name: format!("{}: {name}", self.node_name),
-            message,
-            hardware_id,
-            values: values
-                .into_iter()
-                .map(|(key, value)| KeyValue { key, value })
-                .collect(),
-        }
-    }
-
     fn publish_diagnostics(&mut self, node: &RosNode) {
         let snap = self.monitor.snapshot();
-        let c = &snap.counters;
-        let mut statuses = Vec::new();
-        let dropped = c.dropped_total();
+        let dropped = snap.counters.dropped_total();
         let new_drops = dropped - self.drops_at_last_diagnostics.min(dropped);
         self.drops_at_last_diagnostics = dropped;
-        let mut values = vec![
-            ("accepted".to_string(), c.accepted.to_string()),
-            ("clamped".into(), c.clamped.to_string()),
-            (
-                "refused_by_backend".into(),
-                c.refused_by_backend.to_string(),
-            ),
-            ("dropped_total".into(), dropped.to_string()),
-        ];
-        for r in DropReason::ALL {
-            values.push((format!("dropped_{}", r.as_str()), c.dropped(r).to_string()));
-        }
-        values.push((
-            "last_drop_reason".into(),
-            c.last_drop
-                .as_ref()
-                .map(|r| r.reason.as_str().to_string())
-                .unwrap_or_default(),
-        ));
-        values.push((
-            "last_drop_detail".into(),
-            c.last_drop
-                .as_ref()
-                .map(|r| r.detail.clone())
-                .unwrap_or_default(),
-        ));
-        values.push((
-            "command_max_age_s".into(),
-            self.settings.command_max_age.as_secs_f64().to_string(),
-        ));
-        values.push((
-            "command_max_future_s".into(),
-            self.settings.command_max_future.as_secs_f64().to_string(),
-        ));
-        // Commands stopped (the controller died): the targets are held, and said so once
-        // they are older than the max age, as the hardware bridge's watchdog does.
         let age = self.monitor.lock().last_applied_at.map(|t| t.elapsed());
-        values.push((
-            "last_command_age_s".into(),
-            age.map(|a| format!("{:.3}", a.as_secs_f64()))
-                .unwrap_or_default(),
-        ));
-        let max_age = self.settings.command_max_age;
-        let stopped = age.filter(|a| !max_age.is_zero() && *a > max_age);
-        let (level, message) = match (stopped, new_drops) {
-            (Some(a), n) => (
-                Level::Warn,
-                format!(
-                    "commands stopped: none for {:.1} s (command_max_age_s {}), holding the last targets{}",
-                    a.as_secs_f64(),
-                    max_age.as_secs_f64(),
-                    if n > 0 {
-                        format!("; {n} command(s) dropped since the last report")
-                    } else {
-                        String::new()
-                    }
-                ),
-            ),
-            (None, n) if n > 0 => (
-                Level::Warn,
-                format!("{n} command(s) dropped since the last report"),
-            ),
-            (None, _) => (Level::Ok, format!("{} commands accepted", c.accepted)),
-        };
-        statuses.push(self.status(level, "commands", message, String::new(), values));
-
+        let name = &self.node_name;
+        let mut statuses = vec![diagnostics::commands_status(
+            name,
+            &snap.counters,
+            new_drops,
+            &self.settings,
+            age,
+        )];
         let legs = self.backend.legs();
         let broken: Vec<String> = self
             .backend
@@ -1031,60 +599,39 @@ impl<B: RobotBackend> Bridge<B> {
             .iter()
             .filter_map(|&l| legs.get(l).map(|l| l.name.clone()))
             .collect();
-        let time_s = self.now(node).map(|t| t.as_secs_f64()).unwrap_or(0.0);
-        statuses.push(self.status(
-            Level::Ok,
-            "loop",
-            format!(
-                "{} ticks, {} mode",
-                snap.ticks,
-                self.settings.pacing.as_str()
-            ),
-            String::new(),
-            vec![
-                ("mode".into(), self.settings.pacing.as_str().into()),
-                ("ticks".into(), snap.ticks.to_string()),
-                (
-                    "period_s".into(),
-                    self.backend.period().as_secs_f64().to_string(),
-                ),
-                ("missed_ticks".into(), snap.missed_ticks.to_string()),
-                (
-                    "lockstep_timeouts".into(),
-                    snap.lockstep_timeouts.to_string(),
-                ),
-                ("time_s".into(), format!("{time_s:.6}")),
-                ("broken_legs".into(), broken.join(",")),
-                (
-                    DIAG_KEY_FOLLOWS_COMMANDS.into(),
-                    self.backend.follows_commands().to_string(),
-                ),
-            ],
+        let loop_state = diagnostics::LoopState {
+            period: self.backend.period(),
+            time_s: self.now(node).map(|t| t.as_secs_f64()).unwrap_or(0.0),
+            broken_legs: &broken,
+            follows_commands: self.backend.follows_commands(),
+        };
+        statuses.push(diagnostics::loop_status(
+            name,
+            &self.settings,
+            &snap,
+            &loop_state,
         ));
         for s in self.backend.status() {
             let StatusReport {
-                name,
+                name: component,
                 level,
                 message,
                 hardware_id,
                 values,
             } = s;
-            statuses.push(self.status(level, &name, message, hardware_id, values));
+            statuses.push(diagnostics::status(
+                name,
+                level,
+                &component,
+                message,
+                hardware_id,
+                values,
+            ));
         }
         for f in self.backend.faults() {
-            let Some(leg) = legs.get(f.leg) else { continue };
-            statuses.push(self.status(
-                Level::Error,
-                &format!("leg {}", leg.name),
-                f.reasons.join("; "),
-                String::new(),
-                vec![
-                    ("leg".into(), leg.name.clone()),
-                    ("source".into(), LegFaults::SOURCE_SERVO_ERROR.into()),
-                    ("joints".into(), f.joints.join(",")),
-                    ("reasons".into(), f.reasons.join("; ")),
-                ],
-            ));
+            if let Some(leg) = legs.get(f.leg) {
+                statuses.push(diagnostics::leg_fault_status(name, &leg.name, &f));
+            }
         }
         let msg = DiagnosticArray {
             header: Header {
@@ -1127,9 +674,6 @@ fn trigger_response(r: Result<String, BridgeError>) -> TriggerResponse {
     }
 }
 
-fn vector3([x, y, z]: [f64; 3]) -> Vector3 {
-    Vector3 { x, y, z }
-}
 
 fn unix_now_ns() -> i64 {
     std::time::SystemTime::now()

@@ -11,6 +11,7 @@ pub mod node;
 pub mod param_services;
 pub mod params;
 pub mod qos;
+pub mod service;
 pub mod ticker;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -20,6 +21,7 @@ pub use clock::{ClockJump, RosClock, Ticker};
 pub use error::{BoxError, GlueError, ParamSource, Result};
 pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};
+pub use service::{ServiceCall, service_channel};
 /// Re-exported so nodes need no direct dependency for the endpoint types.
 pub use ros2_client;
 
