@@ -204,7 +204,10 @@ pub async fn run_until(
     // The suite's one tick rule (ros_glue::ticker): on the system clock a thread sleeping to
     // absolute deadlines (tokio's timer has 1 ms resolution), on sim time one tick per period
     // of /clock stamped with the scheduled tick time; lost ticks counted.
-    let mut ticks = node.clock().ticker(period).with_thread_name("control-ticker");
+    let mut ticks = node
+        .clock()
+        .ticker(period)
+        .with_thread_name("control-ticker");
     let joint_names = runner.joint_names();
     let mut refusals = Refusals::default();
     let mut last_accepted: Option<PolicyMsg> = None;

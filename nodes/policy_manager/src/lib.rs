@@ -6,6 +6,7 @@ pub mod faults;
 pub mod library;
 pub mod manager;
 pub mod node;
+mod outputs;
 pub mod state;
 pub mod tracking;
 

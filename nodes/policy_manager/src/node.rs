@@ -2,28 +2,25 @@
 
 use std::{
     future::Future,
-    path::PathBuf,
     time::{Duration, Instant},
 };
 
 use anyhow::Context as _;
 use cpg_rbf_msgs::{
-    builtin_interfaces::Time,
-    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
+    diagnostic_msgs::DiagnosticArray,
     msg::{ControllerState, LegFaults, Policy as PolicyMsg},
     sensor_msgs::JointState,
     srv::{
         ListPolicies, ListPoliciesResponse, SetLegFault, SetLegFaultResponse, SwapPolicy,
         SwapPolicyResponse,
     },
-    std_msgs::Header,
     trajectory_msgs::JointTrajectory,
 };
 use futures::StreamExt;
 use robot_model::RobotModel;
 use ros_glue::{
-    NodeBuilder, ParamValue, RosNode, convert, qos,
-    ros2_client::{Gid, MessageInfo, Publisher, QosProfile, qos::History},
+    NodeBuilder, ParamValue, RosNode, qos,
+    ros2_client::{Gid, MessageInfo, QosProfile, qos::History},
 };
 use tokio::sync::mpsc;
 
@@ -32,7 +29,8 @@ use crate::{
     error::ManagerError,
     faults::{FaultMap, FaultSource, bridge_follows_commands, format_legs, leg_reports},
     library::{PolicyLibrary, ScanReport},
-    manager::{ManagerCore, Outcome},
+    manager::ManagerCore,
+    outputs::Outputs,
     state::{self, SavedState},
     tracking::TrackingMonitor,
 };
@@ -66,123 +64,6 @@ async fn recv_opt<T>(rx: &mut Option<mpsc::Receiver<T>>) -> Option<T> {
     }
 }
 
-struct Outputs {
-    policy: Publisher<PolicyMsg>,
-    faults: Publisher<LegFaults>,
-    diagnostics: Publisher<DiagnosticArray>,
-    fqn: String,
-    state_file: Option<PathBuf>,
-}
-
-impl Outputs {
-    /// Saves the state (after every change), so that a restarted manager resumes it.
-    fn save_state(&self, core: &ManagerCore) {
-        if let Some(path) = &self.state_file
-            && let Err(e) = state::save(path, &core.saved_state())
-        {
-            log::warn!("state_file {}: not saved: {e}", path.display());
-        }
-    }
-
-    fn publish_policy(&self, core: &ManagerCore) {
-        if let Some((name, policy)) = core.active()
-            && let Err(e) = self.policy.publish(convert::policy_to_msg(name, policy))
-        {
-            log::warn!("active_policy: {e:?}");
-        }
-    }
-
-    fn publish_faults(&self, core: &ManagerCore, stamp: Time, source: &str) {
-        let msg = LegFaults {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            broken_legs: core.broken_legs().into_iter().collect(),
-            source: source.to_string(),
-        };
-        if let Err(e) = self.faults.publish(msg) {
-            log::warn!("leg_faults: {e:?}");
-        }
-    }
-
-    fn publish_status(&self, core: &ManagerCore, stamp: Time) {
-        let kv = |key: &str, value: String| KeyValue {
-            key: key.to_string(),
-            value,
-        };
-        let lib = core.library();
-        let failures = lib.failures();
-        let mut values = vec![
-            kv("active_policy", core.active_name().to_string()),
-            kv("broken_legs", format_legs(&core.broken_legs())),
-            kv("policy_dir", lib.dir().display().to_string()),
-            kv("policies", lib.names().join(",")),
-            kv("pending_policy", core.pending().unwrap_or("").to_string()),
-            kv("failed_files", failures.len().to_string()),
-        ];
-        for f in &failures {
-            values.push(kv(
-                &format!("failed: {}", f.path.display()),
-                f.error.clone(),
-            ));
-        }
-        let (level, message) = if core.active_name().is_empty() {
-            (DiagnosticStatus::WARN, "no active policy".to_string())
-        } else if core.pending().is_some() || !failures.is_empty() {
-            (
-                DiagnosticStatus::WARN,
-                format!(
-                    "active {}; {} bad policy file(s); pending {:?}",
-                    core.active_name(),
-                    failures.len(),
-                    core.pending().unwrap_or("")
-                ),
-            )
-        } else {
-            (
-                DiagnosticStatus::OK,
-                format!("active {}", core.active_name()),
-            )
-        };
-        let msg = DiagnosticArray {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            status: vec![DiagnosticStatus {
-                level,
-                name: format!("{}: library", self.fqn),
-                message,
-                hardware_id: String::new(),
-                values,
-            }],
-        };
-        if let Err(e) = self.diagnostics.publish(msg) {
-            log::warn!("diagnostics: {e:?}");
-        }
-    }
-
-    /// Publishes what an outcome changed and logs it.
-    fn apply(&self, core: &ManagerCore, o: &Outcome, stamp: Time, source: FaultSource, what: &str) {
-        if o.policy_changed || o.faults_changed {
-            log::info!("{what}: {}", o.message);
-        } else if !o.success {
-            log::warn!("{what} refused: {}", o.message);
-        }
-        if o.policy_changed {
-            self.publish_policy(core);
-        }
-        if o.faults_changed {
-            self.publish_faults(core, stamp, source.as_str());
-        }
-        if o.policy_changed || o.faults_changed {
-            self.publish_status(core, stamp);
-            self.save_state(core);
-        }
-    }
-}
-
 fn log_scan(report: &ScanReport) {
     if let Some(e) = &report.dir_error {
         log::warn!("{e}");
@@ -211,38 +92,7 @@ pub async fn run_until(
 ) -> anyhow::Result<()> {
     let mut node = builder.build().context("starting the node")?;
     let config = ManagerConfig::declare(node.params()).context("reading the parameters")?;
-    let robot = RobotModel::load_by_name(&config.robot).map_err(|source| ManagerError::Robot {
-        name: config.robot.clone(),
-        source: Box::new(source),
-    })?;
-    if config.policy_dir.exists() && !config.policy_dir.is_dir() {
-        return Err(ManagerError::PolicyDir {
-            path: config.policy_dir.clone(),
-        }
-        .into());
-    }
-    let fault_map = FaultMap::parse(&config.fault_policies, &robot.spec)?;
-    let mut core = ManagerCore::new(
-        robot.clone(),
-        PolicyLibrary::new(&config.policy_dir),
-        fault_map,
-    );
-    let (report, _) = core.rescan();
-    log_scan(&report);
-    for (legs, name) in core.fault_map().entries() {
-        if core.library().get(name).is_none() {
-            log::warn!(
-                "fault_policies: {}={name} is not in the library (yet)",
-                format_legs(legs)
-            );
-        }
-    }
-    let started = core.start(&config.initial_policy);
-    if started.success {
-        log::info!("{}", started.message);
-    } else {
-        log::warn!("{}", started.message);
-    }
+    let (robot, mut core) = start_core(&config)?;
     let fqn = node.fully_qualified_name().to_string();
     let clock = node.clock().clone();
 
@@ -300,11 +150,6 @@ pub async fn run_until(
     // ros2 param set /policy_manager tracking.tolerance_rad 0.5
     let params = node.params().clone();
     let mut param_changes = params.subscribe();
-    let mut monitor = TrackingMonitor::new(&robot.spec, config.tracking);
-    // What the bridges last said in `diagnostics` (follows_commands); until they say,
-    // tracking waits unless told not to (tracking.needs_bridge_report).
-    let mut bridge_follows = !(config.tracking_needs_bridge_report && config.diagnostics_enabled);
-    let mut recover_on_ok = config.recover_on_ok;
     let mut rescan = tokio::time::interval(Duration::from_secs_f64(if config.rescan_s > 0.0 {
         config.rescan_s
     } else {
@@ -343,6 +188,17 @@ pub async fn run_until(
         config.fault_policies
     );
 
+    let mut m = Manager {
+        monitor: TrackingMonitor::new(&robot.spec, config.tracking),
+        // What the bridges last said in `diagnostics` (follows_commands); until they say,
+        // tracking waits unless told not to (tracking.needs_bridge_report).
+        bridge_follows: !(config.tracking_needs_bridge_report && config.diagnostics_enabled),
+        recover_on_ok: config.recover_on_ok,
+        core,
+        out,
+        clock,
+        params,
+    };
     let swap_requests = swap_srv.receive_request_stream();
     let list_requests = list_srv.receive_request_stream();
     let fault_requests = fault_srv.receive_request_stream();
@@ -351,20 +207,12 @@ pub async fn run_until(
     let mut all_faults = futures::stream::select(faults_stream, latched_stream);
     futures::pin_mut!(swap_requests, list_requests, fault_requests);
     tokio::pin!(shutdown);
-    let now_s = |clock: &ros_glue::RosClock| clock.now().as_secs_f64();
 
     loop {
         tokio::select! {
             Some(req) = swap_requests.next() => match req {
                 Ok((id, req)) => {
-                    rescan_now(&mut core, &out, &clock);
-                    let o = core.swap(&req.name);
-                    out.apply(&core, &o, clock.now(), core.last_source(), &format!("swap_policy {:?}", crate::manager::shown(&req.name)));
-                    let reply = SwapPolicyResponse {
-                        success: o.success,
-                        message: o.message,
-                        active_policy: o.active_policy,
-                    };
+                    let reply = m.on_swap(&req.name);
                     if let Err(e) = swap_srv.async_send_response(id, reply).await {
                         log::warn!("swap_policy reply: {e:?}");
                     }
@@ -373,14 +221,7 @@ pub async fn run_until(
             },
             Some(req) = list_requests.next() => match req {
                 Ok((id, _)) => {
-                    rescan_now(&mut core, &out, &clock);
-                    let l = core.list();
-                    let reply = ListPoliciesResponse {
-                        names: l.names,
-                        robots: l.robots,
-                        encodings: l.encodings,
-                        active_policy: l.active_policy,
-                    };
+                    let reply = m.on_list();
                     if let Err(e) = list_srv.async_send_response(id, reply).await {
                         log::warn!("list_policies reply: {e:?}");
                     }
@@ -389,15 +230,7 @@ pub async fn run_until(
             },
             Some(req) = fault_requests.next() => match req {
                 Ok((id, req)) => {
-                    rescan_now(&mut core, &out, &clock);
-                    let o = core.set_leg_fault(&req.legs, req.broken, FaultSource::Service);
-                    out.apply(&core, &o, clock.now(), FaultSource::Service,
-                        &format!("set_leg_fault {:?} broken={}", crate::manager::shown(&req.legs.join(",")), req.broken));
-                    let reply = SetLegFaultResponse {
-                        success: o.success,
-                        message: o.message,
-                        active_policy: o.active_policy,
-                    };
+                    let reply = m.on_set_leg_fault(&req.legs, req.broken);
                     if let Err(e) = fault_srv.async_send_response(id, reply).await {
                         log::warn!("set_leg_fault reply: {e:?}");
                     }
@@ -405,89 +238,276 @@ pub async fn run_until(
                 Err(e) => log::warn!("set_leg_fault: bad request: {e:?}"),
             },
             Some(item) = all_faults.next() => match item {
-                Ok((msg, info)) => {
-                    if info.publisher_gid() == own_faults {
-                        continue; // our own latched state
-                    }
-                    let source = FaultSource::from_msg(&msg.source);
-                    let o = core.set_broken_legs(&msg.broken_legs, source);
-                    out.apply(&core, &o, clock.now(), source,
-                        &format!("leg_faults {:?} from {:?}", crate::manager::shown(&msg.broken_legs.join(",")), crate::manager::shown(&msg.source)));
-                }
+                // Our own latched state comes back too: ignored.
+                Ok((msg, info)) if info.publisher_gid() != own_faults => m.on_leg_faults(&msg),
+                Ok(_) => {}
                 Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
             },
-            Some(cmd) = recv_opt(&mut commands) => {
-                if let Some(point) = cmd.points.first() {
-                    monitor.on_command(&cmd.joint_names, &point.positions, now_s(&clock));
-                }
-            }
-            Some(js) = recv_opt(&mut joint_states) => {
-                // Joints that do not follow are no fault while the bridge is not following
-                // commands at all (standing up, torque off, e-stop).
-                let faults = if bridge_follows {
-                    monitor.on_state(&js.name, &js.position, now_s(&clock), &core.broken_legs())
-                } else {
-                    Vec::new()
-                };
-                for f in faults {
-                    log::warn!("{f}: leg faulty");
-                    let o = core.set_leg_fault(std::slice::from_ref(&f.leg), true, FaultSource::JointTracking);
-                    out.apply(&core, &o, clock.now(), FaultSource::JointTracking, "joint tracking");
-                }
-            }
-            Some(d) = recv_opt(&mut diagnostics) => {
-                if let Some(follows) = bridge_follows_commands(&d) {
-                    if bridge_follows && !follows {
-                        monitor.disarm();
-                    }
-                    bridge_follows = follows;
-                }
-                let (reports, warnings) = leg_reports(&d, core.robot());
-                for w in warnings {
-                    log::warn!("{w}");
-                }
-                let broken: Vec<String> = reports.iter().filter(|r| r.broken).map(|r| r.leg.clone()).collect();
-                if !broken.is_empty() {
-                    let o = core.set_leg_fault(&broken, true, FaultSource::ServoError);
-                    if o.faults_changed {
-                        for r in reports.iter().filter(|r| r.broken) {
-                            log::warn!("servo error on leg {}: {}", r.leg, r.what);
-                        }
-                    }
-                    out.apply(&core, &o, clock.now(), FaultSource::ServoError, "servo error");
-                }
-                let cleared: Vec<String> = reports.iter().filter(|r| !r.broken).map(|r| r.leg.clone()).collect();
-                if recover_on_ok && !cleared.is_empty()
-                    && let Some(o) = core.clear_servo_faults(&cleared)
-                {
-                    out.apply(&core, &o, clock.now(), FaultSource::ServoError, "servo fault cleared");
-                }
-            }
-            _ = rescan.tick(), if config.rescan_s > 0.0 => {
-                rescan_now(&mut core, &out, &clock);
-                out.publish_status(&core, clock.now());
-            }
+            Some(cmd) = recv_opt(&mut commands) => m.on_command(&cmd),
+            Some(js) = recv_opt(&mut joint_states) => m.on_joint_states(&js),
+            Some(d) = recv_opt(&mut diagnostics) => m.on_diagnostics(&d),
+            _ = rescan.tick(), if config.rescan_s > 0.0 => m.on_rescan(),
             change = param_changes.recv() => match change {
-                Ok(change) => match (change.name.as_str(), &change.value) {
-                    (names::TRACKING_TOLERANCE_RAD | names::TRACKING_TIME_S | names::TRACKING_FOLLOW_RATIO | names::TRACKING_STALE_S, ParamValue::Double(_)) => {
-                        let mut s = monitor.settings();
-                        s.tolerance_rad = params.get(names::TRACKING_TOLERANCE_RAD).unwrap_or(s.tolerance_rad);
-                        s.time_s = params.get(names::TRACKING_TIME_S).unwrap_or(s.time_s);
-                        s.follow_ratio = params.get(names::TRACKING_FOLLOW_RATIO).unwrap_or(s.follow_ratio);
-                        s.stale_s = params.get(names::TRACKING_STALE_S).unwrap_or(s.stale_s);
-                        monitor.set_settings(s);
-                        log::info!("tracking settings now {s:?}");
-                    }
-                    (names::DIAGNOSTICS_RECOVER_ON_OK, ParamValue::Bool(b)) => recover_on_ok = *b,
-                    _ => {}
-                },
+                Ok(change) => m.on_param_change(&change.name, &change.value),
                 Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {}
-                Err(tokio::sync::broadcast::error::RecvError::Closed) => param_changes = params.subscribe(),
+                Err(tokio::sync::broadcast::error::RecvError::Closed) => param_changes = m.params.subscribe(),
             },
             () = &mut shutdown => {
                 log::info!("{fqn} stopping");
                 return Ok(());
             }
+        }
+    }
+}
+
+/// The robot and the manager core from the configuration: the robot loaded, the policy
+/// folder read, the fault map checked against the robot, the initial policy started.
+fn start_core(config: &ManagerConfig) -> Result<(RobotModel, ManagerCore), ManagerError> {
+    let robot = RobotModel::load_by_name(&config.robot).map_err(|source| ManagerError::Robot {
+        name: config.robot.clone(),
+        source: Box::new(source),
+    })?;
+    if config.policy_dir.exists() && !config.policy_dir.is_dir() {
+        return Err(ManagerError::PolicyDir {
+            path: config.policy_dir.clone(),
+        });
+    }
+    let fault_map = FaultMap::parse(&config.fault_policies, &robot.spec)?;
+    let mut core = ManagerCore::new(
+        robot.clone(),
+        PolicyLibrary::new(&config.policy_dir),
+        fault_map,
+    );
+    let (report, _) = core.rescan();
+    log_scan(&report);
+    for (legs, name) in core.fault_map().entries() {
+        if core.library().get(name).is_none() {
+            log::warn!(
+                "fault_policies: {}={name} is not in the library (yet)",
+                format_legs(legs)
+            );
+        }
+    }
+    let started = core.start(&config.initial_policy);
+    if started.success {
+        log::info!("{}", started.message);
+    } else {
+        log::warn!("{}", started.message);
+    }
+    Ok((robot, core))
+}
+
+/// The running node's state: one method per kind of event of the loop in [`run_until`].
+struct Manager {
+    core: ManagerCore,
+    out: Outputs,
+    clock: ros_glue::RosClock,
+    params: ros_glue::Params,
+    monitor: TrackingMonitor,
+    /// Whether the bridges follow their commands (`follows_commands` in diagnostics).
+    bridge_follows: bool,
+    /// `diagnostics.recover_on_ok` (live).
+    recover_on_ok: bool,
+}
+
+impl Manager {
+    fn now_s(&self) -> f64 {
+        self.clock.now().as_secs_f64()
+    }
+
+    fn rescan(&mut self) {
+        rescan_now(&mut self.core, &self.out, &self.clock);
+    }
+
+    /// `~/swap_policy`.
+    fn on_swap(&mut self, name: &str) -> SwapPolicyResponse {
+        self.rescan();
+        let o = self.core.swap(name);
+        self.out.apply(
+            &self.core,
+            &o,
+            self.clock.now(),
+            self.core.last_source(),
+            &format!("swap_policy {:?}", crate::manager::shown(name)),
+        );
+        SwapPolicyResponse {
+            success: o.success,
+            message: o.message,
+            active_policy: o.active_policy,
+        }
+    }
+
+    /// `~/list_policies`.
+    fn on_list(&mut self) -> ListPoliciesResponse {
+        self.rescan();
+        let l = self.core.list();
+        ListPoliciesResponse {
+            names: l.names,
+            robots: l.robots,
+            encodings: l.encodings,
+            active_policy: l.active_policy,
+        }
+    }
+
+    /// `~/set_leg_fault`.
+    fn on_set_leg_fault(&mut self, legs: &[String], broken: bool) -> SetLegFaultResponse {
+        self.rescan();
+        let o = self.core.set_leg_fault(legs, broken, FaultSource::Service);
+        self.out.apply(
+            &self.core,
+            &o,
+            self.clock.now(),
+            FaultSource::Service,
+            &format!(
+                "set_leg_fault {:?} broken={broken}",
+                crate::manager::shown(&legs.join(","))
+            ),
+        );
+        SetLegFaultResponse {
+            success: o.success,
+            message: o.message,
+            active_policy: o.active_policy,
+        }
+    }
+
+    /// A `leg_faults` sample of another node: the complete set its source finds broken.
+    fn on_leg_faults(&mut self, msg: &LegFaults) {
+        let source = FaultSource::from_msg(&msg.source);
+        let o = self.core.set_broken_legs(&msg.broken_legs, source);
+        self.out.apply(
+            &self.core,
+            &o,
+            self.clock.now(),
+            source,
+            &format!(
+                "leg_faults {:?} from {:?}",
+                crate::manager::shown(&msg.broken_legs.join(",")),
+                crate::manager::shown(&msg.source)
+            ),
+        );
+    }
+
+    /// A controller command (joint tracking's reference).
+    fn on_command(&mut self, cmd: &JointTrajectory) {
+        if let Some(point) = cmd.points.first() {
+            let now_s = self.now_s();
+            self.monitor
+                .on_command(&cmd.joint_names, &point.positions, now_s);
+        }
+    }
+
+    /// Measured joints: legs whose joints do not follow their commands are faulty.
+    fn on_joint_states(&mut self, js: &JointState) {
+        // Joints that do not follow are no fault while the bridge is not following
+        // commands at all (standing up, torque off, e-stop).
+        let faults = if self.bridge_follows {
+            let now_s = self.now_s();
+            self.monitor
+                .on_state(&js.name, &js.position, now_s, &self.core.broken_legs())
+        } else {
+            Vec::new()
+        };
+        for f in faults {
+            log::warn!("{f}: leg faulty");
+            let o = self.core.set_leg_fault(
+                std::slice::from_ref(&f.leg),
+                true,
+                FaultSource::JointTracking,
+            );
+            self.out.apply(
+                &self.core,
+                &o,
+                self.clock.now(),
+                FaultSource::JointTracking,
+                "joint tracking",
+            );
+        }
+    }
+
+    /// A bridge's diagnostics: whether it follows commands, servo errors per leg.
+    fn on_diagnostics(&mut self, d: &DiagnosticArray) {
+        if let Some(follows) = bridge_follows_commands(d) {
+            if self.bridge_follows && !follows {
+                self.monitor.disarm();
+            }
+            self.bridge_follows = follows;
+        }
+        let (reports, warnings) = leg_reports(d, self.core.robot());
+        for w in warnings {
+            log::warn!("{w}");
+        }
+        let broken: Vec<String> = reports
+            .iter()
+            .filter(|r| r.broken)
+            .map(|r| r.leg.clone())
+            .collect();
+        if !broken.is_empty() {
+            let o = self
+                .core
+                .set_leg_fault(&broken, true, FaultSource::ServoError);
+            if o.faults_changed {
+                for r in reports.iter().filter(|r| r.broken) {
+                    log::warn!("servo error on leg {}: {}", r.leg, r.what);
+                }
+            }
+            self.out.apply(
+                &self.core,
+                &o,
+                self.clock.now(),
+                FaultSource::ServoError,
+                "servo error",
+            );
+        }
+        let cleared: Vec<String> = reports
+            .iter()
+            .filter(|r| !r.broken)
+            .map(|r| r.leg.clone())
+            .collect();
+        if self.recover_on_ok
+            && !cleared.is_empty()
+            && let Some(o) = self.core.clear_servo_faults(&cleared)
+        {
+            self.out.apply(
+                &self.core,
+                &o,
+                self.clock.now(),
+                FaultSource::ServoError,
+                "servo fault cleared",
+            );
+        }
+    }
+
+    /// The periodic rescan of the policy folder.
+    fn on_rescan(&mut self) {
+        self.rescan();
+        self.out.publish_status(&self.core, self.clock.now());
+    }
+
+    /// `ros2 param set`: the live tracking settings and `diagnostics.recover_on_ok`.
+    fn on_param_change(&mut self, name: &str, value: &ParamValue) {
+        match (name, value) {
+            (
+                names::TRACKING_TOLERANCE_RAD
+                | names::TRACKING_TIME_S
+                | names::TRACKING_FOLLOW_RATIO
+                | names::TRACKING_STALE_S,
+                ParamValue::Double(_),
+            ) => {
+                let p = &self.params;
+                let mut s = self.monitor.settings();
+                s.tolerance_rad = p
+                    .get(names::TRACKING_TOLERANCE_RAD)
+                    .unwrap_or(s.tolerance_rad);
+                s.time_s = p.get(names::TRACKING_TIME_S).unwrap_or(s.time_s);
+                s.follow_ratio = p
+                    .get(names::TRACKING_FOLLOW_RATIO)
+                    .unwrap_or(s.follow_ratio);
+                s.stale_s = p.get(names::TRACKING_STALE_S).unwrap_or(s.stale_s);
+                self.monitor.set_settings(s);
+                log::info!("tracking settings now {s:?}");
+            }
+            (names::DIAGNOSTICS_RECOVER_ON_OK, ParamValue::Bool(b)) => self.recover_on_ok = *b,
+            _ => {}
         }
     }
 }

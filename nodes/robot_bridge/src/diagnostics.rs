@@ -199,8 +199,16 @@ mod tests {
         let old = settings.command_max_age + Duration::from_secs(1);
         let stopped = commands_status("b", &c, 2, &settings, Some(old));
         assert_eq!(stopped.level, Level::Warn.as_byte());
-        assert!(stopped.message.starts_with("commands stopped"), "{}", stopped.message);
-        assert!(stopped.message.contains("2 command(s) dropped"), "{}", stopped.message);
+        assert!(
+            stopped.message.starts_with("commands stopped"),
+            "{}",
+            stopped.message
+        );
+        assert!(
+            stopped.message.contains("2 command(s) dropped"),
+            "{}",
+            stopped.message
+        );
         let never = commands_status("b", &c, 0, &settings, None);
         assert_eq!(never.level, Level::Ok.as_byte());
         assert_eq!(value(&never, "last_command_age_s"), "");

@@ -20,9 +20,9 @@ pub use command::{CommandChecker, DropReason, InputCounters};
 pub use error::BridgeError;
 pub use monitor::{BridgeMonitor, MonitorSnapshot, Recording};
 pub use node::{RunningBridge, spawn_bridge};
-pub use settings::{BridgeSettings, Pacing};
+/// Defined in `ros_glue` (policy_manager reads it); re-exported where it is published.
+pub use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
 /// Defined in `ros_glue` (any node may serve a service into its loop); re-exported for the
 /// bridge crates that use it.
 pub use ros_glue::service::{ServiceCall, service_channel};
-/// Defined in `ros_glue` (policy_manager reads it); re-exported where it is published.
-pub use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
+pub use settings::{BridgeSettings, Pacing};

@@ -28,7 +28,11 @@ fn vector3([x, y, z]: [f64; 3]) -> Vector3 {
 /// `joint_states` (rad, rad/s, N m): the joints whose position was read, in joint-vector
 /// order; velocities (efforts) only when every listed joint has one. `None` when no joint
 /// was read (hardware before its first cycle): nothing to publish.
-pub fn joint_state(stamp: Time, joints: &[JointInfo], readings: &[JointReading]) -> Option<JointState> {
+pub fn joint_state(
+    stamp: Time,
+    joints: &[JointInfo],
+    readings: &[JointReading],
+) -> Option<JointState> {
     let present: Vec<usize> = (0..joints.len().min(readings.len()))
         .filter(|&i| readings[i].position_rad.is_some())
         .collect();

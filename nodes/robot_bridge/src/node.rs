@@ -27,9 +27,7 @@ use ros_glue::{
 use tokio::sync::{Notify, mpsc};
 
 use crate::backend::{RobotBackend, SignalStop, StatusReport};
-use crate::command::{
-    AcceptedCommand, CommandChecker, DropWarnings, Rejected,
-};
+use crate::command::{AcceptedCommand, CommandChecker, DropWarnings, Rejected};
 use crate::error::BridgeError;
 use crate::monitor::{BridgeMonitor, MAX_RECORDED};
 use crate::settings::{BridgeSettings, Pacing};
@@ -262,8 +260,12 @@ impl<B: RobotBackend> Bridge<B> {
             // The suite's one tick rule (ros_glue::ticker): deadlines on a fixed grid, a late
             // tick fires once, the deadlines passed over counted in `missed_ticks`.
             Pacing::Paced => Some(
-                SteadyTicker::start("bridge-ticker", period, Arc::clone(&self.monitor.missed_ticks))
-                    .map_err(|e| BridgeError::backend("starting the ticker thread", e))?,
+                SteadyTicker::start(
+                    "bridge-ticker",
+                    period,
+                    Arc::clone(&self.monitor.missed_ticks),
+                )
+                .map_err(|e| BridgeError::backend("starting the ticker thread", e))?,
             ),
             Pacing::Lockstep { .. } => None,
         };
@@ -673,7 +675,6 @@ fn trigger_response(r: Result<String, BridgeError>) -> TriggerResponse {
         },
     }
 }
-
 
 fn unix_now_ns() -> i64 {
     std::time::SystemTime::now()

@@ -199,9 +199,9 @@ impl Ticker {
                 let steady =
                     SteadyTicker::start(&self.thread_name, self.period, Arc::clone(&self.missed))
                         .map_err(|source| GlueError::Thread {
-                            what: format!("ticker thread {}", self.thread_name),
-                            source,
-                        })?;
+                        what: format!("ticker thread {}", self.thread_name),
+                        source,
+                    })?;
                 self.steady = Some(steady);
             }
             let steady = self.steady.as_mut().expect("started above");

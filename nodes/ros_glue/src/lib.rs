@@ -12,18 +12,18 @@ pub mod param_services;
 pub mod params;
 pub mod qos;
 pub mod service;
-pub mod ticker;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod ticker;
 
 pub use args::RosArgs;
 pub use clock::{ClockJump, RosClock, Ticker};
 pub use error::{BoxError, GlueError, ParamSource, Result};
 pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};
-pub use service::{ServiceCall, service_channel};
 /// Re-exported so nodes need no direct dependency for the endpoint types.
 pub use ros2_client;
+pub use service::{ServiceCall, service_channel};
 
 /// The workspace root (the folder holding `config/` and `robots/`; every crate of the
 /// suite sits at `nodes/<crate>`), where nodes look for shipped files by default.

@@ -179,7 +179,13 @@ mod tests {
         for k in 1..=5 {
             // Fired a little after each deadline (less than a period late).
             let f = s.fire(k * P_NS + 3_000_000);
-            assert_eq!(f, Fired { deadline_ns: k * P_NS, skipped: 0 });
+            assert_eq!(
+                f,
+                Fired {
+                    deadline_ns: k * P_NS,
+                    skipped: 0
+                }
+            );
             assert_eq!(s.next_ns(), (k + 1) * P_NS);
         }
     }
@@ -188,13 +194,31 @@ mod tests {
     fn a_late_tick_fires_once_and_the_deadlines_passed_over_are_counted_exactly() {
         let mut s = TickSchedule::new(P, P_NS);
         // Due at 10 ms, fired at 47 ms: deadlines 20, 30, 40 ms passed over, next 50 ms.
-        assert_eq!(s.fire(47_000_000), Fired { deadline_ns: P_NS, skipped: 3 });
+        assert_eq!(
+            s.fire(47_000_000),
+            Fired {
+                deadline_ns: P_NS,
+                skipped: 3
+            }
+        );
         assert_eq!(s.next_ns(), 50_000_000);
         // Less than a period late: nothing lost, no burst of catch-up ticks.
-        assert_eq!(s.fire(59_999_999), Fired { deadline_ns: 50_000_000, skipped: 0 });
+        assert_eq!(
+            s.fire(59_999_999),
+            Fired {
+                deadline_ns: 50_000_000,
+                skipped: 0
+            }
+        );
         assert_eq!(s.next_ns(), 60_000_000);
         // Exactly one period late: the deadline at `now` has passed too.
-        assert_eq!(s.fire(70_000_000), Fired { deadline_ns: 60_000_000, skipped: 1 });
+        assert_eq!(
+            s.fire(70_000_000),
+            Fired {
+                deadline_ns: 60_000_000,
+                skipped: 1
+            }
+        );
         assert_eq!(s.next_ns(), 80_000_000);
         // The grid stays on exact multiples of the period from the origin.
         assert_eq!(s.next_ns() % P_NS, 0);
@@ -203,7 +227,13 @@ mod tests {
     #[test]
     fn a_tick_never_fires_before_its_deadline() {
         let mut s = TickSchedule::new(P, P_NS);
-        assert_eq!(s.fire(1), Fired { deadline_ns: P_NS, skipped: 0 });
+        assert_eq!(
+            s.fire(1),
+            Fired {
+                deadline_ns: P_NS,
+                skipped: 0
+            }
+        );
         assert_eq!(s.next_ns(), 2 * P_NS);
     }
 
@@ -212,11 +242,20 @@ mod tests {
         let mut s = TickSchedule::new(P, 100 * P_NS);
         s.fire(100 * P_NS);
         s.fire(101 * P_NS);
-        assert!(!s.jumped_back(101 * P_NS), "the last tick's own time is no jump");
+        assert!(
+            !s.jumped_back(101 * P_NS),
+            "the last tick's own time is no jump"
+        );
         assert!(s.jumped_back(5_000_000));
         s.restart_at(5_000_000);
         assert_eq!(s.last_ns(), None);
-        assert_eq!(s.fire(5_000_000), Fired { deadline_ns: 5_000_000, skipped: 0 });
+        assert_eq!(
+            s.fire(5_000_000),
+            Fired {
+                deadline_ns: 5_000_000,
+                skipped: 0
+            }
+        );
         assert_eq!(s.next_ns(), 15_000_000);
     }
 
@@ -256,7 +295,11 @@ mod tests {
         let fresh = t.tick().await.expect("the first tick sent after the stall");
         let lost = t.missed();
         let now = Instant::now();
-        assert_eq!(lost, missed.load(Ordering::Relaxed), "the shared counter is the ticker's");
+        assert_eq!(
+            lost,
+            missed.load(Ordering::Relaxed),
+            "the shared counter is the ticker's"
+        );
         assert!(first < buffered && buffered < fresh);
         // Deadlines are exact multiples of the period: those from `first` to `fresh` were
         // each either received (these 3) or counted as lost, and none before `first`.
