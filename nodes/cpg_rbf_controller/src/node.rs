@@ -201,7 +201,7 @@ pub async fn run_until(
     let mut param_changes = node.params().subscribe();
     let params = node.params().clone();
 
-    // The suite's one tick rule (ros_glue::ticker): on the system clock a thread sleeping to
+    // The suite's one tick rule (crate `ticker`): on the system clock a thread sleeping to
     // absolute deadlines (tokio's timer has 1 ms resolution), on sim time one tick per period
     // of /clock stamped with the scheduled tick time; lost ticks counted.
     let mut ticks = node

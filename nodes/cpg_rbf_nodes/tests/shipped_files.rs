@@ -152,7 +152,10 @@ fn every_robot_and_the_hardware_config_load() {
         }
     }
     assert!(found >= 4, "{found} robots found");
-    assert_eq!(gaits, found, "every robot folder ships a reference_gait.yaml");
+    assert_eq!(
+        gaits, found,
+        "every robot folder ships a reference_gait.yaml"
+    );
 
     // hardware.yaml as hardware_bridge reads it: against MORF's joints, then the backend
     // (limits that hold the initial pose).

@@ -19,11 +19,11 @@ use cpg_rbf_msgs::{
     trajectory_msgs::JointTrajectory,
 };
 use ros_glue::service::{ServiceCall, service_channel};
-use ros_glue::ticker::SteadyTicker;
 use ros_glue::{
     RosNode, qos,
     ros2_client::{Publisher, Subscription},
 };
+use ticker::SteadyTicker;
 use tokio::sync::{Notify, mpsc};
 
 use crate::backend::{RobotBackend, SignalStop, StatusReport};
@@ -257,7 +257,7 @@ impl<B: RobotBackend> Bridge<B> {
         self.blocking = self.backend_blocks();
         let period = self.backend.period();
         let mut ticker = match self.settings.pacing {
-            // The suite's one tick rule (ros_glue::ticker): deadlines on a fixed grid, a late
+            // The suite's one tick rule (crate `ticker`): deadlines on a fixed grid, a late
             // tick fires once, the deadlines passed over counted in `missed_ticks`.
             Pacing::Paced => Some(
                 SteadyTicker::start(

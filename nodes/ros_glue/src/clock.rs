@@ -16,7 +16,7 @@ use cpg_rbf_msgs::builtin_interfaces::Time;
 use tokio::sync::watch;
 
 use crate::error::{GlueError, Result};
-use crate::ticker::{SteadyTicker, TickSchedule};
+use ticker::{SteadyTicker, TickSchedule};
 
 /// The time source of a node. Cheap to clone; all clones see the same time.
 #[derive(Clone, Debug)]

@@ -14,7 +14,6 @@ pub mod qos;
 pub mod service;
 #[cfg(feature = "testing")]
 pub mod testing;
-pub mod ticker;
 
 pub use args::RosArgs;
 pub use clock::{ClockJump, RosClock, Ticker};
@@ -24,6 +23,8 @@ pub use params::{ParamValue, Params};
 /// Re-exported so nodes need no direct dependency for the endpoint types.
 pub use ros2_client;
 pub use service::{ServiceCall, service_channel};
+/// The suite's one tick rule (crate `ticker`), re-exported for the nodes.
+pub use ticker;
 
 /// The workspace root (the folder holding `config/` and `robots/`; every crate of the
 /// suite sits at `nodes/<crate>`), where nodes look for shipped files by default.

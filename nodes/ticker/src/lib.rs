@@ -1,22 +1,4 @@
-//! The one tick rule of the suite, and the wall-clock ticker thread built on it.
-//!
-//! Every periodic loop that must keep a rate (the controller's control tick, a bridge's paced
-//! step, [`crate::Ticker`] on the system clock or on sim time) follows [`TickSchedule`]:
-//!
-//! 1. **A fixed grid.** Tick `k` is due at `origin + k x period`; deadlines are exact
-//!    multiples of the period from the origin, so errors never accumulate.
-//! 2. **Catch-up: one late tick, never a burst.** A tick fires once its deadline has come
-//!    (late or not); the next deadline is the first of the grid *after* the time the tick
-//!    fired. Deadlines passed over on the way (the loop or the thread was late by a period
-//!    or more) are skipped and counted, exactly, as lost.
-//! 3. **Time that goes back** before the last tick (a simulator restarted, `/clock` from 0)
-//!    starts the grid again at the new time, which ticks at once ([`TickSchedule::restart_at`]).
-//!
-//! [`SteadyTicker`] runs the grid on the monotonic clock in a small OS thread that sleeps to
-//! absolute deadlines with the kernel's high-resolution sleep (tokio's timer has a 1 ms
-//! resolution: a 60 Hz `tokio::time::interval` fires at 16 or 17 ms, an inter-tick error of
-//! up to 0.67 ms) and hands each tick to an async loop over a channel of one. A tick the
-//! receiver has not taken when the next one is due is dropped and counted as lost too.
+#![doc = include_str!("../README.md")]
 
 use std::{
     sync::{
@@ -28,7 +10,7 @@ use std::{
 
 use tokio::sync::mpsc;
 
-/// The tick grid and its catch-up rule (module doc), on a time axis of nanoseconds (sim time,
+/// The tick grid and its catch-up rule (crate doc), on a time axis of nanoseconds (sim time,
 /// or nanoseconds since a [`SteadyTicker`] started). Pure: no clock, no I/O.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TickSchedule {
