@@ -153,13 +153,16 @@ fn flatten(
     Ok(())
 }
 
+/// The tests' params file: `text` as `test.yaml`, for `node`.
+#[cfg(test)]
+pub(super) fn test_file(text: &str, node: &str) -> Result<Vec<ParamOverride>> {
+    parse_params_yaml(text, Path::new("test.yaml"), node)
+}
+
 #[cfg(test)]
 mod tests {
+    use super::test_file as file;
     use super::*;
-
-    fn file(text: &str, node: &str) -> Result<Vec<ParamOverride>> {
-        parse_params_yaml(text, Path::new("test.yaml"), node)
-    }
 
     #[test]
     fn node_patterns_follow_rcl_wildcards() {

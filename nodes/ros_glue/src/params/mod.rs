@@ -431,13 +431,8 @@ impl Params {
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-
+    use super::file::test_file as file;
     use super::*;
-
-    fn file(text: &str, node: &str) -> Result<Vec<ParamOverride>> {
-        parse_params_yaml(text, Path::new("test.yaml"), node)
-    }
 
     #[test]
     fn precedence_default_then_files_in_order_then_cli() {
