@@ -1,63 +1,14 @@
 //! The node over a [`RobotBackend`]: one loop that ticks the backend (paced on wall time,
 //! or in lockstep with the commands), checks and applies commands, publishes state and
-//! diagnostics, and serves the bridge services.
-//!
-//! Endpoints (names relative to the node's namespace, `~/` under the node):
-//!
-//! | endpoint | type | QoS | CLI |
-//! |---|---|---|---|
-//! | `joint_trajectory` (sub) | trajectory_msgs/msg/JointTrajectory | [`qos::COMMAND`] | `ros2 topic pub /joint_trajectory trajectory_msgs/msg/JointTrajectory "{joint_names: [l1_tc], points: [{positions: [0.1]}]}"` |
-//! | `joint_states` | sensor_msgs/msg/JointState | [`qos::SENSOR`] | `ros2 topic echo /joint_states` |
-//! | `imu` (if the backend has one) | sensor_msgs/msg/Imu | [`qos::SENSOR`] | `ros2 topic echo /imu` |
-//! | `odom` (if the backend knows it) | nav_msgs/msg/Odometry | [`qos::SENSOR`] | `ros2 topic echo /odom` |
-//! | `/clock` (backends with their own time) | rosgraph_msgs/msg/Clock | [`qos::CLOCK`] | `ros2 topic echo /clock` |
-//! | `diagnostics` | diagnostic_msgs/msg/DiagnosticArray | [`qos::STATE`] | `ros2 topic echo /diagnostics` |
-//! | `leg_faults` (on change) | cpg_rbf_msgs/msg/LegFaults | [`qos::LATCHED`] | `ros2 topic echo --qos-durability transient_local /leg_faults` |
-//! | `~/reset` | std_srvs/srv/Trigger | services | `ros2 service call /sim_bridge/reset std_srvs/srv/Trigger` |
-//! | `~/set_leg_broken` | cpg_rbf_msgs/srv/SetLegBroken | services | `ros2 service call /sim_bridge/set_leg_broken cpg_rbf_msgs/srv/SetLegBroken "{leg: L2, broken: true}"` |
-//! | `~/<trigger>` (backend's) | std_srvs/srv/Trigger | services | `ros2 service call /hardware_bridge/estop std_srvs/srv/Trigger` |
-//!
-//! # Diagnostics format
-//!
-//! Every `diagnostics_period_s` (and at once when the set of faulty legs changes or a leg is
-//! broken or repaired with `~/set_leg_broken`) one
-//! `DiagnosticArray` stamped with the bridge's time, holding these `DiagnosticStatus`es
-//! (`<node>` is the node's name, e.g. `hardware_bridge`):
-//!
-//! - `"<node>: commands"`: OK, or WARN when commands were dropped since the previous
-//!   array, or when commands stopped (none applied for longer than `command_max_age_s`
-//!   after the first one: the bridge holds the last targets; message starting
-//!   `commands stopped`). Values: `accepted`, `clamped`, `refused_by_backend`,
-//!   `dropped_total`, `dropped_<reason>` for every [`DropReason`] (`no_joints`,
-//!   `unknown_joint`, `duplicate_joint`, `no_points`, `count_mismatch`, `non_finite`,
-//!   `stale`, `future`), `last_drop_reason`, `last_drop_detail`, `command_max_age_s`,
-//!   `command_max_future_s`, `last_command_age_s` (empty before the first command).
-//! - `"<node>: loop"`: OK. Values: `mode` (`paced`/`lockstep`), `ticks`, `period_s`,
-//!   `missed_ticks` (paced: ticks skipped because the loop was late), `lockstep_timeouts`,
-//!   `time_s` (the bridge's time), `broken_legs` (comma-separated, virtual breakage).
-//! - the backend's statuses, each named `"<node>: <component>"` (at least
-//!   `"<node>: backend"`; hardware adds one per servo, `"<node>: servo <id> (<joint>)"`).
-//! - one per faulty leg ([`RobotBackend::faults`], e.g. a servo hardware error or a lost
-//!   servo): level ERROR, name `"<node>: leg <LEG>"`, message the causes joined by `; `,
-//!   `hardware_id` empty, values `leg` = `<LEG>` (robot config leg name, the key to use),
-//!   `source` = `servo_error`, `joints` = the joints involved (comma-separated), `reasons`.
-//!   The same legs are published on `leg_faults` (`cpg_rbf_msgs/msg/LegFaults`, source
-//!   `servo_error`, `broken_legs` = every faulty leg) whenever the set changes, including
-//!   back to empty.
+//! diagnostics, and serves the bridge services. The endpoints, parameters and the
+//! diagnostics format are written once, in the crate README (the crate doc).
 
-use std::sync::{
-    Arc, Mutex, MutexGuard,
-    atomic::{AtomicU64, Ordering},
-};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use cpg_rbf_msgs::{
-    RosService,
     builtin_interfaces::Time,
-    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
-    geometry_msgs::{
-        Point, Pose, PoseWithCovariance, Quaternion, Twist, TwistWithCovariance, Vector3,
-    },
+    diagnostic_msgs::DiagnosticArray,
     msg::LegFaults,
     nav_msgs::Odometry,
     rosgraph_msgs::Clock,
@@ -67,297 +18,20 @@ use cpg_rbf_msgs::{
     std_srvs::{Trigger, TriggerResponse},
     trajectory_msgs::JointTrajectory,
 };
-use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
+use ros_glue::service::{ServiceCall, service_channel};
 use ros_glue::{
-    Params, RosNode, qos,
+    RosNode, qos,
     ros2_client::{Publisher, Subscription},
 };
-use tokio::sync::{Notify, mpsc, oneshot};
+use ticker::SteadyTicker;
+use tokio::sync::{Notify, mpsc};
 
-use crate::backend::{Level, RobotBackend, SignalStop, StatusReport};
-use crate::command::{
-    AcceptedCommand, CommandChecker, DropReason, DropWarnings, InputCounters, Rejected,
-};
+use crate::backend::{RobotBackend, SignalStop, StatusReport};
+use crate::command::{AcceptedCommand, CommandChecker, DropWarnings, Rejected};
 use crate::error::BridgeError;
-
-/// How the loop ticks the backend.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Pacing {
-    /// One tick per backend period on wall time (real-time factor 1).
-    Paced,
-    /// As fast as possible: tick n+1 runs as soon as a command for tick n (stamp zero or
-    /// not older than tick n's time) has been applied, or after `timeout` without one.
-    Lockstep { timeout: Duration },
-}
-
-impl Pacing {
-    /// `paced` or `lockstep`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Pacing::Paced => "paced",
-            Pacing::Lockstep { .. } => "lockstep",
-        }
-    }
-}
-
-/// The settings every bridge node has (see [`BridgeSettings::declare`] for the
-/// parameters).
-#[derive(Debug, Clone, PartialEq)]
-pub struct BridgeSettings {
-    /// Commands whose stamp is older than this (vs the bridge's time) are dropped; zero
-    /// disables the check. Parameter `command_max_age_s`, default 0.5.
-    pub command_max_age: Duration,
-    /// Commands stamped ahead of the bridge's time by more than this are dropped; zero
-    /// disables the check. Parameter `command_max_future_s`, default 0.5.
-    pub command_max_future: Duration,
-    /// Period of the diagnostics array. Parameter `diagnostics_period_s`, default 1.0.
-    pub diagnostics_period: Duration,
-    /// At most one warning per drop reason per this period. Parameter
-    /// `drop_warning_period_s`, default 1.0.
-    pub drop_warning_period: Duration,
-    /// `header.frame_id` of `imu`. Parameter `imu_frame_id`, default `base_link` (the
-    /// simulated IMU sits at the base link origin).
-    pub imu_frame_id: String,
-    /// Odometry pose frame. Parameter `odom_frame_id`, default `odom`.
-    pub odom_frame_id: String,
-    /// Odometry child frame. Parameter `base_frame_id`, default `base_link`.
-    pub base_frame_id: String,
-    /// Not a parameter of every bridge (sim_bridge's `mode`); default paced.
-    pub pacing: Pacing,
-    /// Stop on SIGINT/SIGTERM (calling the backend's [`SignalStop`] first). The
-    /// executables set it; in-process tests leave it off. Default false.
-    pub handle_signals: bool,
-}
-
-impl Default for BridgeSettings {
-    fn default() -> Self {
-        BridgeSettings {
-            command_max_age: Duration::from_millis(500),
-            command_max_future: Duration::from_millis(500),
-            diagnostics_period: Duration::from_secs(1),
-            drop_warning_period: Duration::from_secs(1),
-            imu_frame_id: "base_link".into(),
-            odom_frame_id: "odom".into(),
-            base_frame_id: "base_link".into(),
-            pacing: Pacing::Paced,
-            handle_signals: false,
-        }
-    }
-}
-
-impl BridgeSettings {
-    /// Declares the common bridge parameters (all read-only) and returns their values.
-    pub fn declare(params: &Params) -> Result<BridgeSettings, BridgeError> {
-        let d = BridgeSettings::default();
-        let max_age: f64 = params
-            .declare(
-                "command_max_age_s",
-                d.command_max_age.as_secs_f64(),
-                "joint_trajectory commands older than this (header stamp vs the bridge's clock) are dropped; 0 = no check",
-            )
-            .range(0.0, 3600.0)
-            .read_only()
-            .get()?;
-        let max_future: f64 = params
-            .declare(
-                "command_max_future_s",
-                d.command_max_future.as_secs_f64(),
-                "joint_trajectory commands stamped ahead of the bridge's clock by more than this are dropped; 0 = no check (a sender stamping with the system clock while the bridge runs on simulated time)",
-            )
-            .range(0.0, 3600.0)
-            .read_only()
-            .get()?;
-        let diag: f64 = params
-            .declare(
-                "diagnostics_period_s",
-                d.diagnostics_period.as_secs_f64(),
-                "period of the diagnostics array in s (also published at once when a leg fault changes)",
-            )
-            .range(0.01, 3600.0)
-            .read_only()
-            .get()?;
-        let warn: f64 = params
-            .declare(
-                "drop_warning_period_s",
-                d.drop_warning_period.as_secs_f64(),
-                "at most one warning per drop reason per this many seconds",
-            )
-            .range(0.0, 3600.0)
-            .read_only()
-            .get()?;
-        let frame = |name: &str, default: &str, what: &str| {
-            params
-                .declare(name, default.to_string(), what)
-                .read_only()
-                .validate(|s: &String| {
-                    if s.trim().is_empty() {
-                        Err("a frame id cannot be empty".into())
-                    } else {
-                        Ok(())
-                    }
-                })
-                .get()
-        };
-        Ok(BridgeSettings {
-            command_max_age: Duration::from_secs_f64(max_age),
-            command_max_future: Duration::from_secs_f64(max_future),
-            diagnostics_period: Duration::from_secs_f64(diag),
-            drop_warning_period: Duration::from_secs_f64(warn),
-            imu_frame_id: frame("imu_frame_id", &d.imu_frame_id, "frame_id of imu messages")?,
-            odom_frame_id: frame(
-                "odom_frame_id",
-                &d.odom_frame_id,
-                "frame of the odometry pose (REP-105 odom)",
-            )?,
-            base_frame_id: frame(
-                "base_frame_id",
-                &d.base_frame_id,
-                "child frame of the odometry (the body, REP-105 base_link)",
-            )?,
-            pacing: d.pacing,
-            handle_signals: d.handle_signals,
-        })
-    }
-}
-
-/// A call of service `S` handed to the node's loop: answer it with [`ServiceCall::reply`].
-#[derive(Debug)]
-pub struct ServiceCall<S: RosService> {
-    pub request: S::Request,
-    reply: oneshot::Sender<S::Response>,
-}
-
-impl<S: RosService> ServiceCall<S> {
-    /// Sends the response back to the caller.
-    pub fn reply(self, response: S::Response) {
-        // The serving task is gone only when the node stops.
-        let _ = self.reply.send(response);
-    }
-}
-
-/// Serves `S` on `service` (resolved) from a task that forwards each request into the
-/// returned channel and sends back what the receiver replies (replies may be sent in any
-/// order). For handlers that live in a node's loop or need `spawn_blocking`.
-pub fn service_channel<S: RosService>(
-    node: &mut RosNode,
-    service: &str,
-) -> Result<mpsc::Receiver<ServiceCall<S>>, BridgeError> {
-    use futures::StreamExt;
-    let server = Arc::new(node.server::<S>(service)?);
-    let absolute = node.resolve(service)?;
-    let (tx, rx) = mpsc::channel::<ServiceCall<S>>(16);
-    let task = tokio::spawn(async move {
-        let requests = server.receive_request_stream();
-        futures::pin_mut!(requests);
-        while let Some(request) = requests.next().await {
-            match request {
-                Ok((id, request)) => {
-                    let (reply_tx, reply_rx) = oneshot::channel();
-                    if tx
-                        .send(ServiceCall {
-                            request,
-                            reply: reply_tx,
-                        })
-                        .await
-                        .is_err()
-                    {
-                        break;
-                    }
-                    // Each reply on its own task: a slow handler (an episode) does not hold
-                    // up the next request.
-                    let server = Arc::clone(&server);
-                    let absolute = absolute.clone();
-                    tokio::spawn(async move {
-                        let Ok(response) = reply_rx.await else { return };
-                        if let Err(e) = server.async_send_response(id, response).await {
-                            log::warn!("{absolute}: cannot send the reply: {e:?}");
-                        }
-                    });
-                }
-                Err(e) => log::warn!("{absolute}: bad request: {e:?}"),
-            }
-        }
-    });
-    node.attach_task(task);
-    Ok(rx)
-}
-
-/// What the loop recorded for a benchmark ([`BridgeMonitor::start_recording`]).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Recording {
-    /// Per applied command: its header stamp and the system time it was applied at
-    /// (Unix ns): the latency when the sender stamps with the system clock.
-    pub applied: Vec<(Time, i64)>,
-    /// Per paced tick: how late the loop started the tick after its scheduled instant.
-    pub tick_lateness: Vec<Duration>,
-    /// Per paced tick: the interval since the previous tick started.
-    pub tick_intervals: Vec<Duration>,
-}
-
-#[derive(Debug, Default)]
-struct MonitorInner {
-    counters: InputCounters,
-    ticks: u64,
-    lockstep_timeouts: u64,
-    recording: Option<Recording>,
-    last_targets_rad: Vec<f64>,
-    /// When the last command was applied (wall time).
-    last_applied_at: Option<Instant>,
-}
-
-/// A view on a running bridge for tests and benchmarks: counters, ticks, recordings.
-#[derive(Debug, Clone, Default)]
-pub struct BridgeMonitor {
-    inner: Arc<Mutex<MonitorInner>>,
-    missed_ticks: Arc<AtomicU64>,
-}
-
-/// A snapshot of [`BridgeMonitor`]'s counters.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct MonitorSnapshot {
-    pub counters: InputCounters,
-    /// Backend ticks since start.
-    pub ticks: u64,
-    /// Lockstep ticks taken after the timeout, without a command.
-    pub lockstep_timeouts: u64,
-    /// Paced ticks skipped because the loop was late.
-    pub missed_ticks: u64,
-}
-
-const MAX_RECORDED: usize = 1_000_000;
-
-impl BridgeMonitor {
-    fn lock(&self) -> MutexGuard<'_, MonitorInner> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Counters now.
-    pub fn snapshot(&self) -> MonitorSnapshot {
-        let m = self.lock();
-        MonitorSnapshot {
-            counters: m.counters.clone(),
-            ticks: m.ticks,
-            lockstep_timeouts: m.lockstep_timeouts,
-            missed_ticks: self.missed_ticks.load(Ordering::Relaxed),
-        }
-    }
-
-    /// The targets (rad, joint-vector order) the node has handed to the backend so far
-    /// (the initial pose until the first command; updated on every applied command).
-    pub fn last_targets_rad(&self) -> Vec<f64> {
-        self.lock().last_targets_rad.clone()
-    }
-
-    /// Starts (or restarts) recording latencies and tick times.
-    pub fn start_recording(&self) {
-        self.lock().recording = Some(Recording::default());
-    }
-
-    /// Stops recording and returns what was recorded.
-    pub fn take_recording(&self) -> Recording {
-        self.lock().recording.take().unwrap_or_default()
-    }
-}
+use crate::monitor::{BridgeMonitor, MAX_RECORDED};
+use crate::settings::{BridgeSettings, Pacing};
+use crate::{diagnostics, messages};
 
 /// A bridge loop running on a tokio task.
 #[derive(Debug)]
@@ -566,45 +240,6 @@ enum Wake {
     Stop,
 }
 
-/// A wall-clock ticker on its own thread (std sleeps have microsecond resolution; tokio's
-/// timer has 1 ms): sends each tick's scheduled instant, skips ticks the loop missed.
-fn spawn_ticker(
-    period: Duration,
-    missed: Arc<AtomicU64>,
-) -> Result<mpsc::Receiver<Instant>, BridgeError> {
-    let (tx, rx) = mpsc::channel::<Instant>(1);
-    std::thread::Builder::new()
-        .name("bridge-ticker".into())
-        .spawn(move || {
-            let start = Instant::now();
-            let period_ns = period.as_nanos().max(1);
-            let mut k: u128 = 1;
-            loop {
-                let next = start + Duration::from_nanos((k * period_ns) as u64);
-                let now = Instant::now();
-                if next > now {
-                    std::thread::sleep(next - now);
-                }
-                match tx.try_send(next) {
-                    Ok(()) => {}
-                    Err(mpsc::error::TrySendError::Full(_)) => {
-                        missed.fetch_add(1, Ordering::Relaxed);
-                    }
-                    Err(mpsc::error::TrySendError::Closed(_)) => break,
-                }
-                k += 1;
-                let elapsed = Instant::now().saturating_duration_since(start).as_nanos();
-                let due = elapsed / period_ns + 1;
-                if due > k {
-                    missed.fetch_add((due - k) as u64, Ordering::Relaxed);
-                    k = due;
-                }
-            }
-        })
-        .map_err(|e| BridgeError::backend("starting the ticker thread", e))?;
-    Ok(rx)
-}
-
 /// Re-publish `/clock` this often while a lockstep tick waits for its command (a
 /// controller that missed the best-effort sample catches up without the timeout).
 const CLOCK_REPUBLISH: Duration = Duration::from_millis(20);
@@ -622,10 +257,16 @@ impl<B: RobotBackend> Bridge<B> {
         self.blocking = self.backend_blocks();
         let period = self.backend.period();
         let mut ticker = match self.settings.pacing {
-            Pacing::Paced => Some(spawn_ticker(
-                period,
-                Arc::clone(&self.monitor.missed_ticks),
-            )?),
+            // The suite's one tick rule (crate `ticker`): deadlines on a fixed grid, a late
+            // tick fires once, the deadlines passed over counted in `missed_ticks`.
+            Pacing::Paced => Some(
+                SteadyTicker::start(
+                    "bridge-ticker",
+                    period,
+                    Arc::clone(&self.monitor.missed_ticks),
+                )
+                .map_err(|e| BridgeError::backend("starting the ticker thread", e))?,
+            ),
             Pacing::Lockstep { .. } => None,
         };
         let mut diag = tokio::time::interval(self.settings.diagnostics_period);
@@ -659,7 +300,7 @@ impl<B: RobotBackend> Bridge<B> {
                     Some(call) = inputs.set_leg.recv() => self.on_set_leg(&node, call),
                     Some((k, call)) = inputs.triggers.recv() => self.on_trigger(k, call),
                     _ = diag.tick() => self.publish_diagnostics(&node),
-                    Some(scheduled) = async { ticker.as_mut()?.recv().await }, if ticker.is_some() => {
+                    Some(scheduled) = async { ticker.as_mut()?.tick().await }, if ticker.is_some() => {
                         let now = Instant::now();
                         if let Some(r) = self.monitor.lock().recording.as_mut()
                             && r.tick_lateness.len() < MAX_RECORDED
@@ -881,88 +522,25 @@ impl<B: RobotBackend> Bridge<B> {
     fn publish_state(&self, node: &RosNode) {
         self.publish_clock();
         let stamp = self.stamp(node);
-        let readings = self.backend.joint_readings();
-        let joints = self.backend.joints();
-        let mut msg = JointState {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            ..Default::default()
-        };
-        let present: Vec<usize> = (0..joints.len().min(readings.len()))
-            .filter(|&i| readings[i].position_rad.is_some())
-            .collect();
-        for &i in &present {
-            msg.name.push(joints[i].name.clone());
-            msg.position
-                .push(readings[i].position_rad.unwrap_or(f64::NAN));
-        }
-        if present
-            .iter()
-            .all(|&i| readings[i].velocity_rad_s.is_some())
-        {
-            msg.velocity = present
-                .iter()
-                .map(|&i| readings[i].velocity_rad_s.unwrap_or(f64::NAN))
-                .collect();
-        }
-        if present.iter().all(|&i| readings[i].effort_nm.is_some()) {
-            msg.effort = present
-                .iter()
-                .map(|&i| readings[i].effort_nm.unwrap_or(f64::NAN))
-                .collect();
-        }
-        // Nothing measured yet (hardware before its first cycle): no message.
-        if !msg.name.is_empty()
+        let joint_states =
+            messages::joint_state(stamp, self.backend.joints(), &self.backend.joint_readings());
+        if let Some(msg) = joint_states
             && let Err(e) = self.endpoints.joint_states.publish(msg)
         {
             log::debug!("joint_states: {e:?}");
         }
-        if let (Some(p), Some(imu)) = (&self.endpoints.imu, self.backend.imu()) {
-            let [x, y, z, w] = imu.orientation_xyzw;
-            let msg = Imu {
-                header: Header {
-                    stamp,
-                    frame_id: self.settings.imu_frame_id.clone(),
-                },
-                orientation: Quaternion { x, y, z, w },
-                angular_velocity: vector3(imu.angular_velocity_rad_s),
-                linear_acceleration: vector3(imu.linear_acceleration_m_s2),
-                ..Default::default()
-            };
-            if let Err(e) = p.publish(msg) {
-                log::debug!("imu: {e:?}");
-            }
+        if let (Some(p), Some(imu)) = (&self.endpoints.imu, self.backend.imu())
+            && let Err(e) = p.publish(messages::imu(stamp, &self.settings.imu_frame_id, &imu))
+        {
+            log::debug!("imu: {e:?}");
         }
         if let (Some(p), Some(o)) = (&self.endpoints.odom, self.backend.odometry()) {
-            let [x, y, z, w] = o.orientation_xyzw;
-            let [px, py, pz] = o.position_m;
-            let msg = Odometry {
-                header: Header {
-                    stamp,
-                    frame_id: self.settings.odom_frame_id.clone(),
-                },
-                child_frame_id: self.settings.base_frame_id.clone(),
-                pose: PoseWithCovariance {
-                    pose: Pose {
-                        position: Point {
-                            x: px,
-                            y: py,
-                            z: pz,
-                        },
-                        orientation: Quaternion { x, y, z, w },
-                    },
-                    covariance: [0.0; 36],
-                },
-                twist: TwistWithCovariance {
-                    twist: Twist {
-                        linear: vector3(o.linear_velocity_m_s),
-                        angular: vector3(o.angular_velocity_rad_s),
-                    },
-                    covariance: [0.0; 36],
-                },
-            };
+            let msg = messages::odometry(
+                stamp,
+                &self.settings.odom_frame_id,
+                &self.settings.base_frame_id,
+                &o,
+            );
             if let Err(e) = p.publish(msg) {
                 log::debug!("odom: {e:?}");
             }
@@ -994,14 +572,7 @@ impl<B: RobotBackend> Bridge<B> {
             now_faulty.join(", "),
             self.published_faults.join(", ")
         );
-        let msg = LegFaults {
-            header: Header {
-                stamp: self.stamp(node),
-                frame_id: String::new(),
-            },
-            broken_legs: now_faulty.clone(),
-            source: LegFaults::SOURCE_SERVO_ERROR.into(),
-        };
+        let msg = messages::leg_faults(self.stamp(node), now_faulty.clone());
         if let Err(e) = self.endpoints.leg_faults.publish(msg) {
             log::warn!("leg_faults: {e:?}");
         }
@@ -1009,99 +580,20 @@ impl<B: RobotBackend> Bridge<B> {
         self.publish_diagnostics(node);
     }
 
-    fn status(
-        &self,
-        level: Level,
-        name: &str,
-        message: String,
-        hardware_id: String,
-        values: Vec<(String, String)>,
-    ) -> DiagnosticStatus {
-        DiagnosticStatus {
-            level: level.as_byte(),
-            name: format!("{}: {name}", self.node_name),
-            message,
-            hardware_id,
-            values: values
-                .into_iter()
-                .map(|(key, value)| KeyValue { key, value })
-                .collect(),
-        }
-    }
-
     fn publish_diagnostics(&mut self, node: &RosNode) {
         let snap = self.monitor.snapshot();
-        let c = &snap.counters;
-        let mut statuses = Vec::new();
-        let dropped = c.dropped_total();
+        let dropped = snap.counters.dropped_total();
         let new_drops = dropped - self.drops_at_last_diagnostics.min(dropped);
         self.drops_at_last_diagnostics = dropped;
-        let mut values = vec![
-            ("accepted".to_string(), c.accepted.to_string()),
-            ("clamped".into(), c.clamped.to_string()),
-            (
-                "refused_by_backend".into(),
-                c.refused_by_backend.to_string(),
-            ),
-            ("dropped_total".into(), dropped.to_string()),
-        ];
-        for r in DropReason::ALL {
-            values.push((format!("dropped_{}", r.as_str()), c.dropped(r).to_string()));
-        }
-        values.push((
-            "last_drop_reason".into(),
-            c.last_drop
-                .as_ref()
-                .map(|r| r.reason.as_str().to_string())
-                .unwrap_or_default(),
-        ));
-        values.push((
-            "last_drop_detail".into(),
-            c.last_drop
-                .as_ref()
-                .map(|r| r.detail.clone())
-                .unwrap_or_default(),
-        ));
-        values.push((
-            "command_max_age_s".into(),
-            self.settings.command_max_age.as_secs_f64().to_string(),
-        ));
-        values.push((
-            "command_max_future_s".into(),
-            self.settings.command_max_future.as_secs_f64().to_string(),
-        ));
-        // Commands stopped (the controller died): the targets are held, and said so once
-        // they are older than the max age, as the hardware bridge's watchdog does.
         let age = self.monitor.lock().last_applied_at.map(|t| t.elapsed());
-        values.push((
-            "last_command_age_s".into(),
-            age.map(|a| format!("{:.3}", a.as_secs_f64()))
-                .unwrap_or_default(),
-        ));
-        let max_age = self.settings.command_max_age;
-        let stopped = age.filter(|a| !max_age.is_zero() && *a > max_age);
-        let (level, message) = match (stopped, new_drops) {
-            (Some(a), n) => (
-                Level::Warn,
-                format!(
-                    "commands stopped: none for {:.1} s (command_max_age_s {}), holding the last targets{}",
-                    a.as_secs_f64(),
-                    max_age.as_secs_f64(),
-                    if n > 0 {
-                        format!("; {n} command(s) dropped since the last report")
-                    } else {
-                        String::new()
-                    }
-                ),
-            ),
-            (None, n) if n > 0 => (
-                Level::Warn,
-                format!("{n} command(s) dropped since the last report"),
-            ),
-            (None, _) => (Level::Ok, format!("{} commands accepted", c.accepted)),
-        };
-        statuses.push(self.status(level, "commands", message, String::new(), values));
-
+        let name = &self.node_name;
+        let mut statuses = vec![diagnostics::commands_status(
+            name,
+            &snap.counters,
+            new_drops,
+            &self.settings,
+            age,
+        )];
         let legs = self.backend.legs();
         let broken: Vec<String> = self
             .backend
@@ -1109,60 +601,39 @@ impl<B: RobotBackend> Bridge<B> {
             .iter()
             .filter_map(|&l| legs.get(l).map(|l| l.name.clone()))
             .collect();
-        let time_s = self.now(node).map(|t| t.as_secs_f64()).unwrap_or(0.0);
-        statuses.push(self.status(
-            Level::Ok,
-            "loop",
-            format!(
-                "{} ticks, {} mode",
-                snap.ticks,
-                self.settings.pacing.as_str()
-            ),
-            String::new(),
-            vec![
-                ("mode".into(), self.settings.pacing.as_str().into()),
-                ("ticks".into(), snap.ticks.to_string()),
-                (
-                    "period_s".into(),
-                    self.backend.period().as_secs_f64().to_string(),
-                ),
-                ("missed_ticks".into(), snap.missed_ticks.to_string()),
-                (
-                    "lockstep_timeouts".into(),
-                    snap.lockstep_timeouts.to_string(),
-                ),
-                ("time_s".into(), format!("{time_s:.6}")),
-                ("broken_legs".into(), broken.join(",")),
-                (
-                    DIAG_KEY_FOLLOWS_COMMANDS.into(),
-                    self.backend.follows_commands().to_string(),
-                ),
-            ],
+        let loop_state = diagnostics::LoopState {
+            period: self.backend.period(),
+            time_s: self.now(node).map(|t| t.as_secs_f64()).unwrap_or(0.0),
+            broken_legs: &broken,
+            follows_commands: self.backend.follows_commands(),
+        };
+        statuses.push(diagnostics::loop_status(
+            name,
+            &self.settings,
+            &snap,
+            &loop_state,
         ));
         for s in self.backend.status() {
             let StatusReport {
-                name,
+                name: component,
                 level,
                 message,
                 hardware_id,
                 values,
             } = s;
-            statuses.push(self.status(level, &name, message, hardware_id, values));
+            statuses.push(diagnostics::status(
+                name,
+                level,
+                &component,
+                message,
+                hardware_id,
+                values,
+            ));
         }
         for f in self.backend.faults() {
-            let Some(leg) = legs.get(f.leg) else { continue };
-            statuses.push(self.status(
-                Level::Error,
-                &format!("leg {}", leg.name),
-                f.reasons.join("; "),
-                String::new(),
-                vec![
-                    ("leg".into(), leg.name.clone()),
-                    ("source".into(), LegFaults::SOURCE_SERVO_ERROR.into()),
-                    ("joints".into(), f.joints.join(",")),
-                    ("reasons".into(), f.reasons.join("; ")),
-                ],
-            ));
+            if let Some(leg) = legs.get(f.leg) {
+                statuses.push(diagnostics::leg_fault_status(name, &leg.name, &f));
+            }
         }
         let msg = DiagnosticArray {
             header: Header {
@@ -1203,10 +674,6 @@ fn trigger_response(r: Result<String, BridgeError>) -> TriggerResponse {
             message: e.to_string(),
         },
     }
-}
-
-fn vector3([x, y, z]: [f64; 3]) -> Vector3 {
-    Vector3 { x, y, z }
 }
 
 fn unix_now_ns() -> i64 {
