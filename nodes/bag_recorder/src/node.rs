@@ -911,7 +911,8 @@ impl RecorderThread {
 
 /// `RosNode::builder("bag_recorder")`.
 pub fn builder() -> NodeBuilder {
-    RosNode::builder(NODE_NAME)
+    // run_until refuses stray arguments itself, naming the sub-commands.
+    RosNode::builder(NODE_NAME).accepts_program_args()
 }
 
 #[cfg(test)]

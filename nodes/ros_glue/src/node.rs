@@ -71,6 +71,44 @@ pub fn parse_interfaces(text: &str) -> std::result::Result<Vec<IpAddr>, String> 
         .collect()
 }
 
+/// Checks that every address is one of this machine's: DDS pinned to an address that no
+/// interface has starts, then reaches nobody. Tried by binding a UDP socket to it (port 0,
+/// closed at once), which fails with "cannot assign requested address" for such an address.
+pub fn check_local_addresses(addrs: &[IpAddr]) -> std::result::Result<(), String> {
+    for addr in addrs {
+        if let Err(e) = std::net::UdpSocket::bind((*addr, 0)) {
+            return Err(format!(
+                "{addr} is not an address of this machine ({e}); give local addresses or [all]"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The error for arguments outside `--ros-args` blocks (program name excluded), for a node
+/// that takes none: rcl hands them to the program, and a node that ignored them would run
+/// on settings the user did not ask for (`sim_bridge -p robot:=laikago` runs MORF).
+pub fn stray_program_args(program_args: &[String]) -> Option<String> {
+    let extra = program_args.get(1..).unwrap_or_default();
+    if extra.is_empty() {
+        return None;
+    }
+    let ros_like = extra.iter().any(|a| {
+        matches!(
+            a.as_str(),
+            "-p" | "-r" | "--param" | "--remap" | "--params-file"
+        )
+    });
+    Some(format!(
+        "unexpected arguments {extra:?}: this node takes its settings after --ros-args{}",
+        if ros_like {
+            " (e.g. `--ros-args -p name:=value`)"
+        } else {
+            ""
+        }
+    ))
+}
+
 /// Builds a [`RosNode`]. Every setting has a default, so `RosNode::builder("x").build()`
 /// gives a working node on `ROS_DOMAIN_ID` (or 0), loopback only, Cyclone service mapping.
 #[derive(Debug)]
@@ -83,9 +121,17 @@ pub struct NodeBuilder {
     interfaces: Option<Vec<IpAddr>>,
     service_mapping: Option<ServiceMapping>,
     rosout: bool,
+    program_args: bool,
 }
 
 impl NodeBuilder {
+    /// The program reads the arguments outside `--ros-args` itself
+    /// ([`RosNode::program_args`]); without this, [`build`](Self::build) refuses them.
+    pub fn accepts_program_args(mut self) -> Self {
+        self.program_args = true;
+        self
+    }
+
     /// The node's namespace unless `-r __ns:=` says otherwise (default `/`).
     pub fn namespace(mut self, ns: &str) -> Self {
         self.namespace = ns.to_string();
@@ -132,6 +178,15 @@ impl NodeBuilder {
             None => RosArgs::from_env()?,
         };
         logging::init_logging(args.log_level, !args.disable_stdout);
+        if !self.program_args
+            && let Some(reason) = stray_program_args(&args.program_args)
+        {
+            return Err(GlueError::BadSetting {
+                name: "command line",
+                value: args.program_args.join(" "),
+                reason,
+            });
+        }
 
         let name = args.node_name.clone().unwrap_or(self.name);
         names::validate_node_name(&name)?;
@@ -198,6 +253,11 @@ impl NodeBuilder {
             Some(i) => i,
             None => parse_interfaces(&interface_texts.join(",")).unwrap_or_default(),
         };
+        check_local_addresses(&interfaces).map_err(|reason| GlueError::BadSetting {
+            name: "dds_interfaces",
+            value: interface_texts.join(","),
+            reason,
+        })?;
 
         let domain_id = match self.domain_id {
             Some(d) => d,
@@ -422,6 +482,7 @@ impl RosNode {
             interfaces: None,
             service_mapping: None,
             rosout: true,
+            program_args: false,
         }
     }
 
@@ -780,6 +841,76 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_local_addresses_pass() {
+        assert_eq!(check_local_addresses(&[]), Ok(()));
+        assert_eq!(
+            check_local_addresses(&["127.0.0.1".parse().unwrap()]),
+            Ok(())
+        );
+        // 192.0.2.0/24 is reserved for documentation (RFC 5737): no interface has it.
+        let err =
+            check_local_addresses(&["127.0.0.1".parse().unwrap(), "192.0.2.7".parse().unwrap()])
+                .unwrap_err();
+        assert!(
+            err.starts_with("192.0.2.7 is not an address of this machine"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn arguments_outside_ros_args_are_named() {
+        let args = |line: &str| RosArgs::parse(line.split(' ')).unwrap().program_args;
+        assert_eq!(stray_program_args(&args("sim_bridge")), None);
+        assert_eq!(
+            stray_program_args(&args("sim_bridge --ros-args -p robot:=laikago")),
+            None
+        );
+        assert_eq!(stray_program_args(&[]), None);
+        let e = stray_program_args(&args("sim_bridge -p robot:=laikago")).unwrap();
+        assert_eq!(
+            e,
+            "unexpected arguments [\"-p\", \"robot:=laikago\"]: this node takes its \
+             settings after --ros-args (e.g. `--ros-args -p name:=value`)"
+        );
+        let e = stray_program_args(&args("sim_bridge --turbo --ros-args -p x:=1")).unwrap();
+        assert!(e.starts_with("unexpected arguments [\"--turbo\"]"), "{e}");
+    }
+
+    #[tokio::test]
+    async fn a_node_refuses_stray_arguments_and_foreign_addresses() {
+        let build = |line: &str| {
+            RosNode::builder("t")
+                .args(RosArgs::parse(line.split(' ')).unwrap())
+                .domain_id(0)
+                .build()
+        };
+        let e = build("t --turbo").unwrap_err().to_string();
+        assert!(e.contains("--turbo"), "{e}");
+        let e = build("t --ros-args -p dds_interfaces:=[192.0.2.7]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("dds_interfaces") && e.contains("192.0.2.7 is not an address"),
+            "{e}"
+        );
+        // A program that reads its own arguments may take them.
+        let e = RosNode::builder("t")
+            .args(
+                RosArgs::parse("t --turbo --ros-args -p dds_interfaces:=[192.0.2.7]".split(' '))
+                    .unwrap(),
+            )
+            .accepts_program_args()
+            .domain_id(0)
+            .build()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            !e.contains("--turbo") && e.contains("dds_interfaces"),
+            "{e}"
+        );
+    }
 
     #[tokio::test]
     async fn a_wait_that_missed_its_event_is_restarted_and_resolves() {
