@@ -16,8 +16,12 @@ Sub-commands (all print one JSON object per line on stdout, flushed; diagnostics
   sub TOPIC TYPE    print received samples      {"sample": {...}}
   pub TOPIC TYPE J  publish sample J (JSON) --count times at --rate Hz
   clock             publish rosgraph_msgs/Clock on /clock from --start-s by --step-s
-  call SRV TYPE J   call a service once, print  {"response": {...}}
+  call SRV TYPE J   call a service once, print  {"response": {...}}; a list J is called
+                    element by element (sequence numbers 1, 2, ...) by the same client
+  serve SRV TYPE J  answer --count requests with response J, --copy REQ:RESP copying a
+                    request field into the response; print {"request": {...}} for each
   echo IN OUT TYPE  republish every sample of IN on OUT (latency benchmark)
+A JSON argument J starting with @ is read from that file (1 MB samples do not fit in argv).
 Every command first prints {"ready": true} once its endpoints exist (for `call`: once the
 server is matched). Exit codes: 0 done, 3 timed out, 2 bad usage or types.
 
@@ -292,6 +296,14 @@ def dds_topic_name(kind, ros_name, suffix=""):
     return "%s%s%s" % (kind, ros_name, suffix)
 
 
+def load_json(arg):
+    """The JSON of a command-line argument, or of the file it names after an @."""
+    if arg.startswith("@"):
+        with open(arg[1:]) as f:
+            return json.load(f)
+    return json.loads(arg)
+
+
 def emit(obj):
     sys.stdout.write(json.dumps(obj) + "\n")
     sys.stdout.flush()
@@ -344,7 +356,7 @@ def cmd_pub(args, lib):
     cls = lib.message(args.type)
     topic = Topic(dp, dds_topic_name("rt", args.topic), cls, qos=qos_of(args))
     writer = DataWriter(dp, topic, qos=qos_of(args))
-    sample = from_json(cls, json.loads(args.json))
+    sample = from_json(cls, load_json(args.json))
     if args.wait_matched and not wait_matched(
         writer.get_matched_subscriptions, args.timeout, "a subscriber on %s" % args.topic
     ):
@@ -390,8 +402,12 @@ def cmd_call(args, lib):
         return 3
     emit({"ready": True})
     guid = random.getrandbits(63) | 1
-    for seq in range(1, args.count + 1):
-        request = from_json(req_cls, json.loads(args.json), {"_rq_guid": guid, "_rq_seq": seq})
+    bodies = load_json(args.json)
+    if not isinstance(bodies, list):
+        bodies = [bodies]
+    for seq in range(1, args.count * len(bodies) + 1):
+        body = bodies[(seq - 1) % len(bodies)]
+        request = from_json(req_cls, body, {"_rq_guid": guid, "_rq_seq": seq})
         deadline = time.monotonic() + args.timeout
         # Discovery is not symmetric: our endpoints may have matched the server's before
         # the server's reply writer matched our reply reader, and a volatile reply written
@@ -419,6 +435,45 @@ def cmd_call(args, lib):
                         % (reply._rq_guid, reply._rq_seq)
                     )
             time.sleep(0.001)
+    return 0
+
+
+def cmd_serve(args, lib):
+    _domain, dp = make_participant(args)
+    req_cls, resp_cls = lib.service(args.type)
+    qos = qos_of(args)
+    rq_topic = Topic(dp, dds_topic_name("rq", args.service, "Request"), req_cls, qos=qos)
+    rr_topic = Topic(dp, dds_topic_name("rr", args.service, "Reply"), resp_cls, qos=qos)
+    reader = DataReader(dp, rq_topic, qos=qos)
+    writer = DataWriter(dp, rr_topic, qos=qos)
+    template = load_json(args.json)
+    copies = []
+    for c in args.copy:
+        req_field, sep, resp_field = c.partition(":")
+        if not sep:
+            raise UsageError("--copy wants REQ_FIELD:RESP_FIELD, not %r" % c)
+        copies.append((req_field, resp_field))
+    emit({"ready": True})
+    answered = 0
+    deadline = time.monotonic() + args.timeout
+    while answered < args.count:
+        if time.monotonic() > deadline:
+            sys.stderr.write(
+                "cyclone_peer: serve %s: %d of %d requests after %.1f s\n"
+                % (args.service, answered, args.count, args.timeout)
+            )
+            return 3
+        for request in reader.take(N=10):
+            body = dict(template)
+            for req_field, resp_field in copies:
+                body[resp_field] = getattr(request, req_field)
+            writer.write(
+                from_json(resp_cls, body, {"_rq_guid": request._rq_guid, "_rq_seq": request._rq_seq})
+            )
+            emit({"request": to_json(request), "seq": request._rq_seq})
+            answered += 1
+        time.sleep(0.001)
+    time.sleep(args.linger)
     return 0
 
 
@@ -486,6 +541,14 @@ def main(argv):
     s.add_argument("--count", type=int, default=1)
     s.add_argument("--resend-s", type=float, default=1.0, help="re-send an unanswered request after this many seconds")
 
+    s = sp.add_parser("serve")
+    s.add_argument("service")
+    s.add_argument("type")
+    s.add_argument("json")
+    s.add_argument("--copy", action="append", default=[], help="REQ_FIELD:RESP_FIELD")
+    s.add_argument("--count", type=int, default=1)
+    s.add_argument("--linger", type=float, default=2.0, help="seconds to stay after the last reply")
+
     s = sp.add_parser("echo")
     s.add_argument("input")
     s.add_argument("output")
@@ -500,6 +563,7 @@ def main(argv):
             "pub": cmd_pub,
             "clock": cmd_clock,
             "call": cmd_call,
+            "serve": cmd_serve,
             "echo": cmd_echo,
         }[args.cmd](args, lib)
     except UsageError as e:
