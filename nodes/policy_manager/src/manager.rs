@@ -12,25 +12,15 @@ use crate::library::{PolicyLibrary, ScanReport};
 use crate::state::SavedState;
 
 /// Longest policy or leg name accepted in a request, bytes (a policy is named by its file
-/// stem). Longer ones are refused without echoing them: a reply of 100 kB or more (a
-/// `swap_policy` with a huge name, quoted back) was fragmented by rustdds and rejected by
-/// Cyclone DDS, and that client got no reply afterwards.
+/// stem). Longer ones are refused without echoing them, so a bad request gets a small reply
+/// (replies of any size reach a Cyclone DDS client since rustdds was patched: a fragmented
+/// reply used to be rejected as malformed, patches/README.md).
 pub const MAX_NAME_BYTES: usize = 255;
 
 /// Most legs named in one request or sample.
 pub const MAX_LEGS: usize = 64;
 
-/// `s` for a message or a log line: as it is up to 80 bytes, else its start and its size.
-pub fn shown(s: &str) -> String {
-    if s.len() <= 80 {
-        return s.to_string();
-    }
-    let mut end = 60;
-    while !s.is_char_boundary(end) {
-        end -= 1;
-    }
-    format!("{}... ({} bytes)", &s[..end], s.len())
-}
+pub use ros_glue::names::shown;
 
 /// The result of a request.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -653,8 +643,7 @@ mod tests {
             assert!(!o.policy_changed && !o.faults_changed);
             assert_eq!(m.active_name(), "morf_indirect");
         }
-        // A huge name is refused without quoting it back (a 100 kB reply did not reach a
-        // Cyclone DDS client).
+        // A huge name is refused without quoting it back (the reply stays small).
         let huge = "x".repeat(1_000_000);
         let o = m.swap(&huge);
         assert!(o.message.len() < 300, "{} bytes", o.message.len());

@@ -832,7 +832,8 @@ impl<B: RobotBackend> Bridge<B> {
         let legs = self.backend.legs();
         let result = match legs.iter().position(|l| l.name == req.leg) {
             None => Err(BridgeError::UnknownLeg {
-                leg: req.leg.clone(),
+                // Not echoed in full: a huge name would make a huge reply.
+                leg: ros_glue::names::shown(&req.leg),
                 known: legs.iter().map(|l| l.name.clone()).collect(),
             }),
             Some(leg) => {

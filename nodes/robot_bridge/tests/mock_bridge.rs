@@ -186,6 +186,18 @@ async fn services_answer_bad_arguments_with_failure_and_change_nothing() {
         vec![false; 3],
         "nothing changed"
     );
+    // A 1 MB leg name is refused with a short message (not echoed back).
+    let huge = "L".repeat(1 << 20);
+    let r = tokio::time::timeout(WAIT, call(&huge, true))
+        .await
+        .expect("in time")
+        .expect("reply");
+    assert!(!r.success, "{}", r.message);
+    assert!(
+        r.message.len() < 300 && r.message.contains("(1048576 bytes)"),
+        "{}",
+        r.message
+    );
     let r = tokio::time::timeout(WAIT, call("L2", true))
         .await
         .expect("in time")

@@ -11,6 +11,19 @@ use crate::{
     error::{GlueError, Result},
 };
 
+/// `s` (a name a caller gave) for a message or a log line: as it is up to 80 bytes, else its
+/// start and its size, so that a failed reply to a huge request stays small.
+pub fn shown(s: &str) -> String {
+    if s.len() <= 80 {
+        return s.to_string();
+    }
+    let mut end = 60;
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}... ({} bytes)", &s[..end], s.len())
+}
+
 fn bad(name: &str, reason: impl Into<String>) -> GlueError {
     GlueError::BadName {
         name: name.to_string(),
