@@ -267,7 +267,11 @@ async fn a_rust_client_gets_a_1_mb_reply_from_a_cyclone_server_and_later_calls_t
         assert_eq!(reply.active_policy.len(), name.len(), "reply {i} length");
         assert!(reply.active_policy == name, "reply {i} differs");
         let request = peer.next_json(WAIT);
-        assert_same_text(&request["request"]["name"], name, "request as Cyclone read it");
+        assert_same_text(
+            &request["request"]["name"],
+            name,
+            "request as Cyclone read it",
+        );
     }
     peer.wait_success(WAIT);
 }
