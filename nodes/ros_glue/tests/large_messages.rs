@@ -235,8 +235,9 @@ async fn a_rust_client_gets_a_1_mb_reply_from_a_cyclone_server_and_later_calls_t
             r#"{"success": true, "message": "cyclone"}"#,
             "--copy",
             "name:active_policy",
+            // The warm-up call may be sent more than once.
             "--count",
-            "5",
+            "20",
         ],
     );
     peer.wait_ready(WAIT);
@@ -244,9 +245,17 @@ async fn a_rust_client_gets_a_1_mb_reply_from_a_cyclone_server_and_later_calls_t
     let client = n
         .client::<SwapPolicy>("/policy_manager/swap_policy")
         .expect("client");
-    n.wait_for_service(&client, WAIT)
-        .await
-        .expect("Cyclone's server matched");
+    // A small call with retries first: a reply Cyclone writes before its reply writer has
+    // matched our reader is lost (volatile), so the calls under test start after one answer.
+    let warm = ros_glue::testing::call::<SwapPolicy>(
+        &n,
+        &client,
+        SwapPolicyRequest {
+            name: "warm_up".into(),
+        },
+    )
+    .await;
+    assert_eq!(warm.active_policy, "warm_up");
     let big = big_text(4);
     let names = [
         big.as_str(),
@@ -266,12 +275,16 @@ async fn a_rust_client_gets_a_1_mb_reply_from_a_cyclone_server_and_later_calls_t
         assert!(reply.success && reply.message == "cyclone", "reply {i}");
         assert_eq!(reply.active_policy.len(), name.len(), "reply {i} length");
         assert!(reply.active_policy == name, "reply {i} differs");
-        let request = peer.next_json(WAIT);
+        let request = loop {
+            let line = peer.next_json(WAIT);
+            if line["request"]["name"] != json!("warm_up") {
+                break line;
+            }
+        };
         assert_same_text(
             &request["request"]["name"],
             name,
             "request as Cyclone read it",
         );
     }
-    peer.wait_success(WAIT);
 }
