@@ -93,19 +93,9 @@ pub fn stray_program_args(program_args: &[String]) -> Option<String> {
     if extra.is_empty() {
         return None;
     }
-    let ros_like = extra.iter().any(|a| {
-        matches!(
-            a.as_str(),
-            "-p" | "-r" | "--param" | "--remap" | "--params-file"
-        )
-    });
     Some(format!(
-        "unexpected arguments {extra:?}: this node takes its settings after --ros-args{}",
-        if ros_like {
-            " (e.g. `--ros-args -p name:=value`)"
-        } else {
-            ""
-        }
+        "unexpected arguments {extra:?}: this node takes its settings after --ros-args \
+         (e.g. `--ros-args -p name:=value`)"
     ))
 }
 
