@@ -912,7 +912,7 @@ impl RecorderThread {
 /// `RosNode::builder("bag_recorder")`.
 pub fn builder() -> NodeBuilder {
     // run_until refuses stray arguments itself, naming the sub-commands.
-    RosNode::builder(NODE_NAME).accepts_program_args()
+    RosNode::builder(NODE_NAME)
 }
 
 #[cfg(test)]

@@ -42,6 +42,55 @@ where
     panic!("the controller does not run {policy} within {limit:?} (runs {last:?})");
 }
 
+/// The newest `joint_states` sample: the queued ones dropped, then the next (within 5 s).
+async fn newest_sample<S, I, E>(joints: &mut S) -> cpg_rbf_msgs::sensor_msgs::JointState
+where
+    S: futures::Stream<Item = Result<(cpg_rbf_msgs::sensor_msgs::JointState, I), E>> + Unpin,
+    E: std::fmt::Debug,
+{
+    while let Some(Some(_)) = joints.next().now_or_never() {}
+    tokio::time::timeout(Duration::from_secs(5), joints.next())
+        .await
+        .expect("joint_states")
+        .unwrap()
+        .unwrap()
+        .0
+}
+
+/// The joints' largest change (rad) that counts as settled over [`SETTLE_WINDOW`].
+const SETTLED_RAD: f64 = 0.002;
+const SETTLE_WINDOW: Duration = Duration::from_millis(500);
+
+/// Waits (bounded) until two `joint_states` samples [`SETTLE_WINDOW`] apart differ by
+/// less than [`SETTLED_RAD`] in every joint; returns the later one.
+async fn settled_joint_states<S, I, E>(
+    joints: &mut S,
+    limit: Duration,
+) -> cpg_rbf_msgs::sensor_msgs::JointState
+where
+    S: futures::Stream<Item = Result<(cpg_rbf_msgs::sensor_msgs::JointState, I), E>> + Unpin,
+    E: std::fmt::Debug,
+{
+    let start = Instant::now();
+    let mut before = newest_sample(joints).await;
+    let mut moved = f64::INFINITY;
+    while start.elapsed() < limit {
+        tokio::time::sleep(SETTLE_WINDOW).await;
+        let now = newest_sample(joints).await;
+        moved = before
+            .position
+            .iter()
+            .zip(&now.position)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if moved < SETTLED_RAD {
+            return now;
+        }
+        before = now;
+    }
+    panic!("the held joints do not settle within {limit:?}: {moved:.4} rad in {SETTLE_WINDOW:?}");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran() {
     let logs = tempfile::tempdir().unwrap();
@@ -289,14 +338,10 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
     }
     controller.signal("KILL");
     controller.wait_exit(Duration::from_secs(5));
-    // The bridge holds the last targets: let the joints settle, then take the held pose.
-    tokio::time::sleep(Duration::from_millis(1500)).await;
-    while let Some(Some(_)) = joints.next().now_or_never() {}
-    let (held, _) = tokio::time::timeout(Duration::from_secs(5), joints.next())
-        .await
-        .expect("joint_states")
-        .unwrap()
-        .unwrap();
+    // The bridge holds the last targets: wait until the joints have settled (under load
+    // the paced simulation may take longer than the wall time we would guess).
+    let held = settled_joint_states(&mut joints, Duration::from_secs(30)).await;
+    // The killed controller's last commands, still queued, are not the new one's.
     while let Some(Some(_)) = traj.next().now_or_never() {}
     let model = robot_model::RobotModel::load_by_name("morf").unwrap();
     let initial = model.spec.initial_pose_rad();
@@ -327,25 +372,36 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
         &controller_args,
         logs.path(),
     );
-    let mut previous = held_rad.clone();
+    // Until its first command, the latest joint_states sample is the pose the controller
+    // measured (it takes the newest sample it has, a few ms before ours at most).
+    let mut latest = held;
+    let mut previous = Vec::new();
     let mut largest = 0.0f64;
     for k in 0..10 {
-        let (cmd, _) = tokio::time::timeout(Duration::from_secs(30), traj.next())
-            .await
-            .unwrap_or_else(|_| {
-                panic!(
+        let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
+        let cmd = loop {
+            tokio::select! {
+                biased;
+                c = traj.next() => break c.unwrap().unwrap().0,
+                j = joints.next(), if k == 0 => latest = j.unwrap().unwrap().0,
+                _ = tokio::time::sleep_until(deadline) => panic!(
                     "command {k} of the restarted controller:\n{}",
                     controller.log_text()
-                )
-            })
-            .unwrap()
-            .unwrap();
+                ),
+            }
+        };
+        if k == 0 {
+            previous = names
+                .iter()
+                .map(|n| latest.position[latest.name.iter().position(|h| h == n).unwrap()])
+                .collect();
+        }
         assert_eq!(cmd.joint_names, names);
         let p = &cmd.points[0].positions;
         for j in 0..names.len() {
             let step = (p[j] - previous[j]).abs();
-            // The first step is from the pose the controller measured, a few ms after
-            // ours: the held joints sway by less than 0.01 rad.
+            // The first step is from the pose the controller measured: settled joints
+            // differ by less than 0.01 rad between its sample and ours.
             let slack = if k == 0 { 0.01 } else { 1e-9 };
             largest = largest.max(step);
             assert!(

@@ -216,10 +216,10 @@ pub fn start(node: RosNode, handle_signals: bool) -> Result<RunningBridge, Bridg
     spawn_bridge(node, backend, config.bridge)
 }
 
-/// The node as an executable: `--ros-args` from the process's arguments; runs until
-/// SIGINT/SIGTERM (torque off first).
+/// The node as an executable: `--ros-args` from the process's arguments (nothing
+/// else taken); runs until SIGINT/SIGTERM (torque off first).
 pub async fn run() -> anyhow::Result<()> {
-    run_with_args(RosArgs::from_env().context("reading the command line")?).await
+    run_with_args(RosArgs::for_program().context("reading the command line")?).await
 }
 
 /// [`run`] with the given arguments.

@@ -533,6 +533,7 @@ pub async fn train(
 /// The node: `pibb_trainer [--ros-args ...]`.
 pub async fn run() -> Result<()> {
     let mut node = RosNode::builder("pibb_trainer")
+        .args(ros_glue::RosArgs::for_program().context("reading the command line")?)
         .build()
         .context("starting the node")?;
     let p = node.params();

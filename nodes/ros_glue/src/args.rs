@@ -101,9 +101,36 @@ fn split_assignment<'a>(arg: &str, text: &'a str) -> Result<(Option<&'a str>, &'
 }
 
 impl RosArgs {
-    /// Parses the process's own command line.
+    /// Parses the process's own command line; arguments outside `--ros-args` are kept in
+    /// [`program_args`](Self::program_args) for the program (as rclcpp does): what a
+    /// library node or a test harness (`cargo test -- --nocapture`) uses.
     pub fn from_env() -> Result<RosArgs> {
         RosArgs::parse(std::env::args())
+    }
+
+    /// Parses the command line of an executable node that takes no arguments of its own:
+    /// anything outside `--ros-args` blocks is an error. rcl hands such arguments to the
+    /// program, and a node that ignored them would run on settings the user did not ask
+    /// for (`sim_bridge -p robot:=laikago` would run MORF).
+    pub fn for_program() -> Result<RosArgs> {
+        RosArgs::parse(std::env::args())?.without_program_args()
+    }
+
+    /// This command line if it has no arguments outside `--ros-args` (program name
+    /// excluded), else the error naming them.
+    pub fn without_program_args(self) -> Result<RosArgs> {
+        let extra = self.program_args.get(1..).unwrap_or_default();
+        if extra.is_empty() {
+            return Ok(self);
+        }
+        Err(GlueError::BadSetting {
+            name: "command line",
+            value: self.program_args.join(" "),
+            reason: format!(
+                "unexpected arguments {extra:?}: this node takes its settings after \
+                 --ros-args (e.g. `--ros-args -p name:=value`)"
+            ),
+        })
     }
 
     /// Parses a command line (program name first).

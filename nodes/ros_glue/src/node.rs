@@ -85,20 +85,6 @@ pub fn check_local_addresses(addrs: &[IpAddr]) -> std::result::Result<(), String
     Ok(())
 }
 
-/// The error for arguments outside `--ros-args` blocks (program name excluded), for a node
-/// that takes none: rcl hands them to the program, and a node that ignored them would run
-/// on settings the user did not ask for (`sim_bridge -p robot:=laikago` runs MORF).
-pub fn stray_program_args(program_args: &[String]) -> Option<String> {
-    let extra = program_args.get(1..).unwrap_or_default();
-    if extra.is_empty() {
-        return None;
-    }
-    Some(format!(
-        "unexpected arguments {extra:?}: this node takes its settings after --ros-args \
-         (e.g. `--ros-args -p name:=value`)"
-    ))
-}
-
 /// Builds a [`RosNode`]. Every setting has a default, so `RosNode::builder("x").build()`
 /// gives a working node on `ROS_DOMAIN_ID` (or 0), loopback only, Cyclone service mapping.
 #[derive(Debug)]
@@ -111,24 +97,17 @@ pub struct NodeBuilder {
     interfaces: Option<Vec<IpAddr>>,
     service_mapping: Option<ServiceMapping>,
     rosout: bool,
-    program_args: bool,
 }
 
 impl NodeBuilder {
-    /// The program reads the arguments outside `--ros-args` itself
-    /// ([`RosNode::program_args`]); without this, [`build`](Self::build) refuses them.
-    pub fn accepts_program_args(mut self) -> Self {
-        self.program_args = true;
-        self
-    }
-
     /// The node's namespace unless `-r __ns:=` says otherwise (default `/`).
     pub fn namespace(mut self, ns: &str) -> Self {
         self.namespace = ns.to_string();
         self
     }
 
-    /// Use this command line instead of the process's (tests, embedding).
+    /// Use this command line instead of the process's `--ros-args` blocks: an executable
+    /// passes [`RosArgs::for_program`] (which refuses stray arguments), tests their own.
     pub fn args(mut self, args: RosArgs) -> Self {
         self.args = Some(args);
         self
@@ -168,15 +147,6 @@ impl NodeBuilder {
             None => RosArgs::from_env()?,
         };
         logging::init_logging(args.log_level, !args.disable_stdout);
-        if !self.program_args
-            && let Some(reason) = stray_program_args(&args.program_args)
-        {
-            return Err(GlueError::BadSetting {
-                name: "command line",
-                value: args.program_args.join(" "),
-                reason,
-            });
-        }
 
         let name = args.node_name.clone().unwrap_or(self.name);
         names::validate_node_name(&name)?;
@@ -472,7 +442,6 @@ impl RosNode {
             interfaces: None,
             service_mapping: None,
             rosout: true,
-            program_args: false,
         }
     }
 
@@ -850,54 +819,51 @@ mod tests {
     }
 
     #[test]
-    fn arguments_outside_ros_args_are_named() {
-        let args = |line: &str| RosArgs::parse(line.split(' ')).unwrap().program_args;
-        assert_eq!(stray_program_args(&args("sim_bridge")), None);
-        assert_eq!(
-            stray_program_args(&args("sim_bridge --ros-args -p robot:=laikago")),
-            None
+    fn arguments_outside_ros_args_are_refused_for_a_program() {
+        let parse = |line: &str| RosArgs::parse(line.split(' ')).unwrap();
+        assert!(parse("sim_bridge").without_program_args().is_ok());
+        assert!(
+            parse("sim_bridge --ros-args -p robot:=laikago")
+                .without_program_args()
+                .is_ok()
         );
-        assert_eq!(stray_program_args(&[]), None);
-        let e = stray_program_args(&args("sim_bridge -p robot:=laikago")).unwrap();
-        assert_eq!(
-            e,
-            "unexpected arguments [\"-p\", \"robot:=laikago\"]: this node takes its \
-             settings after --ros-args (e.g. `--ros-args -p name:=value`)"
-        );
-        let e = stray_program_args(&args("sim_bridge --turbo --ros-args -p x:=1")).unwrap();
-        assert!(e.starts_with("unexpected arguments [\"--turbo\"]"), "{e}");
-    }
-
-    #[tokio::test]
-    async fn a_node_refuses_stray_arguments_and_foreign_addresses() {
-        let build = |line: &str| {
-            RosNode::builder("t")
-                .args(RosArgs::parse(line.split(' ')).unwrap())
-                .domain_id(0)
-                .build()
-        };
-        let e = build("t --turbo").unwrap_err().to_string();
-        assert!(e.contains("--turbo"), "{e}");
-        let e = build("t --ros-args -p dds_interfaces:=[192.0.2.7]")
+        assert!(RosArgs::default().without_program_args().is_ok());
+        let e = parse("sim_bridge -p robot:=laikago")
+            .without_program_args()
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("dds_interfaces") && e.contains("192.0.2.7 is not an address"),
+            e.contains(
+                "unexpected arguments [\"-p\", \"robot:=laikago\"]: this node takes its \
+                 settings after --ros-args (e.g. `--ros-args -p name:=value`)"
+            ),
             "{e}"
         );
-        // A program that reads its own arguments may take them.
+        let e = parse("sim_bridge --turbo --ros-args -p x:=1")
+            .without_program_args()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unexpected arguments [\"--turbo\"]"), "{e}");
+    }
+
+    #[tokio::test]
+    async fn a_node_keeps_program_arguments_and_refuses_foreign_addresses() {
+        // A node built in a library or a test (`cargo test -- --nocapture`) leaves the
+        // arguments outside --ros-args to its program.
+        let node = RosNode::builder("t")
+            .args(RosArgs::parse("t --nocapture".split(' ')).unwrap())
+            .domain_id(0)
+            .build()
+            .unwrap();
+        assert_eq!(node.program_args(), ["t", "--nocapture"]);
         let e = RosNode::builder("t")
-            .args(
-                RosArgs::parse("t --turbo --ros-args -p dds_interfaces:=[192.0.2.7]".split(' '))
-                    .unwrap(),
-            )
-            .accepts_program_args()
+            .args(RosArgs::parse("t --ros-args -p dds_interfaces:=[192.0.2.7]".split(' ')).unwrap())
             .domain_id(0)
             .build()
             .unwrap_err()
             .to_string();
         assert!(
-            !e.contains("--turbo") && e.contains("dds_interfaces"),
+            e.contains("dds_interfaces") && e.contains("192.0.2.7 is not an address"),
             "{e}"
         );
     }

@@ -256,10 +256,10 @@ pub fn start(mut node: RosNode, handle_signals: bool) -> Result<RunningBridge, B
     spawn_bridge(node, backend, config.bridge)
 }
 
-/// The node as an executable: `--ros-args` from the process's arguments; runs until
-/// SIGINT/SIGTERM.
+/// The node as an executable: `--ros-args` from the process's arguments (nothing
+/// else taken); runs until SIGINT/SIGTERM.
 pub async fn run() -> anyhow::Result<()> {
-    run_with_args(RosArgs::from_env().context("reading the command line")?).await
+    run_with_args(RosArgs::for_program().context("reading the command line")?).await
 }
 
 /// [`run`] with the given arguments.

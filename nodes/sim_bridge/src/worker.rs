@@ -219,10 +219,10 @@ pub fn start(mut node: RosNode) -> Result<RunningWorker, BridgeError> {
     Ok(RunningWorker { node, config })
 }
 
-/// The worker as an executable: `--ros-args` from the process's arguments; runs until
-/// SIGINT/SIGTERM.
+/// The worker as an executable: `--ros-args` from the process's arguments (nothing
+/// else taken); runs until SIGINT/SIGTERM.
 pub async fn run() -> anyhow::Result<()> {
-    run_with_args(RosArgs::from_env().context("reading the command line")?).await
+    run_with_args(RosArgs::for_program().context("reading the command line")?).await
 }
 
 /// [`run`] with the given arguments.

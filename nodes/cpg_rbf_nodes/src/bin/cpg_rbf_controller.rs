@@ -7,5 +7,6 @@
 
 #[tokio::main]
 async fn main() -> anyhow::Result<()> {
-    cpg_rbf_controller::run(cpg_rbf_controller::builder()).await
+    let args = ros_glue::RosArgs::for_program()?;
+    cpg_rbf_controller::run(cpg_rbf_controller::builder().args(args)).await
 }

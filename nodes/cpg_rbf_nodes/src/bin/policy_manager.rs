@@ -7,5 +7,6 @@
 
 #[tokio::main]
 async fn main() -> anyhow::Result<()> {
-    policy_manager::run(policy_manager::builder()).await
+    let args = ros_glue::RosArgs::for_program()?;
+    policy_manager::run(policy_manager::builder().args(args)).await
 }
