@@ -27,4 +27,4 @@ provenance:
   iteration: 350
   return: -0.6155737523505336
   experiment: alpha_cpg_only
-  note: best real-gait policy of 1 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, mean velocity 0.082 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 2 repeats (iteration 350; real gait on 100 % of 4 fresh episodes and 24 of 24 under physics variations, mean velocity 0.082 m/s); cpg-rbf export-policies

@@ -401,4 +401,4 @@ provenance:
   iteration: 350
   return: -3.8287045045888357
   experiment: alpha_direct
-  note: 'NO REAL GAIT: no repeat of 1 found one; the last policy with the best final return (4 episodes, mean velocity 0.127 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 2 found one; the last policy with the best final return (4 episodes, mean velocity 0.127 m/s); cpg-rbf export-policies'

@@ -14,17 +14,17 @@ network:
 weights:
   all:
     hip:
-    - -0.6896029995723666
-    - -0.27310425389103676
+    - -0.4322293468842409
+    - -0.2860786131597776
     thigh:
-    - 1.9381200341899694
-    - 0.34413512805791513
+    - 1.4347510734915414
+    - 0.1588525444375861
     calf:
-    - 1.160422697093816
-    - -0.3170629308909866
+    - 1.142829135782296
+    - -0.05051428868216987
 provenance:
-  seed: 1
-  iteration: 185
-  return: 2.2803408088090853
+  seed: 2
+  iteration: 270
+  return: 1.961690901933311
   experiment: laikago_cpg_only
-  note: best real-gait policy of 1 repeats (iteration 185; real gait on 75 % of 4 fresh episodes, mean velocity 0.214 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 2 repeats (iteration 270; real gait on 100 % of 4 fresh episodes and 21 of 24 under physics variations, mean velocity 0.196 m/s); cpg-rbf export-policies

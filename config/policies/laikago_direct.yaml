@@ -273,4 +273,4 @@ provenance:
   iteration: 350
   return: -3.2120586635019133
   experiment: laikago_direct
-  note: 'NO REAL GAIT: no repeat of 1 found one; the last policy with the best final return (4 episodes, mean velocity 0.175 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 2 found one; the last policy with the best final return (4 episodes, mean velocity 0.175 m/s); cpg-rbf export-policies'

@@ -81,4 +81,4 @@ provenance:
   iteration: 105
   return: 3.328420544797237
   experiment: laikago_indirect
-  note: best real-gait policy of 1 repeats (iteration 105; real gait on 50 % of 4 fresh episodes, mean velocity 0.414 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 2 repeats (iteration 105; real gait on 50 % of 4 fresh episodes and 16 of 24 under physics variations, mean velocity 0.414 m/s); cpg-rbf export-policies

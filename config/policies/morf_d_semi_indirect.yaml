@@ -209,4 +209,4 @@ provenance:
   iteration: 350
   return: -0.33870225757912276
   experiment: morf_d_semi_indirect
-  note: 'NO REAL GAIT: no repeat of 2 found one; the last policy with the best final return (4 episodes, mean velocity 0.118 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 3 found one; the last policy with the best final return (4 episodes, mean velocity 0.118 m/s); cpg-rbf export-policies'

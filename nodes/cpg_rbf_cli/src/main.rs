@@ -92,9 +92,10 @@ enum Command {
         fig8: Vec<String>,
     },
     /// Copy the policy worth shipping of each experiment to <out>/<experiment>.yaml: of
-    /// every repeat's best real-gait and last policy, the one with the verdict on the largest
-    /// share (at least half) of its fresh final episodes, then the highest return; else the
-    /// last policy with the best final return.
+    /// every repeat's best real-gait and last policy real on at least half of its fresh
+    /// final episodes, the one that keeps the verdict on most episodes when also run under
+    /// the physics variations (step halved, contacts x2, friction 0.6/1.2, mass -/+10 %),
+    /// then the highest return; else the last policy with the best final return.
     ExportPolicies {
         #[arg(long, default_value = "runs")]
         runs: PathBuf,
@@ -103,6 +104,9 @@ enum Command {
         /// Only these experiments (default: all).
         #[arg(long)]
         experiment: Vec<String>,
+        /// Threads for the physics-variation episodes (0 = every core).
+        #[arg(long, default_value_t = 0, value_parser = parse_threads)]
+        threads: usize,
     },
     /// Is each policy a real gait, and the same one in MuJoCo? Runs every policy for
     /// `--seeds` episodes in rapier and, with the same joint targets, in MuJoCo on the same
@@ -297,6 +301,7 @@ fn run(cli: Cli) -> Result<()> {
             runs,
             out,
             experiment,
+            threads,
         } => {
             std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             let all = pibb_training::results::read_runs(&runs)?;
@@ -304,19 +309,25 @@ fn run(cli: Cli) -> Result<()> {
                 .iter()
                 .filter(|e| experiment.is_empty() || experiment.contains(&e.experiment.name))
             {
-                let Some((run, file, fin, real)) = pibb_training::results::policy_to_ship(e) else {
-                    println!("{}: no finished run, skipped", e.experiment.name);
+                let name = &e.experiment.name;
+                eprintln!("{name}: running the real candidates under the physics variations");
+                let Some((c, real)) = pibb_training::ship::policy_to_ship(e, threads)? else {
+                    println!("{name}: no finished run, skipped");
                     continue;
                 };
-                let mut policy = cpg_rbf::Policy::load(&file)?;
+                let fin = c.evaluation;
+                let mut policy = cpg_rbf::Policy::load(&c.file)?;
                 policy.provenance.return_value = Some(fin.mean_return);
                 policy.provenance.note = Some(if real {
+                    let v = c.variations.unwrap_or_default();
                     format!(
-                        "best real-gait policy of {} repeats (iteration {}; real gait on {:.0} % of {} fresh episodes, mean velocity {:.3} m/s); cpg-rbf export-policies",
+                        "best real-gait policy of {} repeats (iteration {}; real gait on {:.0} % of {} fresh episodes and {} of {} under physics variations, mean velocity {:.3} m/s); cpg-rbf export-policies",
                         e.runs.len(),
                         fin.iterations,
                         100.0 * fin.real_gait_fraction,
                         fin.episodes.len(),
+                        v.real,
+                        v.episodes,
                         fin.mean_velocity_m_s
                     )
                 } else {
@@ -327,12 +338,15 @@ fn run(cli: Cli) -> Result<()> {
                         fin.mean_velocity_m_s
                     )
                 });
-                let path = out.join(format!("{}.yaml", e.experiment.name));
+                let path = out.join(format!("{name}.yaml"));
                 policy.save(&path)?;
+                let varied = c
+                    .variations
+                    .map(|v| format!(", {} of {} varied", v.real, v.episodes))
+                    .unwrap_or_default();
                 println!(
-                    "{}: seed {} iteration {} return {:.3}, real gait {:.0} %{} -> {}",
-                    e.experiment.name,
-                    run.seed,
+                    "{name}: seed {} iteration {} return {:.3}, real gait {:.0} %{varied}{} -> {}",
+                    c.run.seed,
                     fin.iterations,
                     fin.mean_return,
                     100.0 * fin.real_gait_fraction,

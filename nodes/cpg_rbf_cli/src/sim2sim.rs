@@ -3,8 +3,9 @@
 //! Every policy runs `seeds` 5-s episodes in rapier (the training simulation) and, with
 //! the same open-loop joint targets, in MuJoCo on the same URDF, servo model and declared
 //! physics (legged_sim::mujoco); both are scored by the same reward and gait report. With
-//! `--robustness` each also runs in rapier with the physics changed: physics step halved,
-//! contact stiffness x2, friction 0.6 and 1.2, every link's mass -10 % and +10 %.
+//! `--robustness` each also runs in rapier with the physics changed
+//! (`SimSettings::physics_variants`: physics step halved, contact stiffness x2, friction
+//! 0.6 and 1.2, every link's mass -10 % and +10 %).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -109,26 +110,6 @@ impl PolicyReport {
     }
 }
 
-/// The rapier physics variants of `--robustness`, from the robot's settings.
-pub fn variants(base: &SimSettings) -> Vec<(String, SimSettings)> {
-    let with = |f: &dyn Fn(&mut SimSettings)| {
-        let mut s = base.clone();
-        f(&mut s);
-        s
-    };
-    vec![
-        ("dt/2".into(), with(&|s| s.substeps *= 2)),
-        (
-            "contact x2".into(),
-            with(&|s| s.contact_natural_frequency_hz *= std::f64::consts::SQRT_2),
-        ),
-        ("friction 0.6".into(), with(&|s| s.ground_friction = 0.6)),
-        ("friction 1.2".into(), with(&|s| s.ground_friction = 1.2)),
-        ("mass -10 %".into(), with(&|s| s.mass_scale = 0.9)),
-        ("mass +10 %".into(), with(&|s| s.mass_scale = 1.1)),
-    ]
-}
-
 fn rapier(
     model: &RobotModel,
     controller: &NetworkController,
@@ -207,8 +188,11 @@ pub fn run(
         };
         let mut variants_out = Vec::new();
         if robustness {
-            for (name, s) in variants(&settings) {
-                variants_out.push((name, rapier(&model, &controller, &s, &episode, seeds)?));
+            for (name, s) in settings.physics_variants() {
+                variants_out.push((
+                    name.to_string(),
+                    rapier(&model, &controller, &s, &episode, seeds)?,
+                ));
             }
         }
         let report = PolicyReport {
@@ -271,7 +255,7 @@ pub fn header(robustness: bool) -> String {
         "policy", "rapier m", "mujoco m", "ratio", "rapier", "mujoco"
     );
     if robustness {
-        for (name, _) in variants(&SimSettings::default()) {
+        for (name, _) in SimSettings::default().physics_variants() {
             s.push_str(&format!(" {:>7}", name.replace(" %", "%").replace(' ', "")));
         }
     }

@@ -94,6 +94,29 @@ impl SimSettings {
         1.0 / (self.control_hz * self.substeps as f64)
     }
 
+    /// The physics variations a gait should survive, each named: physics step halved,
+    /// contact stiffness x2 (natural frequency x sqrt 2), ground friction 0.6 and 1.2,
+    /// every link's mass -10 % and +10 %. `cpg-rbf sim2sim --robustness` reports them and
+    /// `cpg-rbf export-policies` ships the candidate that keeps its gait under most of them.
+    pub fn physics_variants(&self) -> Vec<(&'static str, SimSettings)> {
+        let with = |f: &dyn Fn(&mut SimSettings)| {
+            let mut s = self.clone();
+            f(&mut s);
+            s
+        };
+        vec![
+            ("dt/2", with(&|s| s.substeps *= 2)),
+            (
+                "contact x2",
+                with(&|s| s.contact_natural_frequency_hz *= std::f64::consts::SQRT_2),
+            ),
+            ("friction 0.6", with(&|s| s.ground_friction = 0.6)),
+            ("friction 1.2", with(&|s| s.ground_friction = 1.2)),
+            ("mass -10 %", with(&|s| s.mass_scale = 0.9)),
+            ("mass +10 %", with(&|s| s.mass_scale = 1.1)),
+        ]
+    }
+
     pub fn validate(&self) -> Result<(), SimError> {
         let bad = |field: &str, reason: String| SimError::InvalidSetting {
             field: format!("sim.{field}"),

@@ -5,6 +5,7 @@ pub mod error;
 pub mod experiment;
 pub mod results;
 pub mod run;
+pub mod ship;
 
 pub use episodes::{
     EpisodeBackend, EpisodeJob, LocalBackend, MAX_THREADS, Rollout, check_threads, cores,

@@ -110,44 +110,6 @@ impl ExperimentData {
     }
 }
 
-/// The policy of an experiment worth shipping. Every repeat offers two candidates, each
-/// evaluated on fresh final episodes: its best real-gait policy (the theta with the highest
-/// return among those that got the verdict during training) and its last policy. A candidate
-/// is a real gait when it got the verdict on at least half of its final episodes;
-/// the shipped policy is the real gait with the largest real-gait fraction, then the highest
-/// mean return. If no candidate is a real gait, it is the last policy with the highest final
-/// return. A best-gait theta that lost the verdict on fresh episodes does not beat a last
-/// policy that kept it. Returns the run, the policy file and its evaluation, and whether it
-/// is a real-gait policy.
-pub fn policy_to_ship(e: &ExperimentData) -> Option<(&RunData, PathBuf, &FinalEvaluation, bool)> {
-    let is_real = |f: &FinalEvaluation| f.real_gait_fraction >= 0.5;
-    let candidates = e.runs.iter().flat_map(|r| {
-        [
-            r.best_gait_evaluation
-                .as_ref()
-                .map(|f| (r, r.dir.join(crate::run::BEST_GAIT_POLICY), f)),
-            r.final_evaluation
-                .as_ref()
-                .map(|f| (r, r.dir.join("latest_policy.yaml"), f)),
-        ]
-        .into_iter()
-        .flatten()
-    });
-    let gait = candidates.filter(|(_, _, f)| is_real(f)).max_by(|a, b| {
-        a.2.real_gait_fraction
-            .total_cmp(&b.2.real_gait_fraction)
-            .then(a.2.mean_return.total_cmp(&b.2.mean_return))
-    });
-    if let Some((r, file, f)) = gait {
-        return Some((r, file, f, true));
-    }
-    e.runs
-        .iter()
-        .filter_map(|r| r.final_evaluation.as_ref().map(|f| (r, f)))
-        .max_by(|a, b| a.1.mean_return.total_cmp(&b.1.mean_return))
-        .map(|(r, f)| (r, r.dir.join("latest_policy.yaml"), f, false))
-}
-
 /// Mean and standard error of the mean (0 for fewer than two values).
 pub fn mean_se(values: &[f64]) -> (f64, f64) {
     let n = values.len();
@@ -402,7 +364,7 @@ pub fn summarize_gait(e: &ExperimentData) -> GaitSummary {
             (v[n / 2 - 1] + v[n / 2]) as f64 / 2.0
         }
     });
-    let shipped = policy_to_ship(e);
+    let shipped = crate::ship::shipped_as_exported(e);
     GaitSummary {
         final_real_gait: mean_se(
             &finals
@@ -431,12 +393,16 @@ pub fn summarize_gait(e: &ExperimentData) -> GaitSummary {
         }),
         repeats_with_real_gait: firsts.len(),
         first_real_gait_median,
-        shipped_real: shipped.as_ref().is_some_and(|s| s.3),
+        shipped_real: shipped.as_ref().is_some_and(|s| s.1),
         shipped_real_gait: shipped
             .as_ref()
-            .map_or(f64::NAN, |s| s.2.real_gait_fraction),
-        shipped_return: shipped.as_ref().map_or(f64::NAN, |s| s.2.mean_return),
-        shipped_velocity_m_s: shipped.as_ref().map_or(f64::NAN, |s| s.2.mean_velocity_m_s),
+            .map_or(f64::NAN, |s| s.0.evaluation.real_gait_fraction),
+        shipped_return: shipped
+            .as_ref()
+            .map_or(f64::NAN, |s| s.0.evaluation.mean_return),
+        shipped_velocity_m_s: shipped
+            .as_ref()
+            .map_or(f64::NAN, |s| s.0.evaluation.mean_velocity_m_s),
     }
 }
 
@@ -668,8 +634,10 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
          repeats whose theta got the verdict on all its evaluation episodes at some \
          evaluation (every `evaluate_every` iterations), with the median iterations done \
          when it first did. \"Shipped\": the policy `cpg-rbf export-policies` writes to \
-         config/policies (the best real-gait policy of the repeats, else the last policy \
-         with the best final return), on the same final episodes.\n",
+         config/policies (of the repeats' candidates real on at least half of their final \
+         episodes, the one that keeps the verdict on most episodes also under the physics \
+         variations, else the last policy with the best final return), on the same final \
+         episodes.\n",
         crate::run::FINAL_EVAL_EPISODES
     )
     .expect("string");
@@ -777,68 +745,6 @@ mod tests {
         // moving average of 5 reaches 10 at iteration 12 (mean of 8..=12)
         assert_eq!(first_iteration_reaching(&log, 10.0), Some(12));
         assert_eq!(first_iteration_reaching(&log, 100.0), None);
-    }
-
-    fn evaluation(real_gait_fraction: f64, mean_return: f64) -> FinalEvaluation {
-        FinalEvaluation {
-            iterations: 1,
-            episodes: Vec::new(),
-            gaits: Vec::new(),
-            mean_return,
-            mean_velocity_m_s: 0.0,
-            real_gait_fraction,
-        }
-    }
-
-    fn run(seed: u64, best_gait: Option<FinalEvaluation>, last: FinalEvaluation) -> RunData {
-        RunData {
-            dir: PathBuf::from(format!("seed_{seed}")),
-            seed,
-            log: Vec::new(),
-            final_evaluation: Some(last),
-            best_gait_evaluation: best_gait,
-            history: Vec::new(),
-        }
-    }
-
-    fn shipped(runs: Vec<RunData>) -> (u64, String, bool) {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../config/experiments/morf_indirect.yaml"
-        );
-        let e = ExperimentData {
-            experiment: Experiment::load(path).unwrap(),
-            runs,
-        };
-        let (r, file, _, real) = policy_to_ship(&e).unwrap();
-        (
-            r.seed,
-            file.file_name().unwrap().to_string_lossy().into_owned(),
-            real,
-        )
-    }
-
-    #[test]
-    fn the_shipped_policy_is_the_candidate_that_kept_the_verdict() {
-        // A best-gait theta that lost the verdict on fresh episodes (0 of 4) loses to the
-        // same run's last policy that kept it (4 of 4), whatever their returns.
-        let runs = vec![run(1, Some(evaluation(0.0, -0.5)), evaluation(1.0, -0.6))];
-        assert_eq!(shipped(runs), (1, "latest_policy.yaml".into(), true));
-        // Real on most episodes first, then the return, across repeats.
-        let runs = vec![
-            run(1, Some(evaluation(0.75, -0.2)), evaluation(0.0, -0.1)),
-            run(2, Some(evaluation(1.0, -0.9)), evaluation(0.5, 0.0)),
-        ];
-        assert_eq!(
-            shipped(runs),
-            (2, crate::run::BEST_GAIT_POLICY.into(), true)
-        );
-        // Under half the episodes: no real gait, the last policy with the best return.
-        let runs = vec![
-            run(1, Some(evaluation(0.25, -0.2)), evaluation(0.25, -0.3)),
-            run(2, None, evaluation(0.0, -0.1)),
-        ];
-        assert_eq!(shipped(runs), (2, "latest_policy.yaml".into(), false));
     }
 
     #[test]

@@ -336,7 +336,7 @@ fn rollout_seed(seed: u64, iteration: u64, k: u64) -> u64 {
 fn evaluation_seed(seed: u64, iteration: u64, k: u64) -> u64 {
     derive_seed(seed, &[2, iteration, k])
 }
-fn final_seed(seed: u64, k: u64) -> u64 {
+pub(crate) fn final_seed(seed: u64, k: u64) -> u64 {
     derive_seed(seed, &[3, k])
 }
 

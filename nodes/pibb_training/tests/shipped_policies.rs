@@ -18,6 +18,7 @@ const REAL_GAITS: &[&str] = &[
     "alpha_indirect",
     "laikago_cpg_only",
     "laikago_indirect",
+    "laikago_semi_indirect",
     "morf_cpg_only",
     "morf_indirect",
     "morf_semi_indirect",
@@ -31,15 +32,11 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "alpha_semi_indirect",
-        "pitch 0.51-0.54 rad, 40-43 % rate-limited, middle legs lifted",
+        "pitch 0.35 rad, 29 % rate-limited, L3 or R3 never down",
     ),
     (
         "laikago_direct",
         "pitch 0.43-0.56 rad, 17-22 % at a limit, body down 8-16 %",
-    ),
-    (
-        "laikago_semi_indirect",
-        "rolls 0.68-0.78 rad, 14 % at a limit, duty factors 0.08-0.31",
     ),
     (
         "morf_d_cpg_only",
@@ -145,6 +142,28 @@ fn the_real_gaits_are_real_on_fresh_episodes() {
         eprintln!("{name}: real gait on {real}/3 {failures:?}");
         if real < 2 {
             wrong.push(format!("{name}: real on {real}/3, failed {failures:?}"));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+/// What `cpg-rbf export-policies` ships a real gait for: it keeps the verdict on at least
+/// half of its episodes under the physics variations (step halved, contacts x2, friction
+/// 0.6 and 1.2, mass -/+10 %), here on fresh seeds.
+#[test]
+fn the_real_gaits_survive_the_physics_variations() {
+    let mut wrong = Vec::new();
+    for name in REAL_GAITS {
+        let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
+        let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
+        let v = pibb_training::ship::variation_verdicts(&exp, &policy, TEST_SEEDS[0], 0).unwrap();
+        eprintln!(
+            "{name}: real gait on {} of {} varied episodes",
+            v.real, v.episodes
+        );
+        assert_eq!(v.episodes, 24, "{name}: 6 variations x 4 episodes");
+        if 2 * v.real < v.episodes {
+            wrong.push(format!("{name}: real on {} of {}", v.real, v.episodes));
         }
     }
     assert!(wrong.is_empty(), "{wrong:#?}");

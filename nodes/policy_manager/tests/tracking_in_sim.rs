@@ -21,14 +21,11 @@ use robot_model::RobotModel;
 const RATE_HZ: f64 = 60.0;
 
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
-/// Neither is a real gait (`pibb_training/tests/shipped_policies.rs`); both are the policy
-/// with the best final return of runs that found none, and lean on their hips:
-/// - laikago_direct leaps: a hip commanded through 1.80 rad moves 0.91 rad of it while the
-///   body's weight holds it at the motor's torque limit (mean error 0.95 rad over 2 s by
-///   2.0 s);
-/// - laikago_semi_indirect rolls 0.7-0.9 rad onto one side: the front hips move 0.11-0.13
-///   rad of 0.45-0.54 rad commanded (by 3.0 and 4.5 s), later the hind hips lag 0.8 rad.
-const NOT_FOLLOWED: &[&str] = &["laikago_direct", "laikago_semi_indirect"];
+/// It is not a real gait (`pibb_training/tests/shipped_policies.rs`); it is the policy with
+/// the best final return of runs that found none, and leans on its hips: laikago_direct
+/// leaps, and a hip commanded through 1.80 rad moves 0.91 rad of it while the body's weight
+/// holds it at the motor's torque limit (mean error 0.95 rad over 2 s by 2.0 s).
+const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
 
 fn policies_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/policies")
