@@ -387,12 +387,25 @@ impl Manager {
         );
     }
 
-    /// A controller command (joint tracking's reference).
+    /// The time a message describes, s: its stamp when that is within the tracking's
+    /// `stale_s` of this node's clock (the same clock: sim time, or hosts kept in sync),
+    /// else when it arrived (no stamp, or a host whose clock is off).
+    fn message_time_s(&self, stamp: &cpg_rbf_msgs::builtin_interfaces::Time) -> f64 {
+        let now_s = self.now_s();
+        let t = stamp.as_secs_f64();
+        if (t - now_s).abs() <= self.monitor.settings().stale_s {
+            t
+        } else {
+            now_s
+        }
+    }
+
+    /// A controller command (joint tracking's reference), for the time it is stamped with.
     fn on_command(&mut self, cmd: &JointTrajectory) {
         if let Some(point) = cmd.points.first() {
-            let now_s = self.now_s();
+            let t_s = self.message_time_s(&cmd.header.stamp);
             self.monitor
-                .on_command(&cmd.joint_names, &point.positions, now_s);
+                .on_command(&cmd.joint_names, &point.positions, t_s);
         }
     }
 
@@ -401,9 +414,9 @@ impl Manager {
         // Joints that do not follow are no fault while the bridge is not following
         // commands at all (standing up, torque off, e-stop).
         let faults = if self.bridge_follows {
-            let now_s = self.now_s();
+            let t_s = self.message_time_s(&js.header.stamp);
             self.monitor
-                .on_state(&js.name, &js.position, now_s, &self.core.broken_legs())
+                .on_state(&js.name, &js.position, t_s, &self.core.broken_legs())
         } else {
             Vec::new()
         };

@@ -17,8 +17,13 @@
 //! virtually broken R2 has a mean CF error of 1.65 rad and moves 0.01 of it
 //! (`tests/tracking_in_sim.rs` measures both).
 //!
-//! Only fresh data is compared: a command older than `stale_s` (no controller running) is
-//! not, and breaks the window. A joint is watched only once it has followed its command
+//! Each measurement is compared with the command in effect at its own time (both by their
+//! header stamps when those are on this node's clock), not with whichever command arrived
+//! last: a receiver that falls behind (the demo in lockstep runs ~10x real time and drops
+//! samples) otherwise compares out-of-step pairs and flagged healthy legs (R1, R3, L2 in 2
+//! of 5 lockstep demos; 0 of 6 since). Only fresh data is compared: a command older than
+//! `stale_s` (no controller running) is not, and breaks the window, as does a gap of
+//! `stale_s` between comparisons. After a fault every window starts again. A joint is watched only once it has followed its command
 //! (error within the tolerance) at least once: while a bridge is still moving the robot
 //! into its initial pose and refusing commands (the hardware bridge's start-up), joints are
 //! far from the controller's commands without being faulty. Legs already broken are not
@@ -44,6 +49,16 @@ pub const MIN_EXCURSION_RAD: f64 = 0.1;
 /// mean error of 0.007 rad against a 0.2 rad commanded sweep (the command leaves their pose
 /// for a few ticks and they do not follow): 0.035 of it.
 pub const NOT_MOVING_MIN_ERROR_FRACTION: f64 = 0.2;
+
+/// A joint that does not move is faulty only if its mean error over the window is at least
+/// this too, rad: MORF-D's policy sweeps R3's TC by 0.10 rad, which the loaded joint follows
+/// to within 0.022 rad on average while moving 0.017 rad of it; a leg held broken is
+/// 0.17-1.65 rad off.
+pub const NOT_MOVING_MIN_ERROR_RAD: f64 = 0.1;
+
+/// Most commands kept per joint for matching measurements by time (600 at 60 Hz is 10 s,
+/// far more than `stale_s` allows).
+const MAX_COMMANDS: usize = 600;
 
 /// Settings of a [`TrackingMonitor`] (parameters `tracking.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,7 +145,11 @@ struct Sample {
 #[derive(Debug, Clone, Default)]
 struct JointWatch {
     leg: String,
-    command_rad: Option<(f64, f64)>,
+    /// Recent commands (time s, position rad), oldest first: a measurement is compared with
+    /// the command in effect at its own time, not with whichever arrived last (a receiver
+    /// that falls behind, e.g. the demo in lockstep at ~10x real time, gets commands and
+    /// measurements out of step).
+    commands: VecDeque<(f64, f64)>,
     /// Comparisons of the last `time_s`.
     window: VecDeque<Sample>,
     /// Start of the current unbroken run of comparisons.
@@ -154,8 +173,13 @@ impl JointWatch {
         measured_rad: f64,
         s: &TrackingSettings,
     ) -> Option<TrackingFault> {
-        if self.window.back().is_some_and(|b| now_s < b.t_s) {
-            // Time went back (a simulation reset): start again.
+        if self
+            .window
+            .back()
+            .is_some_and(|b| now_s < b.t_s || now_s - b.t_s > s.stale_s)
+        {
+            // Time went back (a simulation reset), or a gap in the comparisons (samples
+            // dropped): the window is no longer an unbroken run; start again.
             self.restart();
         }
         let since = *self.since_s.get_or_insert(now_s);
@@ -198,7 +222,8 @@ impl JointWatch {
         } else if s.follow_ratio > 0.0
             && commanded >= MIN_EXCURSION_RAD
             && measured < s.follow_ratio * commanded
-            && mean_error >= NOT_MOVING_MIN_ERROR_FRACTION * commanded
+            && mean_error
+                >= (NOT_MOVING_MIN_ERROR_FRACTION * commanded).max(NOT_MOVING_MIN_ERROR_RAD)
         {
             TrackingFaultKind::NotMoving
         } else {
@@ -263,20 +288,40 @@ impl TrackingMonitor {
         }
     }
 
-    /// Records the commanded positions (rad) of named joints at time `now_s`. Unknown
-    /// names, missing or non-finite values are skipped.
-    pub fn on_command(&mut self, names: &[String], positions_rad: &[f64], now_s: f64) {
+    /// Records the commanded positions (rad) of named joints at time `t_s` (the time the
+    /// command is for). Unknown names, missing or non-finite values are skipped. Commands
+    /// older than `stale_s` before the newest are forgotten; a time before the newest
+    /// (a simulation reset) forgets them all.
+    pub fn on_command(&mut self, names: &[String], positions_rad: &[f64], t_s: f64) {
+        let keep_s = self.settings.stale_s;
         for (name, p) in names.iter().zip(positions_rad) {
             if let Some(w) = self.joints.get_mut(name)
                 && p.is_finite()
             {
-                w.command_rad = Some((*p, now_s));
+                if w.commands.back().is_some_and(|&(t, _)| t_s < t) {
+                    w.commands.clear();
+                }
+                w.commands.push_back((t_s, *p));
+                while w.commands.len() > MAX_COMMANDS
+                    || w.commands.front().is_some_and(|&(t, _)| t < t_s - keep_s)
+                {
+                    w.commands.pop_front();
+                }
             }
         }
     }
 
     /// Compares measured positions (rad) of named joints at `now_s` with their commands;
-    /// returns the legs (not in `ignore`) found faulty now, one fault per leg.
+    /// returns the leg (not in `ignore`) found faulty now, if any: at most one per call.
+    ///
+    /// A fault changes what the robot does (a swap to the policy for the broken leg), so
+    /// every joint's window starts again after one: a window that spans the break judges
+    /// the other legs under a load they will not carry on the new policy. Measured in the
+    /// demo: with R2 hanging, R1's TC moved 0.22 rad of 0.91 commanded in the window that
+    /// found R2, and both were reported broken at once; R1 followed again on MORF-D's
+    /// policy. When several legs fail the same window, the worst is reported (off its
+    /// command before not moving, then the larger mean error); a leg that really fails too
+    /// is found one window later.
     pub fn on_state(
         &mut self,
         names: &[String],
@@ -290,12 +335,22 @@ impl TrackingMonitor {
             let Some(w) = self.joints.get_mut(name) else {
                 continue;
             };
-            let fresh = w
-                .command_rad
-                .filter(|(_, t)| now_s - t <= s.stale_s && now_s >= *t - s.stale_s);
-            let (Some((command, _)), true) = (fresh, measured.is_finite()) else {
-                w.restart();
-                continue;
+            // The command in effect at `now_s`: the latest one not after it.
+            let in_effect = w.commands.iter().rev().find(|&&(t, _)| t <= now_s + 1e-9);
+            let command = match in_effect {
+                Some(&(t, c)) if now_s - t <= s.stale_s && measured.is_finite() => c,
+                // A measurement older than every command kept (it arrived late): skipped.
+                None if w
+                    .commands
+                    .front()
+                    .is_some_and(|&(t, _)| t - now_s <= s.stale_s) =>
+                {
+                    continue;
+                }
+                _ => {
+                    w.restart();
+                    continue;
+                }
             };
             if ignore.contains(&w.leg) {
                 w.restart();
@@ -307,18 +362,25 @@ impl TrackingMonitor {
             if !w.armed {
                 continue;
             }
-            if let Some(f) = w.judge(name, now_s, command, *measured, &s)
-                && !faults.iter().any(|g| g.leg == f.leg)
-            {
+            if let Some(f) = w.judge(name, now_s, command, *measured, &s) {
                 faults.push(f);
             }
         }
-        for f in &faults {
-            for w in self.joints.values_mut().filter(|w| w.leg == f.leg) {
+        let worst = faults.into_iter().max_by(|a, b| {
+            let rank = |f: &TrackingFault| match f.kind {
+                TrackingFaultKind::OffCommand => 1,
+                TrackingFaultKind::NotMoving => 0,
+            };
+            rank(a)
+                .cmp(&rank(b))
+                .then(a.mean_error_rad.total_cmp(&b.mean_error_rad))
+        });
+        if worst.is_some() {
+            for w in self.joints.values_mut() {
                 w.restart();
             }
         }
-        faults
+        worst.into_iter().collect()
     }
 }
 
@@ -434,6 +496,82 @@ mod tests {
         assert_eq!(f.kind, TrackingFaultKind::NotMoving);
         assert!(f.mean_error_rad < 0.8, "{f:?}");
         assert!(f.measured_sweep_rad < 0.25 * f.commanded_sweep_rad, "{f:?}");
+    }
+
+    /// R2 hangs 1.3 rad off its command and R1's TC, loaded by the hanging leg, sticks 1.2
+    /// rad off: R2 is found first, every window starts again, and R1, following again after
+    /// the swap, is never reported (with only R2's windows restarted it was found 0.1 s
+    /// after R2). Had R1 kept failing, it would be found one window later.
+    #[test]
+    fn after_a_fault_every_window_starts_again() {
+        let Fixture {
+            spec,
+            n,
+            mut m,
+            pose,
+            ..
+        } = fixture();
+        let r1_tc = n.iter().position(|j| j == "r1_tc").unwrap();
+        let walk = |m: &mut TrackingMonitor, r1_back_s: f64| {
+            let mut found: Vec<(f64, TrackingFault)> = Vec::new();
+            for k in 0..(9 * 60) {
+                let t = f64::from(k) / 60.0;
+                let mut measured = pose.clone();
+                if t >= 3.0 {
+                    measured[R2_CF] += 1.3;
+                    if t < r1_back_s {
+                        measured[r1_tc] += 1.2;
+                    }
+                }
+                // A leg found broken is ignored from then on, as policy_manager does.
+                let ignore: LegSet = found.iter().map(|(_, f)| f.leg.clone()).collect();
+                m.on_command(&n, &pose, t);
+                let now = m.on_state(&n, &measured, t + 0.005, &ignore);
+                assert!(now.len() <= 1, "{now:?}");
+                found.extend(now.into_iter().map(|f| (t, f)));
+            }
+            found
+        };
+        let found = walk(&mut m, 4.6);
+        let legs: Vec<&str> = found.iter().map(|(_, f)| f.leg.as_str()).collect();
+        assert_eq!(legs, ["R2"], "{found:?}");
+        let mut m = TrackingMonitor::new(&spec, TrackingSettings::default());
+        let found = walk(&mut m, f64::INFINITY);
+        let legs: Vec<&str> = found.iter().map(|(_, f)| f.leg.as_str()).collect();
+        assert_eq!(legs, ["R2", "R1"], "{found:?}");
+        let gap = found[1].0 - found[0].0;
+        assert!((1.9..2.1).contains(&gap), "R1 found {gap:.3} s after R2");
+    }
+
+    /// Two legs failing the same comparison give one fault, the worse (off its command
+    /// before not moving, then the larger error): after R2 is found, both windows fill
+    /// again together and R2 (1.3 rad off) is reported again, not R1 (1.2 rad off).
+    #[test]
+    fn two_legs_failing_one_comparison_report_the_worse() {
+        let Fixture {
+            n,
+            mut m,
+            pose,
+            none,
+            ..
+        } = fixture();
+        let r1_tc = n.iter().position(|j| j == "r1_tc").unwrap();
+        let mut found = Vec::new();
+        for k in 0..(7 * 60) {
+            let t = f64::from(k) / 60.0;
+            let mut measured = pose.clone();
+            if t >= 3.0 {
+                measured[R2_CF] += 1.3;
+                measured[r1_tc] += 1.2;
+            }
+            m.on_command(&n, &pose, t);
+            let now = m.on_state(&n, &measured, t + 0.005, &none);
+            assert!(now.len() <= 1, "{now:?}");
+            found.extend(now.into_iter().map(|f| (t, f.leg)));
+        }
+        let legs: Vec<&str> = found.iter().map(|(_, l)| l.as_str()).collect();
+        assert_eq!(legs, ["R2", "R2"], "{found:?}");
+        assert!((1.9..2.1).contains(&(found[1].0 - found[0].0)), "{found:?}");
     }
 
     /// Regression: laikago_direct's hips hold a pose whose command leaves it for a few ticks
