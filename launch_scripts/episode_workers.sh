@@ -11,7 +11,11 @@
 #     ROS_DOMAIN_ID  the trainer's domain
 #     CPG_RBF_DDS_INTERFACES  IP addresses DDS uses (default loopback only: set it, e.g. to
 #               this host's address or "all", for a trainer on another host)
+#     CPG_RBF_DDS_PEERS  unicast discovery peers, e.g. the trainer's host (comma separated
+#               IPv4 addresses or host names; given, DDS uses no multicast): for networks
+#               multicast does not cross
 #   e.g.  CPG_RBF_DDS_INTERFACES=all launch_scripts/episode_workers.sh
+#         CPG_RBF_DDS_INTERFACES=10.0.0.2 CPG_RBF_DDS_PEERS=10.0.0.1 launch_scripts/episode_workers.sh
 #         CAPACITY=1 launch_scripts/episode_workers.sh 2 -- --log-level warn
 #
 # Workers are named worker_<host>_<k> (unique in the pool as long as host names are).

@@ -7,7 +7,7 @@
 #     EXPERIMENT  an experiment file (e.g. config/experiments/morf_indirect.yaml)
 #   environment:
 #     RUNS_DIR   where runs go (default runs)
-#     ROS_DOMAIN_ID, CPG_RBF_DDS_INTERFACES   as for the workers
+#     ROS_DOMAIN_ID, CPG_RBF_DDS_INTERFACES, CPG_RBF_DDS_PEERS   as for the workers
 #   e.g.  launch_scripts/train_pool.sh config/experiments/morf_indirect.yaml
 #         launch_scripts/train_pool.sh config/experiments/morf_indirect.yaml -- \
 #             -p worker_heartbeat_timeout_s:=2.0 -p worker_wait_s:=600.0

@@ -32,6 +32,17 @@ use crate::{
 /// Environment variable naming the DDS interfaces (comma-separated IP addresses, `all` for
 /// every interface). The `dds_interfaces` parameter overrides it.
 pub const ENV_INTERFACES: &str = "CPG_RBF_DDS_INTERFACES";
+/// Environment variable naming the unicast DDS discovery peers (comma-separated IPv4
+/// addresses or host names). The `dds_peers` parameter overrides it.
+pub const ENV_PEERS: &str = "CPG_RBF_DDS_PEERS";
+/// Most peers a node accepts: each peer gets every SPDP announcement at
+/// [`PEER_PARTICIPANT_IDS`] ports, so a list far longer than any pool is a mistake.
+pub const MAX_PEERS: usize = 64;
+/// The participant ids (0..this) whose well-known SPDP unicast port a peer is sent the
+/// announcements at: the participants of one DDS domain on one host take the ids from 0
+/// up, so at most this many nodes per host and domain are reachable through a peer entry
+/// (rustdds's bound for its localhost peers; Cyclone DDS's `MaxAutoParticipantIndex`).
+pub const PEER_PARTICIPANT_IDS: u16 = rustdds::SPDP_LOCALHOST_PEER_COUNT;
 /// Environment variable naming the service mapping (`cyclone`, `fastdds`/`enhanced`,
 /// `basic`). The `service_mapping` parameter overrides it; `RMW_IMPLEMENTATION` is the
 /// fallback.
@@ -71,6 +82,92 @@ pub fn parse_interfaces(text: &str) -> std::result::Result<Vec<IpAddr>, String> 
         .collect()
 }
 
+/// Splits a peer list (comma or space separated; empty entries ignored) and checks each
+/// entry's form: an IPv4 address, or a host name (letters, digits, `-`, `.`), no port.
+/// At most [`MAX_PEERS`] entries.
+pub fn parse_peers(text: &str) -> std::result::Result<Vec<String>, String> {
+    let peers: Vec<String> = text
+        .split([',', ' '])
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect();
+    if peers.len() > MAX_PEERS {
+        return Err(format!(
+            "{} peers, at most {MAX_PEERS} (each gets every discovery announcement at {PEER_PARTICIPANT_IDS} ports)",
+            peers.len()
+        ));
+    }
+    for p in &peers {
+        check_peer_form(p)?;
+    }
+    Ok(peers)
+}
+
+fn check_peer_form(p: &str) -> std::result::Result<(), String> {
+    if let Ok(ip) = IpAddr::from_str(p) {
+        return match ip {
+            IpAddr::V4(v4) if v4.is_multicast() || v4.is_broadcast() || v4.is_unspecified() => {
+                Err(format!("`{p}` is not a unicast address"))
+            }
+            IpAddr::V4(_) => Ok(()),
+            IpAddr::V6(_) => Err(format!(
+                "`{p}`: IPv6 peers are not supported (the DDS unicast transport is IPv4)"
+            )),
+        };
+    }
+    if p.contains(':') {
+        return Err(format!(
+            "`{p}`: a peer is an address or a host name, without a port (DDS uses the domain's well-known ports)"
+        ));
+    }
+    // All digits and dots but no address (`10.0.0.300`): a mistyped address, not a name.
+    if p.chars().all(|c| c.is_ascii_digit() || c == '.') {
+        return Err(format!("`{p}` is not an IPv4 address"));
+    }
+    let name_ok = p.len() <= 253
+        && p.split('.').all(|label| {
+            !label.is_empty()
+                && label.len() <= 63
+                && !label.starts_with('-')
+                && !label.ends_with('-')
+                && label.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
+        });
+    if name_ok {
+        Ok(())
+    } else {
+        Err(format!("`{p}` is neither an IPv4 address nor a host name"))
+    }
+}
+
+/// Resolves peers (checked by [`parse_peers`]) to IPv4 addresses: an address stands for
+/// itself, a host name for all its IPv4 addresses (resolved once, when the node starts).
+pub fn resolve_peers(peers: &[String]) -> std::result::Result<Vec<IpAddr>, String> {
+    use std::net::ToSocketAddrs;
+    let mut out: Vec<IpAddr> = Vec::new();
+    for p in peers {
+        check_peer_form(p)?;
+        let addrs: Vec<IpAddr> = match IpAddr::from_str(p) {
+            Ok(ip) => vec![ip],
+            Err(_) => (p.as_str(), 0)
+                .to_socket_addrs()
+                .map_err(|e| format!("host name `{p}` does not resolve: {e}"))?
+                .map(|a| a.ip())
+                .filter(IpAddr::is_ipv4)
+                .collect(),
+        };
+        if addrs.is_empty() {
+            return Err(format!("host name `{p}` has no IPv4 address"));
+        }
+        for a in addrs {
+            if !out.contains(&a) {
+                out.push(a);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Checks that every address is one of this machine's: DDS pinned to an address that no
 /// interface has starts, then reaches nobody. Tried by binding a UDP socket to it (port 0,
 /// closed at once), which fails with "cannot assign requested address" for such an address.
@@ -95,6 +192,7 @@ pub struct NodeBuilder {
     args: Option<RosArgs>,
     domain_id: Option<u16>,
     interfaces: Option<Vec<IpAddr>>,
+    peers: Option<Vec<IpAddr>>,
     service_mapping: Option<ServiceMapping>,
     rosout: bool,
 }
@@ -123,6 +221,14 @@ impl NodeBuilder {
     /// `dds_interfaces` parameter and `CPG_RBF_DDS_INTERFACES`.
     pub fn interfaces(mut self, addrs: impl IntoIterator<Item = IpAddr>) -> Self {
         self.interfaces = Some(addrs.into_iter().collect());
+        self
+    }
+
+    /// Discover other participants by unicast at these addresses, with no multicast at
+    /// all (empty = multicast discovery), overriding the `dds_peers` parameter and
+    /// `CPG_RBF_DDS_PEERS`.
+    pub fn peers(mut self, addrs: impl IntoIterator<Item = IpAddr>) -> Self {
+        self.peers = Some(addrs.into_iter().collect());
         self
     }
 
@@ -219,6 +325,33 @@ impl NodeBuilder {
             reason,
         })?;
 
+        let env_peers = match std::env::var(ENV_PEERS) {
+            Ok(v) => parse_peers(&v).map_err(|reason| GlueError::BadEnv {
+                var: ENV_PEERS,
+                value: v.clone(),
+                reason,
+                cause: None,
+            })?,
+            Err(_) => vec![],
+        };
+        let peer_texts: Vec<String> = params
+            .declare(
+                "dds_peers",
+                env_peers,
+                "unicast DDS discovery peers (IPv4 addresses or host names); given, DDS uses no multicast; empty = multicast discovery",
+            )
+            .read_only()
+            .validate(|v| parse_peers(&v.join(",")).map(|_| ()))
+            .get()?;
+        let peers = match self.peers {
+            Some(p) => p,
+            None => resolve_peers(&peer_texts).map_err(|reason| GlueError::BadSetting {
+                name: "dds_peers",
+                value: peer_texts.join(","),
+                reason,
+            })?,
+        };
+
         let domain_id = match self.domain_id {
             Some(d) => d,
             None => domain_id_from_env()?,
@@ -234,6 +367,12 @@ impl NodeBuilder {
         let mut dpb = DomainParticipantBuilder::new(domain_id);
         if !interfaces.is_empty() {
             dpb = dpb.with_only_networks(interfaces.clone());
+        }
+        if !peers.is_empty() {
+            // Unicast only, as Cyclone DDS with `Peers` and `AllowMulticast false`: the
+            // peers are where multicast does not reach (or is not wanted), and a request
+            // to one worker multicast would reach every host (patches/README.md).
+            dpb = dpb.with_unicast_peers(peers.clone()).allow_multicast(false);
         }
         let participant = dpb
             .build()
@@ -293,12 +432,17 @@ impl NodeBuilder {
             );
         }
         log::info!(
-            "node {fqn} on ROS_DOMAIN_ID {domain_id}, DDS interfaces {}, service mapping {service_mapping:?}, \
+            "node {fqn} on ROS_DOMAIN_ID {domain_id}, DDS interfaces {}, {}, service mapping {service_mapping:?}, \
              {} time, ros2-client built for {ROS_DISTRO}",
             if interfaces.is_empty() {
                 "all".to_string()
             } else {
                 format!("{interfaces:?}")
+            },
+            if peers.is_empty() {
+                "multicast discovery".to_string()
+            } else {
+                format!("unicast peers {peers:?} (no multicast)")
             },
             if use_sim_time { "simulation" } else { "system" },
         );
@@ -315,6 +459,7 @@ impl NodeBuilder {
             service_mapping,
             domain_id,
             interfaces,
+            peers,
             program_args: args.program_args,
             tasks,
         })
@@ -408,6 +553,7 @@ pub struct RosNode {
     service_mapping: ServiceMapping,
     domain_id: u16,
     interfaces: Vec<IpAddr>,
+    peers: Vec<IpAddr>,
     program_args: Vec<String>,
     tasks: Vec<JoinHandle<()>>,
 }
@@ -419,6 +565,7 @@ impl std::fmt::Debug for RosNode {
             .field("domain_id", &self.domain_id)
             .field("service_mapping", &self.service_mapping)
             .field("interfaces", &self.interfaces)
+            .field("peers", &self.peers)
             .finish_non_exhaustive()
     }
 }
@@ -440,6 +587,7 @@ impl RosNode {
             args: None,
             domain_id: None,
             interfaces: None,
+            peers: None,
             service_mapping: None,
             rosout: true,
         }
@@ -478,6 +626,11 @@ impl RosNode {
     /// The DDS domain id.
     pub fn domain_id(&self) -> u16 {
         self.domain_id
+    }
+
+    /// The unicast discovery peers (resolved; empty = multicast discovery).
+    pub fn peers(&self) -> &[IpAddr] {
+        &self.peers
     }
 
     /// The service mapping in use.
@@ -708,7 +861,12 @@ impl RosNode {
         let task = tokio::spawn(async move {
             let stream = sub.async_stream();
             futures::pin_mut!(stream);
-            while let Some(item) = stream.next().await {
+            // Ends (dropping the subscription, so its DDS reader goes) as soon as the
+            // receiver is dropped, not at the next sample, which may never come.
+            while let Some(item) = tokio::select! {
+                item = stream.next() => item,
+                () = tx.closed() => None,
+            } {
                 match item {
                     Ok((msg, _)) => match tx.try_send(msg) {
                         Ok(()) => {}
@@ -721,7 +879,7 @@ impl RosNode {
                 }
             }
         });
-        self.tasks.push(task);
+        self.keep_task(task);
         Ok(rx)
     }
 
@@ -742,7 +900,11 @@ impl RosNode {
         let task = tokio::spawn(async move {
             let stream = sub.async_stream();
             futures::pin_mut!(stream);
-            while let Some(item) = stream.next().await {
+            // As in `subscribe_channel`: ends when the receiver is dropped.
+            while let Some(item) = tokio::select! {
+                item = stream.next() => item,
+                () = tx.closed() => None,
+            } {
                 match item {
                     Ok((msg, _)) => {
                         tx.send_replace(Some(map(msg)));
@@ -754,12 +916,19 @@ impl RosNode {
                 }
             }
         });
-        self.tasks.push(task);
+        self.keep_task(task);
         Ok(rx)
     }
 
     /// Keeps a background task alive as long as the node (aborted when it is dropped).
     pub fn attach_task(&mut self, task: JoinHandle<()>) {
+        self.keep_task(task);
+    }
+
+    /// Adds `task` to the node's, forgetting those that ended (a node that subscribes
+    /// once per goal would otherwise keep one handle per goal forever).
+    fn keep_task(&mut self, task: JoinHandle<()>) {
+        self.tasks.retain(|t| !t.is_finished());
         self.tasks.push(task);
     }
 }
@@ -930,6 +1099,61 @@ mod tests {
             ])
         );
         assert!(parse_interfaces("lo").is_err());
+    }
+
+    #[test]
+    fn peer_lists() {
+        assert_eq!(parse_peers(""), Ok(vec![]));
+        assert_eq!(
+            parse_peers("10.0.0.2, worker-3.lan,,10.0.0.4"),
+            Ok(vec!["10.0.0.2".into(), "worker-3.lan".into(), "10.0.0.4".into()])
+        );
+        for (bad, why) in [
+            ("10.0.0.300", "not an IPv4 address"),
+            ("10.0.0.2:7410", "without a port"),
+            ("::1", "IPv6 peers are not supported"),
+            ("239.255.0.1", "not a unicast address"),
+            ("0.0.0.0", "not a unicast address"),
+            ("bad_name!", "neither an IPv4 address nor a host name"),
+            ("-x.lan", "neither an IPv4 address nor a host name"),
+        ] {
+            let e = parse_peers(bad).unwrap_err();
+            assert!(e.contains(why), "{bad}: {e}");
+        }
+        let many = vec!["10.0.0.1"; MAX_PEERS + 1].join(",");
+        assert!(parse_peers(&many).unwrap_err().contains("at most 64"));
+        assert!(parse_peers(&vec!["10.0.0.1"; MAX_PEERS].join(",")).is_ok());
+
+        // Addresses stand for themselves (duplicates once); names resolve to IPv4 only.
+        let ips = resolve_peers(&["10.0.0.2".into(), "localhost".into(), "10.0.0.2".into()])
+            .unwrap();
+        assert_eq!(ips[0], "10.0.0.2".parse::<IpAddr>().unwrap());
+        assert!(ips[1..].iter().all(|ip| ip.is_ipv4() && ip.is_loopback()), "{ips:?}");
+        assert_eq!(ips.iter().filter(|ip| ip.to_string() == "10.0.0.2").count(), 1);
+        let e = resolve_peers(&["no-such-host.invalid".into()]).unwrap_err();
+        assert!(e.contains("no-such-host.invalid"), "{e}");
+    }
+
+    #[tokio::test]
+    async fn bad_peers_are_refused_naming_the_parameter() {
+        for (arg, why) in [
+            ("dds_peers:=[10.0.0.300]", "not an IPv4 address"),
+            ("dds_peers:=[no-such-host.invalid]", "does not resolve"),
+        ] {
+            let e = RosNode::builder("t")
+                .args(RosArgs::parse(["t", "--ros-args", "-p", arg]).unwrap())
+                .domain_id(0)
+                .build()
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("dds_peers") && e.contains(why), "{arg}: {e}");
+        }
+        let node = RosNode::builder("t")
+            .args(RosArgs::parse(["t", "--ros-args", "-p", "dds_peers:=[127.0.0.1]"]).unwrap())
+            .domain_id(0)
+            .build()
+            .unwrap();
+        assert_eq!(node.peers(), ["127.0.0.1".parse::<IpAddr>().unwrap()]);
     }
 
     #[test]

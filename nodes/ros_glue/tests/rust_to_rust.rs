@@ -294,3 +294,37 @@ async fn serve_and_subscribe_channel_helpers() {
         .expect("in time");
     assert_eq!(got, Some(trajectory(0.5)));
 }
+
+/// A channel subscription ends with its receiver: its DDS reader goes at once, not at the
+/// publisher's next sample (pibb_trainer subscribes `/episode_workers` once per goal;
+/// before, every goal's reader stayed until a worker's next status, and for ever with no
+/// worker left).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dropped_channel_receiver_removes_its_reader() {
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut a = node("episode_worker", domain, &[]);
+    let mut b = node("pibb_trainer", domain, &[]);
+    let publisher = a
+        .publisher::<JointTrajectory>("status", qos::LATCHED)
+        .expect("publisher");
+    let count = |a: &mut RosNode| publisher.get_subscription_count(a.ros2_node());
+    for goal in 1..=3 {
+        let rx = b
+            .subscribe_channel::<JointTrajectory>("/status", qos::LATCHED, 4)
+            .expect("channel");
+        a.wait_for_subscriber(&publisher, WAIT)
+            .await
+            .expect("matched");
+        assert_eq!(count(&mut a), 1, "goal {goal}: one reader");
+        drop(rx);
+        // No sample is published: the reader must go without one.
+        let start = std::time::Instant::now();
+        while count(&mut a) != 0 {
+            assert!(
+                start.elapsed() < WAIT,
+                "goal {goal}: the dropped receiver's reader is still matched"
+            );
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+}

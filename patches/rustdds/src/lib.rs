@@ -224,6 +224,9 @@ pub use dds::{
   typedesc::TypeDesc,
   with_key::{datareader::SelectByKey, WriteOptions, WriteOptionsBuilder},
 };
+/// Patched (cpg_rbf_ros2, patches/README.md): how many participant ids the
+/// localhost and unicast discovery peers are announced to.
+pub use network::constant::SPDP_LOCALHOST_PEER_COUNT;
 /// Needed to specify serialized data representation in case it is other than
 /// CDR.
 pub use serialization::RepresentationIdentifier;

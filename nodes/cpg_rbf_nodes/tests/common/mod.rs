@@ -12,6 +12,19 @@ pub struct NodeProcess {
 
 impl NodeProcess {
     pub fn start(exe: &str, domain: u16, args: &[&str], logs: &std::path::Path) -> NodeProcess {
+        Self::start_in(None, exe, domain, args, &[], logs)
+    }
+
+    /// [`Self::start`] in network namespace `netns` (`ip netns exec`, which execs the
+    /// node: the child's pid is the node's) with extra environment variables.
+    pub fn start_in(
+        netns: Option<&str>,
+        exe: &str,
+        domain: u16,
+        args: &[&str],
+        env: &[(&str, &str)],
+        logs: &std::path::Path,
+    ) -> NodeProcess {
         let name = std::path::Path::new(exe)
             .file_name()
             .unwrap()
@@ -25,18 +38,32 @@ impl NodeProcess {
             log = logs.join(format!("{name}.{k}.log"));
         }
         let out = std::fs::File::create(&log).unwrap();
-        let child = Command::new(exe)
+        let mut cmd = match netns {
+            Some(ns) => {
+                let mut c = Command::new("ip");
+                c.args(["netns", "exec", ns, exe]);
+                c
+            }
+            None => Command::new(exe),
+        };
+        let child = cmd
             .args(args)
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("RUST_LOG", "info")
             // Files a node keeps (policy_manager's saved state) stay in the test's folder.
             .env("ROS_HOME", logs)
+            .envs(env.iter().copied())
             .stdout(out.try_clone().unwrap())
             .stderr(out)
             .stdin(Stdio::null())
             .spawn()
             .unwrap_or_else(|e| panic!("starting {exe}: {e}"));
         NodeProcess { child, log }
+    }
+
+    /// The process id (the node's).
+    pub fn pid(&self) -> u32 {
+        self.child.id()
     }
 
     /// Panics with the node's log if it has exited.

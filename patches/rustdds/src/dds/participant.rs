@@ -78,6 +78,11 @@ pub struct DomainParticipantBuilder {
 
   same_host_loopback: bool, // prefer loopback for same-host peers + localhost SPDP discovery peers
 
+  // Patched (cpg_rbf_ros2, patches/README.md): unicast discovery peers and
+  // multicast on/off, as Cyclone DDS's `Peers` and `AllowMulticast`.
+  spdp_peers: Vec<IpAddr>,
+  allow_multicast: bool,
+
   socket_receive_buffer_size: usize,
   socket_send_buffer_size: usize,
 
@@ -93,6 +98,8 @@ impl DomainParticipantBuilder {
       domain_id,
       only_networks: None,
       same_host_loopback: true,
+      spdp_peers: Vec::new(),
+      allow_multicast: true,
       socket_receive_buffer_size: Self::DEFAULT_SOCKET_RECEIVE_BUFFER_SIZE,
       socket_send_buffer_size: Self::DEFAULT_SOCKET_SEND_BUFFER_SIZE,
       #[cfg(feature = "security")]
@@ -126,6 +133,30 @@ impl DomainParticipantBuilder {
   /// `src/rtps/loopback_same_host_design.md`.
   pub fn same_host_loopback(mut self, enabled: bool) -> Self {
     self.same_host_loopback = enabled;
+    self
+  }
+
+  /// Patched (cpg_rbf_ros2): unicast discovery peers, as Cyclone DDS's
+  /// `Discovery/Peers`. SPDP announcements are additionally sent by unicast to
+  /// `peer:spdp_well_known_unicast_port(domain, pid)` for every peer and every
+  /// `pid in 0..SPDP_LOCALHOST_PEER_COUNT` (the bound the localhost peers use;
+  /// Cyclone's `MaxAutoParticipantIndex` plays that role), so participants on
+  /// hosts that multicast cannot reach discover each other. It is enough that
+  /// one side lists the other: a participant that hears an SPDP announcement
+  /// answers it and keeps announcing to the sender's unicast locators.
+  pub fn with_unicast_peers(mut self, peers: impl IntoIterator<Item = impl Into<IpAddr>>) -> Self {
+    self.spdp_peers = peers.into_iter().map(Into::into).collect();
+    self
+  }
+
+  /// Patched (cpg_rbf_ros2): use multicast at all (default true), as Cyclone
+  /// DDS's `General/AllowMulticast`. When false the participant joins no
+  /// multicast group, advertises no multicast locator and has no multicast
+  /// sender socket, so every datagram (discovery and user traffic) goes by
+  /// unicast to the locators a peer advertised. Discovery then needs
+  /// [`Self::with_unicast_peers`] (or the localhost peers on one host).
+  pub fn allow_multicast(mut self, allowed: bool) -> Self {
+    self.allow_multicast = allowed;
     self
   }
 
@@ -344,6 +375,8 @@ impl DomainParticipantBuilder {
       self.socket_send_buffer_size,
       self.only_networks,
       self.same_host_loopback,
+      self.spdp_peers,
+      self.allow_multicast,
       dp_waker,
       discovery_sample_sender,
     )?;
@@ -977,6 +1010,8 @@ impl DomainParticipantDisc {
     socket_send_buffer_size: usize,
     only_networks: Option<Vec<IpAddr>>,
     same_host_loopback: bool,
+    spdp_peers: Vec<IpAddr>,
+    allow_multicast: bool,
     dp_waker: LoopWaker,
     discovery_sample_sender: ReadySender<mio1::Token>,
   ) -> CreateResult<Self> {
@@ -994,6 +1029,8 @@ impl DomainParticipantDisc {
       socket_send_buffer_size,
       only_networks,
       same_host_loopback,
+      spdp_peers,
+      allow_multicast,
       dp_waker,
       discovery_sample_sender,
     )?;
@@ -1236,6 +1273,8 @@ impl DomainParticipantInner {
     socket_send_buffer_size: usize,
     only_networks: Option<Vec<IpAddr>>,
     same_host_loopback: bool,
+    spdp_peers: Vec<IpAddr>,
+    allow_multicast: bool,
     dp_waker: LoopWaker,
     discovery_sample_sender: ReadySender<mio1::Token>,
   ) -> CreateResult<Self> {
@@ -1246,17 +1285,22 @@ impl DomainParticipantInner {
 
     let mut listeners = HashMap::new();
 
-    match UDPListener::new_multicast_with_buf_size(
-      "0.0.0.0",
-      spdp_well_known_multicast_port(domain_id),
-      Ipv4Addr::new(239, 255, 0, 1),
-      socket_receive_buffer_size,
-      only_networks.as_deref(),
-    ) {
-      Ok(l) => {
+    // Patched (cpg_rbf_ros2): no multicast listener, hence no multicast
+    // locator in discovery, when multicast is not allowed.
+    match allow_multicast.then(|| {
+      UDPListener::new_multicast_with_buf_size(
+        "0.0.0.0",
+        spdp_well_known_multicast_port(domain_id),
+        Ipv4Addr::new(239, 255, 0, 1),
+        socket_receive_buffer_size,
+        only_networks.as_deref(),
+      )
+    }) {
+      None => {}
+      Some(Ok(l)) => {
         listeners.insert(DISCOVERY_MUL_LISTENER_TOKEN, l);
       }
-      Err(e) => warn!("Cannot get multicast discovery listener: {e:?}"),
+      Some(Err(e)) => warn!("Cannot get multicast discovery listener: {e:?}"),
     }
 
     let mut participant_id = 0;
@@ -1288,17 +1332,20 @@ impl DomainParticipantInner {
 
     // Now the user traffic listeners
 
-    match UDPListener::new_multicast_with_buf_size(
-      "0.0.0.0",
-      user_traffic_multicast_port(domain_id),
-      Ipv4Addr::new(239, 255, 0, 1),
-      socket_receive_buffer_size,
-      only_networks.as_deref(),
-    ) {
-      Ok(l) => {
+    match allow_multicast.then(|| {
+      UDPListener::new_multicast_with_buf_size(
+        "0.0.0.0",
+        user_traffic_multicast_port(domain_id),
+        Ipv4Addr::new(239, 255, 0, 1),
+        socket_receive_buffer_size,
+        only_networks.as_deref(),
+      )
+    }) {
+      None => {}
+      Some(Ok(l)) => {
         listeners.insert(USER_TRAFFIC_MUL_LISTENER_TOKEN, l);
       }
-      Err(e) => warn!("Cannot get multicast user traffic listener: {e:?}"),
+      Some(Err(e)) => warn!("Cannot get multicast user traffic listener: {e:?}"),
     }
 
     let user_traffic_listener = UDPListener::new_unicast_with_buf_size(
@@ -1412,6 +1459,8 @@ impl DomainParticipantInner {
           only_networks_for_ev_loop,
           socket_send_buffer_size,
           same_host_loopback,
+          spdp_peers,
+          allow_multicast,
           reader_ready_rx,
           writer_ready_rx,
           dp_waker,

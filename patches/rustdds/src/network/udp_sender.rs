@@ -368,6 +368,13 @@ impl UDPSender {
     }
   }
 
+  /// Patched (cpg_rbf_ros2, patches/README.md): close the multicast sender
+  /// sockets, for a participant that does not allow multicast: multicast
+  /// destinations then get nothing and routes never select multicast.
+  pub fn drop_multicast_sockets(&mut self) {
+    self.multicast_sockets.clear();
+  }
+
   /// The set of local interfaces on which this sender can emit multicast.
   /// Used by route resolution to validate an observed interface is usable.
   pub fn multicast_interfaces(&self) -> Vec<InterfaceSelector> {

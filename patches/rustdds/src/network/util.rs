@@ -177,6 +177,30 @@ pub fn localhost_spdp_peer_locators(
     .collect()
 }
 
+/// Patched (cpg_rbf_ros2, patches/README.md): the unicast SPDP destinations of
+/// a list of discovery peers, as Cyclone DDS's `Peers`: every peer's
+/// `spdp_well_known_unicast_port(domain_id, pid)` for `pid in
+/// 0..max_participants` (IPv4 only: the unicast transport is IPv4). A peer may
+/// be this host; the writer deduplicates against the localhost peers.
+pub fn unicast_spdp_peer_locators(
+  peers: &[IpAddr],
+  domain_id: u16,
+  max_participants: u16,
+) -> Vec<Locator> {
+  peers
+    .iter()
+    .filter(|ip| ip.is_ipv4())
+    .flat_map(|ip| {
+      (0..max_participants).map(move |pid| {
+        Locator::from(SocketAddr::new(
+          *ip,
+          crate::network::constant::spdp_well_known_unicast_port(domain_id, pid),
+        ))
+      })
+    })
+    .collect()
+}
+
 pub fn get_local_unicast_locators_filtered(
   port: u16,
   only_networks: Option<&[IpAddr]>,
@@ -291,7 +315,8 @@ mod tests {
 
   use super::{
     build_ifindex_map_inner, get_local_multicast_ip_addrs_inner, get_local_unicast_locators_inner,
-    localhost_spdp_peer_locators, path_mtu_payload_for_peer, IfAddr, InterfaceSelector,
+    localhost_spdp_peer_locators, path_mtu_payload_for_peer, unicast_spdp_peer_locators, IfAddr,
+    InterfaceSelector,
   };
   use crate::{
     network::constant::spdp_well_known_unicast_port,
@@ -554,5 +579,26 @@ mod tests {
     assert!(peers
       .iter()
       .all(|l| SocketAddr::from(*l).ip().is_loopback()));
+  }
+
+  // Patched (cpg_rbf_ros2): every IPv4 peer at every participant id's SPDP
+  // unicast port, in order; IPv6 peers skipped.
+  #[test]
+  fn unicast_spdp_peers_cover_every_participant_id_of_every_ipv4_peer() {
+    let peers = [
+      v4(10, 0, 0, 2),
+      IpAddr::V6(Ipv6Addr::LOCALHOST),
+      v4(10, 0, 0, 3),
+    ];
+    let locs = unicast_spdp_peer_locators(&peers, 7, 3);
+    let want: Vec<Locator> = [v4(10, 0, 0, 2), v4(10, 0, 0, 3)]
+      .iter()
+      .flat_map(|ip| {
+        (0..3).map(|pid| Locator::from(SocketAddr::new(*ip, spdp_well_known_unicast_port(7, pid))))
+      })
+      .collect();
+    assert_eq!(locs, want);
+    assert_eq!(spdp_well_known_unicast_port(7, 2), 7400 + 250 * 7 + 10 + 2 * 2);
+    assert!(unicast_spdp_peer_locators(&[], 0, 12).is_empty());
   }
 }

@@ -27,7 +27,7 @@ use crate::{
     constant::SPDP_LOCALHOST_PEER_COUNT,
     udp_listener::UDPListener,
     udp_sender::UDPSender,
-    util::{local_interface_table, localhost_spdp_peer_locators, IfAddr},
+    util::{local_interface_table, localhost_spdp_peer_locators, unicast_spdp_peer_locators, IfAddr},
   },
   polling::{
     new_shared_timer, timeout_until, wake_channel, LoopWaker, ReadyReceiver, SharedTimer,
@@ -140,6 +140,11 @@ pub struct DPEventLoop {
   // route same-host peers over loopback. See
   // `src/rtps/loopback_same_host_design.md`.
   same_host_loopback: bool,
+
+  // Patched (cpg_rbf_ros2, patches/README.md): the SPDP writer also announces
+  // to these unicast peers (participant ids 0..SPDP_LOCALHOST_PEER_COUNT each),
+  // as Cyclone DDS's `Peers`.
+  spdp_peers: Vec<IpAddr>,
 }
 
 impl DPEventLoop {
@@ -164,6 +169,8 @@ impl DPEventLoop {
     only_networks: Option<Arc<[IpAddr]>>,
     socket_send_buffer_size: usize,
     same_host_loopback: bool,
+    spdp_peers: Vec<IpAddr>,
+    allow_multicast: bool,
     reader_ready: ReadyReceiver<EntityId>,
     writer_ready: ReadyReceiver<EntityId>,
     waker: LoopWaker,
@@ -211,10 +218,15 @@ impl DPEventLoop {
     }
 
     // port number 0 means OS chooses an available port number.
-    let udp_sender = try_init!(
+    let mut udp_sender = try_init!(
       UDPSender::new_with_networks(0, only_networks.as_deref(), socket_send_buffer_size),
       "UDPSender construction fail"
     );
+    // Patched (cpg_rbf_ros2): with multicast not allowed, no multicast sender
+    // socket, so nothing is ever sent to a multicast group.
+    if !allow_multicast {
+      udp_sender.drop_multicast_sockets();
+    }
 
     #[cfg(not(feature = "security"))]
     let security_plugins_opt = security_plugins_opt.and(None); // make sure it is None an consume value
@@ -257,6 +269,7 @@ impl DPEventLoop {
       participant_status_sender,
       discovery_command_sender,
       same_host_loopback,
+      spdp_peers,
     })
   }
 
@@ -1113,14 +1126,22 @@ impl DPEventLoop {
     // - every writer may route a confirmed same-host peer over loopback.
     // See `src/rtps/loopback_same_host_design.md`.
     new_writer.set_prefer_loopback_same_host(self.same_host_loopback);
-    if self.same_host_loopback
-      && new_writer.guid().entity_id == EntityId::SPDP_BUILTIN_PARTICIPANT_WRITER
-    {
-      new_writer.set_extra_unicast_destinations(localhost_spdp_peer_locators(
+    if new_writer.guid().entity_id == EntityId::SPDP_BUILTIN_PARTICIPANT_WRITER {
+      let mut destinations = Vec::new();
+      if self.same_host_loopback {
+        destinations = localhost_spdp_peer_locators(
+          self.domain_info.domain_id,
+          self.domain_info.participant_id,
+          SPDP_LOCALHOST_PEER_COUNT,
+        );
+      }
+      // Patched (cpg_rbf_ros2): the unicast discovery peers.
+      destinations.extend(unicast_spdp_peer_locators(
+        &self.spdp_peers,
         self.domain_info.domain_id,
-        self.domain_info.participant_id,
         SPDP_LOCALHOST_PEER_COUNT,
       ));
+      new_writer.set_extra_unicast_destinations(destinations);
     }
 
     // The doorbell is a shared ready-queue plus the poll waker, not a
