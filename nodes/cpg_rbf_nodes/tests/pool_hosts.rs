@@ -239,8 +239,11 @@ fn train_locally(exp_path: &Path, runs: &Path) {
 
 /// A worker in host `i`, knowing the trainer's host by `CPG_RBF_DDS_PEERS`.
 fn worker(hosts: &Hosts, i: usize, domain: u16, logs: &Path) -> NodeProcess {
+    worker_with_peers(hosts, i, domain, &Hosts::addr(1), logs)
+}
+
+fn worker_with_peers(hosts: &Hosts, i: usize, domain: u16, peer: &str, logs: &Path) -> NodeProcess {
     let addr = Hosts::addr(i);
-    let peer = Hosts::addr(1);
     NodeProcess::start_in(
         Some(&hosts.ns(i)),
         env!("CARGO_BIN_EXE_episode_worker"),
@@ -254,7 +257,7 @@ fn worker(hosts: &Hosts, i: usize, domain: u16, logs: &Path) -> NodeProcess {
         ],
         &[
             ("CPG_RBF_DDS_INTERFACES", &addr),
-            ("CPG_RBF_DDS_PEERS", &peer),
+            ("CPG_RBF_DDS_PEERS", peer),
         ],
         logs,
     )
@@ -262,6 +265,18 @@ fn worker(hosts: &Hosts, i: usize, domain: u16, logs: &Path) -> NodeProcess {
 
 /// The trainer in h1, knowing the workers' hosts by `-p dds_peers:=[...]`.
 fn trainer(hosts: &Hosts, domain: u16, exp: &Path, runs: &Path, logs: &Path) -> NodeProcess {
+    let peers = format!("dds_peers:=[{},{}]", Hosts::addr(2), Hosts::addr(3));
+    trainer_with_peers(hosts, domain, exp, runs, &peers, logs)
+}
+
+fn trainer_with_peers(
+    hosts: &Hosts,
+    domain: u16,
+    exp: &Path,
+    runs: &Path,
+    peers: &str,
+    logs: &Path,
+) -> NodeProcess {
     NodeProcess::start_in(
         Some(&hosts.ns(1)),
         env!("CARGO_BIN_EXE_pibb_trainer"),
@@ -273,7 +288,7 @@ fn trainer(hosts: &Hosts, domain: u16, exp: &Path, runs: &Path, logs: &Path) -> 
             "-p",
             &format!("runs_dir:={}", runs.display()),
             "-p",
-            &format!("dds_peers:=[{},{}]", Hosts::addr(2), Hosts::addr(3)),
+            peers,
             "-p",
             &format!("dds_interfaces:=[{}]", Hosts::addr(1)),
         ],
@@ -334,6 +349,7 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
         log.matches("joined (").count() >= 2
     });
     let both_joined = started.elapsed();
+    let at_join: Vec<Traffic> = (1..=3).map(|i| hosts.traffic(i)).collect();
     let checkpoint = runs.join("pool_test/seed_9/checkpoint.json");
     wait_until("the first iteration", Duration::from_secs(60), &tr, || {
         checkpoint.is_file()
@@ -354,6 +370,10 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
     let (e2, e3) = (episodes_of(&log, "/worker_h2"), episodes_of(&log, "/worker_h3"));
     assert!(e2 > 0 && e3 > 0, "both workers worked ({e2}, {e3}):\n{log}");
     let d: Vec<Traffic> = after.iter().zip(&before).map(|(a, b)| *a - *b).collect();
+    // From both joined to the end: requests, replies, their acknowledgements and the
+    // workers' status (latched, 10 Hz), without the discovery before.
+    let run: Vec<Traffic> = after.iter().zip(&at_join).map(|(a, b)| *a - *b).collect();
+    let discovery: Vec<Traffic> = at_join.iter().zip(&before).map(|(a, b)| *a - *b).collect();
     for (i, t) in after.iter().enumerate() {
         assert_eq!(
             (t.out_mcast, t.in_mcast),
@@ -367,18 +387,21 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
     println!(
         "across hosts: first worker joined {:.2} s after the trainer started, both {:.2} s, \
          first iteration committed {:.2} s, run {:.2} s; {total} episodes ({e2} on h2, {e3} \
-         on h3); bytes on the veth per episode (rx+tx, all DDS traffic of the run incl. \
-         discovery and the 10 Hz worker status): h1 {:.0} B, h2 {:.0} B, h3 {:.0} B; packets \
-         h1 {} rx / {} tx; multicast packets 0 on every host; test wall {:.1} s",
+         on h3); bytes on the veth (rx+tx) per episode from both joined to the end \
+         (requests, replies, acks, 10 Hz worker status): h1 {:.0} B, h2 {:.0} B, h3 {:.0} B \
+         ({} / {} packets rx / tx at h1); whole run incl. discovery: h1 {:.0} B; discovery \
+         up to both joined: h1 {} B; multicast packets 0 on every host; test wall {:.1} s",
         joined.unwrap_or_default().as_secs_f64(),
         both_joined.as_secs_f64(),
         first_iteration.as_secs_f64(),
         run_time.as_secs_f64(),
+        per(&run[0], total),
+        per(&run[1], e2),
+        per(&run[2], e3),
+        run[0].rx_packets,
+        run[0].tx_packets,
         per(&d[0], total),
-        per(&d[1], e2),
-        per(&d[2], e3),
-        d[0].rx_packets,
-        d[0].tx_packets,
+        discovery[0].rx_bytes + discovery[0].tx_bytes,
         t0.elapsed().as_secs_f64(),
     );
     // A request is addressed to one worker: a worker host carries its own episodes'
@@ -451,4 +474,35 @@ fn a_worker_sigkilled_on_one_host_leaves_the_run_to_the_other_with_the_same_resu
         noticed < Duration::from_secs_f64(2.5),
         "the dead worker was noticed {noticed:?} after the kill"
     );
+}
+
+/// The control: the same hosts and nodes without peer lists multicast their discovery
+/// (`OutMcastPkts` > 0), which the bridge does not pass, and find nobody.
+#[test]
+fn without_peer_lists_nothing_is_discovered_across_the_bridge() {
+    let Some(hosts) = hosts_or_skip("c") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let logs = dir.path().join("logs");
+    std::fs::create_dir(&logs).unwrap();
+    let exp = dir.path().join("pool_test.yaml");
+    std::fs::write(&exp, experiment(1)).unwrap();
+    let domain = ros_glue::private_domain_id(190);
+    let runs = dir.path().join("dds");
+    let _w2 = worker_with_peers(&hosts, 2, domain, "", &logs);
+    let _w3 = worker_with_peers(&hosts, 3, domain, "", &logs);
+    let mut tr = trainer_with_peers(&hosts, domain, &exp, &runs, "dds_peers:=[]", &logs);
+    wait_until("the trainer waits", Duration::from_secs(30), &tr, || {
+        tr.log_text().contains("waiting for episode workers")
+    });
+    // With multicast through, discovery takes well under a second (0.2 s with peers).
+    std::thread::sleep(Duration::from_secs(4));
+    tr.assert_running();
+    let log = tr.log_text();
+    assert!(!log.contains("joined ("), "discovered without peers:\n{log}");
+    for i in 1..=3 {
+        let t = hosts.traffic(i);
+        assert!(t.out_mcast > 0, "h{i} tried multicast: {t:?}");
+    }
 }

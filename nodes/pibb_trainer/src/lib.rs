@@ -215,15 +215,26 @@ impl DdsBackend {
                     worker,
                     reason,
                     requeued,
+                    answers_kept,
                 } => {
-                    log::warn!(
-                        "episode worker {worker} lost ({reason}): {requeued} episode(s) go to others"
-                    );
-                    self.in_flight.retain(|(w, _), _| *w != worker);
-                    // If it comes back, its client is made (and matched) again.
-                    if let Some(link) = self.links.get_mut(&worker) {
-                        link.client = None;
-                        link.making = None;
+                    if answers_kept {
+                        // Perhaps only late (a loaded host): its client stays, so an answer
+                        // still coming is taken if first, and a heartbeat that resumes
+                        // brings it back at once.
+                        log::warn!(
+                            "episode worker {worker} lost ({reason}): {requeued} episode(s) go to \
+                             others; an answer it still sends is taken if it comes first"
+                        );
+                    } else {
+                        log::warn!(
+                            "episode worker {worker} lost ({reason}): {requeued} episode(s) go to others"
+                        );
+                        self.in_flight.retain(|(w, _), _| *w != worker);
+                        // If it comes back, its client is made (and matched) again.
+                        if let Some(link) = self.links.get_mut(&worker) {
+                            link.client = None;
+                            link.making = None;
+                        }
                     }
                 }
                 PoolEvent::NeverReceived { worker, episode } => {

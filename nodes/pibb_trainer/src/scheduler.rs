@@ -95,6 +95,10 @@ pub enum PoolEvent {
         worker: String,
         reason: String,
         requeued: usize,
+        /// The worker may be alive but late (heartbeat stopped, not restarted): an answer
+        /// it still sends to an episode of this batch is taken if it comes first, so the
+        /// caller keeps waiting for it (its client and requests in flight).
+        answers_kept: bool,
     },
     /// `worker` says it is idle while `episode`, sent to it, is unanswered: sent again.
     NeverReceived {
@@ -166,6 +170,11 @@ impl<R> Scheduler<R> {
     /// batch keep their slots until they arrive (and are then dropped).
     pub fn start_batch(&mut self, episodes: usize, robot: &str, now: Duration) {
         self.batch += 1;
+        // Attempts of workers dropped since (kept for a late answer) are given up: an
+        // answer of an earlier batch would be dropped anyway.
+        let workers = &self.workers;
+        self.attempts
+            .retain(|_, a| workers.contains_key(&a.worker));
         self.robot = robot.to_string();
         self.queue = (0..episodes).collect();
         self.results = (0..episodes).map(|_| None).collect();
@@ -218,7 +227,7 @@ impl<R> Scheduler<R> {
                 return events;
             }
             let name = info.name.clone();
-            events.push(self.drop_worker(&name, "restarted"));
+            events.push(self.drop_worker(&name, "restarted", false));
         }
         events.push(PoolEvent::Joined {
             worker: info.name.clone(),
@@ -251,7 +260,9 @@ impl<R> Scheduler<R> {
                 "no heartbeat for {:.1} s",
                 self.settings.heartbeat_timeout.as_secs_f64()
             );
-            events.push(self.drop_worker(&name, &reason));
+            // A heartbeat late under load looks like a death: what it runs goes to
+            // others, but its answers are still taken if they come first.
+            events.push(self.drop_worker(&name, &reason, true));
         }
         let mut late: Vec<(u64, usize, String)> = self
             .attempts
@@ -477,20 +488,32 @@ impl<R> Scheduler<R> {
         true
     }
 
-    fn drop_worker(&mut self, name: &str, reason: &str) -> PoolEvent {
+    /// Forgets worker `name` and re-queues what it ran. With `keep_answers` (its heartbeat
+    /// stopped: it may only be late) its attempts stay known, marked timed out, so that an
+    /// answer still coming is accepted if it is the first; a restarted worker's are gone.
+    fn drop_worker(&mut self, name: &str, reason: &str, keep_answers: bool) -> PoolEvent {
         let Some(w) = self.workers.remove(name) else {
             return PoolEvent::Lost {
                 worker: name.into(),
                 reason: reason.into(),
                 requeued: 0,
+                answers_kept: keep_answers,
             };
         };
         let mut lost: Vec<usize> = Vec::new();
         for id in &w.running {
-            if let Some(a) = self.attempts.remove(id)
-                && a.batch == self.batch
+            let episode = if keep_answers {
+                self.attempts.get_mut(id).map(|a| {
+                    a.timed_out = true;
+                    (a.batch, a.episode)
+                })
+            } else {
+                self.attempts.remove(id).map(|a| (a.batch, a.episode))
+            };
+            if let Some((batch, e)) = episode
+                && batch == self.batch
             {
-                lost.push(a.episode);
+                lost.push(e);
             }
         }
         lost.sort_unstable();
@@ -499,6 +522,7 @@ impl<R> Scheduler<R> {
             worker: name.into(),
             reason: reason.into(),
             requeued,
+            answers_kept: keep_answers,
         }
     }
 }
@@ -666,6 +690,56 @@ mod tests {
         // Both slots are free again.
         s.start_batch(2, "morf", ms(1600));
         assert_eq!(s.assign(ms(1600)).len(), 2);
+    }
+
+    #[test]
+    fn a_late_heartbeat_drops_the_worker_but_its_late_answer_still_counts_if_first() {
+        let mut s = Scheduler::<&str>::new(settings());
+        s.heartbeat(ms(0), info("loaded", 1));
+        s.start_batch(1, "morf", ms(0));
+        let first = s.assign(ms(0));
+        assert_eq!(first[0].worker, "loaded");
+        // Its heartbeat is late (a loaded machine): dropped, the episode queued again.
+        s.heartbeat(ms(100), info("spare", 1));
+        s.heartbeat(ms(1100), info("spare", 1));
+        let events = s.expire(ms(1200));
+        assert_eq!(
+            events,
+            [PoolEvent::Lost {
+                worker: "loaded".into(),
+                reason: "no heartbeat for 1.0 s".into(),
+                requeued: 1,
+                answers_kept: true,
+            }]
+        );
+        let second = s.assign(ms(1200));
+        assert_eq!(second[0].worker, "spare");
+        // The loaded worker answers first after all: taken, not thrown away; the re-run's
+        // answer is the duplicate. The run goes on, nothing aborts.
+        assert_eq!(s.complete(first[0].attempt, Ok("late")), Verdict::Accepted);
+        assert_eq!(
+            s.complete(second[0].attempt, Ok("re-run")),
+            Verdict::Duplicate
+        );
+        assert_eq!(s.failure(ms(1300)), None);
+        assert_eq!(s.take_results().unwrap(), ["late"]);
+        // It beats again: back in the pool, its slot free.
+        let back = s.heartbeat(ms(1400), info("loaded", 1));
+        assert!(matches!(back[..], [PoolEvent::Joined { .. }]), "{back:?}");
+        s.start_batch(2, "morf", ms(1400));
+        assert_eq!(s.assign(ms(1400)).len(), 2);
+        // A restarted worker's answers are not awaited.
+        let restarted = s.heartbeat(
+            ms(1500),
+            WorkerInfo {
+                instance: 2,
+                ..info("loaded", 1)
+            },
+        );
+        assert!(
+            matches!(&restarted[0], PoolEvent::Lost { answers_kept: false, .. }),
+            "{restarted:?}"
+        );
     }
 
     #[test]
