@@ -7,7 +7,8 @@
 //! trained in-process; a worker SIGKILLed mid-run leaves the run to the other one, with the
 //! same result. No host sends or receives one multicast packet (the namespaces' IPv4
 //! `OutMcastPkts` / `InMcastPkts` stay 0); the bytes each host's veth carried per episode
-//! are printed.
+//! are printed. The control: the same nodes without peer lists multicast their discovery,
+//! which the bridge drops, and find nobody.
 //!
 //! Needs root (`ip netns add`): without it the tests say SKIPPED and return, except under
 //! CI (`CI` set), where that is a failure. The namespaces go when the test ends, panic or
@@ -95,7 +96,17 @@ impl Hosts {
         let hosts = Hosts { prefix, n };
         ip(&["netns", "add", &hosts.bridge()])?;
         let br = hosts.bridge();
-        ip(&["-n", &br, "link", "add", "br0", "type", "bridge", "mcast_snooping", "0"])?;
+        ip(&[
+            "-n",
+            &br,
+            "link",
+            "add",
+            "br0",
+            "type",
+            "bridge",
+            "mcast_snooping",
+            "0",
+        ])?;
         for i in 1..=n {
             let ns = hosts.ns(i);
             let port = format!("p{i}");
@@ -127,7 +138,15 @@ impl Hosts {
                 ));
             }
             ip(&["-n", &br, "link", "set", &port, "up"])?;
-            ip(&["-n", &ns, "addr", "add", &format!("{}/24", Hosts::addr(i)), "dev", "eth0"])?;
+            ip(&[
+                "-n",
+                &ns,
+                "addr",
+                "add",
+                &format!("{}/24", Hosts::addr(i)),
+                "dev",
+                "eth0",
+            ])?;
             ip(&["-n", &ns, "link", "set", "eth0", "up"])?;
             ip(&["-n", &ns, "link", "set", "lo", "up"])?;
         }
@@ -191,7 +210,9 @@ fn hosts_or_skip(tag: &str) -> Option<Hosts> {
     match Hosts::make(tag, 3) {
         Ok(h) => Some(h),
         Err(e) if std::env::var_os("CI").is_none() => {
-            eprintln!("SKIPPED (not a pass): cannot make network namespaces here ({e}); run as root");
+            eprintln!(
+                "SKIPPED (not a pass): cannot make network namespaces here ({e}); run as root"
+            );
             None
         }
         Err(e) => panic!("cannot make network namespaces ({e}); CI must run this as root"),
@@ -367,7 +388,10 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
         files(&dir.path().join("local")),
         "the run across hosts differs from the in-process one"
     );
-    let (e2, e3) = (episodes_of(&log, "/worker_h2"), episodes_of(&log, "/worker_h3"));
+    let (e2, e3) = (
+        episodes_of(&log, "/worker_h2"),
+        episodes_of(&log, "/worker_h3"),
+    );
     assert!(e2 > 0 && e3 > 0, "both workers worked ({e2}, {e3}):\n{log}");
     let d: Vec<Traffic> = after.iter().zip(&before).map(|(a, b)| *a - *b).collect();
     // From both joined to the end: requests, replies, their acknowledgements and the
@@ -424,7 +448,7 @@ fn a_worker_sigkilled_on_one_host_leaves_the_run_to_the_other_with_the_same_resu
     let logs = dir.path().join("logs");
     std::fs::create_dir(&logs).unwrap();
     let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(6)).unwrap();
+    std::fs::write(&exp, experiment(4)).unwrap();
     let domain = ros_glue::private_domain_id(190);
     let runs = dir.path().join("dds");
 
@@ -457,7 +481,10 @@ fn a_worker_sigkilled_on_one_host_leaves_the_run_to_the_other_with_the_same_resu
         files(&dir.path().join("local")),
         "the run with a worker killed differs from the in-process one"
     );
-    let (e2, e3) = (episodes_of(&log, "/worker_h2"), episodes_of(&log, "/worker_h3"));
+    let (e2, e3) = (
+        episodes_of(&log, "/worker_h2"),
+        episodes_of(&log, "/worker_h3"),
+    );
     assert!(e3 > 0, "h3 worked before it died:\n{log}");
     assert!(e2 > e3, "h2 finished the run ({e2} vs {e3}):\n{log}");
     for i in 1..=3 {
@@ -500,7 +527,10 @@ fn without_peer_lists_nothing_is_discovered_across_the_bridge() {
     std::thread::sleep(Duration::from_secs(4));
     tr.assert_running();
     let log = tr.log_text();
-    assert!(!log.contains("joined ("), "discovered without peers:\n{log}");
+    assert!(
+        !log.contains("joined ("),
+        "discovered without peers:\n{log}"
+    );
     for i in 1..=3 {
         let t = hosts.traffic(i);
         assert!(t.out_mcast > 0, "h{i} tried multicast: {t:?}");

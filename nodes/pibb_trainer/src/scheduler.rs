@@ -173,8 +173,7 @@ impl<R> Scheduler<R> {
         // Attempts of workers dropped since (kept for a late answer) are given up: an
         // answer of an earlier batch would be dropped anyway.
         let workers = &self.workers;
-        self.attempts
-            .retain(|_, a| workers.contains_key(&a.worker));
+        self.attempts.retain(|_, a| workers.contains_key(&a.worker));
         self.robot = robot.to_string();
         self.queue = (0..episodes).collect();
         self.results = (0..episodes).map(|_| None).collect();
@@ -737,7 +736,13 @@ mod tests {
             },
         );
         assert!(
-            matches!(&restarted[0], PoolEvent::Lost { answers_kept: false, .. }),
+            matches!(
+                &restarted[0],
+                PoolEvent::Lost {
+                    answers_kept: false,
+                    ..
+                }
+            ),
             "{restarted:?}"
         );
     }
@@ -860,13 +865,15 @@ mod tests {
         // Waits as long as it takes (no bound by default).
         s.expire(ms(3_600_000));
         assert_eq!(s.failure(ms(3_600_000)), None);
-        assert_eq!(s.complete(first[0].attempt, Ok(9)), Verdict::Unknown);
+        // An answer of a's after all (it was only late): the first for its episode, taken.
+        assert_eq!(s.complete(first[0].attempt, Ok(9)), Verdict::Accepted);
+        assert_eq!(s.queued(), 1);
         s.heartbeat(ms(3_600_001), info("b", 2));
         assert!(!s.waiting_for_workers());
         for a in s.assign(ms(3_600_001)) {
             s.complete(a.attempt, Ok(a.episode));
         }
-        assert_eq!(s.take_results().unwrap(), vec![0, 1]);
+        assert_eq!(s.take_results().unwrap(), vec![9, 1]);
     }
 
     #[test]

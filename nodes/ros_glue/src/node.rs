@@ -1106,7 +1106,11 @@ mod tests {
         assert_eq!(parse_peers(""), Ok(vec![]));
         assert_eq!(
             parse_peers("10.0.0.2, worker-3.lan,,10.0.0.4"),
-            Ok(vec!["10.0.0.2".into(), "worker-3.lan".into(), "10.0.0.4".into()])
+            Ok(vec![
+                "10.0.0.2".into(),
+                "worker-3.lan".into(),
+                "10.0.0.4".into()
+            ])
         );
         for (bad, why) in [
             ("10.0.0.300", "not an IPv4 address"),
@@ -1125,11 +1129,17 @@ mod tests {
         assert!(parse_peers(&vec!["10.0.0.1"; MAX_PEERS].join(",")).is_ok());
 
         // Addresses stand for themselves (duplicates once); names resolve to IPv4 only.
-        let ips = resolve_peers(&["10.0.0.2".into(), "localhost".into(), "10.0.0.2".into()])
-            .unwrap();
+        let ips =
+            resolve_peers(&["10.0.0.2".into(), "localhost".into(), "10.0.0.2".into()]).unwrap();
         assert_eq!(ips[0], "10.0.0.2".parse::<IpAddr>().unwrap());
-        assert!(ips[1..].iter().all(|ip| ip.is_ipv4() && ip.is_loopback()), "{ips:?}");
-        assert_eq!(ips.iter().filter(|ip| ip.to_string() == "10.0.0.2").count(), 1);
+        assert!(
+            ips[1..].iter().all(|ip| ip.is_ipv4() && ip.is_loopback()),
+            "{ips:?}"
+        );
+        assert_eq!(
+            ips.iter().filter(|ip| ip.to_string() == "10.0.0.2").count(),
+            1
+        );
         let e = resolve_peers(&["no-such-host.invalid".into()]).unwrap_err();
         assert!(e.contains("no-such-host.invalid"), "{e}");
     }

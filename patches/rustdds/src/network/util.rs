@@ -598,7 +598,10 @@ mod tests {
       })
       .collect();
     assert_eq!(locs, want);
-    assert_eq!(spdp_well_known_unicast_port(7, 2), 7400 + 250 * 7 + 10 + 2 * 2);
+    assert_eq!(
+      spdp_well_known_unicast_port(7, 2),
+      7400 + 250 * 7 + 10 + 2 * 2
+    );
     assert!(unicast_spdp_peer_locators(&[], 0, 12).is_empty());
   }
 }
