@@ -1367,6 +1367,8 @@ mod tests {
         None,
         0,
         true,
+        Vec::new(),
+        true,
         reader_ready,
         writer_ready,
         waker,
