@@ -10,8 +10,9 @@
 //! are printed. The control: the same nodes without peer lists multicast their discovery,
 //! which the bridge drops, and find nobody.
 //!
-//! Needs root (`ip netns add`): without it the tests say SKIPPED and return, except under
-//! CI (`CI` set), where that is a failure. The namespaces go when the test ends, panic or
+//! Needs root and iproute2 (`ip netns add`): without them the tests say SKIPPED and return,
+//! unless `CPG_RBF_REQUIRE_NETNS=1` (set by `.ci/run` once it has made a namespace there),
+//! where that is a failure. The namespaces go when the test ends, panic or
 //! not (a drop guard).
 
 mod common;
@@ -204,18 +205,20 @@ impl Drop for Hosts {
     }
 }
 
-/// The hosts, or `None` after saying SKIPPED when namespaces cannot be made here (outside
-/// CI, where that fails the test).
+/// The hosts, or `None` after saying SKIPPED when namespaces cannot be made here (unless
+/// `CPG_RBF_REQUIRE_NETNS=1`: then that fails the test).
 fn hosts_or_skip(tag: &str) -> Option<Hosts> {
     match Hosts::make(tag, 3) {
         Ok(h) => Some(h),
-        Err(e) if std::env::var_os("CI").is_none() => {
+        Err(e) if std::env::var("CPG_RBF_REQUIRE_NETNS").as_deref() != Ok("1") => {
             eprintln!(
                 "SKIPPED (not a pass): cannot make network namespaces here ({e}); run as root"
             );
             None
         }
-        Err(e) => panic!("cannot make network namespaces ({e}); CI must run this as root"),
+        Err(e) => panic!(
+            "cannot make network namespaces ({e}) although CPG_RBF_REQUIRE_NETNS=1 says they work here"
+        ),
     }
 }
 
