@@ -34,7 +34,9 @@ use rate_limiter::{max_step_rad, step_towards};
 pub enum BridgeState {
     /// No port open.
     Unconfigured,
-    /// Port open, servos checked and set up, torque off.
+    /// Port open, servos checked and set up, torque off (or, after
+    /// [`ConfigureTorque::KeepIfSettingsMatch`], on where it was on, the servo holding its
+    /// own goal until [`Bridge::activate`] or [`Bridge::deactivate`]).
     Inactive,
     /// Torque on, moving slowly to the initial pose; commands refused.
     Activating,
@@ -160,6 +162,93 @@ pub struct ConfigureReport {
     pub present_rad: Vec<f64>,
     /// EEPROM registers actually rewritten (those already right are left alone).
     pub eeprom_writes: usize,
+    /// Those registers: what was found, what was written.
+    pub eeprom_changes: Vec<EepromWrite>,
+    /// Joints whose servo kept its torque on ([`ConfigureTorque::KeepIfSettingsMatch`]:
+    /// torque was on and every EEPROM setting matched), holding the servo's own goal.
+    pub torque_kept_on: Vec<String>,
+}
+
+/// What [`Bridge::configure_with`] does with a servo whose torque is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConfigureTorque {
+    /// Torque off on every servo (the check and calibration tools; a first start).
+    Off,
+    /// A servo whose torque is on and whose EEPROM settings all match keeps it (a bridge
+    /// restarted while it held the robot: the legs stay up); a servo with a setting to
+    /// write gets torque off first (the X series writes EEPROM only with torque off).
+    KeepIfSettingsMatch,
+}
+
+/// An EEPROM register of one servo that differed from the configuration and was written.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct EepromWrite {
+    pub joint: String,
+    pub id: u8,
+    /// e.g. `"max position limit"`.
+    pub register: &'static str,
+    /// The value read (little-endian, as the register holds it).
+    pub found: u32,
+    pub written: u32,
+    /// Torque was on before configure turned it off for this write (the joint went limp).
+    pub torque_was_on: bool,
+}
+
+impl std::fmt::Display for EepromWrite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "servo {} ({}): {} {} -> {} written with torque off",
+            self.id, self.joint, self.register, self.found, self.written
+        )?;
+        if self.torque_was_on {
+            f.write_str(" (torque was on: turned off for the write)")?;
+        }
+        Ok(())
+    }
+}
+
+/// What the set-up of one servo did.
+#[derive(Debug)]
+struct ServoSetup {
+    writes: Vec<EepromWrite>,
+    torque_kept_on: bool,
+}
+
+/// Reads a 4-byte position register (ticks) of `ids` (SYNC_READ, then retries); per ID the
+/// value or why it was not read.
+fn read_ticks(
+    bus: &mut DxlBus,
+    ids: &[u8],
+    address: u16,
+    retries: u32,
+    operation: &'static str,
+) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
+    let out = port::sync_read_accounted(bus, ids, address, 4, retries).map_err(|e| {
+        BridgeError::BusWrite {
+            operation,
+            message: e.to_string(),
+        }
+    })?;
+    Ok(out
+        .into_iter()
+        .map(|o| match o {
+            ReadOutcome::Ok { data, .. } => {
+                Ok(i32::from_le_bytes([data[0], data[1], data[2], data[3]]))
+            }
+            ReadOutcome::Missing { error, .. } => Err(error),
+        })
+        .collect())
+}
+
+/// A register's bytes (1..=4, little-endian) as a number.
+fn le_u32(bytes: &[u8]) -> u32 {
+    bytes
+        .iter()
+        .take(4)
+        .rev()
+        .fold(0, |acc, &b| (acc << 8) | u32::from(b))
 }
 
 /// Result of a torque-off.
@@ -447,27 +536,42 @@ impl Bridge {
         Err(self.servo_err(i, operation, last))
     }
 
-    /// Writes an EEPROM register only if it differs (EEPROM wears out). Returns whether
-    /// it wrote.
-    fn write_eeprom_if_different(
+    /// The EEPROM settings the configuration wants on servo `i`: (register name, address,
+    /// bytes). Operating mode, return delay and, with `write_position_limits`, the
+    /// position limits.
+    fn eeprom_wanted(&self, i: usize) -> Vec<(&'static str, u16, Vec<u8>)> {
+        let rd = (self.config.return_delay_us / 2) as u8;
+        let mut wanted = vec![
+            ("operating mode", reg::OPERATING_MODE, vec![reg::MODE_POSITION]),
+            ("return delay time", reg::RETURN_DELAY_TIME, vec![rd]),
+        ];
+        if self.config.write_position_limits {
+            let (lo, hi) = self.joints[i].calibration.limit_ticks();
+            wanted.push((
+                "min position limit",
+                reg::MIN_POSITION_LIMIT,
+                (lo as u32).to_le_bytes().to_vec(),
+            ));
+            wanted.push((
+                "max position limit",
+                reg::MAX_POSITION_LIMIT,
+                (hi as u32).to_le_bytes().to_vec(),
+            ));
+        }
+        wanted
+    }
+
+    /// Per-servo set-up after ping: reply to everything; reads the EEPROM settings
+    /// (operating mode, return delay, position limits), which the X series lets us write
+    /// only with torque off; torque off (always with [`ConfigureTorque::Off`], else only
+    /// when a setting differs or torque is off anyway), the differing settings written
+    /// (EEPROM wears out: those already right are left alone); RAM (profile velocity).
+    fn setup_servo(
         &self,
         bus: &mut DxlBus,
         i: usize,
-        address: u16,
-        data: &[u8],
-        operation: &'static str,
-    ) -> Result<bool, BridgeError> {
-        let current = self.read_checked(bus, i, address, data.len() as u16, operation)?;
-        if current == data {
-            return Ok(false);
-        }
-        self.write_checked(bus, i, address, data, operation)?;
-        Ok(true)
-    }
-
-    /// Per-servo set-up after ping: reply to everything, torque off, EEPROM (operating
-    /// mode, return delay, position limits; only with torque off), RAM (profile velocity).
-    fn setup_servo(&self, bus: &mut DxlBus, i: usize) -> Result<usize, BridgeError> {
+        torque: ConfigureTorque,
+    ) -> Result<ServoSetup, BridgeError> {
         let id = self.joints[i].id;
         // Status Return Level first: at a lower level the servo does not answer writes.
         // Its own reply may therefore be missing: read it back instead.
@@ -486,39 +590,40 @@ impl Bridge {
                 format!("reads back {srl:?}"),
             ));
         }
-        self.write_checked(bus, i, reg::TORQUE_ENABLE, &[0], "torque off")?;
-        let mut writes = 0;
-        let rd = (self.config.return_delay_us / 2) as u8;
-        writes += usize::from(self.write_eeprom_if_different(
-            bus,
-            i,
-            reg::OPERATING_MODE,
-            &[reg::MODE_POSITION],
-            "write operating mode",
-        )?);
-        writes += usize::from(self.write_eeprom_if_different(
-            bus,
-            i,
-            reg::RETURN_DELAY_TIME,
-            &[rd],
-            "write return delay",
-        )?);
-        if self.config.write_position_limits {
-            let (lo, hi) = self.joints[i].calibration.limit_ticks();
-            writes += usize::from(self.write_eeprom_if_different(
-                bus,
-                i,
-                reg::MIN_POSITION_LIMIT,
-                &(lo as u32).to_le_bytes(),
-                "write min position limit",
-            )?);
-            writes += usize::from(self.write_eeprom_if_different(
-                bus,
-                i,
-                reg::MAX_POSITION_LIMIT,
-                &(hi as u32).to_le_bytes(),
-                "write max position limit",
-            )?);
+        let torque_was_on = match torque {
+            ConfigureTorque::Off => false,
+            ConfigureTorque::KeepIfSettingsMatch => {
+                self.read_checked(bus, i, reg::TORQUE_ENABLE, 1, "read torque enable")? == [1]
+            }
+        };
+        let mut differ = Vec::new();
+        for (name, address, data) in self.eeprom_wanted(i) {
+            let found = self.read_checked(bus, i, address, data.len() as u16, name)?;
+            if found != data {
+                differ.push((name, address, data, found));
+            }
+        }
+        let keep = torque_was_on && differ.is_empty();
+        if !keep {
+            self.write_checked(bus, i, reg::TORQUE_ENABLE, &[0], "torque off")?;
+        }
+        let mut writes = Vec::with_capacity(differ.len());
+        for (name, address, data, found) in differ {
+            self.write_checked(bus, i, address, &data, name)?;
+            let change = EepromWrite {
+                joint: self.joints[i].name.clone(),
+                id,
+                register: name,
+                found: le_u32(&found),
+                written: le_u32(&data),
+                torque_was_on,
+            };
+            if torque_was_on {
+                log::warn!("{change}");
+            } else {
+                log::info!("{change}");
+            }
+            writes.push(change);
         }
         // Profile Velocity (RAM): the servo itself caps its speed at or just below the
         // bridge's rate limit, a second guard that is never looser than the first.
@@ -530,12 +635,29 @@ impl Bridge {
             &pv.to_le_bytes(),
             "write profile velocity",
         )?;
-        Ok(writes)
+        Ok(ServoSetup {
+            writes,
+            torque_kept_on: keep,
+        })
     }
 
-    /// Opens the port, pings every ID (checking the model), turns torque off and writes
-    /// the settings. Every servo is tried; all failures are reported together.
+    /// [`Self::configure_with`] with [`ConfigureTorque::Off`]: torque off on every servo
+    /// (the check and calibration tools).
     pub fn configure(&mut self) -> Result<ConfigureReport, BridgeError> {
+        self.configure_with(ConfigureTorque::Off)
+    }
+
+    /// Opens the port, pings every ID (checking the model), reads the EEPROM settings and
+    /// writes those that differ (with torque off: the X series refuses EEPROM writes with
+    /// torque on), RAM settings. `torque`: whether a servo whose torque is on and whose
+    /// settings all match keeps it (a restarted bridge: the legs do not drop; the servo
+    /// holds its own goal until [`Self::activate`] ramps from there, or
+    /// [`Self::deactivate`]). Every servo is tried; all failures are reported together
+    /// (torque off on every servo then). State `Inactive`.
+    pub fn configure_with(
+        &mut self,
+        torque: ConfigureTorque,
+    ) -> Result<ConfigureReport, BridgeError> {
         if self.state != BridgeState::Unconfigured {
             return Err(BridgeError::WrongState {
                 operation: "configure",
@@ -582,10 +704,14 @@ impl Bridge {
                 failures,
             });
         }
-        let mut eeprom_writes = 0;
-        for i in 0..self.joints.len() {
-            match self.setup_servo(&mut bus, i) {
-                Ok(w) => eeprom_writes += w,
+        let mut eeprom_changes = Vec::new();
+        let mut kept = vec![false; self.joints.len()];
+        for (i, kept) in kept.iter_mut().enumerate() {
+            match self.setup_servo(&mut bus, i, torque) {
+                Ok(setup) => {
+                    eeprom_changes.extend(setup.writes);
+                    *kept = setup.torque_kept_on;
+                }
                 Err(e) => failures.push(e),
             }
         }
@@ -598,42 +724,55 @@ impl Bridge {
         }
         self.bus = Some(Arc::new(Mutex::new(bus)));
         self.state = BridgeState::Inactive;
-        self.torque_on.iter_mut().for_each(|t| *t = false);
+        self.torque_on.clone_from(&kept);
         let present = self.read_present_all("read present position")?;
+        let torque_kept_on: Vec<String> = (0..self.joints.len())
+            .filter(|&i| kept[i])
+            .map(|i| self.joints[i].name.clone())
+            .collect();
+        if !torque_kept_on.is_empty() {
+            // What the servos hold now (their own goal), for the reports until activate.
+            let held = self.read_ticks_all(reg::GOAL_POSITION, "read goal position")?;
+            for (i, t) in held.into_iter().enumerate() {
+                if let (true, Ok(t)) = (kept[i], t) {
+                    self.goal_rad[i] = self.joints[i].calibration.ticks_to_rad(t);
+                }
+            }
+        }
         Ok(ConfigureReport {
             firmware,
             present_rad: present,
-            eeprom_writes,
+            eeprom_writes: eeprom_changes.len(),
+            eeprom_changes,
+            torque_kept_on,
         })
+    }
+
+    /// Reads a 4-byte position register (ticks) of every servo; per servo the value or
+    /// why it was not read.
+    fn read_ticks_all(
+        &mut self,
+        address: u16,
+        operation: &'static str,
+    ) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
+        let bus = self.bus(operation)?;
+        let mut bus = lock_bus(&bus);
+        read_ticks(&mut bus, &self.ids, address, self.config.comm.retries, operation)
     }
 
     /// Reads every present position; error unless all are read.
     fn read_present_all(&mut self, operation: &'static str) -> Result<Vec<f64>, BridgeError> {
-        let bus = self.bus(operation)?;
-        let mut bus = lock_bus(&bus);
-        let out = port::sync_read_accounted(
-            &mut bus,
-            &self.ids,
-            reg::PRESENT_POSITION,
-            4,
-            self.config.comm.retries,
-        )
-        .map_err(|e| BridgeError::BusWrite {
-            operation,
-            message: e.to_string(),
-        })?;
-        drop(bus);
+        let ticks = self.read_ticks_all(reg::PRESENT_POSITION, operation)?;
         let mut failures = Vec::new();
-        let mut pose = Vec::with_capacity(out.len());
-        for (i, o) in out.into_iter().enumerate() {
-            match o {
-                ReadOutcome::Ok { data, .. } => {
-                    let ticks = i32::from_le_bytes([data[0], data[1], data[2], data[3]]);
-                    let rad = self.joints[i].calibration.ticks_to_rad(ticks);
+        let mut pose = Vec::with_capacity(ticks.len());
+        for (i, t) in ticks.into_iter().enumerate() {
+            match t {
+                Ok(t) => {
+                    let rad = self.joints[i].calibration.ticks_to_rad(t);
                     self.reading[i].position_rad = Some(rad);
                     pose.push(rad);
                 }
-                ReadOutcome::Missing { error, .. } => {
+                Err(error) => {
                     failures.push(self.servo_err(i, operation, error.to_string()));
                     pose.push(f64::NAN);
                 }
@@ -757,13 +896,31 @@ impl Bridge {
                 failures: faulty,
             });
         }
-        let start: Vec<f64> = self
-            .joints
-            .iter()
-            .zip(&present)
-            .map(|(j, &p)| j.calibration.clamp_rad(p, p))
+        // A servo whose torque is on (kept by configure: a restarted bridge) starts from
+        // the goal it holds: writing its present position instead would let a loaded joint
+        // give way by its tracking error, in one step. The others start from the present
+        // position.
+        let held = if self.torque_on.iter().any(|&t| t) {
+            read_ticks(
+                &mut bus,
+                &self.ids,
+                reg::GOAL_POSITION,
+                self.config.comm.retries,
+                "read goal position",
+            )?
+        } else {
+            Vec::new()
+        };
+        let start: Vec<f64> = (0..self.joints.len())
+            .map(|i| {
+                let (c, p) = (&self.joints[i].calibration, present[i]);
+                match held.get(i) {
+                    Some(Ok(t)) if self.torque_on[i] => c.clamp_rad(c.ticks_to_rad(*t), p),
+                    _ => c.clamp_rad(p, p),
+                }
+            })
             .collect();
-        // Goal = present before torque on, so that no servo jumps to a stale goal.
+        // Goal = the start before torque on, so that no servo jumps to a stale goal.
         let goals: Vec<(u8, u32)> = self
             .joints
             .iter()
@@ -1044,7 +1201,7 @@ impl Bridge {
                 if !back {
                     return Err(self.servo_err(i, "ping after reboot", "no answer".into()));
                 }
-                self.setup_servo(&mut bus, i)?;
+                self.setup_servo(&mut bus, i, ConfigureTorque::Off)?;
                 let data = self.read_checked(
                     &mut bus,
                     i,

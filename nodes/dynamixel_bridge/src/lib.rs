@@ -26,7 +26,8 @@ pub mod port;
 pub mod signals;
 
 pub use bridge::{
-    Bridge, BridgeState, CommStatus, CommandOutcome, ConfigureReport, CycleReport, JointStatus,
+    Bridge, BridgeState, CommStatus, CommandOutcome, ConfigureReport, ConfigureTorque, CycleReport,
+    EepromWrite, JointStatus,
     LegFault, LegFaultReason, RecoveryReport, TorqueOffHandle, TorqueOffReport, WatchdogState,
 };
 pub use budget::{BudgetInput, BusBudget};

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 use dynamixel_bridge::{
-    Bridge, BridgeState, CommStatus, CycleReport, LegFaultReason, WatchdogState,
+    Bridge, BridgeState, CommStatus, ConfigureTorque, CycleReport, LegFaultReason, WatchdogState,
 };
 use robot_bridge::{
     BridgeError, JointInfo, JointReading, LegFaultInfo, LegInfo, Level, RobotBackend, SignalStop,
@@ -184,23 +184,44 @@ impl HardwareBackend {
     }
 
     /// Start-up: open the port, check and set up every servo, torque on and the slow move
-    /// to the initial pose (the move runs in the following cycles). A failed activation
-    /// (a servo error, a joint lying outside its limits) leaves the bridge inactive with
-    /// the reason in diagnostics: fix it and call `~/reset`. A failed configuration is an
-    /// error. The start-up move starts after configuration (its time is read then), and
-    /// advances one capped step per cycle.
+    /// to the initial pose (the move runs in the following cycles). Servos whose torque is
+    /// on (a restart while the robot was held) keep it when their EEPROM settings match,
+    /// and the move starts from the goal they hold; a setting that differs is written with
+    /// torque off (logged). A failed activation (a servo error, a joint lying outside its
+    /// limits) leaves the bridge inactive, torque off, with the reason in diagnostics: fix
+    /// it and call `~/reset`. A failed configuration is an error. The start-up move starts
+    /// after configuration (its time is read then), and advances one capped step per cycle.
     pub fn start_up(&mut self) -> Result<String, BridgeError> {
         let report = self
             .bridge
-            .configure()
+            .configure_with(ConfigureTorque::KeepIfSettingsMatch)
             .map_err(|e| backend_err("configure the servo bus", e))?;
+        let kept = report.torque_kept_on.len();
         log::info!(
-            "{} servos configured ({} EEPROM writes); {}",
+            "{} servos configured ({} EEPROM writes; torque kept on for {kept}: {}); {}",
             report.firmware.len(),
             report.eeprom_writes,
+            if kept == 0 {
+                "none was on with matching settings".to_string()
+            } else {
+                format!("held at their own goal, [{}]", report.torque_kept_on.join(", "))
+            },
             self.bridge.bus_budget()
         );
-        Ok(self.activate(Instant::now()))
+        let outcome = self.activate(Instant::now());
+        if self.activation_error.is_some() && kept > 0 {
+            // Inactive means torque off: nothing would feed or watch the held servos.
+            match self.bridge.deactivate() {
+                Ok(r) => log::warn!(
+                    "activation refused: torque off on the {kept} servos configure had kept \
+                     on ({} confirmed, unconfirmed {:?})",
+                    r.confirmed.len(),
+                    r.unconfirmed
+                ),
+                Err(e) => log::error!("activation refused, and torque off failed: {e}"),
+            }
+        }
+        Ok(outcome)
     }
 
     fn activate(&mut self, now: Instant) -> String {

@@ -2,9 +2,11 @@
 //! robot_bridge interface, with the same topics and services as sim_bridge, so that a
 //! launch script picks one or the other and the rest of the suite cannot tell them apart.
 //!
-//! Start-up: `Bridge::configure` (open the port, ping and check every servo, torque off,
-//! EEPROM and RAM set-up), then `Bridge::activate` to the robot's initial pose (robot.yaml,
-//! the pose policies are trained from) with the bridge's slow start-up move. The node
+//! Start-up: `Bridge::configure_with(KeepIfSettingsMatch)` (open the port, ping and check
+//! every servo, EEPROM settings written where they differ, with that servo's torque off;
+//! a servo whose torque is on and whose settings match keeps it, so a restarted node does
+//! not drop the legs; RAM set-up), then `Bridge::activate` to the robot's initial pose
+//! (robot.yaml, the pose policies are trained from) with the bridge's slow start-up move. The node
 //! cycles at hardware.yaml's `control_rate_hz`; each `joint_trajectory` point goes to
 //! `Bridge::command` (clamped to the limits, rate limited, feeding the watchdog: no
 //! command for `hold_after_ms` -> hold, for `torque_off_after_ms` -> torque off, then

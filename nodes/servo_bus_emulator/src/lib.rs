@@ -156,7 +156,8 @@ impl EmulatorConfig {
 struct BusState {
     servos: BTreeMap<u8, Servo>,
     faults: BTreeMap<u8, Faults>,
-    log: Vec<Event>,
+    /// Events with the time each happened.
+    log: Vec<(Instant, Event)>,
 }
 
 /// A running emulated bus. Dropping it stops the thread and closes the pty.
@@ -259,6 +260,12 @@ impl Emulator {
 
     /// The event log so far.
     pub fn log(&self) -> Vec<Event> {
+        self.lock().log.iter().map(|(_, e)| e.clone()).collect()
+    }
+
+    /// The event log so far, each event with the time it happened (when the emulator
+    /// handled it: a packet's events at the time the packet was executed).
+    pub fn timed_log(&self) -> Vec<(Instant, Event)> {
         self.lock().log.clone()
     }
 
@@ -272,7 +279,7 @@ impl Emulator {
         self.lock()
             .log
             .iter()
-            .filter_map(|e| match e {
+            .filter_map(|(_, e)| match e {
                 Event::Received(p) => Some(p.raw.clone()),
                 _ => None,
             })
@@ -407,7 +414,7 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
         // A long-running emulator (the binary) must not grow without bound.
         st.log.drain(..LOG_CAPACITY / 2);
     }
-    st.log.push(Event::Received(packet.clone()));
+    st.log.push((Instant::now(), Event::Received(packet.clone())));
     let mut replies = Vec::new();
     if packet.instruction == instruction::STATUS {
         return replies;
@@ -438,7 +445,7 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
                     let s = &st.servos[&id];
                     let mut data = s.spec.model_number.to_le_bytes().to_vec();
                     data.push(s.spec.firmware);
-                    st.log.push(Event::Ping { id });
+                    st.log.push((Instant::now(), Event::Ping { id }));
                     reply_to(st, id, 0, &data, true, &mut replies);
                 }
             }
@@ -476,7 +483,7 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
                 if packet.id != BROADCAST_ID && level(st, id) >= 2 {
                     reply_to(st, id, 0, &[], false, &mut replies);
                 }
-                st.log.push(Event::Reboot { id });
+                st.log.push((Instant::now(), Event::Reboot { id }));
                 if let Some(s) = st.servos.get_mut(&id) {
                     s.reset_ram();
                 }
@@ -541,11 +548,14 @@ fn read_one(st: &mut BusState, id: u8, addr: u16, len: u16, replies: &mut Vec<Re
     if !st.servos.contains_key(&id) || is_silent(st, id) || level(st, id) < 1 {
         return;
     }
-    st.log.push(Event::Read {
-        id,
-        address: addr,
-        len,
-    });
+    st.log.push((
+        Instant::now(),
+        Event::Read {
+            id,
+            address: addr,
+            len,
+        },
+    ));
     let result = st.servos[&id].read(addr, len);
     match result {
         Ok(data) => reply_to(st, id, 0, &data, true, replies),
@@ -559,13 +569,16 @@ fn write_one(st: &mut BusState, id: u8, addr: u16, data: &[u8]) -> Result<(), u8
     };
     let torque_was_on = s.torque_enabled();
     let result = s.write(addr, data);
-    st.log.push(Event::Write {
-        id,
-        address: addr,
-        data: data.to_vec(),
-        torque_was_on,
-        result,
-    });
+    st.log.push((
+        Instant::now(),
+        Event::Write {
+            id,
+            address: addr,
+            data: data.to_vec(),
+            torque_was_on,
+            result,
+        },
+    ));
     result
 }
 
