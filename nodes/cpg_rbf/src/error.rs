@@ -26,6 +26,14 @@ pub enum CoreError {
         #[source]
         source: std::io::Error,
     },
+    /// A file larger than such a file may be (it is not read).
+    #[error("{}: {bytes} bytes, more than the limit {limit} bytes for a {what}; not read", path.display())]
+    TooLarge {
+        path: PathBuf,
+        what: &'static str,
+        bytes: u64,
+        limit: u64,
+    },
     /// A policy file that is not valid YAML for the format (unknown or missing keys...).
     #[error("{}: {message}", path.display())]
     Parse { path: PathBuf, message: String },

@@ -32,6 +32,25 @@ use crate::encoding::{Controller, Encoding, WeightLayout};
 use crate::error::CoreError;
 use crate::robot::RobotSpec;
 
+/// Size limits of a policy, wherever it comes from (a file, a message): a request can name
+/// any size, these keep one policy from costing unbounded memory or time. Far above any
+/// real policy (direct encoding on a six-legged robot: 6 groups x 3 roles x 20 kernels =
+/// 360 weights).
+pub mod limits {
+    /// Most weight groups (legs or leg pairs; the direct encoding has one per leg).
+    pub const MAX_GROUPS: usize = 64;
+    /// Most joint roles per leg.
+    pub const MAX_JOINT_ROLES: usize = 16;
+    /// Longest robot, group or role name, bytes.
+    pub const MAX_NAME_BYTES: usize = 255;
+    /// Most weights (groups x roles x per-joint parameters; 512 kB of them).
+    pub const MAX_WEIGHTS: usize = 65_536;
+    /// Largest policy file read, bytes: the largest policy the suite makes (direct
+    /// encoding of a hexapod, 360 weights) is about 20 kB; a stray 50 MB file in a policy
+    /// folder would otherwise hold a reader up for seconds (YAML parsing).
+    pub const MAX_FILE_BYTES: u64 = 1024 * 1024;
+}
+
 /// Where a policy came from.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -245,13 +264,36 @@ impl Policy {
         Policy::from_file(file).map_err(|e| e.in_file(origin))
     }
 
-    /// Loads and validates a policy file.
+    /// Loads and validates a policy file. A file over [`limits::MAX_FILE_BYTES`] is not
+    /// read ([`CoreError::TooLarge`]); at most that much (+1 byte) is ever read, even from a
+    /// file that grows meanwhile.
     pub fn load(path: impl AsRef<Path>) -> Result<Policy, CoreError> {
+        use std::io::Read as _;
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CoreError::Io {
+        let io = |source| CoreError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let too_large = |bytes: u64| CoreError::TooLarge {
+            path: path.to_path_buf(),
+            what: "policy file",
+            bytes,
+            limit: limits::MAX_FILE_BYTES,
+        };
+        let len = file.metadata().map_err(io)?.len();
+        if len > limits::MAX_FILE_BYTES {
+            return Err(too_large(len));
+        }
+        let mut bytes = Vec::new();
+        file.take(limits::MAX_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 > limits::MAX_FILE_BYTES {
+            return Err(too_large(bytes.len() as u64));
+        }
+        let text = String::from_utf8(bytes)
+            .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
         Policy::from_yaml(&text, path)
     }
 
@@ -338,6 +380,35 @@ impl Policy {
         let bad = |field: String, reason: String| CoreError::InvalidPolicy { field, reason };
         if robot.trim().is_empty() {
             return Err(bad("robot".into(), "is empty".into()));
+        }
+        // Sizes first (the name checks below compare every pair).
+        let too_many = |what: &str, n: usize, limit: usize| {
+            (n > limit).then(|| {
+                bad(
+                    what.to_string(),
+                    format!("{n} entries, more than the limit {limit}"),
+                )
+            })
+        };
+        if let Some(e) = too_many("groups", groups.len(), limits::MAX_GROUPS)
+            .or_else(|| too_many("joint_roles", roles.len(), limits::MAX_JOINT_ROLES))
+            .or_else(|| too_many("weights", params.len(), limits::MAX_WEIGHTS))
+        {
+            return Err(e);
+        }
+        let long = std::iter::once(("robot", &robot))
+            .chain(groups.iter().map(|g| ("groups", g)))
+            .chain(roles.iter().map(|r| ("joint_roles", r)))
+            .find(|(_, n)| n.len() > limits::MAX_NAME_BYTES);
+        if let Some((field, name)) = long {
+            return Err(bad(
+                field.to_string(),
+                format!(
+                    "a name of {} bytes, longer than the limit {}",
+                    name.len(),
+                    limits::MAX_NAME_BYTES
+                ),
+            ));
         }
         network.validate()?;
         let unique = |names: &[String]| {
@@ -510,6 +581,60 @@ mod tests {
             0.03,
             7,
         )
+    }
+
+    #[test]
+    fn a_file_over_the_size_limit_is_refused_unread_naming_the_file_and_the_limit() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("huge.yaml");
+        std::fs::File::create(&path)
+            .unwrap()
+            .set_len(limits::MAX_FILE_BYTES + 1)
+            .unwrap();
+        let e = Policy::load(&path).unwrap_err();
+        assert!(
+            matches!(e, CoreError::TooLarge { bytes, limit, .. }
+                if bytes == limits::MAX_FILE_BYTES + 1 && limit == limits::MAX_FILE_BYTES),
+            "{e:?}"
+        );
+        let text = e.to_string();
+        assert!(
+            text.contains("huge.yaml") && text.contains("limit 1048576"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn too_many_groups_roles_or_weights_or_a_long_name_are_refused_by_size() {
+        let p = sample();
+        let parts = |groups: Vec<String>, roles: Vec<String>, params: Vec<f64>, robot: String| {
+            Policy::from_parts(
+                robot,
+                p.controller,
+                p.encoding,
+                p.network.clone(),
+                groups,
+                roles,
+                params,
+                Provenance::default(),
+            )
+            .unwrap_err()
+            .to_string()
+        };
+        let names = |n: usize| (0..n).map(|i| format!("n{i}")).collect::<Vec<_>>();
+        let e = parts(names(100_000), p.roles.clone(), vec![], "morf".into());
+        assert!(e.contains("groups") && e.contains("limit 64"), "{e}");
+        let e = parts(p.groups.clone(), names(17), vec![], "morf".into());
+        assert!(e.contains("joint_roles") && e.contains("limit 16"), "{e}");
+        let e = parts(
+            p.groups.clone(),
+            p.roles.clone(),
+            vec![0.0; limits::MAX_WEIGHTS + 1],
+            "morf".into(),
+        );
+        assert!(e.contains("weights") && e.contains("limit 65536"), "{e}");
+        let e = parts(p.groups.clone(), p.roles.clone(), vec![], "r".repeat(256));
+        assert!(e.contains("robot") && e.contains("limit 255"), "{e}");
     }
 
     #[test]

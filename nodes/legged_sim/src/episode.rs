@@ -333,6 +333,7 @@ impl RolloutSettings {
         if let Some(sim) = &s.sim {
             sim.validate()?;
         }
+        s.prerun.validate()?;
         Ok(s)
     }
 

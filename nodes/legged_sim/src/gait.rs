@@ -27,6 +27,26 @@ pub struct Prerun {
     pub spread: usize,
 }
 
+impl Prerun {
+    /// Most CPG updates `base` and `spread` may each ask for (a request or a file gives
+    /// them: a bound keeps one episode from pre-running for hours). The shipped settings use
+    /// 300 + up to 300, a few CPG periods.
+    pub const MAX_UPDATES: usize = 100_000;
+
+    /// `base` and `spread` within [`Self::MAX_UPDATES`].
+    pub fn validate(&self) -> Result<(), SimError> {
+        for (field, v) in [("base", self.base), ("spread", self.spread)] {
+            if v > Self::MAX_UPDATES {
+                return Err(SimError::InvalidSetting {
+                    field: format!("prerun.{field}"),
+                    reason: format!("{v} CPG updates, more than the limit {}", Self::MAX_UPDATES),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for Prerun {
     fn default() -> Self {
         Prerun {
@@ -50,6 +70,7 @@ impl NetworkController {
         policy: &Policy,
         prerun: Prerun,
     ) -> Result<NetworkController, SimError> {
+        prerun.validate()?;
         let net =
             LocomotionNetwork::new(&model.spec, policy).map_err(|e| SimError::InvalidSetting {
                 field: "policy".into(),

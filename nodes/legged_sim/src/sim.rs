@@ -94,15 +94,25 @@ impl SimSettings {
         1.0 / (self.control_hz * self.substeps as f64)
     }
 
+    /// Highest `control_hz` accepted (the paper: 60 Hz; a servo bus runs at 100-400 Hz).
+    pub const MAX_CONTROL_HZ: f64 = 1000.0;
+
     pub fn validate(&self) -> Result<(), SimError> {
         let bad = |field: &str, reason: String| SimError::InvalidSetting {
             field: format!("sim.{field}"),
             reason,
         };
-        if !(self.control_hz.is_finite() && self.control_hz > 0.0) {
+        if !(self.control_hz.is_finite()
+            && self.control_hz > 0.0
+            && self.control_hz <= Self::MAX_CONTROL_HZ)
+        {
             return Err(bad(
                 "control_hz",
-                format!("{} must be > 0", self.control_hz),
+                format!(
+                    "{} must be in (0, {}] (the limit keeps an episode's tick count bounded)",
+                    self.control_hz,
+                    Self::MAX_CONTROL_HZ
+                ),
             ));
         }
         if !(1..=64).contains(&self.substeps) {

@@ -16,8 +16,9 @@ use cpg_rbf::Policy;
 
 /// Larger files are not read (reported as failed): the largest policy the suite makes (a
 /// direct encoding of a hexapod, 360 weights) is about 20 kB, and a stray 50 MB file would
-/// otherwise hold the scan up for seconds.
-pub const MAX_POLICY_FILE_BYTES: u64 = 1024 * 1024;
+/// otherwise hold the scan (on the request path) up for seconds. The limit of every policy
+/// reader (`Policy::load`, which also never reads more than this from a growing file).
+pub const MAX_POLICY_FILE_BYTES: u64 = cpg_rbf::policy::limits::MAX_FILE_BYTES;
 
 /// Most policy files read from one folder (the rest are reported and skipped).
 pub const MAX_POLICY_FILES: usize = 1000;
@@ -189,15 +190,8 @@ impl PolicyLibrary {
                 seen.remove(&name);
                 continue;
             }
-            let loaded = if stamp.len > MAX_POLICY_FILE_BYTES {
-                Err(format!(
-                    "{}: {} bytes, more than a policy file may have ({MAX_POLICY_FILE_BYTES}); not read",
-                    path.display(),
-                    stamp.len
-                ))
-            } else {
-                Policy::load(&path).map_err(|e| e.to_string())
-            };
+            // A file over MAX_POLICY_FILE_BYTES is refused by its size, unread.
+            let loaded = Policy::load(&path).map_err(|e| e.to_string());
             match loaded {
                 Ok(policy) => {
                     self.failures.remove(&path);

@@ -35,6 +35,7 @@ pub fn policy_to_msg(name: &str, p: &Policy) -> msg::Policy {
 /// The policy a message carries, and its name; a typed error naming the bad field
 /// otherwise (unknown controller or encoding, wrong weight count, NaN, bad settings).
 pub fn policy_from_msg(m: &msg::Policy) -> Result<(String, Policy), CoreError> {
+    check_policy_msg_size(m)?;
     let controller: Controller = m.controller.parse()?;
     let encoding: Encoding = m.encoding.parse()?;
     let network = NetworkSettings {
@@ -63,6 +64,54 @@ pub fn policy_from_msg(m: &msg::Policy) -> Result<(String, Policy), CoreError> {
         provenance,
     )?;
     Ok((m.name.clone(), policy))
+}
+
+/// The sizes of a policy message against `cpg_rbf::policy::limits`, before anything in it
+/// is copied or parsed: every string field (name, robot, controller, encoding, output_map,
+/// each group and role) at most `MAX_NAME_BYTES`, at most `MAX_GROUPS` groups,
+/// `MAX_JOINT_ROLES` roles and `MAX_WEIGHTS` weights. The error names the field and the
+/// limit.
+pub fn check_policy_msg_size(m: &msg::Policy) -> Result<(), CoreError> {
+    use cpg_rbf::policy::limits;
+    let bad = |field: &str, reason: String| CoreError::InvalidPolicy {
+        field: field.to_string(),
+        reason,
+    };
+    for (field, n, limit) in [
+        ("groups", m.groups.len(), limits::MAX_GROUPS),
+        ("joint_roles", m.joint_roles.len(), limits::MAX_JOINT_ROLES),
+        ("weights", m.weights.len(), limits::MAX_WEIGHTS),
+    ] {
+        if n > limit {
+            return Err(bad(
+                field,
+                format!("{n} entries, more than the limit {limit}"),
+            ));
+        }
+    }
+    let strings = [
+        ("name", &m.name),
+        ("robot", &m.robot),
+        ("controller", &m.controller),
+        ("encoding", &m.encoding),
+        ("output_map", &m.output_map),
+    ]
+    .into_iter()
+    .chain(m.groups.iter().map(|g| ("groups", g)))
+    .chain(m.joint_roles.iter().map(|r| ("joint_roles", r)));
+    for (field, text) in strings {
+        if text.len() > limits::MAX_NAME_BYTES {
+            return Err(bad(
+                field,
+                format!(
+                    "{} bytes, longer than the limit {}",
+                    text.len(),
+                    limits::MAX_NAME_BYTES
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The name a termination travels under in RunEpisode responses.

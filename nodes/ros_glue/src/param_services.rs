@@ -31,6 +31,22 @@ use crate::{
     qos,
 };
 
+/// Most parameters (or names) one request may carry. A `set_parameters` with more is refused
+/// whole (one failed result naming the limit, nothing set); a `get_parameters`,
+/// `get_parameter_types` or `describe_parameters` with more gets an empty answer (those
+/// responses have no field for a reason: the node logs it). Values themselves are bounded
+/// by [`crate::params::MAX_STRING_BYTES`] and [`crate::params::MAX_ARRAY_LEN`].
+pub const MAX_PARAMETERS_PER_REQUEST: usize = 1024;
+
+fn too_many(n: usize) -> Option<String> {
+    (n > MAX_PARAMETERS_PER_REQUEST).then(|| {
+        format!(
+            "{n} parameters in one request, more than the limit {MAX_PARAMETERS_PER_REQUEST}: \
+             nothing done"
+        )
+    })
+}
+
 /// rcl_interfaces/msg/ParameterValue from ours.
 pub fn to_raw(value: &ParamValue) -> raw::ParameterValue {
     let mut out = raw::ParameterValue {
@@ -288,7 +304,12 @@ async fn serve(
         futures::select! {
             r = get.select_next_some() => match r {
                 Ok((id, req)) => {
-                    let values = req.names.iter().map(|n| to_raw(&params.value(n))).collect();
+                    let values = if let Some(why) = too_many(req.names.len()) {
+                        log::warn!("get_parameters: {why}");
+                        Vec::new()
+                    } else {
+                        req.names.iter().map(|n| to_raw(&params.value(n))).collect()
+                    };
                     if let Err(e) = s.get.async_send_response(id, GetParametersResponse { values }).await {
                         log::warn!("get_parameters reply: {e:?}");
                     }
@@ -297,7 +318,12 @@ async fn serve(
             },
             r = types.select_next_some() => match r {
                 Ok((id, req)) => {
-                    let values = req.names.iter().map(|n| params.value(n).param_type() as u8).collect();
+                    let values = if let Some(why) = too_many(req.names.len()) {
+                        log::warn!("get_parameter_types: {why}");
+                        Vec::new()
+                    } else {
+                        req.names.iter().map(|n| params.value(n).param_type() as u8).collect()
+                    };
                     if let Err(e) = s.types.async_send_response(id, GetParameterTypesResponse { values }).await {
                         log::warn!("get_parameter_types reply: {e:?}");
                     }
@@ -307,17 +333,20 @@ async fn serve(
             r = set.select_next_some() => match r {
                 Ok((id, req)) => {
                     let mut changed = Vec::new();
-                    let results = req.parameter.iter().map(|p| {
+                    let results = if let Some(why) = too_many(req.parameter.len()) {
+                        log::warn!("set_parameters: {why}");
+                        vec![set_result(Err(why))]
+                    } else { req.parameter.iter().map(|p| {
                         let r = match from_raw(&p.value) {
                             None => Err(format!("unknown parameter type {}", p.value.ptype)),
                             Some(ParamValue::NotSet) => Err("parameters of this node cannot be deleted".to_string()),
                             Some(v) => params.set(&p.name, v).map(|v| changed.push((p.name.clone(), v))),
                         };
                         if let Err(reason) = &r {
-                            log::warn!("ros2 param set {}: refused: {reason}", p.name);
+                            log::warn!("ros2 param set {}: refused: {reason}", crate::names::shown(&p.name));
                         }
                         set_result(r)
-                    }).collect();
+                    }).collect() };
                     publish_event(&events, &clock, &fqn, &changed);
                     if let Err(e) = s.set.async_send_response(id, SetParametersResponse { results }).await {
                         log::warn!("set_parameters reply: {e:?}");
@@ -327,12 +356,15 @@ async fn serve(
             },
             r = set_atomic.select_next_some() => match r {
                 Ok((id, req)) => {
-                    let values: std::result::Result<Vec<_>, String> = req.parameter.iter().map(|p| {
-                        match from_raw(&p.value) {
-                            Some(ParamValue::NotSet) | None => Err(format!("bad value for `{}`", p.name)),
-                            Some(v) => Ok((p.name.clone(), v)),
-                        }
-                    }).collect();
+                    let values: std::result::Result<Vec<_>, String> = match too_many(req.parameter.len()) {
+                        Some(why) => Err(why),
+                        None => req.parameter.iter().map(|p| {
+                            match from_raw(&p.value) {
+                                Some(ParamValue::NotSet) | None => Err(format!("bad value for `{}`", crate::names::shown(&p.name))),
+                                Some(v) => Ok((p.name.clone(), v)),
+                            }
+                        }).collect(),
+                    };
                     let result = values.and_then(|v| params.set_atomically(v));
                     if let Ok(changed) = &result {
                         publish_event(&events, &clock, &fqn, changed);
@@ -355,7 +387,12 @@ async fn serve(
             },
             r = describe_stream.select_next_some() => match r {
                 Ok((id, req)) => {
-                    let values = req.names.iter().map(|n| describe(&params, n)).collect();
+                    let values = if let Some(why) = too_many(req.names.len()) {
+                        log::warn!("describe_parameters: {why}");
+                        Vec::new()
+                    } else {
+                        req.names.iter().map(|n| describe(&params, n)).collect()
+                    };
                     if let Err(e) = s.describe.async_send_response(id, DescribeParametersResponse { values }).await {
                         log::warn!("describe_parameters reply: {e:?}");
                     }

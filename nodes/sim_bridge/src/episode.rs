@@ -60,6 +60,24 @@ struct Pool {
     sims: HashMap<String, Vec<Simulation>>,
 }
 
+/// Longest `settings_yaml` a request may carry, bytes (the shipped experiments send about
+/// 1 kB; a bound keeps one request from costing a large YAML parse).
+pub const MAX_SETTINGS_YAML_BYTES: usize = 64 * 1024;
+
+/// The sizes in a request, checked before anything in it is copied or parsed: the policy
+/// (`ros_glue::convert::check_policy_msg_size`: names, groups, roles, weights) and
+/// `settings_yaml` ([`MAX_SETTINGS_YAML_BYTES`]). The error names the field and the limit.
+pub fn check_request_size(request: &RunEpisodeRequest) -> Result<(), String> {
+    ros_glue::convert::check_policy_msg_size(&request.policy).map_err(|e| e.to_string())?;
+    let n = request.settings_yaml.len();
+    if n > MAX_SETTINGS_YAML_BYTES {
+        return Err(format!(
+            "settings_yaml: {n} bytes, longer than the limit {MAX_SETTINGS_YAML_BYTES}"
+        ));
+    }
+    Ok(())
+}
+
 /// The rollout settings of a request: its `settings_yaml` (legged_sim::RolloutSettings:
 /// `episode`, `sim`, `prerun`; empty = defaults), `duration_s` overriding the episode
 /// length unless 0.
@@ -94,9 +112,14 @@ fn run_one(
     service: &EpisodeServiceSettings,
     request: &RunEpisodeRequest,
 ) -> Result<EpisodeResult, String> {
+    check_request_size(request)?;
     let settings = request_settings(request, service.max_duration_s)?;
-    let (name, policy) = ros_glue::convert::policy_from_msg(&request.policy)
-        .map_err(|e| format!("policy `{}`: {e}", request.policy.name))?;
+    let (name, policy) = ros_glue::convert::policy_from_msg(&request.policy).map_err(|e| {
+        format!(
+            "policy `{}`: {e}",
+            ros_glue::names::shown(&request.policy.name)
+        )
+    })?;
     let robot = policy.robot.clone();
     let model = {
         let mut p = pool.lock().unwrap_or_else(|e| e.into_inner());
@@ -197,6 +220,15 @@ pub async fn serve_counting(
     let settings = Arc::new(settings);
     let permits = Arc::new(Semaphore::new(settings.workers.max(1)));
     while let Some(call) = calls.recv().await {
+        // Too large: refused at once, without waiting for a worker or copying the request.
+        if let Err(reason) = check_request_size(&call.request) {
+            log::warn!("run_episode refused: {reason}");
+            let mut response = failure(reason);
+            response.policy_name = ros_glue::names::shown(&call.request.policy.name);
+            response.seed = call.request.seed;
+            call.reply(response);
+            continue;
+        }
         let Ok(permit) = Arc::clone(&permits).acquire_owned().await else {
             break;
         };

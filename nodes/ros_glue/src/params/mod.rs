@@ -23,7 +23,11 @@ use tokio::sync::broadcast;
 use crate::error::{GlueError, ParamSource, Result};
 
 pub use file::{ParamOverride, node_pattern_matches, parse_params_yaml, read_params_file};
-pub use value::{ParamKind, ParamType, ParamValue};
+pub use value::{
+    MAX_ARRAY_LEN, MAX_STRING_ARRAY_BYTES, MAX_STRING_BYTES, ParamKind, ParamType, ParamValue,
+};
+
+use crate::names::shown;
 
 /// Static description of a declared parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -184,6 +188,7 @@ fn check_value(
         source_: source.clone(),
         reason,
     };
+    value.check_size().map_err(bad)?;
     if value.param_type() != descriptor.param_type {
         return Err(bad(format!(
             "expected {}, got {}",
@@ -330,12 +335,16 @@ impl Params {
     /// Sets a declared, writable parameter at run time; checks type (integers are accepted
     /// for doubles), range and validator. Subscribers of [`Params::subscribe`] see the change.
     pub fn set(&self, name: &str, value: ParamValue) -> std::result::Result<ParamValue, String> {
+        // Sizes first, before the value is converted or kept (nothing is changed).
+        value
+            .check_size()
+            .map_err(|e| format!("parameter `{}`: {e}", shown(name)))?;
         let value = {
             let mut inner = self.lock();
             let entry = inner
                 .entries
                 .get_mut(name)
-                .ok_or_else(|| format!("parameter `{name}` is not declared"))?;
+                .ok_or_else(|| format!("parameter `{}` is not declared", shown(name)))?;
             if entry.descriptor.read_only {
                 return Err(format!("parameter `{name}` is read-only"));
             }
@@ -376,10 +385,13 @@ impl Params {
             let inner = self.lock();
             let mut checked = Vec::with_capacity(values.len());
             for (name, value) in values {
+                value
+                    .check_size()
+                    .map_err(|e| format!("parameter `{}`: {e}", shown(&name)))?;
                 let entry = inner
                     .entries
                     .get(&name)
-                    .ok_or_else(|| format!("parameter `{name}` is not declared"))?;
+                    .ok_or_else(|| format!("parameter `{}` is not declared", shown(&name)))?;
                 if entry.descriptor.read_only {
                     return Err(format!("parameter `{name}` is read-only"));
                 }

@@ -30,6 +30,17 @@ pub enum ParamValue {
     StringArray(Vec<String>),
 }
 
+/// Longest string value (and string-array element) a parameter may hold, bytes: a
+/// `set_parameters` request or a params file can carry any size, and the store keeps,
+/// publishes (`/parameter_events`) and returns (`get_parameters`) what it accepts.
+pub const MAX_STRING_BYTES: usize = 64 * 1024;
+
+/// Most elements an array parameter may hold.
+pub const MAX_ARRAY_LEN: usize = 65_536;
+
+/// Most bytes of all the strings of one string-array value together.
+pub const MAX_STRING_ARRAY_BYTES: usize = 1 << 20;
+
 /// The type of a [`ParamValue`] (rcl_interfaces/msg/ParameterType codes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
@@ -75,6 +86,45 @@ impl fmt::Display for ParamType {
 
 impl ParamValue {
     /// Its type.
+    /// The value's sizes against [`MAX_STRING_BYTES`], [`MAX_ARRAY_LEN`] and
+    /// [`MAX_STRING_ARRAY_BYTES`]; the error says which limit.
+    pub fn check_size(&self) -> std::result::Result<(), String> {
+        let len = match self {
+            ParamValue::String(s) if s.len() > MAX_STRING_BYTES => {
+                return Err(format!(
+                    "a string of {} bytes, longer than the limit {MAX_STRING_BYTES}",
+                    s.len()
+                ));
+            }
+            ParamValue::ByteArray(v) => v.len(),
+            ParamValue::BoolArray(v) => v.len(),
+            ParamValue::IntegerArray(v) => v.len(),
+            ParamValue::DoubleArray(v) => v.len(),
+            ParamValue::StringArray(v) => v.len(),
+            _ => 0,
+        };
+        if len > MAX_ARRAY_LEN {
+            return Err(format!(
+                "an array of {len} elements, more than the limit {MAX_ARRAY_LEN}"
+            ));
+        }
+        if let ParamValue::StringArray(v) = self {
+            if let Some(s) = v.iter().find(|s| s.len() > MAX_STRING_BYTES) {
+                return Err(format!(
+                    "a string element of {} bytes, longer than the limit {MAX_STRING_BYTES}",
+                    s.len()
+                ));
+            }
+            let total: usize = v.iter().map(String::len).sum();
+            if total > MAX_STRING_ARRAY_BYTES {
+                return Err(format!(
+                    "strings of {total} bytes in all, more than the limit {MAX_STRING_ARRAY_BYTES}"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     pub fn param_type(&self) -> ParamType {
         match self {
             ParamValue::NotSet => ParamType::NotSet,
