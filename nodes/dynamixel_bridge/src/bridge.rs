@@ -242,6 +242,19 @@ fn read_ticks(
         .collect())
 }
 
+/// `now - origin` in ns on a [`ticker::TickSchedule`]'s axis (saturating).
+pub fn nanos_since(origin: Instant, now: Instant) -> i64 {
+    i64::try_from(now.saturating_duration_since(origin).as_nanos()).unwrap_or(i64::MAX)
+}
+
+/// Sleeps until `origin + ns` (returns at once if that has passed).
+pub fn sleep_until_ns(origin: Instant, ns: i64) {
+    let deadline = origin + Duration::from_nanos(u64::try_from(ns).unwrap_or(0));
+    if let Some(d) = deadline.checked_duration_since(Instant::now()) {
+        std::thread::sleep(d);
+    }
+}
+
 /// A register's bytes (1..=4, little-endian) as a number.
 fn le_u32(bytes: &[u8]) -> u32 {
     bytes
@@ -542,7 +555,11 @@ impl Bridge {
     fn eeprom_wanted(&self, i: usize) -> Vec<(&'static str, u16, Vec<u8>)> {
         let rd = (self.config.return_delay_us / 2) as u8;
         let mut wanted = vec![
-            ("operating mode", reg::OPERATING_MODE, vec![reg::MODE_POSITION]),
+            (
+                "operating mode",
+                reg::OPERATING_MODE,
+                vec![reg::MODE_POSITION],
+            ),
             ("return delay time", reg::RETURN_DELAY_TIME, vec![rd]),
         ];
         if self.config.write_position_limits {
@@ -757,7 +774,13 @@ impl Bridge {
     ) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
         let bus = self.bus(operation)?;
         let mut bus = lock_bus(&bus);
-        read_ticks(&mut bus, &self.ids, address, self.config.comm.retries, operation)
+        read_ticks(
+            &mut bus,
+            &self.ids,
+            address,
+            self.config.comm.retries,
+            operation,
+        )
     }
 
     /// Reads every present position; error unless all are read.
@@ -990,10 +1013,13 @@ impl Bridge {
     ) -> Result<CycleReport, BridgeError> {
         let t0 = Instant::now();
         self.activate(initial_rad, t0)?;
-        let period = self.period();
-        let mut next = t0;
+        // The suite's tick rule (ticker): cycles on a fixed grid from t0; after a stall one
+        // late cycle, never a burst (the move advances per cycle, so a burst would not move
+        // faster, but it would crowd the bus).
+        let mut schedule = ticker::TickSchedule::new(self.period(), 0);
         loop {
             let now = Instant::now();
+            schedule.fire(nanos_since(t0, now));
             let report = self.cycle(now)?;
             if report.state != BridgeState::Activating {
                 return Ok(report);
@@ -1004,10 +1030,7 @@ impl Bridge {
                     state: self.state,
                 });
             }
-            next += period;
-            if let Some(d) = next.checked_duration_since(Instant::now()) {
-                std::thread::sleep(d);
-            }
+            sleep_until_ns(t0, schedule.next_ns());
         }
     }
 

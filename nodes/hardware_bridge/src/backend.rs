@@ -204,7 +204,10 @@ impl HardwareBackend {
             if kept == 0 {
                 "none was on with matching settings".to_string()
             } else {
-                format!("held at their own goal, [{}]", report.torque_kept_on.join(", "))
+                format!(
+                    "held at their own goal, [{}]",
+                    report.torque_kept_on.join(", ")
+                )
             },
             self.bridge.bus_budget()
         );

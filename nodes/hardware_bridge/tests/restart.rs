@@ -230,7 +230,10 @@ fn killed_and_restarted(restart: Restart) {
             .servo(TIGHTENED_ID)
             .expect("servo")
             .register_u32(reg::MAX_POSITION_LIMIT);
-        assert_ne!(found, wanted, "the tightened limit must differ from the servo's");
+        assert_ne!(
+            found, wanted,
+            "the tightened limit must differ from the servo's"
+        );
         tightened_ticks = Some((found, wanted));
     }
     std::thread::sleep(Duration::from_millis(200));
@@ -303,10 +306,14 @@ fn killed_and_restarted(restart: Restart) {
                 "torque changed during the restart: {changes:?}"
             );
             assert!(
-                morf_ids().iter().all(|&id| log.iter().all(|(_, e)| !matches!(
+                morf_ids()
+                    .iter()
+                    .all(|&id| {
+                        log.iter().all(|(_, e)| !matches!(
                     e,
                     Event::Write { id: w, address, .. } if *w == id && *address < reg::TORQUE_ENABLE
-                ))),
+                ))
+                    }),
                 "no EEPROM write when every setting matches"
             );
             eprintln!(

@@ -1,19 +1,4 @@
-//! A Dynamixel Protocol 2.0 servo bus behind a real pseudo-terminal.
-//!
-//! [`Emulator::spawn`] opens a pty pair (`openpty`, slave in raw mode), keeps both file
-//! descriptors and serves the master side from a thread. Code under test opens
-//! [`Emulator::path`] (the slave, e.g. `/dev/pts/3`) exactly as it would open
-//! `/dev/ttyUSB0`. The baud rate set on a pty means nothing: with [`WireTiming`] the
-//! emulator itself delays replies as a real bus would (bytes x 10 bits / baud, the servos'
-//! return delay, an optional USB latency), which is what the benchmark uses. Tests must not
-//! assert timing over the pty.
-//!
-//! Each servo ([`servo::Servo`]) has an XM430-W350-like control table with the X-series
-//! rules (EEPROM writable only with torque off, read-only registers, goal position within
-//! the position limits, shutdown on a hardware error until REBOOT). Faults can be injected
-//! per servo: silence, corrupt CRC on replies, hardware errors (e.g. overload).
-//!
-//! Everything received and every register write is kept in an [`Event`] log for tests.
+#![doc = include_str!("../README.md")]
 
 pub mod protocol;
 pub mod servo;
@@ -414,7 +399,8 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
         // A long-running emulator (the binary) must not grow without bound.
         st.log.drain(..LOG_CAPACITY / 2);
     }
-    st.log.push((Instant::now(), Event::Received(packet.clone())));
+    st.log
+        .push((Instant::now(), Event::Received(packet.clone())));
     let mut replies = Vec::new();
     if packet.instruction == instruction::STATUS {
         return replies;

@@ -19,6 +19,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use dynamixel_bridge::bridge::{nanos_since, sleep_until_ns};
 use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, signals};
 
 fn usage() -> ! {
@@ -123,11 +124,14 @@ fn run(
     bridge.activate_blocking(&pose, Duration::from_secs(60))?;
     println!("holding the present pose; SIGINT or SIGTERM turns torque off");
     let names: Vec<String> = bridge.joint_names().iter().map(|s| s.to_string()).collect();
-    let period = bridge.period();
-    let mut next = Instant::now();
+    // The suite's tick rule (ticker::TickSchedule): a fixed grid, one late cycle after a
+    // stall, never a burst.
+    let t0 = Instant::now();
+    let mut schedule = ticker::TickSchedule::new(bridge.period(), 0);
     let mut last_faults = Vec::new();
     loop {
         let now = Instant::now();
+        schedule.fire(nanos_since(t0, now));
         match bridge.command(now, &names, &pose) {
             Ok(_) => {}
             Err(BridgeError::EStopped { .. }) => {
@@ -142,10 +146,7 @@ fn run(
             println!("faulty legs: {:?}", r.faulty_legs);
             last_faults = r.faulty_legs;
         }
-        next += period;
-        if let Some(d) = next.checked_duration_since(Instant::now()) {
-            std::thread::sleep(d);
-        }
+        sleep_until_ns(t0, schedule.next_ns());
     }
 }
 
