@@ -305,16 +305,16 @@ fn killed_and_restarted(restart: Restart) {
                 changes.is_empty(),
                 "torque changed during the restart: {changes:?}"
             );
+            let eeprom_writes: Vec<&Event> = log
+                .iter()
+                .map(|(_, e)| e)
+                .filter(
+                    |e| matches!(e, Event::Write { address, .. } if *address < reg::TORQUE_ENABLE),
+                )
+                .collect();
             assert!(
-                morf_ids()
-                    .iter()
-                    .all(|&id| {
-                        log.iter().all(|(_, e)| !matches!(
-                    e,
-                    Event::Write { id: w, address, .. } if *w == id && *address < reg::TORQUE_ENABLE
-                ))
-                    }),
-                "no EEPROM write when every setting matches"
+                eeprom_writes.is_empty(),
+                "no EEPROM write when every setting matches: {eeprom_writes:?}"
             );
             eprintln!(
                 "restart ({restart:?}): torque stayed on on all 18 servos through the kill \
