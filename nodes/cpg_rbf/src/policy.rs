@@ -612,7 +612,7 @@ mod tests {
                 robot,
                 p.controller,
                 p.encoding,
-                p.network.clone(),
+                p.network,
                 groups,
                 roles,
                 params,
