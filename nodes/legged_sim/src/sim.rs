@@ -94,6 +94,9 @@ impl SimSettings {
         1.0 / (self.control_hz * self.substeps as f64)
     }
 
+    /// Highest `control_hz` accepted (the paper: 60 Hz; a servo bus runs at 100-400 Hz).
+    pub const MAX_CONTROL_HZ: f64 = 1000.0;
+
     /// The physics variations a gait should survive, each named: physics step halved,
     /// contact stiffness x2 (natural frequency x sqrt 2), ground friction 0.6 and 1.2,
     /// every link's mass -10 % and +10 %. `cpg-rbf sim2sim --robustness` reports them and
@@ -122,10 +125,17 @@ impl SimSettings {
             field: format!("sim.{field}"),
             reason,
         };
-        if !(self.control_hz.is_finite() && self.control_hz > 0.0) {
+        if !(self.control_hz.is_finite()
+            && self.control_hz > 0.0
+            && self.control_hz <= Self::MAX_CONTROL_HZ)
+        {
             return Err(bad(
                 "control_hz",
-                format!("{} must be > 0", self.control_hz),
+                format!(
+                    "{} must be in (0, {}] (the limit keeps an episode's tick count bounded)",
+                    self.control_hz,
+                    Self::MAX_CONTROL_HZ
+                ),
             ));
         }
         if !(1..=64).contains(&self.substeps) {
