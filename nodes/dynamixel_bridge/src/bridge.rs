@@ -242,19 +242,6 @@ fn read_ticks(
         .collect())
 }
 
-/// `now - origin` in ns on a [`ticker::TickSchedule`]'s axis (saturating).
-pub fn nanos_since(origin: Instant, now: Instant) -> i64 {
-    i64::try_from(now.saturating_duration_since(origin).as_nanos()).unwrap_or(i64::MAX)
-}
-
-/// Sleeps until `origin + ns` (returns at once if that has passed).
-pub fn sleep_until_ns(origin: Instant, ns: i64) {
-    let deadline = origin + Duration::from_nanos(u64::try_from(ns).unwrap_or(0));
-    if let Some(d) = deadline.checked_duration_since(Instant::now()) {
-        std::thread::sleep(d);
-    }
-}
-
 /// A register's bytes (1..=4, little-endian) as a number.
 fn le_u32(bytes: &[u8]) -> u32 {
     bytes
@@ -1019,7 +1006,7 @@ impl Bridge {
         let mut schedule = ticker::TickSchedule::new(self.period(), 0);
         loop {
             let now = Instant::now();
-            schedule.fire(nanos_since(t0, now));
+            schedule.fire(ticker::nanos_since(t0, now));
             let report = self.cycle(now)?;
             if report.state != BridgeState::Activating {
                 return Ok(report);
@@ -1030,7 +1017,7 @@ impl Bridge {
                     state: self.state,
                 });
             }
-            sleep_until_ns(t0, schedule.next_ns());
+            ticker::sleep_until_ns(t0, schedule.next_ns());
         }
     }
 

@@ -10,6 +10,20 @@ use std::{
 
 use tokio::sync::mpsc;
 
+/// `now - origin` in ns on a steady [`TickSchedule`]'s axis (saturating: 0 before
+/// `origin`, `i64::MAX` centuries after it).
+pub fn nanos_since(origin: Instant, now: Instant) -> i64 {
+    i64::try_from(now.saturating_duration_since(origin).as_nanos()).unwrap_or(i64::MAX)
+}
+
+/// Sleeps the thread until `origin + ns` on that axis (returns at once if it has passed).
+pub fn sleep_until_ns(origin: Instant, ns: i64) {
+    let deadline = origin + Duration::from_nanos(u64::try_from(ns).unwrap_or(0));
+    if let Some(d) = deadline.checked_duration_since(Instant::now()) {
+        std::thread::sleep(d);
+    }
+}
+
 /// The tick grid and its catch-up rule (crate doc), on a time axis of nanoseconds (sim time,
 /// or nanoseconds since a [`SteadyTicker`] started). Pure: no clock, no I/O.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -111,16 +125,10 @@ impl SteadyTicker {
             .name(name.into())
             .spawn(move || {
                 let start = Instant::now();
-                let since_start = |t: Instant| {
-                    i64::try_from(t.saturating_duration_since(start).as_nanos()).unwrap_or(i64::MAX)
-                };
                 let mut schedule = TickSchedule::new(period, period.as_nanos() as i64);
                 loop {
                     let deadline = start + Duration::from_nanos(schedule.next_ns() as u64);
-                    let now = Instant::now();
-                    if deadline > now {
-                        std::thread::sleep(deadline - now);
-                    }
+                    sleep_until_ns(start, schedule.next_ns());
                     match tx.try_send(deadline) {
                         Ok(()) => {}
                         Err(mpsc::error::TrySendError::Full(_)) => {
@@ -128,7 +136,7 @@ impl SteadyTicker {
                         }
                         Err(mpsc::error::TrySendError::Closed(_)) => return,
                     }
-                    let fired = schedule.fire(since_start(Instant::now()));
+                    let fired = schedule.fire(nanos_since(start, Instant::now()));
                     if fired.skipped > 0 {
                         counter.fetch_add(fired.skipped, Ordering::Relaxed);
                     }

@@ -19,8 +19,8 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use dynamixel_bridge::bridge::{nanos_since, sleep_until_ns};
 use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, signals};
+use ticker::{nanos_since, sleep_until_ns};
 
 fn usage() -> ! {
     eprintln!(
