@@ -1,6 +1,6 @@
 # bag_recorder: records topics into a rosbag2 folder (metadata.yaml + MCAP, CDR, ros2msg
 # schemas) as `ros2 bag record -s mcap` writes it. Every value here is the node's default;
-# all are read-only. See nodes/bag_recorder/README.md.
+# all are read-only. See nodes/ros_nodes/bag_recorder/README.md.
 #   bag_recorder --ros-args --params-file config/bag_recorder.yaml -p output:=out/my_bag
 bag_recorder:
   ros__parameters:

@@ -1,4 +1,4 @@
-# Parameters of the cpg_rbf_controller node (nodes/cpg_rbf_controller). Every value here is
+# Parameters of the cpg_rbf_controller node (nodes/ros_nodes/cpg_rbf_controller). Every value here is
 # also the node's built-in default, so the node started bare behaves the same.
 #   cargo run --bin cpg_rbf_controller -- --ros-args --params-file config/cpg_rbf_controller.yaml
 #   ros2 param set /cpg_rbf_controller phi_scale 1.5      (live: phi_rad, phi_scale, blend_s)

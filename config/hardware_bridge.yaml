@@ -1,7 +1,7 @@
 # hardware_bridge: MORF's Dynamixel servos behind the bridge interface (same topics and
 # services as sim_bridge). Every value here is the node's default; all are read-only. The
 # servos themselves (port, baud, IDs, calibration, limits, rate, watchdog) are configured
-# in hardware_config. See nodes/hardware_bridge/README.md.
+# in hardware_config. See nodes/ros_nodes/hardware_bridge/README.md.
 #   hardware_bridge --ros-args --params-file config/hardware_bridge.yaml -p port:=/dev/ttyUSB0
 hardware_bridge:
   ros__parameters:

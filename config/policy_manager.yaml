@@ -1,4 +1,4 @@
-# Parameters of the policy_manager node (nodes/policy_manager). Every value here is also the
+# Parameters of the policy_manager node (nodes/ros_nodes/policy_manager). Every value here is also the
 # node's built-in default, so the node started bare behaves the same.
 #   cargo run --bin policy_manager -- --ros-args --params-file config/policy_manager.yaml
 policy_manager:

@@ -1,6 +1,6 @@
 # sim_bridge: the rapier simulation of a robot folder behind the bridge interface (same
 # topics and services as hardware_bridge). Every value here is the node's default; all are
-# read-only (set them here or with -p name:=value). See nodes/sim_bridge/README.md.
+# read-only (set them here or with -p name:=value). See nodes/ros_nodes/sim_bridge/README.md.
 #   sim_bridge --ros-args --params-file config/sim_bridge.yaml
 sim_bridge:
   ros__parameters:

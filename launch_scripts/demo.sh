@@ -24,12 +24,12 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [[ -n ${CPG_RBF_BIN_DIR:-} ]]; then
     bin="$CPG_RBF_BIN_DIR"
 else
-    echo "demo.sh: building the nodes (cargo build --release -p cpg_rbf_nodes --bins)" >&2
-    (cd "$repo" && cargo build --release -p cpg_rbf_nodes --bins)
+    echo "demo.sh: building the nodes (cargo build --release --bins)" >&2
+    (cd "$repo" && cargo build --release --bins)
     bin="$repo/target/release"
 fi
 if [[ ! -x "$bin/cpg_rbf_demo" ]]; then
-    echo "demo.sh: $bin/cpg_rbf_demo not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    echo "demo.sh: $bin/cpg_rbf_demo not found: cargo build --release --bins" >&2
     exit 1
 fi
 exec "$bin/cpg_rbf_demo" --bin-dir "$bin" --repo "$repo" "$@"

@@ -20,7 +20,7 @@
 #
 # Workers are named worker_<host>_<k> (unique in the pool as long as host names are).
 # Binaries come from $CPG_RBF_BIN_DIR (default target/release; build them with
-# `cargo build --release -p cpg_rbf_nodes --bins`). Ctrl-C (or SIGTERM) stops every worker;
+# `cargo build --release --bins`). Ctrl-C (or SIGTERM) stops every worker;
 # when one exits, the others are stopped too.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -51,7 +51,7 @@ fi
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
 if [[ ! -x "$bin/episode_worker" ]]; then
-    echo "episode_workers.sh: $bin/episode_worker not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    echo "episode_workers.sh: $bin/episode_worker not found: cargo build --release --bins" >&2
     exit 1
 fi
 

@@ -21,7 +21,7 @@
 #   launch_scripts/morf_hardware.sh /dev/pts/N
 #
 # Binaries come from $CPG_RBF_BIN_DIR (default target/release; build them with
-# `cargo build --release -p cpg_rbf_nodes --bins`). The bridge is required; a missing
+# `cargo build --release --bins`). The bridge is required; a missing
 # controller or policy manager is reported and skipped. When one node exits, the others
 # are stopped too (the bridge turns torque off).
 set -euo pipefail
@@ -58,7 +58,7 @@ fi
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
 if [[ ! -x "$bin/hardware_bridge" ]]; then
-    echo "morf_hardware.sh: $bin/hardware_bridge not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    echo "morf_hardware.sh: $bin/hardware_bridge not found: cargo build --release --bins" >&2
     exit 1
 fi
 
@@ -70,7 +70,7 @@ if [[ -n $record ]]; then
     # A relative folder is the caller's, not the repository's.
     [[ $record == /* ]] || record="$caller_dir/$record"
     if [[ ! -x "$bin/bag_recorder" ]]; then
-        echo "morf_hardware.sh: --record: $bin/bag_recorder not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+        echo "morf_hardware.sh: --record: $bin/bag_recorder not found: cargo build --release --bins" >&2
         exit 1
     fi
     if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then

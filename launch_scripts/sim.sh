@@ -19,7 +19,7 @@
 #
 # sim_bridge is the clock: it publishes /clock in both modes, and the controller and the
 # policy manager run with use_sim_time:=true. Binaries come from $CPG_RBF_BIN_DIR (default
-# target/release; build them with `cargo build --release -p cpg_rbf_nodes --bins`). The
+# target/release; build them with `cargo build --release --bins`). The
 # bridge is required; a missing controller or policy manager is reported and skipped.
 # Ctrl-C (or SIGTERM) stops every node; when one node exits, the others are stopped too.
 set -euo pipefail
@@ -71,7 +71,7 @@ fi
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
 if [[ ! -x "$bin/sim_bridge" ]]; then
-    echo "sim.sh: $bin/sim_bridge not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    echo "sim.sh: $bin/sim_bridge not found: cargo build --release --bins" >&2
     exit 1
 fi
 
@@ -83,7 +83,7 @@ if [[ -n $record ]]; then
     # A relative folder is the caller's, not the repository's.
     [[ $record == /* ]] || record="$caller_dir/$record"
     if [[ ! -x "$bin/bag_recorder" ]]; then
-        echo "sim.sh: --record: $bin/bag_recorder not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+        echo "sim.sh: --record: $bin/bag_recorder not found: cargo build --release --bins" >&2
         exit 1
     fi
     if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then

@@ -49,7 +49,7 @@ runs="${RUNS_DIR:-runs}"
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
 if [[ ! -x "$bin/pibb_trainer" ]]; then
-    echo "train_pool.sh: $bin/pibb_trainer not found: cargo build --release -p cpg_rbf_nodes --bins" >&2
+    echo "train_pool.sh: $bin/pibb_trainer not found: cargo build --release --bins" >&2
     exit 1
 fi
 

@@ -15,7 +15,7 @@ typestore), so decoding proves the stored definitions match the bytes. Output:
      "odom": {"x0": .., "x1": .., "distance_m": ..,  "samples": n}}
 
 or {"ok": false, "error": "<exception type>: <message>"} when rosbags cannot open the bag.
-Used by the Rust tests (nodes/cpg_rbf_nodes/tests/, nodes/bag_recorder/tests/), which run
+Used by the Rust tests (tests/system/tests/, nodes/ros_nodes/bag_recorder/tests/), which run
 it with the venv that tests/python/setup.sh makes.
 """
 

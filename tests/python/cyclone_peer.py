@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """An Eclipse Cyclone DDS peer that speaks ROS 2 the way rmw_cyclonedds_cpp does.
 
-Used by the Rust integration tests (nodes/ros_glue/tests/) as an independent ROS 2 peer:
+Used by the Rust integration tests (nodes/ros/ros_glue/tests/) as an independent ROS 2 peer:
 the message types are built at run time from the repository's .msg/.srv definitions
 (msgs/msg, msgs/srv, msgs/tests/reference: the same files rosidl checks), not from the
 Rust code, and encoded by Cyclone's own CDR (XCDR1, as ROS 2 uses).

@@ -3,7 +3,7 @@
 
 The SDK writes to a fake port that captures the bytes (nothing is opened). Each packet is
 stored with the operation that produced it, so that the Rust test
-nodes/dynamixel_bridge/tests/golden.rs can run the same operation through the bridge's
+nodes/hardware/dynamixel_bridge/tests/golden.rs can run the same operation through the bridge's
 library (dynamixel2) on the servo-bus emulator and compare the bytes on the pty.
 
 Byte stuffing: SDK 4.1.0 computes the stuffed packet in addStuffing() but txPacket()

@@ -1,5 +1,5 @@
 """A robot folder's URDF in MuJoCo, with the same servo model and declared physics as the
-project's rapier simulation (nodes/legged_sim): the one place both MuJoCo scripts build it.
+project's rapier simulation (nodes/simulation/legged_sim): the one place both MuJoCo scripts build it.
 
 * sim_mujoco_bench.py (the speed benchmark of `cargo bench -p legged_sim`) and
 * mujoco_replay.py (the sim-to-sim check of `cpg-rbf sim2sim`)

@@ -4,7 +4,7 @@
 # Creates a virtual environment (default /work/main/.venv relative to the repository:
 # <repo>/.venv; override with CPG_RBF_VENV=/some/path) and installs Eclipse Cyclone DDS
 # from PyPI (`cyclonedds`, whose wheel bundles the C library) into it. The Rust tests in
-# nodes/ros_glue/tests/ find the interpreter at $CPG_RBF_VENV/bin/python (or
+# nodes/ros/ros_glue/tests/ find the interpreter at $CPG_RBF_VENV/bin/python (or
 # <repo>/.venv/bin/python) and FAIL when it is missing or cannot import cyclonedds.
 #
 # The ROS 2 IDL parser test (msgs/tests/) needs the Debian packages instead, run with the

@@ -2,7 +2,7 @@
 """MuJoCo side of legged_sim's benchmark: the SAME URDF, the same servo model (position servo
 kp/kd, torque limit, target rate limit) and the same open-loop joint targets as the rapier run.
 
-Called by `cargo bench -p legged_sim` (nodes/legged_sim/benches/episodes.rs) with a JSON job
+Called by `cargo bench -p legged_sim` (nodes/simulation/legged_sim/benches/episodes.rs) with a JSON job
 file that the bench writes:
 
     {"urdf": ".../morf.urdf", "base_link": "base_link", "control_hz": 60, "settle_ticks": 15,

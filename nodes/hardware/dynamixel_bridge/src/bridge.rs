@@ -1,0 +1,1653 @@
+//! The bridge: lifecycle, start-up sequence, control cycle, watchdog, e-stop, recovery.
+//!
+//! ```text
+//!  Unconfigured --configure--> Inactive --activate--> Activating --(move done)--> Active
+//!        ^                       ^  ^                                                |
+//!        |                       |  +------ deactivate / watchdog torque off --------+
+//!     shutdown              reset_estop
+//!                                |
+//!                            EStopped <--- estop (any state), TorqueOffHandle
+//! ```
+//! A thin node calls [`Bridge::cycle`] at `control_rate_hz` in every state but
+//! `Unconfigured` (positions are read even when inactive, so `joint_states` keeps flowing),
+//! and [`Bridge::command`] for each trajectory point. Time is passed in (`now`), so the
+//! watchdog and the start-up move are deterministic in tests.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::budget::BusBudget;
+use crate::config::{HardwareConfig, JointMap};
+use crate::error::BridgeError;
+use crate::model::{HardwareError, reg};
+use crate::port::{self, CommError, DxlBus, ReadOutcome};
+use rate_limiter::{max_step_rad, step_towards};
+
+/// Lifecycle state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BridgeState {
+    /// No port open.
+    Unconfigured,
+    /// Port open, servos checked and set up, torque off (or, after
+    /// [`ConfigureTorque::KeepIfSettingsMatch`], on where it was on, the servo holding its
+    /// own goal until [`Bridge::activate`] or [`Bridge::deactivate`]).
+    Inactive,
+    /// Torque on, moving slowly to the initial pose; commands refused.
+    Activating,
+    /// Following commands.
+    Active,
+    /// Torque off and latched until [`Bridge::reset_estop`].
+    EStopped,
+}
+
+impl std::fmt::Display for BridgeState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            BridgeState::Unconfigured => "unconfigured",
+            BridgeState::Inactive => "inactive",
+            BridgeState::Activating => "activating",
+            BridgeState::Active => "active",
+            BridgeState::EStopped => "e-stopped",
+        })
+    }
+}
+
+/// Watchdog state (meaningful while `Active`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WatchdogState {
+    /// Commands arrive in time.
+    Fed,
+    /// No command for `hold_after_ms`: holding the position reached then.
+    Holding,
+    /// No command for `torque_off_after_ms`: torque was turned off (state `Inactive`).
+    TorqueOff,
+}
+
+/// Communication result of one servo in one cycle.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommStatus {
+    /// Read this cycle (`attempts` > 1: after retries).
+    Ok { attempts: u32 },
+    /// Not read this cycle: every attempt failed.
+    Missing { error: CommError, attempts: u32 },
+    /// Left out of the sync read after repeated misses; pinged periodically.
+    Excluded { missed_cycles: u32 },
+}
+
+impl CommStatus {
+    pub fn is_ok(&self) -> bool {
+        matches!(self, CommStatus::Ok { .. })
+    }
+}
+
+/// One joint in one cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointStatus {
+    pub name: String,
+    pub id: u8,
+    pub leg: String,
+    /// Present position (rad); `None` when not read this cycle.
+    pub position_rad: Option<f64>,
+    /// Present velocity (rad/s), if configured and read.
+    pub velocity_rad_s: Option<f64>,
+    /// Present current (A), if configured and read.
+    pub current_a: Option<f64>,
+    /// Goal sent this cycle (rad), always within the limits.
+    pub goal_rad: f64,
+    pub comm: CommStatus,
+    /// Last Hardware Error Status read from the servo.
+    pub hardware_error: HardwareError,
+    /// Torque enable as last read (periodic status read).
+    pub torque_enabled: bool,
+}
+
+/// Why a leg is faulty.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegFaultReason {
+    /// A servo latched a hardware error (register 70); it shut down.
+    HardwareError { joint: String, error: HardwareError },
+    /// A servo is excluded for not answering.
+    Lost { joint: String },
+    /// A servo's torque went off by itself while active (rebooted, power loss).
+    TorqueLost { joint: String },
+}
+
+/// A faulty leg, for policy_manager (e.g. swap to a policy for a broken leg).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LegFault {
+    pub leg: String,
+    pub reasons: Vec<LegFaultReason>,
+}
+
+/// The result of one cycle: every configured joint, in configuration order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleReport {
+    pub cycle: u64,
+    pub state: BridgeState,
+    pub watchdog: WatchdogState,
+    pub joints: Vec<JointStatus>,
+    pub faulty_legs: Vec<LegFault>,
+    /// Whether the hardware error / torque status was read this cycle.
+    pub status_read: bool,
+    /// Consecutive cycles in which no polled servo answered at all (0: the bus answers).
+    /// Such a cycle is taken as a bus or timing fault (adapter, cable, power, this
+    /// process stalled), not as every servo going silent: no servo's miss count advances
+    /// and none is excluded; the read is retried at once on the first such cycle, and
+    /// every cycle after.
+    pub bus_missed_cycles: u32,
+}
+
+impl CycleReport {
+    /// True when every joint was read this cycle.
+    pub fn all_read(&self) -> bool {
+        self.joints.iter().all(|j| j.comm.is_ok())
+    }
+}
+
+/// What [`Bridge::configure`] found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConfigureReport {
+    /// Per joint: firmware version reported on ping.
+    pub firmware: Vec<(String, u8)>,
+    /// Present pose (rad), configuration order.
+    pub present_rad: Vec<f64>,
+    /// EEPROM registers actually rewritten (those already right are left alone).
+    pub eeprom_writes: usize,
+    /// Those registers: what was found, what was written.
+    pub eeprom_changes: Vec<EepromWrite>,
+    /// Joints whose servo kept its torque on ([`ConfigureTorque::KeepIfSettingsMatch`]:
+    /// torque was on and every EEPROM setting matched), holding the servo's own goal.
+    pub torque_kept_on: Vec<String>,
+}
+
+/// What [`Bridge::configure_with`] does with a servo whose torque is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConfigureTorque {
+    /// Torque off on every servo (the check and calibration tools; a first start).
+    Off,
+    /// A servo whose torque is on and whose EEPROM settings all match keeps it (a bridge
+    /// restarted while it held the robot: the legs stay up); a servo with a setting to
+    /// write gets torque off first (the X series writes EEPROM only with torque off).
+    KeepIfSettingsMatch,
+}
+
+/// An EEPROM register of one servo that differed from the configuration and was written.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct EepromWrite {
+    pub joint: String,
+    pub id: u8,
+    /// e.g. `"max position limit"`.
+    pub register: &'static str,
+    /// The value read (little-endian, as the register holds it).
+    pub found: u32,
+    pub written: u32,
+    /// Torque was on before configure turned it off for this write (the joint went limp).
+    pub torque_was_on: bool,
+}
+
+impl std::fmt::Display for EepromWrite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "servo {} ({}): {} {} -> {} written with torque off",
+            self.id, self.joint, self.register, self.found, self.written
+        )?;
+        if self.torque_was_on {
+            f.write_str(" (torque was on: turned off for the write)")?;
+        }
+        Ok(())
+    }
+}
+
+/// What the set-up of one servo did.
+#[derive(Debug)]
+struct ServoSetup {
+    writes: Vec<EepromWrite>,
+    torque_kept_on: bool,
+}
+
+/// Reads a 4-byte position register (ticks) of `ids` (SYNC_READ, then retries); per ID the
+/// value or why it was not read.
+fn read_ticks(
+    bus: &mut DxlBus,
+    ids: &[u8],
+    address: u16,
+    retries: u32,
+    operation: &'static str,
+) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
+    let out = port::sync_read_accounted(bus, ids, address, 4, retries).map_err(|e| {
+        BridgeError::BusRead {
+            operation,
+            source: e,
+        }
+    })?;
+    Ok(out
+        .into_iter()
+        .map(|o| match o {
+            ReadOutcome::Ok { data, .. } => {
+                Ok(i32::from_le_bytes([data[0], data[1], data[2], data[3]]))
+            }
+            ReadOutcome::Missing { error, .. } => Err(error),
+        })
+        .collect())
+}
+
+/// A register's bytes (1..=4, little-endian) as a number.
+fn le_u32(bytes: &[u8]) -> u32 {
+    bytes
+        .iter()
+        .take(4)
+        .rev()
+        .fold(0, |acc, &b| (acc << 8) | u32::from(b))
+}
+
+/// Result of a torque-off.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct TorqueOffReport {
+    /// IDs whose Torque Enable read back 0.
+    pub confirmed: Vec<u8>,
+    /// IDs that could not be read back.
+    pub unconfirmed: Vec<u8>,
+}
+
+/// Result of [`Bridge::recover`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecoveryReport {
+    pub recovered: Vec<String>,
+    /// Joint and why it could not be recovered.
+    pub failed: Vec<(String, String)>,
+}
+
+/// What [`Bridge::command`] did with a command.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct CommandOutcome {
+    /// Joints whose value was outside the limits and was clamped.
+    pub clamped: Vec<String>,
+}
+
+/// Present readings of one joint.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Reading {
+    position_rad: Option<f64>,
+    velocity_rad_s: Option<f64>,
+    current_a: Option<f64>,
+}
+
+/// The start-up move: a straight line in joint space from the measured pose to the initial
+/// pose, every joint arriving together. It advances by cycles, not by wall time (the
+/// rate_limiter rule): each cycle moves every joint by at most `startup_speed_rad_s x
+/// period`, so neither the configure time before it nor a loop stall during it makes a
+/// step bigger.
+#[derive(Debug, Clone)]
+struct StartupMove {
+    to: Vec<f64>,
+    /// Per joint, the step of one cycle (rad): its share of the straight line.
+    step_rad: Vec<f64>,
+}
+
+/// Turns all torque off from another thread (a SIGINT/SIGTERM handler, a watchdog of the
+/// node) and latches the e-stop, so that the bridge refuses to turn torque on again until
+/// [`Bridge::reset_estop`]. Cheap to clone.
+#[derive(Debug, Clone)]
+pub struct TorqueOffHandle {
+    bus: Arc<Mutex<DxlBus>>,
+    ids: Vec<u8>,
+    latch: Arc<AtomicBool>,
+}
+
+fn lock_bus(bus: &Mutex<DxlBus>) -> MutexGuard<'_, DxlBus> {
+    // A panic elsewhere must not stop us from turning torque off.
+    bus.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl TorqueOffHandle {
+    /// Latches the e-stop and sends Torque Enable = 0 to every servo (twice, in case one
+    /// packet is lost). Waits for a transaction in progress (at most a few tens of ms).
+    pub fn torque_off(&self) -> Result<(), BridgeError> {
+        self.latch.store(true, Ordering::SeqCst);
+        let mut bus = lock_bus(&self.bus);
+        let first = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        let second = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        first.or(second).map_err(|e| BridgeError::BusWrite {
+            operation: "torque off",
+            source: e,
+        })
+    }
+
+    /// Whether the e-stop latch is set.
+    pub fn is_latched(&self) -> bool {
+        self.latch.load(Ordering::SeqCst)
+    }
+}
+
+/// The hardware bridge.
+#[derive(Debug)]
+pub struct Bridge {
+    config: HardwareConfig,
+    config_path: PathBuf,
+    joints: Vec<JointMap>,
+    index: HashMap<String, usize>,
+    ids: Vec<u8>,
+    budget: BusBudget,
+    bus: Option<Arc<Mutex<DxlBus>>>,
+    latch: Arc<AtomicBool>,
+    state: BridgeState,
+    watchdog: WatchdogState,
+    cycle: u64,
+    target_rad: Vec<f64>,
+    goal_rad: Vec<f64>,
+    reading: Vec<Reading>,
+    hw_error: Vec<HardwareError>,
+    torque_on: Vec<bool>,
+    missed: Vec<u32>,
+    excluded: Vec<bool>,
+    rejoining: Vec<bool>,
+    /// Which excluded servo the next probe pings (round robin).
+    probe_turn: usize,
+    /// Consecutive cycles in which no polled servo answered.
+    bus_missed: u32,
+    /// The cycle since which a probe ping waits for room in a period.
+    probe_due_since: Option<u64>,
+    last_cycle_at: Option<Instant>,
+    last_command_at: Option<Instant>,
+    startup: Option<StartupMove>,
+    status_due: bool,
+}
+
+impl Bridge {
+    /// A bridge for a validated configuration (see [`HardwareConfig::load`]); no I/O.
+    /// `config_path` is used in error messages. Logs the bus budget.
+    pub fn new(config: HardwareConfig, config_path: &Path) -> Result<Self, BridgeError> {
+        config.validate(config_path, None)?;
+        let joints = config.joint_maps();
+        let n = joints.len();
+        let budget = config.bus_budget();
+        log::info!("{budget}");
+        log::info!(
+            "control rate {} Hz uses {:.0}% of the bus",
+            config.control_rate_hz,
+            100.0 * budget.cycle_s * config.control_rate_hz
+        );
+        Ok(Self {
+            index: joints
+                .iter()
+                .enumerate()
+                .map(|(i, j)| (j.name.clone(), i))
+                .collect(),
+            ids: joints.iter().map(|j| j.id).collect(),
+            target_rad: joints
+                .iter()
+                .map(|j| j.calibration.clamp_rad(0.0, 0.0))
+                .collect(),
+            goal_rad: joints
+                .iter()
+                .map(|j| j.calibration.clamp_rad(0.0, 0.0))
+                .collect(),
+            joints,
+            budget,
+            config,
+            config_path: config_path.to_path_buf(),
+            bus: None,
+            latch: Arc::new(AtomicBool::new(false)),
+            state: BridgeState::Unconfigured,
+            watchdog: WatchdogState::Fed,
+            cycle: 0,
+            reading: vec![Reading::default(); n],
+            hw_error: vec![HardwareError::default(); n],
+            torque_on: vec![false; n],
+            missed: vec![0; n],
+            excluded: vec![false; n],
+            rejoining: vec![false; n],
+            probe_turn: 0,
+            bus_missed: 0,
+            probe_due_since: None,
+            last_cycle_at: None,
+            last_command_at: None,
+            startup: None,
+            status_due: false,
+        })
+    }
+
+    /// Reads, validates (against the robot's joints and ranges) and builds.
+    pub fn from_file(
+        path: &Path,
+        robot: Option<&[crate::config::RobotJoint<'_>]>,
+    ) -> Result<Self, BridgeError> {
+        let config = HardwareConfig::load(path, robot)?;
+        Self::new(config, path)
+    }
+
+    pub fn config(&self) -> &HardwareConfig {
+        &self.config
+    }
+
+    pub fn config_path(&self) -> &Path {
+        &self.config_path
+    }
+
+    pub fn bus_budget(&self) -> &BusBudget {
+        &self.budget
+    }
+
+    pub fn state(&self) -> BridgeState {
+        self.state
+    }
+
+    pub fn watchdog(&self) -> WatchdogState {
+        self.watchdog
+    }
+
+    /// Joint names in configuration order (the order of every per-joint vector).
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.joints.iter().map(|j| j.name.as_str()).collect()
+    }
+
+    pub fn joints(&self) -> &[JointMap] {
+        &self.joints
+    }
+
+    /// The control period (s).
+    pub fn period(&self) -> Duration {
+        Duration::from_secs_f64(1.0 / self.config.control_rate_hz)
+    }
+
+    /// A handle to turn torque off from elsewhere; `None` before `configure`.
+    pub fn torque_off_handle(&self) -> Option<TorqueOffHandle> {
+        self.bus.as_ref().map(|bus| TorqueOffHandle {
+            bus: Arc::clone(bus),
+            ids: self.ids.clone(),
+            latch: Arc::clone(&self.latch),
+        })
+    }
+
+    fn bus(&self, operation: &'static str) -> Result<Arc<Mutex<DxlBus>>, BridgeError> {
+        self.bus.clone().ok_or(BridgeError::WrongState {
+            operation,
+            state: self.state,
+        })
+    }
+
+    fn servo_err(&self, i: usize, operation: &'static str, message: String) -> BridgeError {
+        BridgeError::Servo {
+            id: self.joints[i].id,
+            joint: self.joints[i].name.clone(),
+            operation,
+            message,
+        }
+    }
+
+    /// How long the control cycle waits for each reply (`comm.reply_timeout_us`).
+    fn reply_timing(&self) -> port::ReplyTiming {
+        port::ReplyTiming {
+            baud_rate: self.config.baud_rate,
+            return_delay: Duration::from_micros(u64::from(self.config.return_delay_us)),
+            usb_latency: Duration::from_secs_f64(self.config.usb_latency_ms.max(0.0) * 1e-3),
+            slack: Duration::from_micros(u64::from(self.config.comm.reply_timeout_us)),
+        }
+    }
+
+    /// Writes one register and checks the servo's reply.
+    fn write_checked(
+        &self,
+        bus: &mut DxlBus,
+        i: usize,
+        address: u16,
+        data: &[u8],
+        operation: &'static str,
+    ) -> Result<(), BridgeError> {
+        let id = self.joints[i].id;
+        let mut last = String::new();
+        for _ in 0..=self.config.comm.retries {
+            match bus.write(id, address, data) {
+                Ok(_) => return Ok(()),
+                Err(e) => last = CommError::from(&e).to_string(),
+            }
+        }
+        Err(self.servo_err(i, operation, last))
+    }
+
+    /// Reads `len` bytes from one servo, with retries.
+    fn read_checked(
+        &self,
+        bus: &mut DxlBus,
+        i: usize,
+        address: u16,
+        len: u16,
+        operation: &'static str,
+    ) -> Result<Vec<u8>, BridgeError> {
+        let id = self.joints[i].id;
+        let mut last = String::new();
+        for _ in 0..=self.config.comm.retries {
+            match bus.read(id, address, len) {
+                Ok(r) => return Ok(r.data),
+                Err(e) => last = CommError::from(&e).to_string(),
+            }
+        }
+        Err(self.servo_err(i, operation, last))
+    }
+
+    /// The EEPROM settings the configuration wants on servo `i`: (register name, address,
+    /// bytes). Operating mode, return delay and, with `write_position_limits`, the
+    /// position limits.
+    fn eeprom_wanted(&self, i: usize) -> Vec<(&'static str, u16, Vec<u8>)> {
+        let rd = (self.config.return_delay_us / 2) as u8;
+        let mut wanted = vec![
+            (
+                "operating mode",
+                reg::OPERATING_MODE,
+                vec![reg::MODE_POSITION],
+            ),
+            ("return delay time", reg::RETURN_DELAY_TIME, vec![rd]),
+        ];
+        if self.config.write_position_limits {
+            let (lo, hi) = self.joints[i].calibration.limit_ticks();
+            wanted.push((
+                "min position limit",
+                reg::MIN_POSITION_LIMIT,
+                (lo as u32).to_le_bytes().to_vec(),
+            ));
+            wanted.push((
+                "max position limit",
+                reg::MAX_POSITION_LIMIT,
+                (hi as u32).to_le_bytes().to_vec(),
+            ));
+        }
+        wanted
+    }
+
+    /// Per-servo set-up after ping: reply to everything; reads the EEPROM settings
+    /// (operating mode, return delay, position limits), which the X series lets us write
+    /// only with torque off; torque off (always with [`ConfigureTorque::Off`], else only
+    /// when a setting differs or torque is off anyway), the differing settings written
+    /// (EEPROM wears out: those already right are left alone); RAM (profile velocity).
+    fn setup_servo(
+        &self,
+        bus: &mut DxlBus,
+        i: usize,
+        torque: ConfigureTorque,
+    ) -> Result<ServoSetup, BridgeError> {
+        let id = self.joints[i].id;
+        // Status Return Level first: at a lower level the servo does not answer writes.
+        // Its own reply may therefore be missing: read it back instead.
+        let _ = bus.write_u8(id, reg::STATUS_RETURN_LEVEL, reg::STATUS_RETURN_ALL);
+        let srl = self.read_checked(
+            bus,
+            i,
+            reg::STATUS_RETURN_LEVEL,
+            1,
+            "read status return level",
+        )?;
+        if srl != [reg::STATUS_RETURN_ALL] {
+            return Err(self.servo_err(
+                i,
+                "set status return level",
+                format!("reads back {srl:?}"),
+            ));
+        }
+        let torque_was_on = match torque {
+            ConfigureTorque::Off => false,
+            ConfigureTorque::KeepIfSettingsMatch => {
+                self.read_checked(bus, i, reg::TORQUE_ENABLE, 1, "read torque enable")? == [1]
+            }
+        };
+        let mut differ = Vec::new();
+        for (name, address, data) in self.eeprom_wanted(i) {
+            let found = self.read_checked(bus, i, address, data.len() as u16, name)?;
+            if found != data {
+                differ.push((name, address, data, found));
+            }
+        }
+        let keep = torque_was_on && differ.is_empty();
+        if !keep {
+            self.write_checked(bus, i, reg::TORQUE_ENABLE, &[0], "torque off")?;
+        }
+        let mut writes = Vec::with_capacity(differ.len());
+        for (name, address, data, found) in differ {
+            self.write_checked(bus, i, address, &data, name)?;
+            let change = EepromWrite {
+                joint: self.joints[i].name.clone(),
+                id,
+                register: name,
+                found: le_u32(&found),
+                written: le_u32(&data),
+                torque_was_on,
+            };
+            if torque_was_on {
+                log::warn!("{change}");
+            } else {
+                log::info!("{change}");
+            }
+            writes.push(change);
+        }
+        // Profile Velocity (RAM): the servo itself caps its speed at or just below the
+        // bridge's rate limit, a second guard that is never looser than the first.
+        let pv = self.config.profile_velocity_units();
+        self.write_checked(
+            bus,
+            i,
+            reg::PROFILE_VELOCITY,
+            &pv.to_le_bytes(),
+            "write profile velocity",
+        )?;
+        Ok(ServoSetup {
+            writes,
+            torque_kept_on: keep,
+        })
+    }
+
+    /// [`Self::configure_with`] with [`ConfigureTorque::Off`]: torque off on every servo
+    /// (the check and calibration tools).
+    pub fn configure(&mut self) -> Result<ConfigureReport, BridgeError> {
+        self.configure_with(ConfigureTorque::Off)
+    }
+
+    /// Opens the port, pings every ID (checking the model), reads the EEPROM settings and
+    /// writes those that differ (with torque off: the X series refuses EEPROM writes with
+    /// torque on), RAM settings. `torque`: whether a servo whose torque is on and whose
+    /// settings all match keeps it (a restarted bridge: the legs do not drop; the servo
+    /// holds its own goal until [`Self::activate`] ramps from there, or
+    /// [`Self::deactivate`]). Every servo is tried; all failures are reported together
+    /// (torque off on every servo then). State `Inactive`.
+    pub fn configure_with(
+        &mut self,
+        torque: ConfigureTorque,
+    ) -> Result<ConfigureReport, BridgeError> {
+        if self.state != BridgeState::Unconfigured {
+            return Err(BridgeError::WrongState {
+                operation: "configure",
+                state: self.state,
+            });
+        }
+        let mut bus = port::open(&self.config.port, self.config.baud_rate).map_err(|source| {
+            BridgeError::OpenPort {
+                port: self.config.port.clone(),
+                source,
+            }
+        })?;
+        let expected = self.config.servo_model.model_number();
+        let mut failures = Vec::new();
+        let mut firmware = Vec::new();
+        for i in 0..self.joints.len() {
+            let id = self.joints[i].id;
+            let mut last = String::new();
+            let mut ping = None;
+            for _ in 0..=self.config.comm.retries.max(2) {
+                match bus.ping(id) {
+                    Ok(p) => {
+                        ping = Some(p);
+                        break;
+                    }
+                    Err(e) => last = CommError::from(&e).to_string(),
+                }
+            }
+            match ping {
+                None => failures.push(self.servo_err(i, "ping", last)),
+                Some(p) if p.data.model != expected => failures.push(BridgeError::WrongModel {
+                    id,
+                    joint: self.joints[i].name.clone(),
+                    found: p.data.model,
+                    expected,
+                    model: self.config.servo_model.name(),
+                }),
+                Some(p) => firmware.push((self.joints[i].name.clone(), p.data.firmware)),
+            }
+        }
+        if !failures.is_empty() {
+            return Err(BridgeError::Servos {
+                operation: "ping",
+                failures,
+            });
+        }
+        let mut eeprom_changes = Vec::new();
+        let mut kept = vec![false; self.joints.len()];
+        for (i, kept) in kept.iter_mut().enumerate() {
+            match self.setup_servo(&mut bus, i, torque) {
+                Ok(setup) => {
+                    eeprom_changes.extend(setup.writes);
+                    *kept = setup.torque_kept_on;
+                }
+                Err(e) => failures.push(e),
+            }
+        }
+        if !failures.is_empty() {
+            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            return Err(BridgeError::Servos {
+                operation: "set up",
+                failures,
+            });
+        }
+        self.bus = Some(Arc::new(Mutex::new(bus)));
+        self.state = BridgeState::Inactive;
+        self.torque_on.clone_from(&kept);
+        let present = self.read_present_all("read present position")?;
+        let torque_kept_on: Vec<String> = (0..self.joints.len())
+            .filter(|&i| kept[i])
+            .map(|i| self.joints[i].name.clone())
+            .collect();
+        if !torque_kept_on.is_empty() {
+            // What the servos hold now (their own goal), for the reports until activate.
+            let held = self.read_ticks_all(reg::GOAL_POSITION, "read goal position")?;
+            for (i, t) in held.into_iter().enumerate() {
+                if let (true, Ok(t)) = (kept[i], t) {
+                    self.goal_rad[i] = self.joints[i].calibration.ticks_to_rad(t);
+                }
+            }
+        }
+        Ok(ConfigureReport {
+            firmware,
+            present_rad: present,
+            eeprom_writes: eeprom_changes.len(),
+            eeprom_changes,
+            torque_kept_on,
+        })
+    }
+
+    /// Reads a 4-byte position register (ticks) of every servo; per servo the value or
+    /// why it was not read.
+    fn read_ticks_all(
+        &mut self,
+        address: u16,
+        operation: &'static str,
+    ) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
+        let bus = self.bus(operation)?;
+        let mut bus = lock_bus(&bus);
+        read_ticks(
+            &mut bus,
+            &self.ids,
+            address,
+            self.config.comm.retries,
+            operation,
+        )
+    }
+
+    /// Reads every present position; error unless all are read.
+    fn read_present_all(&mut self, operation: &'static str) -> Result<Vec<f64>, BridgeError> {
+        let ticks = self.read_ticks_all(reg::PRESENT_POSITION, operation)?;
+        let mut failures = Vec::new();
+        let mut pose = Vec::with_capacity(ticks.len());
+        for (i, t) in ticks.into_iter().enumerate() {
+            match t {
+                Ok(t) => {
+                    let rad = self.joints[i].calibration.ticks_to_rad(t);
+                    self.reading[i].position_rad = Some(rad);
+                    pose.push(rad);
+                }
+                Err(error) => {
+                    failures.push(self.servo_err(i, operation, error.to_string()));
+                    pose.push(f64::NAN);
+                }
+            }
+        }
+        if failures.is_empty() {
+            Ok(pose)
+        } else {
+            Err(BridgeError::Servos {
+                operation,
+                failures,
+            })
+        }
+    }
+
+    /// Reads Torque Enable .. Hardware Error Status (64..=70) of every non-excluded servo:
+    /// in the control cycle (`in_cycle`) with its bounded reply timeouts, else (activation,
+    /// recovery) with the library's, so that late replies on a loaded machine are not left
+    /// on the bus for the writes that follow.
+    fn read_status(&mut self, bus: &mut DxlBus, in_cycle: bool) -> Result<(), BridgeError> {
+        let (idx, ids): (Vec<usize>, Vec<u8>) = (0..self.joints.len())
+            .filter(|&i| !self.excluded[i])
+            .map(|i| (i, self.joints[i].id))
+            .unzip();
+        let (address, len, retries) = (
+            reg::TORQUE_ENABLE,
+            crate::budget::STATUS_READ_LEN,
+            self.config.comm.retries,
+        );
+        let out = if in_cycle {
+            port::sync_read_bounded(
+                bus,
+                &ids,
+                address,
+                len,
+                retries,
+                retries,
+                &self.reply_timing(),
+            )
+        } else {
+            port::sync_read_accounted(bus, &ids, address, len, retries)
+        }
+        .map_err(|e| BridgeError::BusRead {
+            operation: "read hardware error status",
+            source: e,
+        })?;
+        for (k, o) in out.into_iter().enumerate() {
+            if let ReadOutcome::Ok { data, .. } = o {
+                let i = idx[k];
+                self.torque_on[i] = data[0] == 1;
+                self.hw_error[i] = HardwareError(data[6]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Turns torque on and starts the slow move from the present pose (read now, after
+    /// torque on is checked) to `initial_rad` (configuration order, within the limits). The
+    /// move advances one step of at most `startup_speed_rad_s x period` per
+    /// [`Self::cycle`], whatever the time between cycles (or since `configure`). Commands are
+    /// accepted once the move is done (state `Active`), which [`Self::cycle`] reports. `now`
+    /// is the watchdog's reference until the first cycle.
+    pub fn activate(&mut self, initial_rad: &[f64], now: Instant) -> Result<(), BridgeError> {
+        if self.latch.load(Ordering::SeqCst) {
+            return Err(BridgeError::EStopped {
+                operation: "activate",
+            });
+        }
+        if self.state != BridgeState::Inactive {
+            return Err(BridgeError::WrongState {
+                operation: "activate",
+                state: self.state,
+            });
+        }
+        if initial_rad.len() != self.joints.len() {
+            return Err(BridgeError::LengthMismatch {
+                names: self.joints.len(),
+                values: initial_rad.len(),
+            });
+        }
+        for (j, &v) in self.joints.iter().zip(initial_rad) {
+            let c = &j.calibration;
+            if !(v.is_finite() && (c.min_rad..=c.max_rad).contains(&v)) {
+                return Err(BridgeError::OutOfLimit {
+                    joint: j.name.clone(),
+                    value: v,
+                    limit: (c.min_rad, c.max_rad),
+                });
+            }
+        }
+        let present = self.read_present_all("read present position")?;
+        // A joint far outside its limits (put down folded) must be moved by hand first:
+        // the first goal would otherwise jump.
+        const TOLERANCE_RAD: f64 = 0.05;
+        for (j, &p) in self.joints.iter().zip(&present) {
+            let c = &j.calibration;
+            if p < c.min_rad - TOLERANCE_RAD || p > c.max_rad + TOLERANCE_RAD {
+                return Err(BridgeError::OutOfLimit {
+                    joint: j.name.clone(),
+                    value: p,
+                    limit: (c.min_rad, c.max_rad),
+                });
+            }
+        }
+        let bus = self.bus("activate")?;
+        let mut bus = lock_bus(&bus);
+        self.read_status(&mut bus, false)?;
+        let faulty: Vec<BridgeError> = (0..self.joints.len())
+            .filter(|&i| !self.hw_error[i].is_empty())
+            .map(|i| {
+                self.servo_err(
+                    i,
+                    "activate",
+                    format!("hardware error {}: call recover first", self.hw_error[i]),
+                )
+            })
+            .collect();
+        if !faulty.is_empty() {
+            return Err(BridgeError::Servos {
+                operation: "activate",
+                failures: faulty,
+            });
+        }
+        // A servo whose torque is on (kept by configure: a restarted bridge) starts from
+        // the goal it holds: writing its present position instead would let a loaded joint
+        // give way by its tracking error, in one step. The others start from the present
+        // position.
+        let held = if self.torque_on.iter().any(|&t| t) {
+            read_ticks(
+                &mut bus,
+                &self.ids,
+                reg::GOAL_POSITION,
+                self.config.comm.retries,
+                "read goal position",
+            )?
+        } else {
+            Vec::new()
+        };
+        let start: Vec<f64> = (0..self.joints.len())
+            .map(|i| {
+                let (c, p) = (&self.joints[i].calibration, present[i]);
+                match held.get(i) {
+                    Some(Ok(t)) if self.torque_on[i] => c.clamp_rad(c.ticks_to_rad(*t), p),
+                    _ => c.clamp_rad(p, p),
+                }
+            })
+            .collect();
+        // Goal = the start before torque on, so that no servo jumps to a stale goal.
+        let goals: Vec<(u8, u32)> = self
+            .joints
+            .iter()
+            .zip(&start)
+            .map(|(j, &r)| (j.id, j.calibration.goal_ticks(r, r) as u32))
+            .collect();
+        port::sync_write_u32(&mut bus, reg::GOAL_POSITION, &goals).map_err(|e| {
+            BridgeError::BusWrite {
+                operation: "write goal position",
+                source: e,
+            }
+        })?;
+        if self.latch.load(Ordering::SeqCst) {
+            return Err(BridgeError::EStopped {
+                operation: "activate",
+            });
+        }
+        let mut failures = Vec::new();
+        for i in 0..self.joints.len() {
+            if let Err(e) = self.write_checked(&mut bus, i, reg::TORQUE_ENABLE, &[1], "torque on") {
+                failures.push(e);
+            }
+        }
+        if !failures.is_empty() {
+            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            return Err(BridgeError::Servos {
+                operation: "torque on",
+                failures,
+            });
+        }
+        drop(bus);
+        self.torque_on.iter_mut().for_each(|t| *t = true);
+        let max_delta = start
+            .iter()
+            .zip(initial_rad)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let cycle_step = max_step_rad(self.config.startup_speed_rad_s, self.period());
+        self.startup = Some(StartupMove {
+            to: initial_rad.to_vec(),
+            step_rad: start
+                .iter()
+                .zip(initial_rad)
+                .map(|(a, b)| {
+                    if max_delta > 0.0 {
+                        cycle_step * (a - b).abs() / max_delta
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+        });
+        self.goal_rad = start;
+        self.target_rad = initial_rad.to_vec();
+        self.last_command_at = Some(now);
+        self.rejoining.iter_mut().for_each(|r| *r = false);
+        self.watchdog = WatchdogState::Fed;
+        self.state = BridgeState::Activating;
+        Ok(())
+    }
+
+    /// [`Self::activate`], then cycles at the control rate until `Active` (or `timeout`).
+    pub fn activate_blocking(
+        &mut self,
+        initial_rad: &[f64],
+        timeout: Duration,
+    ) -> Result<CycleReport, BridgeError> {
+        let t0 = Instant::now();
+        self.activate(initial_rad, t0)?;
+        // The suite's tick rule (ticker): cycles on a fixed grid from t0; after a stall one
+        // late cycle, never a burst (the move advances per cycle, so a burst would not move
+        // faster, but it would crowd the bus).
+        let mut schedule = ticker::TickSchedule::new(self.period(), 0);
+        loop {
+            let now = Instant::now();
+            schedule.fire(ticker::nanos_since(t0, now));
+            let report = self.cycle(now)?;
+            if report.state != BridgeState::Activating {
+                return Ok(report);
+            }
+            if now.duration_since(t0) > timeout {
+                return Err(BridgeError::WrongState {
+                    operation: "finish the start-up move in time",
+                    state: self.state,
+                });
+            }
+            ticker::sleep_until_ns(t0, schedule.next_ns());
+        }
+    }
+
+    /// A position command (e.g. one `joint_trajectory` point): joint names and angles
+    /// (rad). Joints not named keep their target. Values are clamped to the limits
+    /// (reported); NaN rejects the whole command. Feeds the watchdog.
+    pub fn command<S: AsRef<str>>(
+        &mut self,
+        now: Instant,
+        names: &[S],
+        positions_rad: &[f64],
+    ) -> Result<CommandOutcome, BridgeError> {
+        if self.latch.load(Ordering::SeqCst) || self.state == BridgeState::EStopped {
+            return Err(BridgeError::EStopped {
+                operation: "command",
+            });
+        }
+        if self.state != BridgeState::Active {
+            return Err(BridgeError::WrongState {
+                operation: "accept commands",
+                state: self.state,
+            });
+        }
+        if names.len() != positions_rad.len() {
+            return Err(BridgeError::LengthMismatch {
+                names: names.len(),
+                values: positions_rad.len(),
+            });
+        }
+        let mut idx = Vec::with_capacity(names.len());
+        for (n, &v) in names.iter().zip(positions_rad) {
+            let n = n.as_ref();
+            let i = *self.index.get(n).ok_or_else(|| BridgeError::NoSuchJoint {
+                joint: n.to_string(),
+            })?;
+            if v.is_nan() {
+                return Err(BridgeError::NonFinite {
+                    joint: n.to_string(),
+                    value: v,
+                });
+            }
+            idx.push(i);
+        }
+        let mut outcome = CommandOutcome::default();
+        for (&i, &v) in idx.iter().zip(positions_rad) {
+            let c = &self.joints[i].calibration;
+            let clamped = c.clamp_rad(v, self.target_rad[i]);
+            if clamped != v {
+                outcome.clamped.push(self.joints[i].name.clone());
+            }
+            self.target_rad[i] = clamped;
+        }
+        self.last_command_at = Some(now);
+        self.watchdog = WatchdogState::Fed;
+        Ok(outcome)
+    }
+
+    /// Torque off for every servo (sync write, twice), then reads Torque Enable back.
+    fn torque_off_all(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        let bus = self.bus("torque off")?;
+        let mut bus = lock_bus(&bus);
+        let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        a.or(b).map_err(|e| BridgeError::BusWrite {
+            operation: "torque off",
+            source: e,
+        })?;
+        let out = port::sync_read_accounted(
+            &mut bus,
+            &self.ids,
+            reg::TORQUE_ENABLE,
+            1,
+            self.config.comm.retries,
+        )
+        .map_err(|e| BridgeError::BusRead {
+            operation: "read torque enable",
+            source: e,
+        })?;
+        let mut report = TorqueOffReport {
+            confirmed: Vec::new(),
+            unconfirmed: Vec::new(),
+        };
+        for (i, o) in out.into_iter().enumerate() {
+            match o {
+                ReadOutcome::Ok { data, .. } if data[0] == 0 => {
+                    self.torque_on[i] = false;
+                    report.confirmed.push(self.ids[i]);
+                }
+                _ => report.unconfirmed.push(self.ids[i]),
+            }
+        }
+        Ok(report)
+    }
+
+    /// Torque off, state `Inactive`.
+    pub fn deactivate(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        if self.state == BridgeState::Unconfigured {
+            return Err(BridgeError::WrongState {
+                operation: "deactivate",
+                state: self.state,
+            });
+        }
+        let report = self.torque_off_all()?;
+        if self.state != BridgeState::EStopped {
+            self.state = BridgeState::Inactive;
+        }
+        self.startup = None;
+        Ok(report)
+    }
+
+    /// E-stop: latch, torque off; commands and activation are refused until
+    /// [`Self::reset_estop`]. Works in every state (without a port it only latches).
+    pub fn estop(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        self.latch.store(true, Ordering::SeqCst);
+        self.startup = None;
+        if self.bus.is_none() {
+            self.state = BridgeState::EStopped;
+            return Ok(TorqueOffReport {
+                confirmed: Vec::new(),
+                unconfirmed: self.ids.clone(),
+            });
+        }
+        self.state = BridgeState::EStopped;
+        self.torque_off_all()
+    }
+
+    /// Clears the e-stop latch; the bridge is `Inactive` (torque stays off: activate again).
+    pub fn reset_estop(&mut self) -> Result<(), BridgeError> {
+        if self.state != BridgeState::EStopped && !self.latch.load(Ordering::SeqCst) {
+            return Err(BridgeError::WrongState {
+                operation: "reset the e-stop",
+                state: self.state,
+            });
+        }
+        self.latch.store(false, Ordering::SeqCst);
+        self.state = if self.bus.is_some() {
+            BridgeState::Inactive
+        } else {
+            BridgeState::Unconfigured
+        };
+        Ok(())
+    }
+
+    /// Recovers faulty servos: REBOOT those with a hardware error (only a reboot clears
+    /// it), re-ping and re-set-up excluded or rebooted ones; when the bridge is active, turns
+    /// their torque back on with goal = present and brings them to their target at the
+    /// start-up speed. The other servos keep going. Blocks while a servo boots: up to
+    /// about 2 s for one that does not come back (it is then listed in `failed`).
+    pub fn recover(&mut self, now: Instant) -> Result<RecoveryReport, BridgeError> {
+        let _ = now;
+        if matches!(
+            self.state,
+            BridgeState::Unconfigured | BridgeState::EStopped
+        ) {
+            return Err(BridgeError::WrongState {
+                operation: "recover",
+                state: self.state,
+            });
+        }
+        let bus = self.bus("recover")?;
+        let mut bus = lock_bus(&bus);
+        self.read_status(&mut bus, false)?;
+        let active = matches!(self.state, BridgeState::Active | BridgeState::Activating);
+        let faulty: Vec<usize> = (0..self.joints.len())
+            .filter(|&i| {
+                !self.hw_error[i].is_empty() || self.excluded[i] || (active && !self.torque_on[i])
+            })
+            .collect();
+        let mut report = RecoveryReport {
+            recovered: Vec::new(),
+            failed: Vec::new(),
+        };
+        for i in faulty {
+            let id = self.joints[i].id;
+            let name = self.joints[i].name.clone();
+            let result = (|| -> Result<f64, BridgeError> {
+                if !self.hw_error[i].is_empty() {
+                    bus.reboot(id).map_err(|e| {
+                        self.servo_err(i, "reboot", CommError::from(&e).to_string())
+                    })?;
+                }
+                // Wait for the servo to come back (a real one boots in well under 1 s).
+                let mut back = false;
+                for _ in 0..20 {
+                    if bus.ping(id).is_ok() {
+                        back = true;
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_millis(50));
+                }
+                if !back {
+                    return Err(self.servo_err(i, "ping after reboot", "no answer".into()));
+                }
+                self.setup_servo(&mut bus, i, ConfigureTorque::Off)?;
+                let data = self.read_checked(
+                    &mut bus,
+                    i,
+                    reg::TORQUE_ENABLE,
+                    crate::budget::STATUS_READ_LEN,
+                    "read status",
+                )?;
+                if data[6] != 0 {
+                    return Err(self.servo_err(
+                        i,
+                        "recover",
+                        format!("hardware error {} persists", HardwareError(data[6])),
+                    ));
+                }
+                let data = self.read_checked(
+                    &mut bus,
+                    i,
+                    reg::PRESENT_POSITION,
+                    4,
+                    "read present position",
+                )?;
+                let ticks = i32::from_le_bytes([data[0], data[1], data[2], data[3]]);
+                Ok(self.joints[i].calibration.ticks_to_rad(ticks))
+            })();
+            match result {
+                Ok(present) => {
+                    self.hw_error[i] = HardwareError::default();
+                    self.excluded[i] = false;
+                    self.missed[i] = 0;
+                    self.reading[i].position_rad = Some(present);
+                    let c = self.joints[i].calibration;
+                    let start = c.clamp_rad(present, present);
+                    if active && !self.latch.load(Ordering::SeqCst) {
+                        let goal = c.goal_ticks(start, start) as u32;
+                        let on = self
+                            .write_checked(
+                                &mut bus,
+                                i,
+                                reg::GOAL_POSITION,
+                                &goal.to_le_bytes(),
+                                "write goal position",
+                            )
+                            .and_then(|_| {
+                                self.write_checked(
+                                    &mut bus,
+                                    i,
+                                    reg::TORQUE_ENABLE,
+                                    &[1],
+                                    "torque on",
+                                )
+                            });
+                        if let Err(e) = on {
+                            report.failed.push((name, e.to_string()));
+                            continue;
+                        }
+                        self.torque_on[i] = true;
+                        self.rejoining[i] = true;
+                    }
+                    self.goal_rad[i] = start;
+                    report.recovered.push(name);
+                }
+                Err(e) => report.failed.push((name, e.to_string())),
+            }
+        }
+        Ok(report)
+    }
+
+    /// Torque off and close the port (state `Unconfigured`). Safe to call in any state.
+    pub fn shutdown(&mut self) -> Result<TorqueOffReport, BridgeError> {
+        let report = if self.bus.is_some() {
+            self.torque_off_all()
+        } else {
+            Ok(TorqueOffReport {
+                confirmed: Vec::new(),
+                unconfirmed: Vec::new(),
+            })
+        };
+        self.bus = None;
+        self.startup = None;
+        if self.state != BridgeState::EStopped {
+            self.state = BridgeState::Unconfigured;
+        }
+        report
+    }
+
+    /// One control cycle at time `now`: start-up move / watchdog / rate limiting, one
+    /// SYNC_WRITE of goal positions (when torque is meant to be on), one SYNC_READ of the
+    /// configured registers (replies matched by ID, each waited for at most
+    /// `comm.reply_timeout_us` beyond its wire time; retries only for corrupt replies), a
+    /// bounded probe ping of one excluded servo every `comm.probe_period_cycles`, and the
+    /// periodic status read. A silent servo costs at most one reply timeout per cycle until
+    /// it is excluded (`comm.exclude_after_missed_cycles`), then nothing but the probe.
+    /// Per-servo problems are reported in the result, not as `Err`; `Err` means the port
+    /// itself failed or the bridge is not configured.
+    pub fn cycle(&mut self, now: Instant) -> Result<CycleReport, BridgeError> {
+        // Wall time, for the room left in this period (`now` may be synthetic in tests).
+        let started = Instant::now();
+        if self.state == BridgeState::Unconfigured {
+            return Err(BridgeError::WrongState {
+                operation: "cycle",
+                state: self.state,
+            });
+        }
+        if self.latch.load(Ordering::SeqCst) && self.state != BridgeState::EStopped {
+            // Torque was turned off through a TorqueOffHandle.
+            self.state = BridgeState::EStopped;
+            self.startup = None;
+            self.torque_on.iter_mut().for_each(|t| *t = false);
+        }
+        self.cycle += 1;
+        let period = self.period();
+        let dt = match self.last_cycle_at {
+            Some(t) => now.saturating_duration_since(t).min(period),
+            None => period,
+        };
+        self.last_cycle_at = Some(now);
+        let n = self.joints.len();
+
+        // 1. What the goals should be.
+        let mut torque_off_now = false;
+        match self.state {
+            BridgeState::Activating => {
+                if let Some(m) = &self.startup {
+                    // One cycle of the straight-line move (never more, however late).
+                    for i in 0..n {
+                        self.goal_rad[i] = step_towards(self.goal_rad[i], m.to[i], m.step_rad[i]);
+                    }
+                    if self.goal_rad.iter().zip(&m.to).all(|(g, t)| g == t) {
+                        self.target_rad.clone_from(&m.to);
+                        self.startup = None;
+                        self.state = BridgeState::Active;
+                        self.last_command_at = Some(now);
+                        self.watchdog = WatchdogState::Fed;
+                    }
+                }
+            }
+            BridgeState::Active => {
+                let since = self
+                    .last_command_at
+                    .map_or(Duration::ZERO, |t| now.saturating_duration_since(t));
+                let wd = self.config.watchdog;
+                if since >= Duration::from_millis(wd.torque_off_after_ms) {
+                    torque_off_now = true;
+                } else if since >= Duration::from_millis(wd.hold_after_ms)
+                    && self.watchdog == WatchdogState::Fed
+                {
+                    self.watchdog = WatchdogState::Holding;
+                    for i in 0..n {
+                        let hold = self.reading[i].position_rad.unwrap_or(self.goal_rad[i]);
+                        self.target_rad[i] =
+                            self.joints[i].calibration.clamp_rad(hold, self.goal_rad[i]);
+                    }
+                }
+                for i in 0..n {
+                    let v = if self.rejoining[i] {
+                        self.config.startup_speed_rad_s
+                    } else {
+                        self.config.max_speed_rad_s
+                    };
+                    // speed x the cycle's time, capped at the period (a stall is one step).
+                    self.goal_rad[i] =
+                        step_towards(self.goal_rad[i], self.target_rad[i], max_step_rad(v, dt));
+                    if self.rejoining[i] && (self.goal_rad[i] - self.target_rad[i]).abs() < 1e-9 {
+                        self.rejoining[i] = false;
+                    }
+                }
+            }
+            _ => {}
+        }
+        for i in 0..n {
+            let c = &self.joints[i].calibration;
+            self.goal_rad[i] = c.clamp_rad(self.goal_rad[i], c.clamp_rad(0.0, 0.0));
+        }
+
+        let bus = self.bus("cycle")?;
+        let mut bus = lock_bus(&bus);
+
+        // 2. One sync write of goal positions (or torque off for the watchdog).
+        if torque_off_now {
+            let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            a.or(b).map_err(|e| BridgeError::BusWrite {
+                operation: "watchdog torque off",
+                source: e,
+            })?;
+            log::warn!(
+                "watchdog: no command for {} ms, torque off",
+                self.config.watchdog.torque_off_after_ms
+            );
+            self.watchdog = WatchdogState::TorqueOff;
+            self.state = BridgeState::Inactive;
+            self.torque_on.iter_mut().for_each(|t| *t = false);
+            self.status_due = true;
+        } else if matches!(self.state, BridgeState::Activating | BridgeState::Active)
+            && !self.latch.load(Ordering::SeqCst)
+        {
+            let goals: Vec<(u8, u32)> = (0..n)
+                .map(|i| {
+                    let c = &self.joints[i].calibration;
+                    (
+                        self.joints[i].id,
+                        c.goal_ticks(self.goal_rad[i], self.goal_rad[i]) as u32,
+                    )
+                })
+                .collect();
+            port::sync_write_u32(&mut bus, reg::GOAL_POSITION, &goals).map_err(|e| {
+                BridgeError::BusWrite {
+                    operation: "write goal position",
+                    source: e,
+                }
+            })?;
+        }
+
+        // 3. One sync read of the configured block, every ID accounted for.
+        let (address, len) = self.config.read.block();
+        let (idx, ids): (Vec<usize>, Vec<u8>) = (0..n)
+            .filter(|&i| !self.excluded[i])
+            .map(|i| (i, self.joints[i].id))
+            .unzip();
+        let timing = self.reply_timing();
+        let retries = self.config.comm.retries;
+        let read = |bus: &mut DxlBus| {
+            port::sync_read_bounded(bus, &ids, address, len, retries, retries, &timing).map_err(
+                |e| BridgeError::BusRead {
+                    operation: "read present position",
+                    source: e,
+                },
+            )
+        };
+        let silent = |out: &[ReadOutcome]| {
+            ids.len() > 1
+                && out.iter().all(|o| {
+                    matches!(
+                        o,
+                        ReadOutcome::Missing {
+                            error: CommError::Timeout,
+                            ..
+                        }
+                    )
+                })
+        };
+        let mut out = read(&mut bus)?;
+        // No servo answered at all: a bus or timing fault, not 18 silent servos. Retried
+        // at once the first time (a hiccup of the adapter or of this process), and no
+        // servo's miss count advances while it lasts.
+        if silent(&out) && self.bus_missed == 0 {
+            out = read(&mut bus)?;
+        }
+        let bus_silent = silent(&out);
+        if bus_silent {
+            self.bus_missed += 1;
+            if self.bus_missed == 1 || self.bus_missed.is_power_of_two() {
+                log::error!(
+                    "no servo answers ({} cycles): bus, adapter or servo power",
+                    self.bus_missed
+                );
+            }
+        } else if self.bus_missed > 0 {
+            log::info!("the bus answers again after {} cycles", self.bus_missed);
+            self.bus_missed = 0;
+        }
+        let mut comm: Vec<CommStatus> = (0..n)
+            .map(|i| CommStatus::Excluded {
+                missed_cycles: self.missed[i],
+            })
+            .collect();
+        let mut alert = false;
+        for (k, o) in out.into_iter().enumerate() {
+            let i = idx[k];
+            let c = self.joints[i].calibration;
+            match o {
+                ReadOutcome::Ok {
+                    data,
+                    alert: a,
+                    attempts,
+                } => {
+                    alert |= a;
+                    self.missed[i] = 0;
+                    let le32 = |o: usize| {
+                        i32::from_le_bytes([data[o], data[o + 1], data[o + 2], data[o + 3]])
+                    };
+                    let pos_off = usize::from(len) - 4;
+                    let mut r = Reading {
+                        position_rad: Some(c.ticks_to_rad(le32(pos_off))),
+                        ..Reading::default()
+                    };
+                    if self.config.read.velocity || self.config.read.current {
+                        r.velocity_rad_s = Some(c.velocity_rad_s(le32(pos_off - 4)));
+                    }
+                    if self.config.read.current {
+                        r.current_a = Some(c.current_a(i16::from_le_bytes([data[0], data[1]])));
+                    }
+                    self.reading[i] = r;
+                    comm[i] = CommStatus::Ok { attempts };
+                }
+                ReadOutcome::Missing { error, attempts } => {
+                    self.reading[i] = Reading::default();
+                    if !bus_silent {
+                        log::warn!(
+                            "servo {} ({}): no reading ({error})",
+                            self.joints[i].id,
+                            self.joints[i].name
+                        );
+                    }
+                    comm[i] = CommStatus::Missing { error, attempts };
+                    if bus_silent {
+                        continue;
+                    }
+                    self.missed[i] += 1;
+                    if self.missed[i] >= self.config.comm.exclude_after_missed_cycles.max(1) {
+                        self.excluded[i] = true;
+                        log::error!(
+                            "servo {} ({}): excluded after {} missed cycles",
+                            self.joints[i].id,
+                            self.joints[i].name,
+                            self.missed[i]
+                        );
+                    }
+                }
+            }
+        }
+        for (i, c) in comm.iter().enumerate() {
+            if self.excluded[i] && !matches!(c, CommStatus::Missing { .. }) {
+                self.reading[i] = Reading::default();
+            }
+        }
+
+        // 4. Hardware error status: periodically, and at once on an alert bit.
+        let hw_period = u64::from(self.config.hardware_error_period_cycles);
+        let status_read =
+            alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
+        if status_read {
+            self.status_due = false;
+            self.read_status(&mut bus, true)?;
+        }
+
+        // 5. Probe excluded servos now and then: one bounded ping of one of them (in turn)
+        //    every `probe_period_cycles`, in the part of the period the cycle left free
+        //    (so that it delays no cycle), or, when no cycle left room for a fifth of a
+        //    probe period, anyway (at most one reply timeout then).
+        let probe = u64::from(self.config.comm.probe_period_cycles.max(1));
+        if self.cycle.is_multiple_of(probe) && self.probe_due_since.is_none() {
+            self.probe_due_since = Some(self.cycle);
+        }
+        if let Some(since) = self.probe_due_since
+            && !bus_silent
+        {
+            let candidates: Vec<usize> = (0..n)
+                .filter(|&i| self.excluded[i] && !matches!(comm[i], CommStatus::Missing { .. }))
+                .collect();
+            let fits = started.elapsed() + timing.ping_wait() <= period;
+            if candidates.is_empty() {
+                self.probe_due_since = None;
+            } else if fits || self.cycle - since >= probe.div_ceil(5) {
+                self.probe_due_since = None;
+                let i = candidates[self.probe_turn % candidates.len()];
+                self.probe_turn = self.probe_turn.wrapping_add(1);
+                if port::ping_bounded(&mut bus, self.joints[i].id, &timing).is_ok() {
+                    log::info!(
+                        "servo {} ({}) answers again",
+                        self.joints[i].id,
+                        self.joints[i].name
+                    );
+                    self.excluded[i] = false;
+                    self.missed[i] = 0;
+                    self.status_due = true;
+                }
+            }
+        }
+        drop(bus);
+
+        Ok(self.report(comm, status_read))
+    }
+
+    fn report(&self, comm: Vec<CommStatus>, status_read: bool) -> CycleReport {
+        let active = matches!(self.state, BridgeState::Active | BridgeState::Activating);
+        let mut legs: Vec<LegFault> = Vec::new();
+        let mut joints = Vec::with_capacity(self.joints.len());
+        for (i, (j, comm)) in self.joints.iter().zip(comm).enumerate() {
+            let mut reasons = Vec::new();
+            if !self.hw_error[i].is_empty() {
+                reasons.push(LegFaultReason::HardwareError {
+                    joint: j.name.clone(),
+                    error: self.hw_error[i],
+                });
+            }
+            if self.excluded[i] {
+                reasons.push(LegFaultReason::Lost {
+                    joint: j.name.clone(),
+                });
+            } else if active && !self.torque_on[i] && self.hw_error[i].is_empty() {
+                reasons.push(LegFaultReason::TorqueLost {
+                    joint: j.name.clone(),
+                });
+            }
+            if !reasons.is_empty() {
+                match legs.iter_mut().find(|l| l.leg == j.leg) {
+                    Some(l) => l.reasons.extend(reasons),
+                    None => legs.push(LegFault {
+                        leg: j.leg.clone(),
+                        reasons,
+                    }),
+                }
+            }
+            let r = self.reading[i];
+            joints.push(JointStatus {
+                name: j.name.clone(),
+                id: j.id,
+                leg: j.leg.clone(),
+                position_rad: r.position_rad,
+                velocity_rad_s: r.velocity_rad_s,
+                current_a: r.current_a,
+                goal_rad: self.goal_rad[i],
+                comm,
+                hardware_error: self.hw_error[i],
+                torque_enabled: self.torque_on[i],
+            });
+        }
+        CycleReport {
+            cycle: self.cycle,
+            state: self.state,
+            watchdog: self.watchdog,
+            joints,
+            faulty_legs: legs,
+            status_read,
+            bus_missed_cycles: self.bus_missed,
+        }
+    }
+}
+
+impl Drop for Bridge {
+    /// Best effort: a bridge that goes away leaves no servo under torque.
+    fn drop(&mut self) {
+        if let Some(bus) = &self.bus {
+            let mut bus = lock_bus(bus);
+            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        }
+    }
+}

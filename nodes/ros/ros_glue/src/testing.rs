@@ -1,0 +1,234 @@
+//! Helpers of the suite's DDS tests (feature `testing`, used as a dev-dependency): nodes on
+//! a private domain id pinned to loopback, nodes under test run as tokio tasks, bounded
+//! waits, service calls with retries, and the Cyclone DDS peer process
+//! (`tests/python/cyclone_peer.py` in the venv made by `tests/python/setup.sh`). The peer
+//! tests fail, never skip, when the venv is missing.
+
+use std::{
+    future::Future,
+    path::{Path, PathBuf},
+    time::{Duration, Instant},
+};
+
+use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy, RobotSpec};
+use cpg_rbf_msgs::RosService;
+use tokio::sync::{mpsc, oneshot};
+
+pub use cyclone_peer::{Peer, venv_python};
+
+use crate::{NodeBuilder, RosArgs, RosNode};
+
+/// A bound for every wait of the tests (discovery takes 0.1-0.3 s; the machine is noisy).
+pub const WAIT: Duration = Duration::from_secs(30);
+
+/// The workspace root: [`crate::workspace_root`].
+pub fn repo_root() -> PathBuf {
+    crate::workspace_root()
+}
+
+/// ROS arguments `test --ros-args <extra...>`.
+pub fn ros_args(extra: &[&str]) -> RosArgs {
+    let mut args = vec!["test".to_string(), "--ros-args".to_string()];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    RosArgs::parse(args).expect("ROS args")
+}
+
+/// `builder` on `domain`, loopback only, with `extra` ROS arguments (e.g. `-p x:=1`).
+pub fn on_domain(builder: NodeBuilder, domain: u16, extra: &[&str]) -> NodeBuilder {
+    builder
+        .args(ros_args(extra))
+        .domain_id(domain)
+        .interfaces(["127.0.0.1".parse().expect("ip")])
+}
+
+/// A plain node on `domain`, loopback only.
+pub fn node(name: &str, domain: u16, extra: &[&str]) -> RosNode {
+    on_domain(RosNode::builder(name), domain, extra)
+        .build()
+        .expect("node builds")
+}
+
+/// A node under test running as a tokio task until stopped.
+#[derive(Debug)]
+pub struct Running {
+    what: &'static str,
+    stop: Option<oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<anyhow::Result<()>>>,
+}
+
+impl Running {
+    /// Spawns `run(shutdown)`, a node's `run_until`; [`Running::stop`] completes `shutdown`.
+    pub fn spawn<F, E>(what: &'static str, run: impl FnOnce(Shutdown) -> F) -> Running
+    where
+        F: Future<Output = Result<(), E>> + Send + 'static,
+        E: std::error::Error + Send + Sync + 'static,
+    {
+        let (tx, rx) = oneshot::channel();
+        let running = run(Shutdown(rx));
+        Running {
+            what,
+            stop: Some(tx),
+            task: Some(tokio::spawn(async move {
+                running.await.map_err(anyhow::Error::from)
+            })),
+        }
+    }
+
+    pub fn is_finished(&self) -> bool {
+        self.task.as_ref().is_none_or(|t| t.is_finished())
+    }
+
+    /// Panics with the node's error if it has stopped.
+    pub async fn assert_running(&mut self) {
+        if self.is_finished() {
+            let r = self.task.take().expect("task").await.expect("join");
+            panic!("{} stopped: {r:?}", self.what);
+        }
+    }
+
+    /// Stops the node and checks that it ran without error.
+    pub async fn stop(mut self) {
+        if let Some(s) = self.stop.take() {
+            let _ = s.send(());
+        }
+        let r = tokio::time::timeout(WAIT, self.task.take().expect("task"))
+            .await
+            .expect("stops in time")
+            .expect("join");
+        r.unwrap_or_else(|e| panic!("{} failed: {e:?}", self.what));
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(t) = &self.task {
+            t.abort();
+        }
+    }
+}
+
+/// The shutdown signal handed to a node under test: completes when [`Running::stop`] is
+/// called (or the `Running` is dropped).
+#[derive(Debug)]
+pub struct Shutdown(oneshot::Receiver<()>);
+
+impl Shutdown {
+    pub async fn wait(self) {
+        let _ = self.0.await;
+    }
+}
+
+/// The next item on `rx` for which `pred` holds, within [`WAIT`]; panics naming `what`.
+pub async fn next_matching<T>(
+    rx: &mut mpsc::Receiver<T>,
+    what: &str,
+    mut pred: impl FnMut(&T) -> bool,
+) -> T {
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        match tokio::time::timeout_at(deadline, rx.recv()).await {
+            Ok(Some(v)) if pred(&v) => return v,
+            Ok(Some(_)) => {}
+            Ok(None) => panic!("{what}: channel closed"),
+            Err(_) => panic!("{what}: nothing within {WAIT:?}"),
+        }
+    }
+}
+
+/// Polls `f` every 10 ms until it returns `Some`, at most `timeout`; panics naming `what`.
+pub async fn eventually<T>(what: &str, timeout: Duration, mut f: impl FnMut() -> Option<T>) -> T {
+    let t0 = Instant::now();
+    loop {
+        if let Some(v) = f() {
+            return v;
+        }
+        assert!(
+            t0.elapsed() < timeout,
+            "timed out after {:.1} s waiting for {what}",
+            timeout.as_secs_f64()
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}
+
+/// The first sample on `sub` for which `keep` holds, within [`WAIT`]; panics naming
+/// `what`.
+pub async fn first_where<M: ros2_client::Message + 'static>(
+    sub: &ros2_client::Subscription<M>,
+    what: &str,
+    mut keep: impl FnMut(&M) -> bool,
+) -> M {
+    use futures::StreamExt;
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    tokio::time::timeout(WAIT, async {
+        loop {
+            let (m, _) = stream.next().await.expect("stream").expect("sample");
+            if keep(&m) {
+                return m;
+            }
+        }
+    })
+    .await
+    .unwrap_or_else(|_| panic!("timed out after {WAIT:?} waiting for {what}"))
+}
+
+/// Calls a service with retries (a reply sent before the server's reply writer matched
+/// our reader is lost; the services of the suite are idempotent).
+pub async fn call<S: RosService>(
+    node: &RosNode,
+    client: &ros2_client::Client<S::Request, S::Response>,
+    request: S::Request,
+) -> S::Response
+where
+    S::Request: Clone,
+{
+    node.wait_for_service(client, WAIT)
+        .await
+        .expect("service found");
+    let deadline = Instant::now() + WAIT;
+    loop {
+        match tokio::time::timeout(
+            Duration::from_secs(2),
+            client.async_call_service(request.clone()),
+        )
+        .await
+        {
+            Ok(Ok(r)) => return r,
+            Ok(Err(e)) => panic!("service call failed: {e:?}"),
+            Err(_) => assert!(Instant::now() < deadline, "no reply within {WAIT:?}"),
+        }
+    }
+}
+
+/// A random CPG-RBF policy with small weights (~0.01 rad offsets): a controller's rate
+/// limiter never acts, its outputs are exactly the core network's.
+pub fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
+    Policy::random(
+        spec,
+        Controller::CpgRbf,
+        encoding,
+        NetworkSettings::default(),
+        1e-5,
+        seed,
+    )
+}
+
+/// A random CPG-RBF policy with large weights: joints would jump without a rate limiter.
+pub fn wild(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
+    Policy::random(
+        spec,
+        Controller::CpgRbf,
+        encoding,
+        NetworkSettings::default(),
+        0.5,
+        seed,
+    )
+}
+
+/// Saves `p` as `<dir>/<name>.yaml`.
+pub fn save(dir: &Path, name: &str, p: &Policy) -> PathBuf {
+    let path = dir.join(format!("{name}.yaml"));
+    p.save(&path).expect("save policy");
+    path
+}

@@ -1,0 +1,340 @@
+//! Which policy of an experiment to ship (`cpg-rbf export-policies`).
+//!
+//! Every repeat offers two candidates, each already evaluated on fresh final episodes
+//! ([`FinalEvaluation`]): its best real-gait policy (the theta with the highest return among
+//! those that got the verdict during training) and its last policy. A candidate is a real
+//! gait when it got the verdict on at least half of its fresh episodes. A real gait is worth
+//! shipping only if it stays one when the physics changes a little (a second engine, the
+//! real robot), so each real candidate is also run under every physics variation
+//! ([`SimSettings::physics_variants`]) on the final evaluation's seeds. The shipped policy is
+//! the real candidate with the verdict on the largest share of all its episodes (fresh and
+//! varied), then the largest fresh share, then the highest mean return. With no real
+//! candidate it is the last policy with the highest final return.
+//!
+//! Measured on the second repeats: Alpha CPG-only's seed-2 policy (return -0.52, real on
+//! 4 of 4 fresh episodes) kept its gait on 0 of 5 episodes at friction 0.6 and 1 of 5 in
+//! MuJoCo, while seed 1's (return -0.62) kept it on every variation and in MuJoCo; ranking by
+//! the fresh episodes alone shipped the first.
+
+use std::path::PathBuf;
+
+use cpg_rbf::Policy;
+use legged_sim::SimSettings;
+use serde::{Deserialize, Serialize};
+
+use crate::episodes::{EpisodeBackend, EpisodeJob, LocalBackend};
+use crate::error::TrainError;
+use crate::experiment::Experiment;
+use crate::results::{ExperimentData, RunData};
+use crate::run::{BEST_GAIT_POLICY, FINAL_EVAL_EPISODES, FinalEvaluation, final_seed};
+
+/// A candidate needs the verdict on at least this share of its fresh episodes.
+pub const REAL_SHARE: f64 = 0.5;
+
+/// Real-gait verdicts over a set of episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Verdicts {
+    pub real: usize,
+    pub episodes: usize,
+}
+
+/// The variation verdicts of one candidate as kept in its run folder
+/// (`<policy stem>.variations.json`), valid for the policy of `iterations`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+struct Cached {
+    iterations: u64,
+    verdicts: Verdicts,
+}
+
+/// A policy one repeat offers for shipping.
+#[derive(Debug, Clone)]
+pub struct Candidate<'a> {
+    pub run: &'a RunData,
+    /// Its policy file in the run folder.
+    pub file: PathBuf,
+    /// Its fresh final episodes.
+    pub evaluation: &'a FinalEvaluation,
+    /// Its episodes under the physics variations (real candidates only).
+    pub variations: Option<Verdicts>,
+}
+
+impl Candidate<'_> {
+    /// Real gait on at least [`REAL_SHARE`] of its fresh episodes.
+    pub fn is_real(&self) -> bool {
+        self.evaluation.real_gait_fraction >= REAL_SHARE
+    }
+
+    /// Where its variation verdicts are kept.
+    fn cache_path(&self) -> PathBuf {
+        let stem = self.file.file_stem().unwrap_or_default().to_string_lossy();
+        self.run.dir.join(format!("{stem}.variations.json"))
+    }
+
+    /// Its variation verdicts from the run folder, if they were run for this policy.
+    fn cached(&self) -> Option<Verdicts> {
+        let text = std::fs::read_to_string(self.cache_path()).ok()?;
+        let c: Cached = serde_json::from_str(&text).ok()?;
+        (c.iterations == self.evaluation.iterations).then_some(c.verdicts)
+    }
+
+    /// The share of all its episodes (fresh and varied) with the verdict.
+    pub fn real_share(&self) -> f64 {
+        let fresh = self.evaluation.episodes.len() as f64;
+        let v = self.variations.unwrap_or_default();
+        let total = fresh + v.episodes as f64;
+        if total == 0.0 {
+            return self.evaluation.real_gait_fraction;
+        }
+        (self.evaluation.real_gait_fraction * fresh + v.real as f64) / total
+    }
+}
+
+/// Both candidates of every repeat that has them, variations not yet run.
+pub fn candidates(e: &ExperimentData) -> Vec<Candidate<'_>> {
+    e.runs
+        .iter()
+        .flat_map(|r| {
+            [
+                r.best_gait_evaluation
+                    .as_ref()
+                    .map(|f| (r.dir.join(BEST_GAIT_POLICY), f)),
+                r.final_evaluation
+                    .as_ref()
+                    .map(|f| (r.dir.join("latest_policy.yaml"), f)),
+            ]
+            .into_iter()
+            .flatten()
+            .map(move |(file, evaluation)| Candidate {
+                run: r,
+                file,
+                evaluation,
+                variations: None,
+            })
+        })
+        .collect()
+}
+
+/// The candidate to ship (index into `candidates`) and whether it is a real gait; `None`
+/// when there is no candidate. Pure: the variations must already be in the candidates.
+pub fn choose(candidates: &[Candidate<'_>]) -> Option<(usize, bool)> {
+    let real = candidates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.is_real())
+        .max_by(|(_, a), (_, b)| {
+            a.real_share()
+                .total_cmp(&b.real_share())
+                .then(
+                    a.evaluation
+                        .real_gait_fraction
+                        .total_cmp(&b.evaluation.real_gait_fraction),
+                )
+                .then(
+                    a.evaluation
+                        .mean_return
+                        .total_cmp(&b.evaluation.mean_return),
+                )
+        });
+    if let Some((i, _)) = real {
+        return Some((i, true));
+    }
+    candidates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.file.ends_with("latest_policy.yaml"))
+        .max_by(|(_, a), (_, b)| {
+            a.evaluation
+                .mean_return
+                .total_cmp(&b.evaluation.mean_return)
+        })
+        .map(|(i, _)| (i, false))
+}
+
+/// `policy` under every physics variation of experiment `exp`'s own settings, on the final
+/// evaluation's seeds of repeat `seed` (deterministic; `threads` 0 = the cores).
+pub fn variation_verdicts(
+    exp: &Experiment,
+    policy: &Policy,
+    seed: u64,
+    threads: usize,
+) -> Result<Verdicts, TrainError> {
+    let robot = exp.load_robot()?;
+    let base: SimSettings = exp.sim_settings(&robot);
+    let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
+        .map(|k| EpisodeJob {
+            policy: policy.clone(),
+            seed: final_seed(seed, k),
+        })
+        .collect();
+    let mut out = Verdicts::default();
+    for (_, settings) in base.physics_variants() {
+        let mut backend = LocalBackend::new(
+            robot.clone(),
+            settings,
+            exp.episode.clone(),
+            exp.prerun.clone(),
+            threads,
+        )?;
+        for r in backend.run_batch(&jobs)? {
+            out.episodes += 1;
+            out.real += usize::from(r.gait.is_some_and(|g| g.real_gait));
+        }
+    }
+    Ok(out)
+}
+
+/// The policy of `e` to ship: its real candidates run under the physics variations (kept
+/// in their run folders, so a second export or the results table does not run them
+/// again), then [`choose`]. Returns the chosen candidate and whether it is a real gait.
+pub fn policy_to_ship(
+    e: &ExperimentData,
+    threads: usize,
+) -> Result<Option<(Candidate<'_>, bool)>, TrainError> {
+    let mut all = candidates(e);
+    for c in all.iter_mut().filter(|c| c.is_real()) {
+        if let Some(v) = c.cached() {
+            c.variations = Some(v);
+            continue;
+        }
+        let policy = Policy::load(&c.file)?;
+        let v = variation_verdicts(&e.experiment, &policy, c.run.seed, threads)?;
+        let cached = Cached {
+            iterations: c.evaluation.iterations,
+            verdicts: v,
+        };
+        cpg_rbf::policy::write_atomically(
+            &c.cache_path(),
+            serde_json::to_string_pretty(&cached)
+                .expect("serialises")
+                .as_bytes(),
+        )?;
+        c.variations = Some(v);
+    }
+    Ok(choose(&all).map(|(i, real)| (all.swap_remove(i), real)))
+}
+
+/// What [`policy_to_ship`] chose, from the verdicts kept in the run folders only (no
+/// episodes run: for the results table). A real candidate never run under the variations
+/// counts its fresh episodes alone.
+pub fn shipped_as_exported(e: &ExperimentData) -> Option<(Candidate<'_>, bool)> {
+    let mut all = candidates(e);
+    for c in all.iter_mut().filter(|c| c.is_real()) {
+        c.variations = c.cached();
+    }
+    choose(&all).map(|(i, real)| (all.swap_remove(i), real))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn evaluation(real_gait_fraction: f64, mean_return: f64) -> FinalEvaluation {
+        FinalEvaluation {
+            iterations: 1,
+            episodes: Vec::new(),
+            gaits: Vec::new(),
+            mean_return,
+            mean_velocity_m_s: 0.0,
+            real_gait_fraction,
+        }
+    }
+
+    fn run(seed: u64, best_gait: Option<FinalEvaluation>, last: FinalEvaluation) -> RunData {
+        RunData {
+            dir: PathBuf::from(format!("seed_{seed}")),
+            seed,
+            log: Vec::new(),
+            final_evaluation: Some(last),
+            best_gait_evaluation: best_gait,
+            history: Vec::new(),
+        }
+    }
+
+    fn experiment(runs: Vec<RunData>) -> ExperimentData {
+        let path = cpg_rbf::workspace_root().join("config/experiments/morf_indirect.yaml");
+        ExperimentData {
+            experiment: Experiment::load(path).unwrap(),
+            runs,
+        }
+    }
+
+    /// (seed, file name, real) of the choice, with `variations[i]` given to candidate i.
+    fn shipped(runs: Vec<RunData>, variations: &[Option<Verdicts>]) -> (u64, String, bool) {
+        let e = experiment(runs);
+        let mut c = candidates(&e);
+        for (c, v) in c.iter_mut().zip(variations) {
+            c.variations = *v;
+        }
+        let (i, real) = choose(&c).unwrap();
+        (
+            c[i].run.seed,
+            c[i].file
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned(),
+            real,
+        )
+    }
+
+    #[test]
+    fn the_shipped_policy_is_the_candidate_that_kept_the_verdict() {
+        // A best-gait theta that lost the verdict on fresh episodes (0 of 4) loses to the
+        // same run's last policy that kept it (4 of 4), whatever their returns.
+        let runs = vec![run(1, Some(evaluation(0.0, -0.5)), evaluation(1.0, -0.6))];
+        assert_eq!(shipped(runs, &[]), (1, "latest_policy.yaml".into(), true));
+        // Real on most episodes first, then the return, across repeats.
+        let runs = vec![
+            run(1, Some(evaluation(0.75, -0.2)), evaluation(0.0, -0.1)),
+            run(2, Some(evaluation(1.0, -0.9)), evaluation(0.5, 0.0)),
+        ];
+        assert_eq!(shipped(runs, &[]), (2, BEST_GAIT_POLICY.into(), true));
+        // Under half the episodes: no real gait, the last policy with the best return.
+        let runs = vec![
+            run(1, Some(evaluation(0.25, -0.2)), evaluation(0.25, -0.3)),
+            run(2, None, evaluation(0.0, -0.1)),
+        ];
+        assert_eq!(shipped(runs, &[]), (2, "latest_policy.yaml".into(), false));
+    }
+
+    #[test]
+    fn a_gait_that_survives_the_physics_variations_beats_a_higher_return() {
+        // Both real on every fresh episode; seed 2 returns more but keeps its gait on 4 of
+        // 24 varied episodes, seed 1 on 24 of 24 (Alpha CPG-only's second repeats).
+        let runs = vec![
+            run(1, None, evaluation(1.0, -0.62)),
+            run(2, None, evaluation(1.0, -0.52)),
+        ];
+        let v = |real| Some(Verdicts { real, episodes: 24 });
+        assert_eq!(
+            shipped(runs.clone(), &[v(24), v(4)]),
+            (1, "latest_policy.yaml".into(), true)
+        );
+        // Equal under the variations: the return decides.
+        assert_eq!(
+            shipped(runs, &[v(24), v(24)]),
+            (2, "latest_policy.yaml".into(), true)
+        );
+    }
+
+    #[test]
+    fn the_real_share_counts_fresh_and_varied_episodes() {
+        let f = evaluation(0.75, 0.0);
+        let r = run(1, None, f.clone());
+        let mut c = Candidate {
+            run: &r,
+            file: PathBuf::from("p.yaml"),
+            evaluation: &f,
+            variations: None,
+        };
+        // Not run under the variations: the fresh share.
+        assert_eq!(c.real_share(), 0.75);
+        assert!(c.is_real());
+        // No fresh episode kept (an evaluation without scores): the varied share.
+        c.variations = Some(Verdicts {
+            real: 12,
+            episodes: 24,
+        });
+        assert_eq!(c.real_share(), 0.5);
+    }
+}

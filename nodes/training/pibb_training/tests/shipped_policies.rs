@@ -1,0 +1,185 @@
+//! The policies shipped in config/policies are what the README says they are: each one
+//! listed in `REAL_GAITS` is a real gait (the core's verdict, `cpg_rbf::gait`: body
+//! carried, level, stepping in its pattern, targets off the limits, speed) on at least two
+//! of three fresh episodes under its experiment's own rollout settings (seeds that training
+//! never used; export-policies ships by the verdict on most episodes); each one listed in
+//! `KNOWN_NOT_REAL` is not, on any of them, with the reason measured when it was trained.
+//! One of three fits neither list. Every shipped file is in exactly one list, so a
+//! retrained policy that changes class fails here until the lists (and the README) say so.
+
+use std::path::PathBuf;
+
+use cpg_rbf::Policy;
+use pibb_training::{EpisodeBackend, EpisodeJob, Experiment, LocalBackend};
+
+/// Real gaits in rapier on at least two of the three test episodes.
+const REAL_GAITS: &[&str] = &[
+    "alpha_cpg_only",
+    "alpha_indirect",
+    "laikago_cpg_only",
+    "laikago_indirect",
+    "laikago_semi_indirect",
+    "morf_cpg_only",
+    "morf_indirect",
+    "morf_semi_indirect",
+];
+
+/// Not a real gait on any test episode: (policy, what fails on them).
+const KNOWN_NOT_REAL: &[(&str, &str)] = &[
+    (
+        "alpha_direct",
+        "pitch 0.35-0.40 rad, roll 0.36 rad, 23-24 % at a limit, L2 lifted",
+    ),
+    (
+        "alpha_semi_indirect",
+        "pitch 0.35 rad, 29 % rate-limited, L3 or R3 never down",
+    ),
+    (
+        "laikago_direct",
+        "pitch 0.43-0.56 rad, 17-22 % at a limit, body down 8-16 %",
+    ),
+    (
+        "morf_d_cpg_only",
+        "barely moves (0.011 m/s), feet on the ground 96-100 %",
+    ),
+    (
+        "morf_d_direct",
+        "15 % at a limit, 35-36 % rate-limited, L3 or R3 never down",
+    ),
+    (
+        "morf_d_indirect",
+        "barely moves (0.007-0.008 m/s): R1 and R3 stay down",
+    ),
+    (
+        "morf_d_semi_indirect",
+        "holds L2 up (duty 0.20-0.22), 30-31 % rate-limited",
+    ),
+    (
+        "morf_d_semi_indirect_prior",
+        "L2 on the ground only 10-18 % of ticks, R3 91 %",
+    ),
+    (
+        "morf_direct",
+        "13-16 % at a limit, 38 % rate-limited, feet that never touch down",
+    ),
+];
+
+/// Episode seeds (start phase, noise) that training did not use: its rollout and
+/// evaluation seeds are hashes of (repeat seed, iteration, index), `derive_seed`.
+const TEST_SEEDS: [u64; 3] = [900_001, 900_002, 900_003];
+
+fn repo() -> PathBuf {
+    cpg_rbf::workspace_root()
+}
+
+fn shipped() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(repo().join("config/policies"))
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// (real-gait episodes, failures of the others) of `name` under its experiment.
+fn verdicts(name: &str) -> (usize, Vec<String>) {
+    let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
+    let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
+    let robot = exp.load_robot().unwrap();
+    let settings = exp.rollout_settings(&robot);
+    let mut backend = LocalBackend::new(
+        robot,
+        settings.sim.unwrap(),
+        settings.episode,
+        exp.prerun,
+        0,
+    )
+    .unwrap();
+    let jobs: Vec<EpisodeJob> = TEST_SEEDS
+        .iter()
+        .map(|&seed| EpisodeJob {
+            policy: policy.clone(),
+            seed,
+        })
+        .collect();
+    let results = backend.run_batch(&jobs).unwrap();
+    let mut real = 0;
+    let mut failures = Vec::new();
+    for r in &results {
+        let gait = r.gait.as_ref().expect("a gait report");
+        if gait.real_gait {
+            real += 1;
+        } else {
+            failures.extend(gait.failures.iter().cloned());
+        }
+    }
+    (real, failures)
+}
+
+#[test]
+fn every_shipped_policy_is_classified_once() {
+    let files = shipped();
+    for name in &files {
+        let listed = usize::from(REAL_GAITS.contains(&name.as_str()))
+            + KNOWN_NOT_REAL.iter().filter(|(n, _)| n == name).count();
+        assert_eq!(listed, 1, "{name}: in {listed} of the lists");
+    }
+    for name in REAL_GAITS
+        .iter()
+        .chain(KNOWN_NOT_REAL.iter().map(|(n, _)| n))
+    {
+        assert!(files.contains(&name.to_string()), "{name}: not shipped");
+    }
+}
+
+#[test]
+fn the_real_gaits_are_real_on_fresh_episodes() {
+    let mut wrong = Vec::new();
+    for name in REAL_GAITS {
+        let (real, failures) = verdicts(name);
+        eprintln!("{name}: real gait on {real}/3 {failures:?}");
+        if real < 2 {
+            wrong.push(format!("{name}: real on {real}/3, failed {failures:?}"));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+/// What `cpg-rbf export-policies` ships a real gait for: it keeps the verdict on at least
+/// half of its episodes under the physics variations (step halved, contacts x2, friction
+/// 0.6 and 1.2, mass -/+10 %), here on fresh seeds.
+#[test]
+fn the_real_gaits_survive_the_physics_variations() {
+    let mut wrong = Vec::new();
+    for name in REAL_GAITS {
+        let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
+        let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
+        let v = pibb_training::ship::variation_verdicts(&exp, &policy, TEST_SEEDS[0], 0).unwrap();
+        eprintln!(
+            "{name}: real gait on {} of {} varied episodes",
+            v.real, v.episodes
+        );
+        assert_eq!(v.episodes, 24, "{name}: 6 variations x 4 episodes");
+        if 2 * v.real < v.episodes {
+            wrong.push(format!("{name}: real on {} of {}", v.real, v.episodes));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+#[test]
+fn the_known_failures_still_fail() {
+    let mut wrong = Vec::new();
+    for (name, why) in KNOWN_NOT_REAL {
+        let (real, failures) = verdicts(name);
+        eprintln!("{name} ({why}): real gait on {real}/3 {failures:?}");
+        if real != 0 {
+            wrong.push(format!(
+                "{name}: listed as not real ({why}) but real on {real}/3: move it to REAL_GAITS"
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
