@@ -11,7 +11,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use dynamixel_bridge::{Bridge, BridgeState};
-use servo_bus_emulator::{Emulator, EmulatorConfig, WireTiming};
+use servo_bus_emulator::{Emulator, WireTiming};
 
 const TARGET_HZ: f64 = 150.0;
 
@@ -23,7 +23,9 @@ struct Case {
 /// Median and p90 of plain cycles, median of cycles with the status read, and the model
 /// (plain, and with the status read amortised), all in s.
 fn run(case: &Case, cycles: usize) -> (f64, f64, f64, f64, f64) {
-    let mut emu_config = EmulatorConfig::xm430_w350(common::morf_ids());
+    // The emulated servos stand at MORF's standing pose, inside every limit: no start-up
+    // move needed.
+    let mut emu_config = common::morf_emulator_config();
     emu_config.wire = Some(WireTiming {
         baud_rate: case.baud,
         usb_latency: Duration::from_secs_f64(case.usb_latency_ms * 1e-3),
@@ -36,10 +38,9 @@ fn run(case: &Case, cycles: usize) -> (f64, f64, f64, f64, f64) {
     let model = config.bus_budget();
     let mut bridge = Bridge::new(config, &common::morf_hardware_yaml()).expect("bridge");
     bridge.configure().expect("configure");
-    // The emulated servos start at 0 rad, inside every limit: no start-up move needed.
-    let zero = vec![0.0; 18];
+    let stand = common::morf_pose();
     let r = bridge
-        .activate_blocking(&zero, Duration::from_secs(5))
+        .activate_blocking(&stand, Duration::from_secs(5))
         .expect("activate");
     assert_eq!(r.state, BridgeState::Active);
     let names = common::MORF_JOINTS;
@@ -51,9 +52,9 @@ fn run(case: &Case, cycles: usize) -> (f64, f64, f64, f64, f64) {
         let pose: Vec<f64> = (0..18)
             .map(|j| {
                 if j % 3 == 1 {
-                    0.2 * ((k as f64) * 0.01).sin().abs()
+                    stand[j] + 0.2 * ((k as f64) * 0.01).sin().abs()
                 } else {
-                    0.0
+                    stand[j]
                 }
             })
             .collect();

@@ -283,8 +283,10 @@ async fn bench() -> anyhow::Result<()> {
     let mut stale_ticks = 0usize;
     let targets = ["morf_d_semi_indirect", "morf_indirect"];
     for k in 0..swaps {
-        // A random-ish phase relative to the tick.
-        tokio::time::sleep(Duration::from_millis(300 + (k as u64 * 37) % 170)).await;
+        // After the previous swap's cross-fade (blend_s, 1 s by default: a swap requested
+        // during one is queued until it ends, which is not the latency measured here), at a
+        // random-ish phase relative to the tick.
+        tokio::time::sleep(Duration::from_millis(1300 + (k as u64 * 37) % 170)).await;
         let target = targets[k % 2];
         let sent = Instant::now();
         let sent_ns = now_ns();
