@@ -9,7 +9,8 @@
 //!
 //! Parameters: `runs_dir` (runs), `backend` (`dds` or `local`), `threads` (local backend;
 //! 0 = all cores), `experiment` (a file to train at start without waiting for a goal;
-//! empty = wait for goals), and for the pool (dds backend): `worker_status_topic`
+//! empty = wait for goals), `iterations` (0: the iterations of that experiment, 0 = the
+//! file's), and for the pool (dds backend): `worker_status_topic`
 //! (`/episode_workers`: where workers announce themselves; the pool is whoever is alive
 //! there), `worker_heartbeat_timeout_s` (1.0: a worker silent this long is dead and its
 //! episodes go to others), `episode_timeout_s` (60: an episode not answered this long after
@@ -626,6 +627,15 @@ pub async fn run() -> Result<()> {
             "experiment file to train at start (empty = wait for goals)",
         )
         .get()?;
+    let start_iterations: i64 = p
+        .declare(
+            "iterations",
+            0i64,
+            "iterations of the `experiment` trained at start (0 = the experiment file's)",
+        )
+        .range(0.0, 100000.0)
+        .read_only()
+        .get()?;
     p.check_all_used()?;
     let backend = match backend_name.as_str() {
         "local" => Backend::Local {
@@ -650,7 +660,7 @@ pub async fn run() -> Result<()> {
             &backend,
             runs_dir,
             PathBuf::from(&experiment),
-            0,
+            start_iterations as u64,
             quiet,
         )
         .await?;

@@ -12,10 +12,17 @@ use crate::{Result, RosNode};
 #[derive(Debug)]
 pub struct ServiceCall<S: RosService> {
     pub request: S::Request,
+    caller: ros2_client::Gid,
     reply: oneshot::Sender<S::Response>,
 }
 
 impl<S: RosService> ServiceCall<S> {
+    /// The calling client (the GID of its request writer): the same for every call of one
+    /// client, different between clients (e.g. to serve several callers in turn).
+    pub fn caller(&self) -> ros2_client::Gid {
+        self.caller
+    }
+
     /// Sends the response back to the caller.
     pub fn reply(self, response: S::Response) {
         // The serving task is gone only when the node stops.
@@ -44,6 +51,7 @@ pub fn service_channel<S: RosService>(
                     if tx
                         .send(ServiceCall {
                             request,
+                            caller: id.writer_gid,
                             reply: reply_tx,
                         })
                         .await

@@ -24,7 +24,7 @@ use legged_sim::{
     gait::NetworkController,
 };
 use robot_bridge::ServiceCall;
-use tokio::sync::{Semaphore, mpsc};
+use tokio::sync::mpsc;
 
 /// Settings of `~/run_episode` (parameters `physics.*`, `episode.*`).
 #[derive(Debug, Clone, PartialEq)]
@@ -201,6 +201,66 @@ fn failure(message: String) -> RunEpisodeResponse {
     }
 }
 
+/// Requests waiting for a free slot, at most (the rest are refused at once, so that a
+/// flood of requests cannot grow the queue without bound).
+pub const MAX_QUEUED: usize = 4096;
+
+/// Waiting items of several callers, handed out in turn: one of each caller with items
+/// waiting, then again (round-robin; first come first served within a caller). Callers
+/// that share a worker (several trainers on one pool) each get an equal part of its slots
+/// while they all wait, whatever number of requests each sends.
+#[derive(Debug)]
+pub struct FairQueue<K, T> {
+    waiting: HashMap<K, std::collections::VecDeque<T>>,
+    /// Callers with items waiting, in the order they are served next.
+    turn: std::collections::VecDeque<K>,
+    len: usize,
+}
+
+impl<K: Clone + Eq + std::hash::Hash, T> Default for FairQueue<K, T> {
+    fn default() -> Self {
+        FairQueue {
+            waiting: HashMap::new(),
+            turn: std::collections::VecDeque::new(),
+            len: 0,
+        }
+    }
+}
+
+impl<K: Clone + Eq + std::hash::Hash, T> FairQueue<K, T> {
+    /// Adds `item` of `caller`; a caller with nothing waiting goes to the end of the turn.
+    pub fn push(&mut self, caller: K, item: T) {
+        let queue = self.waiting.entry(caller.clone()).or_default();
+        if queue.is_empty() {
+            self.turn.push_back(caller);
+        }
+        queue.push_back(item);
+        self.len += 1;
+    }
+
+    /// The oldest item of the caller whose turn it is.
+    pub fn pop(&mut self) -> Option<T> {
+        let caller = self.turn.pop_front()?;
+        let queue = self.waiting.get_mut(&caller)?;
+        let item = queue.pop_front();
+        if queue.is_empty() {
+            self.waiting.remove(&caller);
+        } else {
+            self.turn.push_back(caller);
+        }
+        self.len -= usize::from(item.is_some());
+        item
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
 /// Serves the calls arriving on `calls` until the channel closes: each on a blocking
 /// thread, at most `settings.workers` at once.
 pub async fn serve(
@@ -210,7 +270,10 @@ pub async fn serve(
     serve_counting(calls, settings, Arc::new(AtomicUsize::new(0))).await
 }
 
-/// [`serve`], keeping in `busy` the number of episodes running.
+/// [`serve`], keeping in `busy` the number of episodes running. Calls beyond the free
+/// slots wait in a [`FairQueue`] by caller (the client that sent them): when a slot frees,
+/// the next caller in turn gets it, so trainers sharing this worker get equal parts of it.
+/// More than [`MAX_QUEUED`] waiting: refused at once.
 pub async fn serve_counting(
     mut calls: mpsc::Receiver<ServiceCall<RunEpisode>>,
     settings: EpisodeServiceSettings,
@@ -218,56 +281,117 @@ pub async fn serve_counting(
 ) {
     let pool = Arc::new(Mutex::new(Pool::default()));
     let settings = Arc::new(settings);
-    let permits = Arc::new(Semaphore::new(settings.workers.max(1)));
-    while let Some(call) = calls.recv().await {
-        // Too large: refused at once, without waiting for a worker or copying the request.
-        if let Err(reason) = check_request_size(&call.request) {
-            log::warn!("run_episode refused: {reason}");
-            let mut response = failure(reason);
-            response.policy_name = ros_glue::names::shown(&call.request.policy.name);
-            response.seed = call.request.seed;
-            call.reply(response);
-            continue;
+    let slots = settings.workers.max(1);
+    let mut queue = FairQueue::default();
+    let (done_tx, mut done_rx) = mpsc::unbounded_channel::<()>();
+    let mut running = 0usize;
+    loop {
+        while running < slots {
+            let Some(call) = queue.pop() else { break };
+            running += 1;
+            start_episode(call, &pool, &settings, done_tx.clone());
         }
-        let Ok(permit) = Arc::clone(&permits).acquire_owned().await else {
-            break;
-        };
-        let (pool, settings) = (Arc::clone(&pool), Arc::clone(&settings));
-        let busy = Arc::clone(&busy);
-        busy.fetch_add(1, Ordering::SeqCst);
-        tokio::spawn(async move {
-            let request = call.request.clone();
-            let (policy_name, seed, robot) = (
-                request.policy.name.clone(),
-                request.seed,
-                request.policy.robot.clone(),
-            );
-            let outcome =
-                tokio::task::spawn_blocking(move || run_one(&pool, &settings, &request)).await;
-            drop(permit);
-            busy.fetch_sub(1, Ordering::SeqCst);
-            let mut response = match outcome {
-                // Ran on the policy's robot folder (run_one loads that one).
-                Ok(Ok(result)) => RunEpisodeResponse {
-                    robot,
-                    ..response(&result)
-                },
-                Ok(Err(reason)) => {
+        // Only here, so that a slot handed from one episode to the next is never seen free.
+        busy.store(running, Ordering::SeqCst);
+        tokio::select! {
+            call = calls.recv() => {
+                let Some(call) = call else { break };
+                // Too large, or too many waiting: refused at once, without copying it.
+                let refused = check_request_size(&call.request).err().or_else(|| {
+                    (queue.len() >= MAX_QUEUED)
+                        .then(|| format!("{MAX_QUEUED} requests already wait for this worker"))
+                });
+                if let Some(reason) = refused {
                     log::warn!("run_episode refused: {reason}");
-                    failure(reason)
+                    let mut response = failure(reason);
+                    response.policy_name = ros_glue::names::shown(&call.request.policy.name);
+                    response.seed = call.request.seed;
+                    call.reply(response);
+                    continue;
                 }
-                Err(e) => failure(format!("the episode failed: {e}")),
-            };
-            response.policy_name = policy_name;
-            response.seed = seed;
-            call.reply(response);
-        });
+                queue.push(call.caller(), call);
+            }
+            Some(()) = done_rx.recv() => running -= 1,
+        }
     }
+}
+
+/// Runs `call` on a blocking thread, answers it and says so on `done`.
+fn start_episode(
+    call: ServiceCall<RunEpisode>,
+    pool: &Arc<Mutex<Pool>>,
+    settings: &Arc<EpisodeServiceSettings>,
+    done: mpsc::UnboundedSender<()>,
+) {
+    let (pool, settings) = (Arc::clone(pool), Arc::clone(settings));
+    tokio::spawn(async move {
+        let request = call.request.clone();
+        let (policy_name, seed, robot) = (
+            request.policy.name.clone(),
+            request.seed,
+            request.policy.robot.clone(),
+        );
+        let outcome =
+            tokio::task::spawn_blocking(move || run_one(&pool, &settings, &request)).await;
+        let _ = done.send(());
+        let mut response = match outcome {
+            // Ran on the policy's robot folder (run_one loads that one).
+            Ok(Ok(result)) => RunEpisodeResponse {
+                robot,
+                ..response(&result)
+            },
+            Ok(Err(reason)) => {
+                log::warn!("run_episode refused: {reason}");
+                failure(reason)
+            }
+            Err(e) => failure(format!("the episode failed: {e}")),
+        };
+        response.policy_name = policy_name;
+        response.seed = seed;
+        call.reply(response);
+    });
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fair_queue_serves_callers_in_turn_and_each_in_order() {
+        let mut q = FairQueue::default();
+        // a sends 4 before b sends 2 and c 1: served a b c a b a a, not a a a a b b c.
+        for k in 0..4 {
+            q.push("a", ("a", k));
+        }
+        q.push("b", ("b", 0));
+        q.push("b", ("b", 1));
+        q.push("c", ("c", 0));
+        assert_eq!(q.len(), 7);
+        let mut order = Vec::new();
+        for _ in 0..3 {
+            order.push(q.pop().unwrap());
+        }
+        // A caller that comes back after emptying its queue waits for its turn.
+        q.push("c", ("c", 1));
+        while let Some(x) = q.pop() {
+            order.push(x);
+        }
+        assert_eq!(
+            order,
+            [
+                ("a", 0),
+                ("b", 0),
+                ("c", 0),
+                ("a", 1),
+                ("b", 1),
+                ("c", 1),
+                ("a", 2),
+                ("a", 3)
+            ]
+        );
+        assert!(q.is_empty());
+        assert_eq!(q.pop(), None);
+    }
 
     #[test]
     fn zero_substeps_and_sweeps_take_the_robots_recommendation_others_are_kept() {

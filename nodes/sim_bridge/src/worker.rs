@@ -15,7 +15,10 @@
 //! folders announced; empty = every shipped one), `episode.max_duration_s`, and the
 //! `physics.*` parameters of sim_bridge (the physics of requests whose settings give none).
 //! A trainer addresses each request to one worker's service (`<node>/run_episode`), so a
-//! worker sees only its own requests.
+//! worker sees only its own requests. Requests beyond the free slots wait, by caller (each
+//! trainer's client), and a freed slot goes to the next caller in turn
+//! ([`crate::episode::FairQueue`]): several trainers on one pool get equal parts of every
+//! worker while they all have work waiting, whatever number of requests each sends.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};

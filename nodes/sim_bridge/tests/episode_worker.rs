@@ -116,6 +116,62 @@ async fn a_worker_announces_itself_and_runs_episodes_without_a_live_simulation()
     );
 }
 
+/// Two callers of one worker (two trainers on one pool) are served in turn: a caller with
+/// one request waiting goes next, not after the 8 another one sent before it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_flooded_worker_serves_another_caller_in_turn() {
+    let domain = private_domain_id(40);
+    let _worker =
+        sim_bridge::worker::start(node("worker_f", domain, &["-p", "capacity:=1"])).unwrap();
+    let mut peer = node("trainers", domain, &[]);
+    let flood = peer.client::<RunEpisode>("/worker_f/run_episode").unwrap();
+    let other = peer.client::<RunEpisode>("/worker_f/run_episode").unwrap();
+    for c in [&flood, &other] {
+        peer.wait_for_service(c, WAIT).await.expect("service");
+    }
+    let model = RobotModel::load_by_name("morf").expect("morf");
+    let policy = Policy::load_for(gait::reference_gait_path(&model), &model.spec).expect("policy");
+    let request = |name: &str, seed: u64| RunEpisodeRequest {
+        policy: policy_to_msg(name, &policy),
+        seed,
+        duration_s: 0.0,
+        settings_yaml: "episode: { duration_s: 5.0, settle_s: 0.1 }\n".into(),
+    };
+    let floods = 8;
+    let mut sent = std::collections::BTreeSet::new();
+    for k in 0..floods {
+        sent.insert(flood.async_send_request(request("flood", k)).await.unwrap());
+    }
+    // The flood is at the worker (one running, the rest waiting) before the other asks.
+    tokio::time::sleep(Duration::from_millis(150)).await;
+    sent.insert(other.async_send_request(request("other", 100)).await.unwrap());
+    let mut order = Vec::new();
+    let start = Instant::now();
+    while order.len() < floods as usize + 1 {
+        assert!(start.elapsed() < 4 * WAIT, "answers so far {order:?}");
+        let mut any = false;
+        for c in [&flood, &other] {
+            // Each client reads every reply of the service: its own are those it sent.
+            while let Some((id, r)) = c.receive_response().unwrap() {
+                if !sent.remove(&id) {
+                    continue;
+                }
+                assert!(r.success, "{r:?}");
+                order.push(r.policy_name.clone());
+                any = true;
+            }
+        }
+        if !any {
+            tokio::time::sleep(Duration::from_millis(2)).await;
+        }
+    }
+    let at = order.iter().position(|n| n == "other").unwrap();
+    println!("answers in order: {order:?}");
+    // First come first served would answer it last (9th); in turn it is next after the
+    // episode running when it came (2nd), or the one after if that ended within 150 ms.
+    assert!(at <= 2, "the other caller's episode was answered {}th: {order:?}", at + 1);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_bad_robot_list_is_a_clear_error() {
     let domain = private_domain_id(40);
