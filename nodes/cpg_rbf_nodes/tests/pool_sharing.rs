@@ -130,7 +130,7 @@ fn two_trainers_share_two_workers_fairly_and_each_equals_its_in_process_run() {
     let wa = worker(domain, "worker_a", logs);
     let wb = worker(domain, "worker_b", logs);
     for w in [&wa, &wb] {
-        wait_for_log(w, "episodes at once", 1, Duration::from_secs(30));
+        wait_for_log(w, "episode(s) at once", 1, Duration::from_secs(30));
     }
     let runs = dir.path().join("dds");
     let start = Instant::now();
@@ -273,9 +273,12 @@ async fn goal_after_goal_a_trainer_leaves_no_reader_or_writer_behind() {
         tokio::pin!(training);
         // The most the probe sees while the goal runs.
         let mut most = (0, 0, 0);
+        let deadline = tokio::time::sleep(Duration::from_secs(60));
+        tokio::pin!(deadline);
         let out = loop {
             tokio::select! {
                 out = &mut training => break out,
+                _ = &mut deadline => panic!("goal {goal} did not finish in 60 s"),
                 _ = tokio::time::sleep(Duration::from_millis(50)) => {
                     let c = count(&mut probe);
                     most = (most.0.max(c.0), most.1.max(c.1), most.2.max(c.2));
@@ -321,7 +324,7 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     let domain = ros_glue::private_domain_id(180);
     let exp = dir.path().join("stopped.yaml");
     // 5-s episodes, ~0.1 s of wall each here: an iteration's 8-11 take ~0.5 s on two.
-    std::fs::write(&exp, experiment("stopped", 7, 6, 5.0)).unwrap();
+    std::fs::write(&exp, experiment("stopped", 7, 12, 5.0)).unwrap();
     let _a = worker(domain, "worker_a", logs);
     let b = worker(domain, "worker_b", logs);
     let runs = dir.path().join("dds");
@@ -331,7 +334,7 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     // Iteration k committed = checkpoint counts its episodes; wait for 2, timing each.
     let mut last = 0;
     let mut commits: Vec<(u64, Instant)> = Vec::new();
-    let mut poll = |last: &mut u64, commits: &mut Vec<(u64, Instant)>| {
+    let poll = |last: &mut u64, commits: &mut Vec<(u64, Instant)>| {
         let e = episodes_done(&run, *last);
         if e != *last {
             commits.push((e, Instant::now()));
@@ -358,10 +361,11 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
         std::thread::sleep(Duration::from_millis(5));
     }
     let after_stop = (commits[before].1 - stopped).as_secs_f64();
-    // b comes back (late, not dead): its late answer is dropped or taken first, nothing
-    // else changes.
-    std::thread::sleep(Duration::from_secs(2));
+    // b comes back (late, not dead): its late answer is dropped or taken first, it is
+    // used again, nothing else changes.
+    std::thread::sleep(Duration::from_secs(1));
     b.signal("CONT");
+    wait_for_log(&t, "episode worker /worker_b joined", 2, Duration::from_secs(10));
     let status = t.wait_exit(limit);
     let log = t.log_text();
     assert!(status.success(), "{log}");

@@ -135,41 +135,51 @@ async fn a_flooded_worker_serves_another_caller_in_turn() {
         policy: policy_to_msg(name, &policy),
         seed,
         duration_s: 0.0,
-        settings_yaml: "episode: { duration_s: 5.0, settle_s: 0.1 }\n".into(),
+        // Longer than the 150 ms below (~0.3 s of wall here).
+        settings_yaml: "episode: { duration_s: 15.0, settle_s: 0.1 }\n".into(),
     };
     let floods = 8;
     let mut sent = std::collections::BTreeSet::new();
     for k in 0..floods {
         sent.insert(flood.async_send_request(request("flood", k)).await.unwrap());
     }
+    // Each client reads every reply of the service: its own are those it sent.
+    let mut order = Vec::new();
+    let take = |sent: &mut std::collections::BTreeSet<_>, order: &mut Vec<String>| {
+        let mut any = false;
+        for c in [&flood, &other] {
+            while let Some((id, r)) = c.receive_response().unwrap() {
+                if sent.remove(&id) {
+                    assert!(r.success, "{r:?}");
+                    order.push(r.policy_name.clone());
+                    any = true;
+                }
+            }
+        }
+        any
+    };
     // The flood is at the worker (one running, the rest waiting) before the other asks.
     tokio::time::sleep(Duration::from_millis(150)).await;
+    take(&mut sent, &mut order);
+    let before = order.len();
     sent.insert(other.async_send_request(request("other", 100)).await.unwrap());
-    let mut order = Vec::new();
     let start = Instant::now();
     while order.len() < floods as usize + 1 {
         assert!(start.elapsed() < 4 * WAIT, "answers so far {order:?}");
-        let mut any = false;
-        for c in [&flood, &other] {
-            // Each client reads every reply of the service: its own are those it sent.
-            while let Some((id, r)) = c.receive_response().unwrap() {
-                if !sent.remove(&id) {
-                    continue;
-                }
-                assert!(r.success, "{r:?}");
-                order.push(r.policy_name.clone());
-                any = true;
-            }
-        }
-        if !any {
+        if !take(&mut sent, &mut order) {
             tokio::time::sleep(Duration::from_millis(2)).await;
         }
     }
-    let at = order.iter().position(|n| n == "other").unwrap();
-    println!("answers in order: {order:?}");
-    // First come first served would answer it last (9th); in turn it is next after the
-    // episode running when it came (2nd), or the one after if that ended within 150 ms.
-    assert!(at <= 2, "the other caller's episode was answered {}th: {order:?}", at + 1);
+    let between = order.iter().position(|n| n == "other").unwrap() - before;
+    println!("answers in order: {order:?}; {before} before the other asked");
+    assert!(before + 4 <= floods as usize, "the flood was still waiting: {order:?}");
+    // First come first served would answer every flood request first (8 - before, 4 or
+    // more); in turn the other waits for the episode running when it came and for the
+    // flood's turn, which was queued before it (2; 3 if an episode ended as it was sent).
+    assert!(
+        between <= 3,
+        "{between} flood answers came between the other's request and its answer: {order:?}"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -320,6 +320,10 @@ impl DPEventLoop {
       let poll_timeout = timeout_until(ev_wrapper.shared_timer.borrow().next_deadline(), idle_cap);
       match ev_wrapper.poll.poll(&mut events, Some(poll_timeout)) {
         Ok(_) => {}
+        // A signal (the process stopped and continued, e.g. SIGSTOP/SIGCONT, or any
+        // handled signal) interrupts the wait: wait again (mio: retry on Interrupted).
+        // Ending the loop here left the participant dead in a live process.
+        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
         Err(e) => {
           error!("dp_event_loop poll failed: {e:?}");
           break;
