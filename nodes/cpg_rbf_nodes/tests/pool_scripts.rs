@@ -1,4 +1,5 @@
-//! `launch_scripts/episode_workers.sh` and `launch_scripts/train_pool.sh` as a user runs
+//! `launch_scripts/episode_workers.sh` and `launch_scripts/train_pool.sh` (and the argument
+//! checks of `train_paper_experiments.sh --pool`) as a user runs
 //! them, on this build's executables (`CPG_RBF_BIN_DIR`) and a private ROS_DOMAIN_ID: two
 //! workers on this host and a trainer on them finish a short experiment (the run's files
 //! written, the trainer's log naming both workers); SIGTERM stops the workers; bad
@@ -142,6 +143,30 @@ fn bad_arguments_are_refused_before_anything_starts() {
             vec!["no/such/experiment.yaml"],
             vec![],
             "no experiment file",
+        ),
+        (
+            "train_paper_experiments.sh",
+            vec!["--pool", "--concurrent", "0"],
+            vec![],
+            "--concurrent must be 1..17",
+        ),
+        (
+            "train_paper_experiments.sh",
+            vec!["--pool", "--concurrent", "18"],
+            vec![],
+            "--concurrent must be 1..17",
+        ),
+        (
+            "train_paper_experiments.sh",
+            vec!["--pool", "--iterations", "many"],
+            vec![],
+            "--iterations must be 1..100000",
+        ),
+        (
+            "train_paper_experiments.sh",
+            vec!["--pool", "--threads", "2"],
+            vec![],
+            "'--threads' is not an option of --pool",
         ),
     ] {
         let log = dir.path().join("refused.log");

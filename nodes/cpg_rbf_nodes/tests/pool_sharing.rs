@@ -138,10 +138,7 @@ fn two_trainers_share_two_workers_fairly_and_each_equals_its_in_process_run() {
         .iter()
         .map(|e| trainer(domain, e, &runs, logs))
         .collect();
-    let dirs: Vec<PathBuf> = names
-        .iter()
-        .map(|(n, s)| run_dir(&runs, n, *s))
-        .collect();
+    let dirs: Vec<PathBuf> = names.iter().map(|(n, s)| run_dir(&runs, n, *s)).collect();
     // Each trainer's episodes over time, every 20 ms, until both exit.
     let mut samples: Vec<(f64, [u64; 2])> = Vec::new();
     let mut finished: [Option<f64>; 2] = [None, None];
@@ -365,7 +362,12 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     // used again, nothing else changes.
     std::thread::sleep(Duration::from_secs(1));
     b.signal("CONT");
-    wait_for_log(&t, "episode worker /worker_b joined", 2, Duration::from_secs(10));
+    wait_for_log(
+        &t,
+        "episode worker /worker_b joined",
+        2,
+        Duration::from_secs(10),
+    );
     let status = t.wait_exit(limit);
     let log = t.log_text();
     assert!(status.success(), "{log}");
@@ -378,7 +380,10 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
         "stopped worker: noticed {noticed:.2} s after SIGSTOP, its iteration ended {after_stop:.2} \
          s after it (bound {bound:.2} s; iterations on two workers {two_worker_iteration:.2} s)"
     );
-    assert!(noticed < 1.6, "b's silence noticed {noticed:.2} s after it stopped");
+    assert!(
+        noticed < 1.6,
+        "b's silence noticed {noticed:.2} s after it stopped"
+    );
     assert!(after_stop <= bound, "{after_stop:.2} s > {bound:.2} s");
     assert!(log.contains("episode(s) go to others"), "{log}");
     train_locally(&exp, &dir.path().join("local"));

@@ -162,7 +162,12 @@ async fn a_flooded_worker_serves_another_caller_in_turn() {
     tokio::time::sleep(Duration::from_millis(150)).await;
     take(&mut sent, &mut order);
     let before = order.len();
-    sent.insert(other.async_send_request(request("other", 100)).await.unwrap());
+    sent.insert(
+        other
+            .async_send_request(request("other", 100))
+            .await
+            .unwrap(),
+    );
     let start = Instant::now();
     while order.len() < floods as usize + 1 {
         assert!(start.elapsed() < 4 * WAIT, "answers so far {order:?}");
@@ -172,7 +177,10 @@ async fn a_flooded_worker_serves_another_caller_in_turn() {
     }
     let between = order.iter().position(|n| n == "other").unwrap() - before;
     println!("answers in order: {order:?}; {before} before the other asked");
-    assert!(before + 4 <= floods as usize, "the flood was still waiting: {order:?}");
+    assert!(
+        before + 4 <= floods as usize,
+        "the flood was still waiting: {order:?}"
+    );
     // First come first served would answer every flood request first (8 - before, 4 or
     // more); in turn the other waits for the episode running when it came and for the
     // flood's turn, which was queued before it (2; 3 if an episode ended as it was sent).
