@@ -20,7 +20,10 @@
 //! every 5 s). Each episode goes to one worker's own RunEpisode service, at most as many
 //! at once as the worker's announced capacity ([`scheduler`]). Results are bit-identical
 //! whatever the backend and whatever the pool does: the workers get the experiment's
-//! `legged_sim::RolloutSettings` and the results are put back in episode order.
+//! `legged_sim::RolloutSettings` and the results are put back in episode order. Several
+//! trainers may share one pool: each counts only its own episodes against a worker's
+//! capacity, and a worker serves the requests waiting for it by caller in turn
+//! (`sim_bridge::episode::FairQueue`), so each trainer gets an equal part of it.
 
 pub mod scheduler;
 
