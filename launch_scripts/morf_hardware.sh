@@ -29,23 +29,10 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 caller_dir="$PWD"
 cd "$repo"
 
-positional=()
-record=""
-while [[ $# -gt 0 && $1 != -- ]]; do
-    if [[ $1 == --record ]]; then
-        if [[ $# -lt 2 || -z $2 || $2 == -- ]]; then
-            echo "morf_hardware.sh: --record needs a folder: morf_hardware.sh [PORT] [--record DIR] [-- ROS args]" >&2
-            exit 2
-        fi
-        record="$2"
-        shift 2
-        continue
-    fi
-    positional+=("$1")
-    shift
-done
-[[ $# -gt 0 ]] && shift
-extra=("$@")
+me=morf_hardware.sh
+# shellcheck source=lib/suite.sh
+source "$repo/launch_scripts/lib/suite.sh"
+parse_suite_args "[PORT] [--record DIR] [-- ROS args]" "$@"
 port="${positional[0]:-}"
 if [[ ${#positional[@]} -gt 1 ]]; then
     echo "morf_hardware.sh: usage: morf_hardware.sh [PORT] [--record DIR] [-- ROS args]" >&2
@@ -62,23 +49,7 @@ if [[ ! -x "$bin/hardware_bridge" ]]; then
     exit 1
 fi
 
-me=morf_hardware.sh
-# shellcheck source=lib/suite.sh
-source "$repo/launch_scripts/lib/suite.sh"
-
-if [[ -n $record ]]; then
-    # A relative folder is the caller's, not the repository's.
-    [[ $record == /* ]] || record="$caller_dir/$record"
-    if [[ ! -x "$bin/bag_recorder" ]]; then
-        echo "morf_hardware.sh: --record: $bin/bag_recorder not found: cargo build --release --bins" >&2
-        exit 1
-    fi
-    if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then
-        echo "morf_hardware.sh: --record $record exists and is not empty (a recording never overwrites)" >&2
-        exit 2
-    fi
-    start bag_recorder -p "output:=$record"
-fi
+start_recorder_if_asked
 bridge_args=(-p robot:=morf)
 [[ -n "$port" ]] && bridge_args+=(-p "port:=$port")
 start hardware_bridge "${bridge_args[@]}"

@@ -27,23 +27,10 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 caller_dir="$PWD"
 cd "$repo"
 
-positional=()
-record=""
-while [[ $# -gt 0 && $1 != -- ]]; do
-    if [[ $1 == --record ]]; then
-        if [[ $# -lt 2 || -z $2 || $2 == -- ]]; then
-            echo "sim.sh: --record needs a folder: sim.sh [ROBOT] [paced|lockstep] [--record DIR] [-- ROS args]" >&2
-            exit 2
-        fi
-        record="$2"
-        shift 2
-        continue
-    fi
-    positional+=("$1")
-    shift
-done
-[[ $# -gt 0 ]] && shift
-extra=("$@")
+me=sim.sh
+# shellcheck source=lib/suite.sh
+source "$repo/launch_scripts/lib/suite.sh"
+parse_suite_args "[ROBOT] [paced|lockstep] [--record DIR] [-- ROS args]" "$@"
 robot="${positional[0]:-morf}"
 mode="${positional[1]:-paced}"
 if [[ ${#positional[@]} -gt 2 ]]; then
@@ -75,23 +62,7 @@ if [[ ! -x "$bin/sim_bridge" ]]; then
     exit 1
 fi
 
-me=sim.sh
-# shellcheck source=lib/suite.sh
-source "$repo/launch_scripts/lib/suite.sh"
-
-if [[ -n $record ]]; then
-    # A relative folder is the caller's, not the repository's.
-    [[ $record == /* ]] || record="$caller_dir/$record"
-    if [[ ! -x "$bin/bag_recorder" ]]; then
-        echo "sim.sh: --record: $bin/bag_recorder not found: cargo build --release --bins" >&2
-        exit 1
-    fi
-    if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then
-        echo "sim.sh: --record $record exists and is not empty (a recording never overwrites)" >&2
-        exit 2
-    fi
-    start bag_recorder -p "output:=$record"
-fi
+start_recorder_if_asked
 start sim_bridge -p "robot:=$robot" -p "mode:=$mode"
 start cpg_rbf_controller -p "robot:=$robot" -p use_sim_time:=true
 start policy_manager "${manager_args[@]}"

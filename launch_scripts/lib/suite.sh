@@ -1,7 +1,7 @@
 # Sourced by the launch scripts: starts node executables in the background and stops them
 # all together. The sourcing script sets `me` (its name, for messages), `bin` (the folder of
-# the executables) and `extra` (ROS args added to every node), and runs from the repository
-# root (for config/<node>.yaml).
+# the executables) and `extra` (ROS args added to every node; `parse_suite_args` sets it),
+# and runs from the repository root (for config/<node>.yaml).
 
 pids=()
 
@@ -38,4 +38,48 @@ wait_any_then_stop_all() {
     fi
     stop_all
     return "$status"
+}
+
+# parse_suite_args USAGE ARGS...: a suite script's command line `[OWN ARGS] [--record DIR]
+# [-- ROS args]` split into `positional` (the script's own arguments), `record` (the folder
+# after --record, or empty) and `extra` (everything after --). USAGE is the script's
+# arguments for the message when --record has no folder (exit 2).
+parse_suite_args() {
+    local usage="$1"
+    shift
+    positional=()
+    record=""
+    while [[ $# -gt 0 && $1 != -- ]]; do
+        if [[ $1 == --record ]]; then
+            if [[ $# -lt 2 || -z $2 || $2 == -- ]]; then
+                echo "$me: --record needs a folder: $me $usage" >&2
+                exit 2
+            fi
+            record="$2"
+            shift 2
+            continue
+        fi
+        positional+=("$1")
+        shift
+    done
+    [[ $# -gt 0 ]] && shift
+    extra=("$@")
+}
+
+# start_recorder_if_asked: with --record DIR, bag_recorder (started before the other
+# nodes) writing the rosbag2 folder DIR, relative to `caller_dir` (the caller's folder, not
+# the repository's). A folder that exists and is not empty is refused (exit 2): a recording
+# never overwrites.
+start_recorder_if_asked() {
+    [[ -n $record ]] || return 0
+    [[ $record == /* ]] || record="$caller_dir/$record"
+    if [[ ! -x "$bin/bag_recorder" ]]; then
+        echo "$me: --record: $bin/bag_recorder not found: cargo build --release --bins" >&2
+        exit 1
+    fi
+    if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then
+        echo "$me: --record $record exists and is not empty (a recording never overwrites)" >&2
+        exit 2
+    fi
+    start bag_recorder -p "output:=$record"
 }

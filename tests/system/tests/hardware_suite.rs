@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use common::NodeProcess;
 use cpg_rbf_msgs::msg::{ControllerState, Policy};
 use futures::StreamExt;
-use ros_glue::{RosNode, qos};
+use ros_glue::qos;
 use servo_bus_emulator::{Emulator, EmulatorConfig, hw_error};
 
 /// MORF's servo IDs in joint order: leg (L1..L3 = 1..3, R1..R3 = 4..6) x 10 + joint.
@@ -88,10 +88,7 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
     let mut manager =
         NodeProcess::start(system_tests::exe("policy_manager"), domain, &[], dir.path());
 
-    let mut me = RosNode::builder("hardware_suite_test")
-        .domain_id(domain)
-        .build()
-        .unwrap();
+    let mut me = common::test_node("hardware_suite_test", domain);
     let active = me
         .subscription::<Policy>("active_policy", qos::LATCHED)
         .unwrap();
@@ -166,7 +163,7 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
     futures::pin_mut!(states);
     manager.signal("KILL");
     manager.wait_exit(Duration::from_secs(5));
-    while let Some(Some(_)) = futures::FutureExt::now_or_never(active.next()) {}
+    common::drain(&mut active);
     let restarted = Instant::now();
     let mut manager = NodeProcess::start(
         system_tests::exe("policy_manager"),

@@ -8,11 +8,11 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::NodeProcess;
+use common::{NodeProcess, drain, start_on_sim_time, start_sim_suite, test_node};
 use cpg_rbf_msgs::msg::{ControllerState, LegFaults, Policy};
 use cpg_rbf_msgs::srv::{SetLegFault, SetLegFaultRequest};
-use futures::{FutureExt, StreamExt};
-use ros_glue::{RosNode, qos, testing::call};
+use futures::StreamExt;
+use ros_glue::{qos, testing::call};
 
 /// Waits (bounded) until the controller reports running `policy`; returns its tick then.
 async fn controller_runs<S, I, E>(
@@ -48,7 +48,7 @@ where
     S: futures::Stream<Item = Result<(cpg_rbf_msgs::sensor_msgs::JointState, I), E>> + Unpin,
     E: std::fmt::Debug,
 {
-    while let Some(Some(_)) = joints.next().now_or_never() {}
+    drain(joints);
     tokio::time::timeout(Duration::from_secs(5), joints.next())
         .await
         .expect("joint_states")
@@ -95,31 +95,9 @@ where
 async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran() {
     let logs = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(80);
-    let mut sim = NodeProcess::start(
-        system_tests::exe("sim_bridge"),
-        domain,
-        &["--ros-args", "-p", "mode:=lockstep"],
-        logs.path(),
-    );
-    let controller_args = ["--ros-args", "-p", "use_sim_time:=true"];
-    let mut controller = NodeProcess::start(
-        system_tests::exe("cpg_rbf_controller"),
-        domain,
-        &controller_args,
-        logs.path(),
-    );
-    let manager_args = ["--ros-args", "-p", "use_sim_time:=true"];
-    let mut manager = NodeProcess::start(
-        system_tests::exe("policy_manager"),
-        domain,
-        &manager_args,
-        logs.path(),
-    );
-
-    let mut me = RosNode::builder("restart_test")
-        .domain_id(domain)
-        .build()
-        .unwrap();
+    let (mut sim, mut controller, mut manager) =
+        start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
+    let mut me = test_node("restart_test", domain);
     let states = me
         .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
         .unwrap();
@@ -165,19 +143,14 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
     .await;
     // Drain what the first manager latched.
     tokio::time::sleep(Duration::from_millis(500)).await;
-    while let Some(Some(_)) = active.next().now_or_never() {}
-    while let Some(Some(_)) = faults.next().now_or_never() {}
+    drain(&mut active);
+    drain(&mut faults);
 
     // SIGKILL: no clean-up, the saved state is whatever the last change wrote.
     manager.signal("KILL");
     manager.wait_exit(Duration::from_secs(5));
     let restarted = Instant::now();
-    let mut manager = NodeProcess::start(
-        system_tests::exe("policy_manager"),
-        domain,
-        &manager_args,
-        logs.path(),
-    );
+    let mut manager = start_on_sim_time(system_tests::exe("policy_manager"), domain, logs.path());
 
     // The new manager's first latched policy and faults are those it had; meanwhile and
     // for 5 s after, the controller runs MORF-D's policy on every tick.
@@ -239,20 +212,11 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
     manager.wait_exit(Duration::from_secs(5));
     controller.wait_exit(Duration::from_secs(5));
     tokio::time::sleep(Duration::from_millis(500)).await;
-    while let Some(Some(_)) = active.next().now_or_never() {}
-    while let Some(Some(_)) = faults.next().now_or_never() {}
-    let mut controller = NodeProcess::start(
-        system_tests::exe("cpg_rbf_controller"),
-        domain,
-        &controller_args,
-        logs.path(),
-    );
-    let mut manager = NodeProcess::start(
-        system_tests::exe("policy_manager"),
-        domain,
-        &manager_args,
-        logs.path(),
-    );
+    drain(&mut active);
+    drain(&mut faults);
+    let mut controller =
+        start_on_sim_time(system_tests::exe("cpg_rbf_controller"), domain, logs.path());
+    let mut manager = start_on_sim_time(system_tests::exe("policy_manager"), domain, logs.path());
     let fresh = tokio::time::timeout(Duration::from_secs(30), active.next())
         .await
         .expect("a policy latched after the fresh launch");
@@ -283,29 +247,9 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
 async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit() {
     let logs = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(80);
-    let mut sim = NodeProcess::start(
-        system_tests::exe("sim_bridge"),
-        domain,
-        &["--ros-args", "-p", "mode:=paced"],
-        logs.path(),
-    );
-    let controller_args = ["--ros-args", "-p", "use_sim_time:=true"];
-    let mut controller = NodeProcess::start(
-        system_tests::exe("cpg_rbf_controller"),
-        domain,
-        &controller_args,
-        logs.path(),
-    );
-    let mut manager = NodeProcess::start(
-        system_tests::exe("policy_manager"),
-        domain,
-        &["--ros-args", "-p", "use_sim_time:=true"],
-        logs.path(),
-    );
-    let mut me = RosNode::builder("controller_restart_test")
-        .domain_id(domain)
-        .build()
-        .unwrap();
+    let (mut sim, mut controller, mut manager) =
+        start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
+    let mut me = test_node("controller_restart_test", domain);
     let states = me
         .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
         .unwrap();
@@ -342,7 +286,7 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
     // the paced simulation may take longer than the wall time we would guess).
     let held = settled_joint_states(&mut joints, Duration::from_secs(30)).await;
     // The killed controller's last commands, still queued, are not the new one's.
-    while let Some(Some(_)) = traj.next().now_or_never() {}
+    drain(&mut traj);
     let model = robot_model::RobotModel::load_by_name("morf").unwrap();
     let initial = model.spec.initial_pose_rad();
     let names: Vec<String> = model
@@ -366,12 +310,8 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
         .map(|a| a.speed_limit_rad_s / 60.0)
         .collect();
 
-    let mut controller = NodeProcess::start(
-        system_tests::exe("cpg_rbf_controller"),
-        domain,
-        &controller_args,
-        logs.path(),
-    );
+    let mut controller =
+        start_on_sim_time(system_tests::exe("cpg_rbf_controller"), domain, logs.path());
     // Until its first command, the latest joint_states sample is the pose the controller
     // measured (it takes the newest sample it has, a few ms before ours at most).
     let mut latest = held;
@@ -441,12 +381,8 @@ async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again(
     let logs = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(80);
     let sim_args = ["--ros-args", "-p", "mode:=paced"];
-    let (mut sim, mut controller, mut manager) =
-        common::start_sim_suite(domain, &sim_args, logs.path());
-    let mut me = RosNode::builder("sim_restart_test")
-        .domain_id(domain)
-        .build()
-        .unwrap();
+    let (mut sim, mut controller, mut manager) = start_sim_suite(domain, &sim_args, logs.path());
+    let mut me = test_node("sim_restart_test", domain);
     let states = me
         .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
         .unwrap();

@@ -15,7 +15,7 @@ use cpg_rbf_msgs::msg::{LegFaults, Policy};
 use cpg_rbf_msgs::nav_msgs::Odometry;
 use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault, SetLegFaultRequest};
 use futures::{FutureExt, StreamExt};
-use ros_glue::{RosNode, qos, testing::call};
+use ros_glue::{qos, testing::call};
 
 /// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
 /// returns (x in m, sim time in s) of that sample.
@@ -59,10 +59,7 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     let (mut sim, mut controller, mut manager) =
         common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
 
-    let mut me = RosNode::builder("suite_test")
-        .domain_id(domain)
-        .build()
-        .unwrap();
+    let mut me = common::test_node("suite_test", domain);
     let odom = me.subscription::<Odometry>("odom", qos::SENSOR).unwrap();
     let active = me
         .subscription::<Policy>("active_policy", qos::LATCHED)

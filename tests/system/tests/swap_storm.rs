@@ -14,7 +14,7 @@ use cpg_rbf_msgs::rosgraph_msgs::Clock;
 use cpg_rbf_msgs::srv::{SwapPolicy, SwapPolicyRequest};
 use cpg_rbf_msgs::trajectory_msgs::JointTrajectory;
 use futures::StreamExt;
-use ros_glue::{RosNode, qos};
+use ros_glue::qos;
 
 const RATE_HZ: f64 = 60.0;
 
@@ -81,10 +81,7 @@ async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the
     let domain = ros_glue::private_domain_id(120);
     let (mut sim, mut controller, mut manager) =
         common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
-    let mut me = RosNode::builder("swap_storm_test")
-        .domain_id(domain)
-        .build()
-        .unwrap();
+    let mut me = common::test_node("swap_storm_test", domain);
     let traj = me
         .subscription::<JointTrajectory>("joint_trajectory", qos::COMMAND)
         .unwrap();
@@ -134,8 +131,8 @@ async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the
         / RATE_HZ;
 
     // The rate before the storm, on this machine now (after what the reader queued).
-    while let Some(Some(_)) = futures::FutureExt::now_or_never(traj.next()) {}
-    while let Some(Some(_)) = futures::FutureExt::now_or_never(clock.next()) {}
+    common::drain(&mut traj);
+    common::drain(&mut clock);
     let (before, sim_gap_before) =
         futures::join!(record(&mut traj, 2.0), clock_gap(&mut clock, 2.0));
     let (step_before, gap_before, rate_before) = steps(&before);

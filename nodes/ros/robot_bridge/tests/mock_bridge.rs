@@ -7,43 +7,21 @@ use cpg_rbf_msgs::{
     builtin_interfaces::Time,
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
     msg::LegFaults,
-    sensor_msgs::JointState,
     srv::{SetLegBroken, SetLegBrokenRequest},
-    std_msgs::Header,
     std_srvs::{Trigger, TriggerRequest},
-    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
-use futures::StreamExt;
 use robot_bridge::{
     BridgeSettings, DropReason, Pacing,
     mock::MockBackend,
     spawn_bridge,
-    testing::{WAIT, eventually, node},
+    testing::{
+        BridgePeer, WAIT, call_once, commands_status_with_drops, diag_status, diag_value,
+        dropped_once_each, eventually, first_where, first_where_within, next_sample, node, traj,
+    },
 };
-use ros_glue::{private_domain_id, qos};
+use ros_glue::private_domain_id;
 
 const DOMAIN_BASE: u16 = 120;
-
-fn traj(names: &[&str], positions: &[f64], stamp: Time) -> JointTrajectory {
-    JointTrajectory {
-        header: Header {
-            stamp,
-            frame_id: String::new(),
-        },
-        joint_names: names.iter().map(|s| s.to_string()).collect(),
-        points: vec![JointTrajectoryPoint {
-            positions: positions.to_vec(),
-            ..Default::default()
-        }],
-    }
-}
-
-fn value<'a>(s: &'a DiagnosticStatus, key: &str) -> Option<&'a str> {
-    s.values
-        .iter()
-        .find(|kv| kv.key == key)
-        .map(|kv| kv.value.as_str())
-}
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bad_commands_never_reach_a_joint_and_are_counted_by_reason() {
@@ -58,23 +36,15 @@ async fn bad_commands_never_reach_a_joint_and_are_counted_by_reason() {
     let probe = backend.probe();
     let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
 
-    let mut peer = node("commander", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let diags = peer
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("diagnostics");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("bridge subscribed");
+    let peer = BridgePeer::new("commander", domain).await;
+    let publisher = &peer.commands;
     let zero = Time::default();
     let bad = [
         traj(&["l1_j0", "nope"], &[0.5, 0.5], zero),
         traj(&["l1_j0", "l1_j1"], &[0.5], zero),
         traj(&["l1_j0", "l1_j1"], &[0.5, f64::NAN], zero),
         traj(&["l1_j0", "l1_j0"], &[0.5, 0.5], zero),
-        traj(&[], &[], zero),
+        traj::<&str>(&[], &[], zero),
     ];
     for m in &bad {
         publisher.publish(m.clone()).expect("publish");
@@ -91,21 +61,23 @@ async fn bad_commands_never_reach_a_joint_and_are_counted_by_reason() {
     publisher
         .publish(traj(&["l2_j0", "l1_j1"], &[0.25, 7.0], zero))
         .expect("publish");
-    let snap = eventually("six drops and one accepted", WAIT, || {
-        let s = running.monitor().snapshot();
-        (s.counters.dropped_total() >= 6 && s.counters.accepted >= 1).then_some(s)
+    eventually("one accepted", WAIT, || {
+        (running.monitor().snapshot().counters.accepted >= 1).then_some(())
     })
     .await;
-    for r in [
-        DropReason::UnknownJoint,
-        DropReason::CountMismatch,
-        DropReason::NonFinite,
-        DropReason::DuplicateJoint,
-        DropReason::NoJoints,
-        DropReason::Stale,
-    ] {
-        assert_eq!(snap.counters.dropped(r), 1, "{r}: {snap:?}");
-    }
+    let snap = dropped_once_each(
+        &running,
+        6,
+        &[
+            DropReason::UnknownJoint,
+            DropReason::CountMismatch,
+            DropReason::NonFinite,
+            DropReason::DuplicateJoint,
+            DropReason::NoJoints,
+            DropReason::Stale,
+        ],
+    )
+    .await;
     assert_eq!(snap.counters.accepted, 1);
     assert_eq!(snap.counters.clamped, 1);
     {
@@ -118,26 +90,10 @@ async fn bad_commands_never_reach_a_joint_and_are_counted_by_reason() {
         assert_eq!(s.positions_rad, vec![0.0, 1.0, 0.25, 0.0]);
     }
     // The counters are on the wire too.
-    let stream = diags.async_stream();
-    futures::pin_mut!(stream);
-    let status = tokio::time::timeout(WAIT, async {
-        loop {
-            let (array, _) = stream.next().await.expect("stream").expect("sample");
-            if let Some(s) = array
-                .status
-                .iter()
-                .find(|s| s.name == "mock_bridge: commands")
-                && value(s, "dropped_total") == Some("6")
-            {
-                return s.clone();
-            }
-        }
-    })
-    .await
-    .expect("diagnostics with the counters");
-    assert_eq!(value(&status, "dropped_stale"), Some("1"));
-    assert_eq!(value(&status, "dropped_non_finite"), Some("1"));
-    assert_eq!(value(&status, "accepted"), Some("1"));
+    let status = commands_status_with_drops(&peer.diags, "mock_bridge", 6).await;
+    assert_eq!(diag_value(&status, "dropped_stale"), Some("1"));
+    assert_eq!(diag_value(&status, "dropped_non_finite"), Some("1"));
+    assert_eq!(diag_value(&status, "accepted"), Some("1"));
     running.stop().await.expect("stop");
     assert!(probe.lock().unwrap().shut_down, "backend shut down");
 }
@@ -150,32 +106,23 @@ async fn services_answer_bad_arguments_with_failure_and_change_nothing() {
     let backend = MockBackend::new(3, 2, Duration::from_millis(10), false);
     let probe = backend.probe();
     let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
-    let mut peer = node("caller", domain, &[]);
+    let mut peer = BridgePeer::new("caller", domain).await;
     let set_leg = peer
         .client::<SetLegBroken>("/mock_bridge/set_leg_broken")
-        .expect("client");
-    let reset = peer
-        .client::<Trigger>("/mock_bridge/reset")
-        .expect("client");
-    let estop = peer
-        .client::<Trigger>("/mock_bridge/estop")
-        .expect("client");
-    peer.wait_for_service(&set_leg, WAIT)
-        .await
-        .expect("set_leg_broken");
-    peer.wait_for_service(&reset, WAIT).await.expect("reset");
-    peer.wait_for_service(&estop, WAIT).await.expect("estop");
+        .await;
+    let reset = peer.client::<Trigger>("/mock_bridge/reset").await;
+    let estop = peer.client::<Trigger>("/mock_bridge/estop").await;
 
     let call = |leg: &str, broken: bool| {
-        set_leg.async_call_service(SetLegBrokenRequest {
-            leg: leg.into(),
-            broken,
-        })
+        call_once::<SetLegBroken>(
+            &set_leg,
+            SetLegBrokenRequest {
+                leg: leg.into(),
+                broken,
+            },
+        )
     };
-    let r = tokio::time::timeout(WAIT, call("L9", true))
-        .await
-        .expect("in time")
-        .expect("reply");
+    let r = call("L9", true).await;
     assert!(!r.success, "{r:?}");
     assert!(
         r.message.contains("L9") && r.message.contains("L1"),
@@ -188,26 +135,17 @@ async fn services_answer_bad_arguments_with_failure_and_change_nothing() {
     );
     // A 1 MB leg name is refused with a short message (not echoed back).
     let huge = "L".repeat(1 << 20);
-    let r = tokio::time::timeout(WAIT, call(&huge, true))
-        .await
-        .expect("in time")
-        .expect("reply");
+    let r = call(&huge, true).await;
     assert!(!r.success, "{}", r.message);
     assert!(
         r.message.len() < 300 && r.message.contains("(1048576 bytes)"),
         "{}",
         r.message
     );
-    let r = tokio::time::timeout(WAIT, call("L2", true))
-        .await
-        .expect("in time")
-        .expect("reply");
+    let r = call("L2", true).await;
     assert!(r.success, "{r:?}");
     assert_eq!(probe.lock().unwrap().broken, vec![false, true, false]);
-    let r = tokio::time::timeout(WAIT, reset.async_call_service(TriggerRequest::default()))
-        .await
-        .expect("in time")
-        .expect("reply");
+    let r = call_once::<Trigger>(&reset, TriggerRequest::default()).await;
     assert!(r.success, "{r:?}");
     assert_eq!(probe.lock().unwrap().resets, 1);
     assert_eq!(
@@ -215,10 +153,7 @@ async fn services_answer_bad_arguments_with_failure_and_change_nothing() {
         vec![false; 3],
         "reset repairs"
     );
-    let r = tokio::time::timeout(WAIT, estop.async_call_service(TriggerRequest::default()))
-        .await
-        .expect("in time")
-        .expect("reply");
+    let r = call_once::<Trigger>(&estop, TriggerRequest::default()).await;
     assert!(r.success && r.message == "estop done", "{r:?}");
     assert_eq!(probe.lock().unwrap().triggers, vec!["estop".to_string()]);
     running.stop().await.expect("stop");
@@ -232,26 +167,17 @@ async fn a_backend_fault_is_published_on_leg_faults_and_as_error_diagnostics() {
     let backend = MockBackend::new(3, 2, Duration::from_millis(10), false);
     let probe = backend.probe();
     let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
-    let mut peer = node("policy_manager_stub", domain, &[]);
-    let faults = peer
-        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
-        .expect("leg_faults");
-    let diags = peer
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("diagnostics");
-    let states = peer
-        .subscription::<JointState>("joint_states", qos::SENSOR)
-        .expect("joint_states");
-    peer.wait_for_publisher(&diags, WAIT)
+    let peer = BridgePeer::new("policy_manager_stub", domain).await;
+    let (faults, diags) = (&peer.faults, &peer.diags);
+    peer.node
+        .wait_for_publisher(diags, WAIT)
         .await
         .expect("matched");
-    peer.wait_for_publisher(&faults, WAIT)
+    peer.node
+        .wait_for_publisher(faults, WAIT)
         .await
         .expect("matched");
-    let (js, _) = tokio::time::timeout(WAIT, states.async_take())
-        .await
-        .expect("joint_states in time")
-        .expect("sample");
+    let js = next_sample(&peer.states, "joint_states").await;
     assert_eq!(js.name.len(), 6);
     assert_eq!(js.velocity.len(), 6, "velocities when every joint has one");
     assert!(js.effort.is_empty(), "no effort when not measured");
@@ -261,38 +187,27 @@ async fn a_backend_fault_is_published_on_leg_faults_and_as_error_diagnostics() {
         .unwrap()
         .faults
         .push((2, "servo 33 (l3_j1): hardware error overload".into()));
-    let (msg, _) = tokio::time::timeout(WAIT, faults.async_take())
-        .await
-        .expect("leg_faults in time")
-        .expect("sample");
+    let msg = next_sample(faults, "leg_faults").await;
     assert_eq!(msg.broken_legs, vec!["L3".to_string()]);
     assert_eq!(msg.source, LegFaults::SOURCE_SERVO_ERROR);
-    let stream = diags.async_stream();
-    futures::pin_mut!(stream);
-    let status = tokio::time::timeout(WAIT, async {
-        loop {
-            let (array, _) = stream.next().await.expect("stream").expect("sample");
-            if let Some(s) = array
-                .status
-                .iter()
-                .find(|s| s.level == DiagnosticStatus::ERROR)
-            {
-                return s.clone();
-            }
-        }
-    })
-    .await
-    .expect("an ERROR status soon after the fault (not after the 5 s period)");
+    let array = first_where(
+        diags,
+        "an ERROR status soon after the fault (not after the 5 s period)",
+        |a| a.status.iter().any(|s| s.level == DiagnosticStatus::ERROR),
+    )
+    .await;
+    let status = array
+        .status
+        .iter()
+        .find(|s| s.level == DiagnosticStatus::ERROR)
+        .expect("an ERROR status");
     assert_eq!(status.name, "mock_bridge: leg L3");
-    assert_eq!(value(&status, "leg"), Some("L3"));
-    assert_eq!(value(&status, "source"), Some("servo_error"));
+    assert_eq!(diag_value(status, "leg"), Some("L3"));
+    assert_eq!(diag_value(status, "source"), Some("servo_error"));
     assert!(status.message.contains("overload"), "{status:?}");
 
     probe.lock().unwrap().faults.clear();
-    let (msg, _) = tokio::time::timeout(WAIT, faults.async_take())
-        .await
-        .expect("leg_faults on recovery")
-        .expect("sample");
+    let msg = next_sample(faults, "leg_faults on recovery").await;
     assert!(msg.broken_legs.is_empty(), "{msg:?}");
     running.stop().await.expect("stop");
 }
@@ -310,26 +225,22 @@ async fn a_leg_broken_or_repaired_is_on_diagnostics_at_once_not_a_period_later()
     let settings = BridgeSettings::declare(bridge_node.params()).expect("settings");
     let backend = MockBackend::new(3, 2, Duration::from_millis(10), false);
     let running = spawn_bridge(bridge_node, backend, settings).expect("bridge");
-    let mut peer = node("caller", domain, &[]);
-    let diag = peer
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("sub");
+    let mut peer = BridgePeer::new("caller", domain).await;
     let set_leg = peer
         .client::<SetLegBroken>("/mock_bridge/set_leg_broken")
-        .expect("client");
-    peer.wait_for_publisher(&diag, WAIT)
+        .await;
+    peer.node
+        .wait_for_publisher(&peer.diags, WAIT)
         .await
         .expect("diagnostics");
-    let stream = diag.async_stream();
-    futures::pin_mut!(stream);
     let loop_broken = |a: &DiagnosticArray| {
-        robot_bridge::testing::diag_status(a, "mock_bridge: loop")
-            .and_then(|s| value(s, "broken_legs"))
+        diag_status(a, "mock_bridge: loop")
+            .and_then(|s| diag_value(s, "broken_legs"))
             .map(str::to_string)
     };
     for (broken, want) in [(true, "L2"), (false, "")] {
         let r = robot_bridge::testing::call::<SetLegBroken>(
-            &peer,
+            &peer.node,
             &set_leg,
             SetLegBrokenRequest {
                 leg: "L2".into(),
@@ -338,19 +249,13 @@ async fn a_leg_broken_or_repaired_is_on_diagnostics_at_once_not_a_period_later()
         )
         .await;
         assert!(r.success, "{r:?}");
-        let seen = tokio::time::timeout(Duration::from_secs(5), async {
-            loop {
-                let (a, _) = stream.next().await.expect("stream").expect("sample");
-                if loop_broken(&a).as_deref() == Some(want) {
-                    return;
-                }
-            }
-        })
+        first_where_within(
+            &peer.diags,
+            &format!("diagnostics with broken_legs {want:?} within 5 s (period 600 s)"),
+            Duration::from_secs(5),
+            |a| loop_broken(a).as_deref() == Some(want),
+        )
         .await;
-        assert!(
-            seen.is_ok(),
-            "no diagnostics with broken_legs {want:?} within 5 s (period 600 s)"
-        );
     }
     running.stop().await.expect("stop");
 }

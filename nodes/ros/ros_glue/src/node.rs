@@ -527,6 +527,14 @@ fn message_type<M: RosMessage>() -> MessageTypeName {
     MessageTypeName::new(M::TYPE_NAME.package(), M::TYPE_NAME.name())
 }
 
+fn service_type<S: RosService>() -> ServiceTypeName {
+    ServiceTypeName::new(S::TYPE_NAME.package(), S::TYPE_NAME.name())
+}
+
+fn action_type<A: RosAction>() -> ActionTypeName {
+    ActionTypeName::new(A::TYPE_NAME.package(), A::TYPE_NAME.name())
+}
+
 fn create_subscription<M: RosMessage>(
     node: &mut Node,
     absolute: &str,
@@ -643,6 +651,13 @@ impl RosNode {
         names::resolve(name, &self.namespace, &self.name, &self.remaps)
     }
 
+    /// `name` resolved: the absolute name (for errors) and its ros2-client form.
+    fn resolve_ros2(&self, name: &str) -> Result<(String, ros2_client::Name)> {
+        let absolute = self.resolve(name)?;
+        let ros2 = names::to_ros2_name(&absolute)?;
+        Ok((absolute, ros2))
+    }
+
     /// The node's DDS participant (a handle), for endpoints below ROS 2's typed ones: e.g.
     /// bag_recorder's readers that keep each sample's serialized bytes.
     pub fn dds_participant(&self) -> rustdds::DomainParticipant {
@@ -688,12 +703,12 @@ impl RosNode {
         &mut self,
         service: &str,
     ) -> Result<Server<S::Request, S::Response>> {
-        let absolute = self.resolve(service)?;
+        let (absolute, name) = self.resolve_ros2(service)?;
         self.node
             .create_server(
                 self.service_mapping,
-                &names::to_ros2_name(&absolute)?,
-                &ServiceTypeName::new(S::TYPE_NAME.package(), S::TYPE_NAME.name()),
+                &name,
+                &service_type::<S>(),
                 qos::SERVICE,
                 qos::SERVICE,
             )
@@ -705,12 +720,12 @@ impl RosNode {
         &mut self,
         service: &str,
     ) -> Result<Client<S::Request, S::Response>> {
-        let absolute = self.resolve(service)?;
+        let (absolute, name) = self.resolve_ros2(service)?;
         self.node
             .create_client(
                 self.service_mapping,
-                &names::to_ros2_name(&absolute)?,
-                &ServiceTypeName::new(S::TYPE_NAME.package(), S::TYPE_NAME.name()),
+                &name,
+                &service_type::<S>(),
                 qos::SERVICE,
                 qos::SERVICE,
             )
@@ -727,12 +742,12 @@ impl RosNode {
         A::Goal: Clone,
         A::Result: Clone,
     {
-        let absolute = self.resolve(action)?;
+        let (absolute, name) = self.resolve_ros2(action)?;
         self.node
             .create_action_server(
                 self.service_mapping,
-                &names::to_ros2_name(&absolute)?,
-                &ActionTypeName::new(A::TYPE_NAME.package(), A::TYPE_NAME.name()),
+                &name,
+                &action_type::<A>(),
                 ActionServerQosPolicies {
                     goal_service: qos::SERVICE,
                     result_service: qos::SERVICE,
@@ -753,12 +768,12 @@ impl RosNode {
         A::Goal: Clone,
         A::Result: Clone,
     {
-        let absolute = self.resolve(action)?;
+        let (absolute, name) = self.resolve_ros2(action)?;
         self.node
             .create_action_client(
                 self.service_mapping,
-                &names::to_ros2_name(&absolute)?,
-                &ActionTypeName::new(A::TYPE_NAME.package(), A::TYPE_NAME.name()),
+                &name,
+                &action_type::<A>(),
                 ActionClientQosPolicies {
                     goal_service: qos::SERVICE,
                     result_service: qos::SERVICE,

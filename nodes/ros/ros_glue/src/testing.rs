@@ -156,12 +156,23 @@ pub async fn eventually<T>(what: &str, timeout: Duration, mut f: impl FnMut() ->
 pub async fn first_where<M: ros2_client::Message + 'static>(
     sub: &ros2_client::Subscription<M>,
     what: &str,
+    keep: impl FnMut(&M) -> bool,
+) -> M {
+    first_where_within(sub, what, WAIT, keep).await
+}
+
+/// The first sample on `sub` for which `keep` holds, within `timeout`; panics naming
+/// `what`.
+pub async fn first_where_within<M: ros2_client::Message + 'static>(
+    sub: &ros2_client::Subscription<M>,
+    what: &str,
+    timeout: Duration,
     mut keep: impl FnMut(&M) -> bool,
 ) -> M {
     use futures::StreamExt;
     let stream = sub.async_stream();
     futures::pin_mut!(stream);
-    tokio::time::timeout(WAIT, async {
+    tokio::time::timeout(timeout, async {
         loop {
             let (m, _) = stream.next().await.expect("stream").expect("sample");
             if keep(&m) {
@@ -170,7 +181,26 @@ pub async fn first_where<M: ros2_client::Message + 'static>(
         }
     })
     .await
-    .unwrap_or_else(|_| panic!("timed out after {WAIT:?} waiting for {what}"))
+    .unwrap_or_else(|_| panic!("timed out after {timeout:?} waiting for {what}"))
+}
+
+/// The next sample on `sub`, within [`WAIT`]; panics naming `what`.
+pub async fn next_sample<M: ros2_client::Message + 'static>(
+    sub: &ros2_client::Subscription<M>,
+    what: &str,
+) -> M {
+    first_where(sub, what, |_| true).await
+}
+
+/// One call of `client` (no retry), its reply within [`WAIT`].
+pub async fn call_once<S: RosService>(
+    client: &ros2_client::Client<S::Request, S::Response>,
+    request: S::Request,
+) -> S::Response {
+    tokio::time::timeout(WAIT, client.async_call_service(request))
+        .await
+        .expect("reply in time")
+        .expect("call succeeds")
 }
 
 /// Calls a service with retries (a reply sent before the server's reply writer matched

@@ -13,47 +13,17 @@ use cpg_rbf_msgs::{
     builtin_interfaces::Time,
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
     msg::LegFaults,
-    sensor_msgs::JointState,
     srv::{SetLegBroken, SetLegBrokenRequest},
-    std_msgs::Header,
     std_srvs::{Trigger, TriggerRequest, TriggerResponse},
-    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
-use robot_bridge::testing::{WAIT, diag_status, diag_value, eventually, first_where, node};
-use ros_glue::{RosNode, private_domain_id, qos, ros2_client};
-use servo_bus_emulator::{Emulator, Event, hw_error, reg};
+use robot_bridge::testing::{
+    BridgePeer, WAIT, call_once, diag_status, diag_value, eventually, first_where, next_sample,
+    node, traj,
+};
+use ros_glue::private_domain_id;
+use servo_bus_emulator::hw_error;
 
 const DOMAIN_BASE: u16 = 90;
-
-fn traj(names: &[String], positions: &[f64]) -> JointTrajectory {
-    JointTrajectory {
-        header: Header {
-            stamp: Time::default(),
-            frame_id: String::new(),
-        },
-        joint_names: names.to_vec(),
-        points: vec![JointTrajectoryPoint {
-            positions: positions.to_vec(),
-            ..Default::default()
-        }],
-    }
-}
-
-/// Waits until every servo's goal is within 2 ticks of `pose` and its torque is on.
-async fn wait_for_goals(emu: &Emulator, pose: &[f64], what: &str) {
-    let ids = morf_ids();
-    eventually(what, WAIT, || {
-        ids.iter()
-            .zip(pose)
-            .all(|(&id, &q)| {
-                emu.servo(id).is_some_and(|s| {
-                    s.torque_enabled() && (s.goal_position_ticks() - ticks(q)).abs() <= 2
-                })
-            })
-            .then_some(())
-    })
-    .await;
-}
 
 fn backend_value(a: &DiagnosticArray, key: &str) -> Option<String> {
     diag_status(a, "hardware_bridge: backend")
@@ -61,58 +31,52 @@ fn backend_value(a: &DiagnosticArray, key: &str) -> Option<String> {
         .map(str::to_string)
 }
 
-async fn trigger(client: &ros2_client::Client<TriggerRequest, TriggerResponse>) -> TriggerResponse {
-    tokio::time::timeout(WAIT, client.async_call_service(TriggerRequest::default()))
-        .await
-        .expect("reply in time")
-        .expect("call succeeds")
+async fn trigger(client: &ros_glue::ros2_client::Client<TriggerRequest, TriggerResponse>) -> TriggerResponse {
+    call_once::<Trigger>(client, TriggerRequest::default()).await
 }
 
-struct Peer {
-    node: RosNode,
-    commands: ros2_client::Publisher<JointTrajectory>,
-    states: ros2_client::Subscription<JointState>,
-    diags: ros2_client::Subscription<DiagnosticArray>,
-    faults: ros2_client::Subscription<LegFaults>,
+/// Publishes `command` every 20 ms until every goal is within 2 ticks of `goal`, at most
+/// `limit`; whether they got there.
+async fn command_until(
+    p: &BridgePeer,
+    emu: &servo_bus_emulator::Emulator,
+    command: &[f64],
+    goal: &[f64],
+    limit: Duration,
+) -> bool {
+    let names = joint_names();
+    let t0 = Instant::now();
+    loop {
+        p.commands
+            .publish(traj(&names, command, Time::default()))
+            .expect("publish");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+        let done = goals_at(emu, goal);
+        if done || t0.elapsed() > limit {
+            return done;
+        }
+    }
 }
 
-async fn peer(domain: u16) -> Peer {
-    let mut node = node("tester", domain, &[]);
-    let commands = node
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let states = node
-        .subscription::<JointState>("joint_states", qos::SENSOR)
-        .expect("joint_states");
-    let diags = node
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("diagnostics");
-    let faults = node
-        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
-        .expect("leg_faults");
-    node.wait_for_subscriber(&commands, WAIT)
-        .await
-        .expect("bridge subscribed");
-    Peer {
-        node,
-        commands,
-        states,
-        diags,
-        faults,
+/// Every servo's goal within 2 ticks of `goal` (rad, spec order).
+fn assert_goals(emu: &servo_bus_emulator::Emulator, goal: &[f64]) {
+    let names = joint_names();
+    for (k, (&g, &q)) in goal_ticks(emu).iter().zip(goal).enumerate() {
+        assert!(
+            (g - ticks(q)).abs() <= 2,
+            "{}: goal {g} ticks, expected {} ({q} rad)",
+            names[k],
+            ticks(q)
+        );
     }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn starts_up_to_the_initial_pose_and_publishes_joint_states() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
-    let running = start(domain, &emu, &yaml, &["-p", "diagnostics_period_s:=0.1"]);
-    let p = peer(domain).await;
+    let r = rig(DOMAIN_BASE, &["-p", "diagnostics_period_s:=0.1"]).await;
+    let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
-    let names = joint_names();
-    wait_for_goals(&emu, &pose, "the servos' goals at the initial pose").await;
+    wait_for_goals(emu, &pose, "the servos' goals at the initial pose").await;
     let state = first_where(&p.states, "joint_states at the initial pose", |m| {
         m.name.len() == 18
             && m.position
@@ -121,7 +85,7 @@ async fn starts_up_to_the_initial_pose_and_publishes_joint_states() {
                 .all(|(p, q)| (p - q).abs() < 0.01)
     })
     .await;
-    assert_eq!(state.name, names, "URDF names in robot.yaml order");
+    assert_eq!(state.name, joint_names(), "URDF names in robot.yaml order");
     assert!(
         state.header.stamp.sec > 1_600_000_000,
         "system-clock stamps"
@@ -139,26 +103,16 @@ async fn starts_up_to_the_initial_pose_and_publishes_joint_states() {
     assert_eq!(servo.hardware_id, "dynamixel:23");
     assert_eq!(diag_value(servo, "leg"), Some("L2"));
     assert_eq!(diag_value(servo, "torque_enabled"), Some("true"));
-    running.stop().await.expect("stop");
-    assert!(
-        morf_ids()
-            .iter()
-            .all(|&id| !emu.servo(id).expect("servo").torque_enabled()),
-        "stopping the node turns torque off"
-    );
+    r.running.stop().await.expect("stop");
+    assert!(all_torque_off(emu), "stopping the node turns torque off");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn commands_reach_the_goal_positions_within_the_limits() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
-    let running = start(domain, &emu, &yaml, &[]);
-    let p = peer(domain).await;
+    let r = rig(DOMAIN_BASE, &[]).await;
+    let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
-    let names = joint_names();
-    wait_for_goals(&emu, &pose, "standing").await;
+    wait_for_goals(emu, &pose, "standing").await;
     emu.clear_log();
     // l1_cf +0.3 rad, l2_tc far beyond its 0.384 rad limit, r3_ft towards its -175 deg end.
     let mut target = pose.clone();
@@ -167,73 +121,33 @@ async fn commands_reach_the_goal_positions_within_the_limits() {
     target[17] = -2.8;
     let mut expected = target.clone();
     expected[3] = 0.383972;
-    let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(30) {
-        p.commands.publish(traj(&names, &target)).expect("publish");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-        let reached = morf_ids().iter().zip(&expected).all(|(&id, &q)| {
-            emu.servo(id)
-                .is_some_and(|s| (s.goal_position_ticks() - ticks(q)).abs() <= 2)
-        });
-        if reached {
-            break;
-        }
-    }
-    for (k, (&id, &q)) in morf_ids().iter().zip(&expected).enumerate() {
-        let g = emu.servo(id).expect("servo").goal_position_ticks();
-        assert!(
-            (g - ticks(q)).abs() <= 2,
-            "{}: goal {g} ticks, expected {} ({q} rad)",
-            names[k],
-            ticks(q)
-        );
-    }
+    command_until(p, emu, &target, &expected, Duration::from_secs(30)).await;
+    assert_goals(emu, &expected);
     // Never beyond the limit on the wire, at any time.
     let limit = ticks(0.383972);
-    let goals_21: Vec<i32> = emu
-        .log()
-        .iter()
-        .filter_map(|e| match e {
-            Event::Write {
-                id: 21,
-                address,
-                data,
-                ..
-            } if *address == reg::GOAL_POSITION && data.len() == 4 => {
-                Some(i32::from_le_bytes([data[0], data[1], data[2], data[3]]))
-            }
-            _ => None,
-        })
-        .collect();
+    let goals_21 = goal_writes(emu).remove(&21).unwrap_or_default();
     assert!(!goals_21.is_empty(), "goals were written to servo 21");
     assert!(
         goals_21.iter().all(|&g| g <= limit + 1),
         "l2_tc never beyond {limit} ticks: max {:?}",
         goals_21.iter().max()
     );
-    let snap = running.monitor().snapshot();
+    let snap = r.running.monitor().snapshot();
     assert!(
         snap.counters.accepted > 0 && snap.counters.clamped > 0,
         "{snap:?}"
     );
-    running.stop().await.expect("stop");
+    r.running.stop().await.expect("stop");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_watchdog_holds_then_turns_torque_off_when_commands_stop() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
-    let running = start(domain, &emu, &yaml, &["-p", "diagnostics_period_s:=0.05"]);
-    let mut p = peer(domain).await;
-    let reset = p
-        .node
-        .client::<Trigger>("/hardware_bridge/reset")
-        .expect("client");
+    let mut r = rig(DOMAIN_BASE, &["-p", "diagnostics_period_s:=0.05"]).await;
+    let reset = r.peer.client::<Trigger>("/hardware_bridge/reset").await;
+    let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
     let names = joint_names();
-    wait_for_goals(&emu, &pose, "standing").await;
+    wait_for_goals(emu, &pose, "standing").await;
     // Standing without a controller is not a watchdog case (hold_until_first_command).
     first_where(&p.diags, "standing until the first command", |a| {
         backend_value(a, "commanded").as_deref() == Some("false")
@@ -241,7 +155,9 @@ async fn the_watchdog_holds_then_turns_torque_off_when_commands_stop() {
     })
     .await;
     for _ in 0..10 {
-        p.commands.publish(traj(&names, &pose)).expect("publish");
+        p.commands
+            .publish(traj(&names, &pose, Time::default()))
+            .expect("publish");
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     // Then silence: hold first, torque off later.
@@ -249,134 +165,86 @@ async fn the_watchdog_holds_then_turns_torque_off_when_commands_stop() {
         backend_value(a, "watchdog").as_deref() == Some("holding")
     })
     .await;
-    assert!(
-        morf_ids()
-            .iter()
-            .all(|&id| emu.servo(id).expect("servo").torque_enabled()),
-        "holding keeps torque on"
-    );
+    assert!(all_torque_on(emu), "holding keeps torque on");
     first_where(&p.diags, "the watchdog turning torque off", |a| {
         backend_value(a, "watchdog").as_deref() == Some("torque_off")
             && backend_value(a, "state").as_deref() == Some("inactive")
     })
     .await;
     eventually("every servo torque off", WAIT, || {
-        morf_ids()
-            .iter()
-            .all(|&id| !emu.servo(id).expect("servo").torque_enabled())
-            .then_some(())
+        all_torque_off(emu).then_some(())
     })
     .await;
     // ~/reset stands up again.
-    p.node.wait_for_service(&reset, WAIT).await.expect("reset");
-    let r = trigger(&reset).await;
-    assert!(r.success, "{r:?}");
-    wait_for_goals(&emu, &pose, "standing again after reset").await;
-    running.stop().await.expect("stop");
+    let reply = trigger(&reset).await;
+    assert!(reply.success, "{reply:?}");
+    wait_for_goals(emu, &pose, "standing again after reset").await;
+    r.running.stop().await.expect("stop");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn estop_turns_torque_off_and_refuses_commands_until_reset() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
-    let running = start(domain, &emu, &yaml, &[]);
-    let mut p = peer(domain).await;
-    let estop = p
-        .node
-        .client::<Trigger>("/hardware_bridge/estop")
-        .expect("client");
-    let reset_estop = p
-        .node
-        .client::<Trigger>("/hardware_bridge/reset_estop")
-        .expect("client");
-    let reset = p
-        .node
-        .client::<Trigger>("/hardware_bridge/reset")
-        .expect("client");
-    for c in [&estop, &reset_estop, &reset] {
-        p.node.wait_for_service(c, WAIT).await.expect("service");
-    }
+    let mut r = rig(DOMAIN_BASE, &[]).await;
+    let estop = r.peer.client::<Trigger>("/hardware_bridge/estop").await;
+    let reset_estop = r.peer.client::<Trigger>("/hardware_bridge/reset_estop").await;
+    let reset = r.peer.client::<Trigger>("/hardware_bridge/reset").await;
+    let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
     let names = joint_names();
-    wait_for_goals(&emu, &pose, "standing").await;
+    wait_for_goals(emu, &pose, "standing").await;
 
-    let r = trigger(&estop).await;
-    assert!(r.success, "{r:?}");
+    let reply = trigger(&estop).await;
+    assert!(reply.success, "{reply:?}");
     assert!(
-        morf_ids()
-            .iter()
-            .all(|&id| !emu.servo(id).expect("servo").torque_enabled()),
+        all_torque_off(emu),
         "e-stop: every servo torque off when the call returns"
     );
-    let goals: Vec<i32> = morf_ids()
-        .iter()
-        .map(|&id| emu.servo(id).expect("servo").goal_position_ticks())
-        .collect();
+    let goals = goal_ticks(emu);
     let mut moved = pose.clone();
     moved[1] += 0.3;
-    let refused_before = running.monitor().snapshot().counters.refused_by_backend;
-    p.commands.publish(traj(&names, &moved)).expect("publish");
+    let refused_before = r.running.monitor().snapshot().counters.refused_by_backend;
+    p.commands
+        .publish(traj(&names, &moved, Time::default()))
+        .expect("publish");
     eventually("the command refused", WAIT, || {
-        (running.monitor().snapshot().counters.refused_by_backend > refused_before).then_some(())
+        (r.running.monitor().snapshot().counters.refused_by_backend > refused_before)
+            .then_some(())
     })
     .await;
     tokio::time::sleep(Duration::from_millis(100)).await;
-    let after: Vec<i32> = morf_ids()
-        .iter()
-        .map(|&id| emu.servo(id).expect("servo").goal_position_ticks())
-        .collect();
-    assert_eq!(goals, after, "no goal written while e-stopped");
+    assert_eq!(goals, goal_ticks(emu), "no goal written while e-stopped");
+    assert!(all_torque_off(emu));
+    let reply = trigger(&reset).await;
     assert!(
-        morf_ids()
-            .iter()
-            .all(|&id| !emu.servo(id).expect("servo").torque_enabled())
+        !reply.success && reply.message.contains("reset_estop"),
+        "{reply:?}"
     );
-    let r = trigger(&reset).await;
-    assert!(!r.success && r.message.contains("reset_estop"), "{r:?}");
-    let r = trigger(&reset_estop).await;
-    assert!(r.success, "{r:?}");
-    assert!(
-        morf_ids()
-            .iter()
-            .all(|&id| !emu.servo(id).expect("servo").torque_enabled()),
-        "torque stays off after reset_estop"
-    );
-    let r = trigger(&reset_estop).await;
-    assert!(!r.success, "nothing to reset twice: {r:?}");
-    let r = trigger(&reset).await;
-    assert!(r.success, "{r:?}");
-    wait_for_goals(&emu, &pose, "standing after reset").await;
-    running.stop().await.expect("stop");
+    let reply = trigger(&reset_estop).await;
+    assert!(reply.success, "{reply:?}");
+    assert!(all_torque_off(emu), "torque stays off after reset_estop");
+    let reply = trigger(&reset_estop).await;
+    assert!(!reply.success, "nothing to reset twice: {reply:?}");
+    let reply = trigger(&reset).await;
+    assert!(reply.success, "{reply:?}");
+    wait_for_goals(emu, &pose, "standing after reset").await;
+    r.running.stop().await.expect("stop");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_injected_servo_fault_publishes_leg_faults_and_error_diagnostics_naming_the_leg() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
     // A long diagnostics period: the fault must be published at once, not a period later.
-    let running = start(domain, &emu, &yaml, &["-p", "diagnostics_period_s:=30.0"]);
-    let mut p = peer(domain).await;
-    let reset = p
-        .node
-        .client::<Trigger>("/hardware_bridge/reset")
-        .expect("client");
-    p.node.wait_for_service(&reset, WAIT).await.expect("reset");
+    let mut r = rig(DOMAIN_BASE, &["-p", "diagnostics_period_s:=30.0"]).await;
+    let reset = r.peer.client::<Trigger>("/hardware_bridge/reset").await;
+    let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
-    wait_for_goals(&emu, &pose, "standing").await;
+    wait_for_goals(emu, &pose, "standing").await;
     p.node
         .wait_for_publisher(&p.faults, WAIT)
         .await
         .expect("leg_faults matched");
 
     emu.inject_hardware_error(23, hw_error::OVERLOAD);
-    let (msg, _) = tokio::time::timeout(WAIT, p.faults.async_take())
-        .await
-        .expect("leg_faults in time")
-        .expect("sample");
+    let msg = next_sample(&p.faults, "leg_faults").await;
     assert_eq!(msg.broken_legs, vec!["L2".to_string()], "{msg:?}");
     assert_eq!(msg.source, LegFaults::SOURCE_SERVO_ERROR);
     let a = first_where(&p.diags, "an ERROR status for leg L2", |a| {
@@ -404,139 +272,85 @@ async fn an_injected_servo_fault_publishes_leg_faults_and_error_diagnostics_nami
     );
 
     // ~/reset reboots the servo; the leg is healthy again and leg_faults says so.
-    let r = trigger(&reset).await;
-    assert!(r.success, "{r:?}");
-    let (msg, _) = tokio::time::timeout(WAIT, p.faults.async_take())
-        .await
-        .expect("leg_faults after recovery")
-        .expect("sample");
+    let reply = trigger(&reset).await;
+    assert!(reply.success, "{reply:?}");
+    let msg = next_sample(&p.faults, "leg_faults after recovery").await;
     assert!(msg.broken_legs.is_empty(), "{msg:?}");
-    wait_for_goals(&emu, &pose, "standing after recovery").await;
-    running.stop().await.expect("stop");
+    wait_for_goals(emu, &pose, "standing after recovery").await;
+    r.running.stop().await.expect("stop");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn set_leg_broken_holds_the_leg_at_its_safe_pose_and_refuses_bad_arguments() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
-    let running = start(domain, &emu, &yaml, &[]);
-    let mut p = peer(domain).await;
-    let set_leg = p
-        .node
+    let mut r = rig(DOMAIN_BASE, &[]).await;
+    let set_leg = r
+        .peer
         .client::<SetLegBroken>("/hardware_bridge/set_leg_broken")
-        .expect("client");
-    p.node
-        .wait_for_service(&set_leg, WAIT)
-        .await
-        .expect("service");
+        .await;
+    let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
-    let names = joint_names();
-    wait_for_goals(&emu, &pose, "standing").await;
+    wait_for_goals(emu, &pose, "standing").await;
     let call = |leg: &str, broken: bool| {
-        set_leg.async_call_service(SetLegBrokenRequest {
-            leg: leg.into(),
-            broken,
-        })
+        call_once::<SetLegBroken>(
+            &set_leg,
+            SetLegBrokenRequest {
+                leg: leg.into(),
+                broken,
+            },
+        )
     };
-    let r = tokio::time::timeout(WAIT, call("L4", true))
-        .await
-        .expect("in time")
-        .expect("reply");
-    assert!(!r.success && r.message.contains("unknown leg"), "{r:?}");
-    let r = tokio::time::timeout(WAIT, call("L2", true))
-        .await
-        .expect("in time")
-        .expect("reply");
-    assert!(r.success, "{r:?}");
+    let reply = call("L4", true).await;
+    assert!(
+        !reply.success && reply.message.contains("unknown leg"),
+        "{reply:?}"
+    );
+    let reply = call("L2", true).await;
+    assert!(reply.success, "{reply:?}");
     // The controller keeps commanding the standing pose: L2 ignores it.
     let mut held = pose.clone();
     held[3..6].copy_from_slice(&hardware_bridge::DEFAULT_BROKEN_POSE_RAD);
-    let t0 = Instant::now();
-    loop {
-        p.commands.publish(traj(&names, &pose)).expect("publish");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-        let done = morf_ids().iter().zip(&held).all(|(&id, &q)| {
-            emu.servo(id)
-                .is_some_and(|s| (s.goal_position_ticks() - ticks(q)).abs() <= 2)
-        });
-        if done || t0.elapsed() > WAIT {
-            break;
-        }
-    }
-    for (k, (&id, &q)) in morf_ids().iter().zip(&held).enumerate() {
-        let g = emu.servo(id).expect("servo").goal_position_ticks();
-        assert!(
-            (g - ticks(q)).abs() <= 2,
-            "{}: goal {g}, held {}",
-            names[k],
-            ticks(q)
-        );
-    }
-    let r = tokio::time::timeout(WAIT, call("L2", false))
-        .await
-        .expect("in time")
-        .expect("reply");
-    assert!(r.success, "{r:?}");
-    let t0 = Instant::now();
-    let followed = loop {
-        p.commands.publish(traj(&names, &pose)).expect("publish");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-        let done = morf_ids().iter().zip(&pose).all(|(&id, &q)| {
-            emu.servo(id)
-                .is_some_and(|s| (s.goal_position_ticks() - ticks(q)).abs() <= 2)
-        });
-        if done || t0.elapsed() > WAIT {
-            break done;
-        }
-    };
+    command_until(p, emu, &pose, &held, WAIT).await;
+    assert_goals(emu, &held);
+    let reply = call("L2", false).await;
+    assert!(reply.success, "{reply:?}");
+    let followed = command_until(p, emu, &pose, &pose, WAIT).await;
     assert!(followed, "repaired, L2 follows the commands again");
-    running.stop().await.expect("stop");
+    r.running.stop().await.expect("stop");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_broken_pose_outside_the_hardware_limits_is_refused_and_changes_nothing() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let yaml = test_hardware_yaml(dir.path());
-    let emu = emulator();
-    let domain = private_domain_id(DOMAIN_BASE);
     // FT +0.5 rad is beyond its 0 rad limit.
-    let running = start(
-        domain,
-        &emu,
-        &yaml,
+    let mut r = rig(
+        DOMAIN_BASE,
         &[
             "-p",
             "broken_pose_rad:=[0.0, 1.3, 0.5]",
             "-p",
             "diagnostics_period_s:=0.1",
         ],
-    );
-    let mut p = peer(domain).await;
-    let set_leg = p
-        .node
+    )
+    .await;
+    let set_leg = r
+        .peer
         .client::<SetLegBroken>("/hardware_bridge/set_leg_broken")
-        .expect("client");
-    p.node
-        .wait_for_service(&set_leg, WAIT)
-        .await
-        .expect("service");
-    let r = tokio::time::timeout(
-        WAIT,
-        set_leg.async_call_service(SetLegBrokenRequest {
+        .await;
+    let reply = call_once::<SetLegBroken>(
+        &set_leg,
+        SetLegBrokenRequest {
             leg: "R2".into(),
             broken: true,
-        }),
+        },
     )
-    .await
-    .expect("in time")
-    .expect("reply");
-    assert!(!r.success && r.message.contains("r2_ft"), "{r:?}");
-    let a = first_where(&p.diags, "diagnostics", |_| true).await;
+    .await;
+    assert!(
+        !reply.success && reply.message.contains("r2_ft"),
+        "{reply:?}"
+    );
+    let a = first_where(&r.peer.diags, "diagnostics", |_| true).await;
     let lp = diag_status(&a, "hardware_bridge: loop").expect("loop status");
     assert_eq!(diag_value(lp, "broken_legs"), Some(""), "nothing changed");
-    running.stop().await.expect("stop");
+    r.running.stop().await.expect("stop");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -12,14 +12,14 @@
 mod common;
 
 use std::collections::BTreeMap;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
 use common::*;
 use dynamixel_bridge::HardwareConfig;
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
-use ros_glue::{RosArgs, private_domain_id};
+use ros_glue::private_domain_id;
 use servo_bus_emulator::{Emulator, EmulatorConfig, Event, reg};
 
 const CHILD_ARGS: &str = "HARDWARE_BRIDGE_RESTART_CHILD_ARGS";
@@ -27,47 +27,17 @@ const CHILD_ARGS: &str = "HARDWARE_BRIDGE_RESTART_CHILD_ARGS";
 #[test]
 #[ignore = "run as a child process by a_killed_hardware_bridge_restarts_without_a_joint_jump"]
 fn child_hardware_bridge_for_restart() {
-    let Ok(json) = std::env::var(CHILD_ARGS) else {
-        return;
-    };
-    let args: Vec<String> = serde_json::from_str(&json).expect("child args");
-    std::thread::spawn(|| {
-        std::thread::sleep(Duration::from_secs(120));
-        eprintln!("child: still running after 120 s, exiting");
-        std::process::exit(3);
-    });
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("runtime");
-    match rt.block_on(hardware_bridge::run(
-        hardware_bridge::builder().args(RosArgs::parse(args).expect("ROS args")),
-    )) {
-        Ok(()) => std::process::exit(0),
-        Err(e) => {
-            eprintln!("child: {e:#}");
-            std::process::exit(1);
-        }
-    }
+    child_process(CHILD_ARGS);
 }
 
 fn spawn(ros_args: &[String], domain: u16, stderr: Stdio) -> Child {
-    Command::new(std::env::current_exe().expect("test binary"))
-        .args([
-            "--ignored",
-            "--exact",
-            "child_hardware_bridge_for_restart",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(CHILD_ARGS, serde_json::to_string(ros_args).expect("json"))
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(stderr)
-        .spawn()
-        .expect("spawn the child")
+    spawn_child(
+        "child_hardware_bridge_for_restart",
+        CHILD_ARGS,
+        ros_args,
+        domain,
+        stderr,
+    )
 }
 
 fn wait_until(what: &str, limit: Duration, mut f: impl FnMut() -> bool) {
@@ -76,24 +46,6 @@ fn wait_until(what: &str, limit: Duration, mut f: impl FnMut() -> bool) {
         assert!(t0.elapsed() < limit, "timed out waiting for {what}");
         std::thread::sleep(Duration::from_millis(10));
     }
-}
-
-/// Goal Position writes per servo, in order.
-fn goals(emu: &Emulator) -> BTreeMap<u8, Vec<i32>> {
-    let mut out: BTreeMap<u8, Vec<i32>> = BTreeMap::new();
-    for e in emu.log() {
-        if let Event::Write {
-            id, address, data, ..
-        } = e
-            && address == reg::GOAL_POSITION
-            && data.len() == 4
-        {
-            out.entry(id)
-                .or_default()
-                .push(i32::from_le_bytes([data[0], data[1], data[2], data[3]]));
-        }
-    }
-    out
 }
 
 /// The largest goal step of each servo from `start` through `goals` (ticks).
@@ -147,17 +99,9 @@ const TIGHTENED_ID: u8 = 21;
 fn killed_and_restarted(restart: Restart) {
     let model = robot_model::RobotModel::load_by_name("morf").expect("morf");
     let pose = model.spec.initial_pose_rad();
-    // Lying away from the standing pose (CF 0.5 rad higher, FT 0.45 rad more folded), so the
-    // first process is killed in the middle of its start-up ramp.
-    let lying: Vec<(u8, f64)> = morf_ids()
-        .into_iter()
-        .zip(&pose)
-        .map(|(id, &q)| match id % 10 {
-            2 => (id, q + 0.5),
-            3 => (id, q - 0.45),
-            _ => (id, q),
-        })
-        .collect();
+    // Lying away from the standing pose, so the first process is killed in the middle of its
+    // start-up ramp.
+    let lying = lying(&pose);
     let emu = Emulator::spawn(EmulatorConfig::xm430_w350_at(lying.clone())).expect("emulator");
     // The shipped hardware.yaml (start-up speed 0.3 rad/s: the ramp takes ~1.7 s).
     let dir = tempfile::tempdir().expect("tempdir");
@@ -172,8 +116,7 @@ fn killed_and_restarted(restart: Restart) {
         Restart::Unchanged => 201,
         Restart::LimitTightened => 202,
     });
-    let mut ros_args = vec!["hardware_bridge".to_string(), "--ros-args".to_string()];
-    ros_args.extend(args(&emu, &yaml));
+    let ros_args = child_ros_args(&emu, &yaml);
 
     // 1. The first process: killed 0.5 s into its ramp, torque on, holding a goal half way.
     let mut first = spawn(&ros_args, domain, Stdio::null());
@@ -190,7 +133,7 @@ fn killed_and_restarted(restart: Restart) {
     kill(Pid::from_raw(first.id() as i32), Signal::SIGKILL).expect("SIGKILL");
     let _ = first.wait();
     let killed_at = Instant::now();
-    let before = goals(&emu);
+    let before = goal_writes(&emu);
     let lying_ticks: BTreeMap<u8, i32> = lying.iter().map(|&(id, q)| (id, ticks(q))).collect();
     for (id, step) in largest_steps(&lying_ticks, &before) {
         assert!(
@@ -251,16 +194,10 @@ fn killed_and_restarted(restart: Restart) {
     wait_until(
         "the second process standing",
         Duration::from_secs(60),
-        || {
-            morf_ids().iter().zip(&pose).all(|(&id, &q)| {
-                emu.servo(id).is_some_and(|s| {
-                    s.torque_enabled() && (s.goal_position_ticks() - ticks(q)).abs() <= 1
-                })
-            })
-        },
+        || standing(&emu, &pose, 1),
     );
     let log = emu.timed_log();
-    let after = goals(&emu);
+    let after = goal_writes(&emu);
     let _ = kill(Pid::from_raw(second.id() as i32), Signal::SIGTERM);
     let status = second.wait().expect("wait");
     assert!(status.success(), "second process exit {status}");

@@ -7,15 +7,15 @@
 mod common;
 
 use std::io::Read;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use common::*;
 use cpg_rbf_msgs::sensor_msgs::JointState;
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
-use robot_bridge::testing::{WAIT, eventually, first_where, node};
-use ros_glue::{RosArgs, private_domain_id, qos};
+use robot_bridge::testing::{WAIT, first_where, node};
+use ros_glue::{private_domain_id, qos};
 use servo_bus_emulator::{Event, reg};
 
 /// The child's ROS arguments, as JSON.
@@ -24,31 +24,7 @@ const CHILD_ARGS: &str = "HARDWARE_BRIDGE_TEST_CHILD_ARGS";
 #[test]
 #[ignore = "run as a child process by sigterm_of_a_spawned_hardware_bridge_turns_every_servo_torque_off"]
 fn child_hardware_bridge_process() {
-    let Ok(json) = std::env::var(CHILD_ARGS) else {
-        return;
-    };
-    let args: Vec<String> = serde_json::from_str(&json).expect("child args");
-    // Never outlive a parent that died.
-    std::thread::spawn(|| {
-        std::thread::sleep(Duration::from_secs(120));
-        eprintln!("child: still running after 120 s, exiting");
-        std::process::exit(3);
-    });
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("runtime");
-    let result = rt.block_on(hardware_bridge::run(
-        hardware_bridge::builder().args(RosArgs::parse(args).expect("ROS args")),
-    ));
-    match result {
-        Ok(()) => std::process::exit(0),
-        Err(e) => {
-            eprintln!("child: {e:#}");
-            std::process::exit(1);
-        }
-    }
+    child_process(CHILD_ARGS);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -57,23 +33,13 @@ async fn sigterm_of_a_spawned_hardware_bridge_turns_every_servo_torque_off() {
     let yaml = test_hardware_yaml(dir.path());
     let emu = emulator();
     let domain = private_domain_id(200);
-    let mut ros_args = vec!["hardware_bridge".to_string(), "--ros-args".to_string()];
-    ros_args.extend(args(&emu, &yaml));
-    let mut child = Command::new(std::env::current_exe().expect("test binary"))
-        .args([
-            "--ignored",
-            "--exact",
-            "child_hardware_bridge_process",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(CHILD_ARGS, serde_json::to_string(&ros_args).expect("json"))
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn the child");
+    let mut child = spawn_child(
+        "child_hardware_bridge_process",
+        CHILD_ARGS,
+        &child_ros_args(&emu, &yaml),
+        domain,
+        Stdio::piped(),
+    );
     let mut stderr = child.stderr.take().expect("stderr");
     let stderr_text = std::thread::spawn(move || {
         let mut s = String::new();
@@ -83,18 +49,7 @@ async fn sigterm_of_a_spawned_hardware_bridge_turns_every_servo_torque_off() {
 
     // The child is up: standing, and on the wire.
     let pose = initial_pose();
-    eventually("the child standing MORF up", WAIT, || {
-        morf_ids()
-            .iter()
-            .zip(&pose)
-            .all(|(&id, &q)| {
-                emu.servo(id).is_some_and(|s| {
-                    s.torque_enabled() && (s.goal_position_ticks() - ticks(q)).abs() <= 2
-                })
-            })
-            .then_some(())
-    })
-    .await;
+    wait_for_goals(&emu, &pose, "the child standing MORF up").await;
     let mut listener = node("listener", domain, &[]);
     let states = listener
         .subscription::<JointState>("joint_states", qos::SENSOR)

@@ -13,42 +13,14 @@ use std::time::{Duration, Instant};
 use dynamixel_bridge::{Bridge, BridgeState, HardwareConfig, RobotJoint, model::reg};
 use hardware_bridge::{HardwareBackend, HardwareOptions};
 use robot_bridge::RobotBackend;
-use servo_bus_emulator::{Emulator, EmulatorConfig, Event};
-
-/// Goal Position writes per servo id, in order, with the present position (ticks) each
-/// servo had when its torque went on first.
-fn goals_on_the_wire(emu: &Emulator) -> std::collections::BTreeMap<u8, Vec<i32>> {
-    let mut out: std::collections::BTreeMap<u8, Vec<i32>> = Default::default();
-    for e in emu.log() {
-        if let Event::Write {
-            id, address, data, ..
-        } = e
-            && address == reg::GOAL_POSITION
-            && data.len() == 4
-        {
-            out.entry(id)
-                .or_default()
-                .push(i32::from_le_bytes([data[0], data[1], data[2], data[3]]));
-        }
-    }
-    out
-}
+use servo_bus_emulator::{Emulator, EmulatorConfig};
 
 #[test]
 fn no_goal_steps_more_than_speed_times_period_after_a_slow_configure_and_a_stall() {
     let model = robot_model::RobotModel::load_by_name("morf").expect("morf");
-    // Lying away from the standing pose: every CF 0.5 rad higher, every FT 0.45 rad more
-    // folded (all inside the joint ranges), so that the ramp has 0.5 rad to go.
+    // Lying away from the standing pose, so that the ramp has 0.5 rad to go.
     let pose = model.spec.initial_pose_rad();
-    let lying: Vec<(u8, f64)> = common::morf_ids()
-        .into_iter()
-        .zip(&pose)
-        .map(|(id, &q)| match id % 10 {
-            2 => (id, q + 0.5),
-            3 => (id, q - 0.45),
-            _ => (id, q),
-        })
-        .collect();
+    let lying = common::lying(&pose);
     let emu = Emulator::spawn(EmulatorConfig::xm430_w350_at(lying.clone())).expect("emulator");
     let yaml = common::repo().join("robots/morf/hardware.yaml");
     let mut hw = HardwareConfig::load(&yaml, Some(&RobotJoint::of(&model))).expect("shipped");
@@ -91,7 +63,7 @@ fn no_goal_steps_more_than_speed_times_period_after_a_slow_configure_and_a_stall
     assert_eq!(backend.bridge().state(), BridgeState::Active);
 
     let max_step_ticks = speed * period.as_secs_f64() * 4096.0 / std::f64::consts::TAU;
-    let goals = goals_on_the_wire(&emu);
+    let goals = common::goal_writes(&emu);
     let mut largest = 0.0f64;
     for (id, rad) in lying {
         let start = common::ticks(rad);

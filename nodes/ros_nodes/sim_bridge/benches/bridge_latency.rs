@@ -21,15 +21,10 @@
 
 use std::time::{Duration, Instant};
 
-use cpg_rbf_msgs::{
-    builtin_interfaces::Time,
-    sensor_msgs::JointState,
-    std_msgs::Header,
-    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
-};
+use cpg_rbf_msgs::{builtin_interfaces::Time, sensor_msgs::JointState, trajectory_msgs::JointTrajectory};
 use futures::StreamExt;
 use legged_sim::RobotModel;
-use robot_bridge::testing::{WAIT, node};
+use robot_bridge::testing::{WAIT, node, traj};
 use ros_glue::{private_domain_id, qos};
 
 fn percentiles(label: &str, mut v: Vec<f64>, unit: &str, scale: f64) {
@@ -58,19 +53,9 @@ fn unix_now() -> Time {
 
 /// A command near `pose_rad`; build it before taking the stamp.
 fn trajectory(names: &[String], pose_rad: &[f64], stamp: Time, k: usize) -> JointTrajectory {
-    let q = pose_rad;
     let wiggle = 0.05 * (k as f64 * 0.1).sin();
-    JointTrajectory {
-        header: Header {
-            stamp,
-            frame_id: String::new(),
-        },
-        joint_names: names.to_vec(),
-        points: vec![JointTrajectoryPoint {
-            positions: q.iter().map(|v| v + wiggle).collect(),
-            ..Default::default()
-        }],
-    }
+    let q: Vec<f64> = pose_rad.iter().map(|v| v + wiggle).collect();
+    traj(names, &q, stamp)
 }
 
 async fn paced(samples: usize, names: &[String], pose: &[f64]) {

@@ -13,16 +13,18 @@ use cpg_rbf_msgs::{
     rosgraph_msgs::Clock,
     sensor_msgs::{Imu, JointState},
     srv::{RunEpisode, RunEpisodeRequest, SetLegBroken, SetLegBrokenRequest},
-    std_msgs::Header,
     std_srvs::{Trigger, TriggerRequest},
-    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+    trajectory_msgs::JointTrajectory,
 };
 use legged_sim::{RobotModel, RolloutSettings, gait};
 use robot_bridge::{
     DropReason, RunningBridge,
-    testing::{WAIT, diag_value, eventually, first_where, node, repo_root},
+    testing::{
+        BridgePeer, WAIT, call_once as call, commands_status_with_drops, diag_status, diag_value,
+        dropped_once_each, eventually, first_where, node, repo_root, traj,
+    },
 };
-use ros_glue::{RosNode, convert::policy_to_msg, private_domain_id, qos, ros2_client};
+use ros_glue::{RosNode, convert::policy_to_msg, private_domain_id, qos};
 
 const DOMAIN_BASE: u16 = 20;
 
@@ -34,18 +36,14 @@ fn morf() -> RobotModel {
     RobotModel::load_by_name("morf").expect("morf")
 }
 
-fn traj(names: &[String], positions: &[f64], stamp: Time) -> JointTrajectory {
-    JointTrajectory {
-        header: Header {
-            stamp,
-            frame_id: String::new(),
-        },
-        joint_names: names.to_vec(),
-        points: vec![JointTrajectoryPoint {
-            positions: positions.to_vec(),
-            ..Default::default()
-        }],
-    }
+/// MORF's joint names, robot.yaml order.
+fn names(model: &RobotModel) -> Vec<String> {
+    model
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -71,14 +69,9 @@ async fn standing_morf_publishes_joint_states_imu_odom_and_clock() {
     assert!(c2 > c1);
     // Settled: 1 s of sim time in the initial pose.
     let settled = Time { sec: 1, nanosec: 0 };
-    let state = first_where(&js, "joint_states after 1 s", |m| m.header.stamp >= settled).await;
+    let state = first_where(js, "joint_states after 1 s", |m| m.header.stamp >= settled).await;
     let model = morf();
-    let names: Vec<String> = model
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = names(&model);
     assert_eq!(state.name, names, "URDF joint names, robot.yaml order");
     assert_eq!(state.velocity.len(), 18);
     assert_eq!(state.effort.len(), 18);
@@ -121,12 +114,7 @@ async fn network_controller(mut node: RosNode, policy: Policy, ticks: usize) {
     let model = morf();
     let mut net = LocomotionNetwork::new(&model.spec, &policy).expect("network");
     net.prerun(300);
-    let names: Vec<String> = model
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = names(&model);
     let publisher = node
         .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
         .expect("publisher");
@@ -189,26 +177,10 @@ async fn a_network_command_stream_walks_morf_forward_in_lockstep() {
 async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     let domain = private_domain_id(DOMAIN_BASE);
     let running = start_sim(domain, &["-p", "diagnostics_period_s:=0.2"]);
-    let mut peer = node("bad_controller", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let js = peer
-        .subscription::<JointState>("joint_states", qos::SENSOR)
-        .expect("joint_states");
-    let diags = peer
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("diagnostics");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("bridge subscribed");
+    let peer = BridgePeer::new("bad_controller", domain).await;
+    let (publisher, js) = (&peer.commands, &peer.states);
     let model = morf();
-    let names: Vec<String> = model
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = names(&model);
     // Every bad command asks for a pose far from the initial one.
     let far = vec![0.3; 18];
     let mut wrong_name = names.clone();
@@ -217,7 +189,7 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     nan[7] = f64::NAN;
     let zero = Time::default();
     // Stale: wait until the sim is past 1 s, then send a stamp of 0.1 s.
-    first_where(&js, "joint_states after 1 s", |m| m.header.stamp.sec >= 1).await;
+    first_where(js, "joint_states after 1 s", |m| m.header.stamp.sec >= 1).await;
     for m in [
         traj(&wrong_name, &far, zero),
         traj(&names, &far[..17], zero),
@@ -235,20 +207,18 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     ] {
         publisher.publish(m).expect("publish");
     }
-    let snap = eventually("five drops", WAIT, || {
-        let s = running.monitor().snapshot();
-        (s.counters.dropped_total() >= 5).then_some(s)
-    })
+    let snap = dropped_once_each(
+        &running,
+        5,
+        &[
+            DropReason::UnknownJoint,
+            DropReason::CountMismatch,
+            DropReason::NonFinite,
+            DropReason::Stale,
+            DropReason::Future,
+        ],
+    )
     .await;
-    for r in [
-        DropReason::UnknownJoint,
-        DropReason::CountMismatch,
-        DropReason::NonFinite,
-        DropReason::Stale,
-        DropReason::Future,
-    ] {
-        assert_eq!(snap.counters.dropped(r), 1, "{r}: {snap:?}");
-    }
     assert_eq!(snap.counters.accepted, 0);
     assert!(
         running
@@ -258,17 +228,7 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
             .all(|v| v.is_nan()),
         "no target was ever handed to the simulation"
     );
-    let status = first_where(&diags, "diagnostics with the drops", |a| {
-        a.status.iter().any(|s| {
-            s.name == "sim_bridge: commands" && diag_value(s, "dropped_total") == Some("5")
-        })
-    })
-    .await;
-    let s = status
-        .status
-        .iter()
-        .find(|s| s.name == "sim_bridge: commands")
-        .expect("commands status");
+    let s = &commands_status_with_drops(&peer.diags, "sim_bridge", 5).await;
     assert_eq!(diag_value(s, "dropped_unknown_joint"), Some("1"));
     assert_eq!(diag_value(s, "dropped_count_mismatch"), Some("1"));
     assert_eq!(diag_value(s, "dropped_non_finite"), Some("1"));
@@ -276,7 +236,7 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     assert_eq!(diag_value(s, "dropped_future"), Some("1"));
     // 0.5 s later the joints are still at the initial pose.
     let later = Time::from_nanos(snap.ticks as i64 * 16_666_667 + 500_000_000);
-    let state = first_where(&js, "joint_states 0.5 s later", |m| m.header.stamp >= later).await;
+    let state = first_where(js, "joint_states 0.5 s later", |m| m.header.stamp >= later).await;
     for ((name, &p), q0) in names
         .iter()
         .zip(&state.position)
@@ -287,34 +247,17 @@ async fn bad_commands_are_dropped_counted_and_never_reach_a_joint() {
     running.stop().await.expect("stop");
 }
 
-async fn call<S>(
-    client: &ros2_client::Client<S::Request, S::Response>,
-    request: S::Request,
-) -> S::Response
-where
-    S: cpg_rbf_msgs::RosService,
-{
-    tokio::time::timeout(WAIT, client.async_call_service(request))
-        .await
-        .expect("reply in time")
-        .expect("call succeeds")
-}
-
 /// Services are served while a controller drives the bridge in lockstep as fast as it can
 /// (a command can be ready at every poll of the bridge's loop; services come first in it).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn services_answer_at_once_while_a_controller_drives_lockstep() {
     let domain = private_domain_id(DOMAIN_BASE);
     let running = start_sim(domain, &["-p", "mode:=lockstep"]);
-    let mut peer = node("service_caller", domain, &[]);
+    let mut peer = BridgePeer::new("service_caller", domain).await;
     let set_leg = peer
         .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
-        .expect("client");
-    let reset = peer.client::<Trigger>("/sim_bridge/reset").expect("client");
-    peer.wait_for_service(&set_leg, WAIT)
-        .await
-        .expect("service");
-    peer.wait_for_service(&reset, WAIT).await.expect("service");
+        .await;
+    let reset = peer.client::<Trigger>("/sim_bridge/reset").await;
     let model = morf();
     let policy = Policy::load_for(gait::reference_gait_path(&model), &model.spec).expect("policy");
     let controller = node("cpg_rbf_controller", domain, &["-p", "use_sim_time:=true"]);
@@ -326,7 +269,7 @@ async fn services_answer_at_once_while_a_controller_drives_lockstep() {
     // `call` retries after 2 s (a reply sent before the server matched our reader is lost).
     for broken in [true, false] {
         let r = robot_bridge::testing::call::<SetLegBroken>(
-            &peer,
+            &peer.node,
             &set_leg,
             SetLegBrokenRequest {
                 leg: "R2".into(),
@@ -336,7 +279,8 @@ async fn services_answer_at_once_while_a_controller_drives_lockstep() {
         .await;
         assert!(r.success, "{r:?}");
     }
-    let r = robot_bridge::testing::call::<Trigger>(&peer, &reset, TriggerRequest::default()).await;
+    let r = robot_bridge::testing::call::<Trigger>(&peer.node, &reset, TriggerRequest::default())
+        .await;
     assert!(r.success, "{r:?}");
     let before = running.monitor().snapshot().counters.accepted;
     assert!(!drive.is_finished(), "the controller still drives");
@@ -352,25 +296,14 @@ async fn services_answer_at_once_while_a_controller_drives_lockstep() {
 async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
     let domain = private_domain_id(DOMAIN_BASE);
     let running = start_sim(domain, &["-p", "diagnostics_period_s:=0.1"]);
-    let mut peer = node("caller", domain, &[]);
+    let mut peer = BridgePeer::new("caller", domain).await;
     let set_leg = peer
         .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
-        .expect("client");
-    let reset = peer.client::<Trigger>("/sim_bridge/reset").expect("client");
-    let js = peer
-        .subscription::<JointState>("joint_states", qos::SENSOR)
-        .expect("joint_states");
-    let diags = peer
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("diagnostics");
-    peer.wait_for_service(&set_leg, WAIT)
-        .await
-        .expect("service");
-    peer.wait_for_service(&reset, WAIT).await.expect("service");
+        .await;
+    let reset = peer.client::<Trigger>("/sim_bridge/reset").await;
+    let (js, diags) = (&peer.states, &peer.diags);
     let broken_legs = |a: &DiagnosticArray| {
-        a.status
-            .iter()
-            .find(|s| s.name == "sim_bridge: loop")
+        diag_status(a, "sim_bridge: loop")
             .and_then(|s| diag_value(s, "broken_legs"))
             .map(str::to_string)
     };
@@ -384,12 +317,12 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
     )
     .await;
     assert!(r.success, "{r:?}");
-    let t_break = first_where(&js, "joint_states", |_| true)
+    let t_break = first_where(js, "joint_states", |_| true)
         .await
         .header
         .stamp;
     let held_after = Time::from_nanos(t_break.to_nanos() + 2_000_000_000);
-    let state = first_where(&js, "joint_states 2 s after the break", |m| {
+    let state = first_where(js, "joint_states 2 s after the break", |m| {
         m.header.stamp >= held_after
     })
     .await;
@@ -401,7 +334,7 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
             state.name[3 + k]
         );
     }
-    first_where(&diags, "broken_legs L2 in diagnostics", |a| {
+    first_where(diags, "broken_legs L2 in diagnostics", |a| {
         broken_legs(a).as_deref() == Some("L2")
     })
     .await;
@@ -427,8 +360,8 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
     )
     .await;
     assert!(!r.success, "{r:?}");
-    let a = first_where(&diags, "a fresh diagnostics array", |_| true).await;
-    let a = first_where(&diags, "the next diagnostics array", |b| {
+    let a = first_where(diags, "a fresh diagnostics array", |_| true).await;
+    let a = first_where(diags, "the next diagnostics array", |b| {
         b.header.stamp > a.header.stamp
     })
     .await;
@@ -438,17 +371,17 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
         "bad calls changed nothing"
     );
 
-    let before = first_where(&js, "joint_states", |_| true)
+    let before = first_where(js, "joint_states", |_| true)
         .await
         .header
         .stamp;
     let r = call::<Trigger>(&reset, TriggerRequest::default()).await;
     assert!(r.success, "{r:?}");
-    first_where(&diags, "no broken legs after reset", |a| {
+    first_where(diags, "no broken legs after reset", |a| {
         broken_legs(a).as_deref() == Some("")
     })
     .await;
-    let after = first_where(&js, "joint_states after reset", |_| true)
+    let after = first_where(js, "joint_states after reset", |_| true)
         .await
         .header
         .stamp;
@@ -592,38 +525,19 @@ async fn run_episode_returns_what_legged_sim_computes_for_the_same_policy_and_se
 async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_resume() {
     let domain = private_domain_id(DOMAIN_BASE);
     let running = start_sim(domain, &["-p", "diagnostics_period_s:=0.1"]);
-    let mut peer = node("stopping_controller", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let diags = peer
-        .subscription::<DiagnosticArray>("diagnostics", qos::STATE)
-        .expect("diagnostics");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("bridge subscribed");
+    let peer = BridgePeer::new("stopping_controller", domain).await;
+    let (publisher, diags) = (&peer.commands, &peer.diags);
     let model = morf();
-    let names: Vec<String> = model
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = names(&model);
     let pose = model.spec.initial_pose_rad();
-    let commands = |a: &DiagnosticArray| {
-        a.status
-            .iter()
-            .find(|s| s.name == "sim_bridge: commands")
-            .cloned()
-    };
+    let commands = |a: &DiagnosticArray| diag_status(a, "sim_bridge: commands").cloned();
     // Before the first command: OK (nothing has stopped).
-    let before = first_where(&diags, "diagnostics", |a| commands(a).is_some()).await;
+    let before = first_where(diags, "diagnostics", |a| commands(a).is_some()).await;
     let before = commands(&before).unwrap();
     assert_eq!(before.level, DiagnosticStatus::OK, "{before:?}");
     assert_eq!(diag_value(&before, "last_command_age_s"), Some(""));
     // A controller at 60 Hz for 1 s: OK throughout.
     let send = |n: usize| {
-        let publisher = &publisher;
         let names = &names;
         let pose = &pose;
         async move {
@@ -636,7 +550,7 @@ async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_res
         }
     };
     send(60).await;
-    let sending = first_where(&diags, "diagnostics while commanded", |a| {
+    let sending = first_where(diags, "diagnostics while commanded", |a| {
         commands(a).is_some_and(|s| diag_value(&s, "accepted").is_some_and(|v| v != "0"))
     })
     .await;
@@ -644,7 +558,7 @@ async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_res
     assert_eq!(sending.level, DiagnosticStatus::OK, "{sending:?}");
     // The controller dies: WARN within the max age (0.5 s) and a diagnostics period.
     let died = std::time::Instant::now();
-    let stopped = first_where(&diags, "commands stopped", |a| {
+    let stopped = first_where(diags, "commands stopped", |a| {
         commands(a).is_some_and(|s| s.level == DiagnosticStatus::WARN)
     })
     .await;
@@ -666,7 +580,7 @@ async fn diagnostics_say_commands_stopped_after_the_max_age_and_ok_when_they_res
     );
     // Commands again: OK again (within the max age of the last one).
     send(20).await;
-    let ok = first_where(&diags, "OK again", |a| {
+    let ok = first_where(diags, "OK again", |a| {
         commands(a).is_some_and(|s| s.level == DiagnosticStatus::OK)
     })
     .await;

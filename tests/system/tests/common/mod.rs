@@ -128,17 +128,25 @@ pub fn start_sim_suite(
     logs: &std::path::Path,
 ) -> (NodeProcess, NodeProcess, NodeProcess) {
     let sim = NodeProcess::start(system_tests::exe("sim_bridge"), domain, sim_args, logs);
-    let controller = NodeProcess::start(
-        system_tests::exe("cpg_rbf_controller"),
-        domain,
-        ON_SIM_TIME,
-        logs,
-    );
-    let manager = NodeProcess::start(
-        system_tests::exe("policy_manager"),
-        domain,
-        ON_SIM_TIME,
-        logs,
-    );
+    let controller = start_on_sim_time(system_tests::exe("cpg_rbf_controller"), domain, logs);
+    let manager = start_on_sim_time(system_tests::exe("policy_manager"), domain, logs);
     (sim, controller, manager)
+}
+
+/// A node executable on the simulation's `/clock` ([`ON_SIM_TIME`]).
+pub fn start_on_sim_time(exe: &str, domain: u16, logs: &std::path::Path) -> NodeProcess {
+    NodeProcess::start(exe, domain, ON_SIM_TIME, logs)
+}
+
+/// The test's own node `name` on `domain`.
+pub fn test_node(name: &str, domain: u16) -> ros_glue::RosNode {
+    ros_glue::RosNode::builder(name)
+        .domain_id(domain)
+        .build()
+        .unwrap()
+}
+
+/// Drops whatever `stream` has queued (samples received before now).
+pub fn drain<S: futures::Stream + Unpin>(stream: &mut S) {
+    while let Some(Some(_)) = futures::FutureExt::now_or_never(futures::StreamExt::next(stream)) {}
 }
