@@ -26,3 +26,10 @@ pub use ros_glue::diagnostics::DIAG_KEY_FOLLOWS_COMMANDS;
 /// bridge crates that use it.
 pub use ros_glue::service::{ServiceCall, service_channel};
 pub use settings::{BridgeSettings, Pacing};
+
+/// The default `broken_pose_rad` of both bridges: MORF-D's held pose of its broken leg
+/// (robots/morf_d/robot.yaml), role order TC, CF, FT: femur 75 deg up, tibia 57 deg below
+/// it, the foot ~0.2 m above the ground.
+// MORF-D's pose written as robots/morf_d/robot.yaml and the config files write it.
+#[allow(clippy::approx_constant)]
+pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.570796, -1.745329];

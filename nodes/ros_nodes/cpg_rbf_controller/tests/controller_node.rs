@@ -28,24 +28,11 @@ async fn joint_trajectory_equals_the_core_network_tick_by_tick_on_sim_time() {
     let policy = gentle(&robot.spec, Encoding::Indirect, 11);
     let file = save(dir.path(), "gentle_indirect", &policy);
     let mut probe = Probe::new(domain);
-    let mut ctl = start_controller(
-        domain,
-        &[
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            &format!("policy_file:={}", file.display()),
-        ],
-    );
+    let mut ctl = start_on_sim_time_with(domain, &file);
     let mut sim = SimDriver::new(&mut probe, 100, 60.0);
     let mut core = LocomotionNetwork::new(&robot.spec, &policy).unwrap();
     let mut want = vec![0.0; 18];
-    let names: Vec<String> = robot
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = names(&robot);
     let mut steps = 0u64;
     let mut last_tick = None;
     for _ in 0..120 {
@@ -129,15 +116,7 @@ async fn a_swap_to_morf_d_keeps_the_phase_and_never_exceeds_speed_times_dt() {
     let file = save(dir.path(), "a", &a);
     let mut probe = Probe::new(domain);
     let policy_pub = probe.publisher::<PolicyMsg>("active_policy", qos::LATCHED);
-    let mut ctl = start_controller(
-        domain,
-        &[
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            &format!("policy_file:={}", file.display()),
-        ],
-    );
+    let mut ctl = start_on_sim_time_with(domain, &file);
     let mut sim = SimDriver::new(&mut probe, 50, 60.0);
     let max_step: Vec<f64> = robot
         .actuators
@@ -228,15 +207,7 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
         .node
         .subscribe_channel::<DiagnosticArray>("diagnostics", qos::STATE, 100)
         .unwrap();
-    let mut ctl = start_controller(
-        domain,
-        &[
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            &format!("policy_file:={}", file.display()),
-        ],
-    );
+    let mut ctl = start_on_sim_time_with(domain, &file);
     let mut sim = SimDriver::new(&mut probe, 10, 60.0);
     let mut core = LocomotionNetwork::new(&robot.spec, &a).unwrap();
     let mut want = vec![0.0; 18];

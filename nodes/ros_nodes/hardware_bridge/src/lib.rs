@@ -17,10 +17,8 @@ pub const NODE_NAME: &str = "hardware_bridge";
 /// The default `hardware_config`.
 pub const DEFAULT_HARDWARE_CONFIG: &str = "robots/morf/hardware.yaml";
 
-/// MORF-D's held pose of its broken leg (robots/morf_d/robot.yaml), role order TC, CF, FT.
-// MORF-D's pose written as robots/morf_d/robot.yaml and the config files write it.
-#[allow(clippy::approx_constant)]
-pub const DEFAULT_BROKEN_POSE_RAD: [f64; 3] = [0.0, 1.570796, -1.745329];
+/// MORF-D's held pose of its broken leg: [`robot_bridge::DEFAULT_BROKEN_POSE_RAD`].
+pub use robot_bridge::DEFAULT_BROKEN_POSE_RAD;
 
 /// Everything the node reads from its parameters.
 #[derive(Debug, Clone, PartialEq)]

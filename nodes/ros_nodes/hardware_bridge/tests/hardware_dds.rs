@@ -31,7 +31,9 @@ fn backend_value(a: &DiagnosticArray, key: &str) -> Option<String> {
         .map(str::to_string)
 }
 
-async fn trigger(client: &ros_glue::ros2_client::Client<TriggerRequest, TriggerResponse>) -> TriggerResponse {
+async fn trigger(
+    client: &ros_glue::ros2_client::Client<TriggerRequest, TriggerResponse>,
+) -> TriggerResponse {
     call_once::<Trigger>(client, TriggerRequest::default()).await
 }
 
@@ -186,7 +188,10 @@ async fn the_watchdog_holds_then_turns_torque_off_when_commands_stop() {
 async fn estop_turns_torque_off_and_refuses_commands_until_reset() {
     let mut r = rig(DOMAIN_BASE, &[]).await;
     let estop = r.peer.client::<Trigger>("/hardware_bridge/estop").await;
-    let reset_estop = r.peer.client::<Trigger>("/hardware_bridge/reset_estop").await;
+    let reset_estop = r
+        .peer
+        .client::<Trigger>("/hardware_bridge/reset_estop")
+        .await;
     let reset = r.peer.client::<Trigger>("/hardware_bridge/reset").await;
     let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
@@ -207,8 +212,7 @@ async fn estop_turns_torque_off_and_refuses_commands_until_reset() {
         .publish(traj(&names, &moved, Time::default()))
         .expect("publish");
     eventually("the command refused", WAIT, || {
-        (r.running.monitor().snapshot().counters.refused_by_backend > refused_before)
-            .then_some(())
+        (r.running.monitor().snapshot().counters.refused_by_backend > refused_before).then_some(())
     })
     .await;
     tokio::time::sleep(Duration::from_millis(100)).await;

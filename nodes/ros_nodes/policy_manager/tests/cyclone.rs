@@ -10,7 +10,7 @@ mod common;
 use std::path::Path;
 
 use common::*;
-use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
+use cpg_rbf::Policy;
 use cpg_rbf_msgs::msg::LegFaults;
 use ros_glue::{private_domain_id, qos};
 use serde_json::{Value, json};
@@ -18,42 +18,7 @@ use serde_json::{Value, json};
 const DOMAIN_BASE: u16 = 40;
 
 fn library(dir: &Path) -> Policy {
-    let n = NetworkSettings::default();
-    let spec = |r: &str| robot_model::RobotModel::load_by_name(r).unwrap().spec;
-    let healthy = Policy::random(
-        &spec("morf"),
-        Controller::CpgRbf,
-        Encoding::Indirect,
-        n,
-        0.01,
-        1,
-    );
-    save(dir, "morf_indirect", &healthy);
-    save(
-        dir,
-        "morf_d_semi_indirect",
-        &Policy::random(
-            &spec("morf_d"),
-            Controller::CpgRbf,
-            Encoding::SemiIndirect,
-            n,
-            0.01,
-            2,
-        ),
-    );
-    save(
-        dir,
-        "laikago_indirect",
-        &Policy::random(
-            &spec("laikago"),
-            Controller::CpgRbf,
-            Encoding::Indirect,
-            n,
-            0.01,
-            3,
-        ),
-    );
-    healthy
+    save_library(dir, &LIBRARY)
 }
 
 /// One rmw_cyclonedds-style call; returns the response JSON.

@@ -13,22 +13,15 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use common::*;
-use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
+use cpg_rbf::Policy;
 use cpg_rbf_msgs::srv::{SwapPolicy, SwapPolicyRequest};
 use ros_glue::{RosNode, private_domain_id, ros2_client::Client};
 
 const DOMAIN_BASE: u16 = 60;
 
+/// morf_indirect and morf_d_semi_indirect.
 fn library(dir: &Path) {
-    let n = NetworkSettings::default();
-    let spec = |r: &str| robot_model::RobotModel::load_by_name(r).unwrap().spec;
-    for (name, robot, encoding, seed) in [
-        ("morf_indirect", "morf", Encoding::Indirect, 1),
-        ("morf_d_semi_indirect", "morf_d", Encoding::SemiIndirect, 2),
-    ] {
-        let p = Policy::random(&spec(robot), Controller::CpgRbf, encoding, n, 0.01, seed);
-        save(dir, name, &p);
-    }
+    save_library(dir, &LIBRARY[..2]);
 }
 
 /// One swap round trip (s); the swap must succeed.

@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 
 use common::*;
-use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
+use cpg_rbf::{Encoding, Policy};
 use cpg_rbf_msgs::{
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
     msg::{LegFaults, Policy as PolicyMsg},
@@ -27,44 +27,7 @@ const DOMAIN_BASE: u16 = 20;
 
 /// morf_indirect, morf_d_semi_indirect, laikago_indirect, and a bad file.
 fn library(dir: &Path) {
-    let n = NetworkSettings::default();
-    let spec = |r: &str| robot_model::RobotModel::load_by_name(r).unwrap().spec;
-    save(
-        dir,
-        "morf_indirect",
-        &Policy::random(
-            &spec("morf"),
-            Controller::CpgRbf,
-            Encoding::Indirect,
-            n,
-            0.01,
-            1,
-        ),
-    );
-    save(
-        dir,
-        "morf_d_semi_indirect",
-        &Policy::random(
-            &spec("morf_d"),
-            Controller::CpgRbf,
-            Encoding::SemiIndirect,
-            n,
-            0.01,
-            2,
-        ),
-    );
-    save(
-        dir,
-        "laikago_indirect",
-        &Policy::random(
-            &spec("laikago"),
-            Controller::CpgRbf,
-            Encoding::Indirect,
-            n,
-            0.01,
-            3,
-        ),
-    );
+    save_library(dir, &LIBRARY);
     std::fs::write(dir.join("broken_file.yaml"), "version: 1\nrobot: morf\n").unwrap();
 }
 

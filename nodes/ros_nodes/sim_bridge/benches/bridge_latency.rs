@@ -21,7 +21,9 @@
 
 use std::time::{Duration, Instant};
 
-use cpg_rbf_msgs::{builtin_interfaces::Time, sensor_msgs::JointState, trajectory_msgs::JointTrajectory};
+use cpg_rbf_msgs::{
+    builtin_interfaces::Time, sensor_msgs::JointState, trajectory_msgs::JointTrajectory,
+};
 use futures::StreamExt;
 use legged_sim::RobotModel;
 use robot_bridge::testing::{WAIT, node, traj};

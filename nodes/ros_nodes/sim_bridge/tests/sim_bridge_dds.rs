@@ -279,8 +279,8 @@ async fn services_answer_at_once_while_a_controller_drives_lockstep() {
         .await;
         assert!(r.success, "{r:?}");
     }
-    let r = robot_bridge::testing::call::<Trigger>(&peer.node, &reset, TriggerRequest::default())
-        .await;
+    let r =
+        robot_bridge::testing::call::<Trigger>(&peer.node, &reset, TriggerRequest::default()).await;
     assert!(r.success, "{r:?}");
     let before = running.monitor().snapshot().counters.accepted;
     assert!(!drive.is_finished(), "the controller still drives");
@@ -317,10 +317,7 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
     )
     .await;
     assert!(r.success, "{r:?}");
-    let t_break = first_where(js, "joint_states", |_| true)
-        .await
-        .header
-        .stamp;
+    let t_break = first_where(js, "joint_states", |_| true).await.header.stamp;
     let held_after = Time::from_nanos(t_break.to_nanos() + 2_000_000_000);
     let state = first_where(js, "joint_states 2 s after the break", |m| {
         m.header.stamp >= held_after
@@ -371,10 +368,7 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
         "bad calls changed nothing"
     );
 
-    let before = first_where(js, "joint_states", |_| true)
-        .await
-        .header
-        .stamp;
+    let before = first_where(js, "joint_states", |_| true).await.header.stamp;
     let r = call::<Trigger>(&reset, TriggerRequest::default()).await;
     assert!(r.success, "{r:?}");
     first_where(diags, "no broken legs after reset", |a| {

@@ -160,40 +160,29 @@ fn load_err(dir: &tempfile::TempDir) -> (ModelError, String) {
     (e, s)
 }
 
+/// The error of loading MORF with `from` replaced by `to` in its robot.yaml.
+fn yaml_edit_err(from: &str, to: &str) -> (ModelError, String) {
+    load_err(&edited_morf(|y| y.replace(from, to), |u| u))
+}
+
 #[test]
 fn malformed_yaml_names_file_and_line() {
-    let dir = edited_morf(
-        |y| y.replace("base_link: base_link", "base_link: [unclosed"),
-        |u| u,
-    );
-    let (e, s) = load_err(&dir);
+    let (e, s) = yaml_edit_err("base_link: base_link", "base_link: [unclosed");
     assert!(matches!(e, ModelError::Yaml { line: Some(_), .. }), "{e:?}");
     assert!(s.contains("robot.yaml:"), "{s}");
 }
 
 #[test]
 fn unknown_key_is_rejected_with_its_name() {
-    let dir = edited_morf(
-        |y| y.replace("gait: tripod", "gait: tripod\nstifness: 3"),
-        |u| u,
-    );
-    let (_, s) = load_err(&dir);
+    let (_, s) = yaml_edit_err("gait: tripod", "gait: tripod\nstifness: 3");
     assert!(s.contains("robot.yaml") && s.contains("stifness"), "{s}");
-    let dir = edited_morf(
-        |y| y.replace("damping_nm_s_per_rad: 0.3", "damping: 0.3"),
-        |u| u,
-    );
-    let (_, s) = load_err(&dir);
+    let (_, s) = yaml_edit_err("damping_nm_s_per_rad: 0.3", "damping: 0.3");
     assert!(s.contains("damping"), "{s}");
 }
 
 #[test]
 fn joint_missing_from_urdf_names_joint_and_field() {
-    let dir = edited_morf(
-        |y| y.replace("[l2_tc, l2_cf, l2_ft]", "[l2_tc, l2_xx, l2_ft]"),
-        |u| u,
-    );
-    let (e, s) = load_err(&dir);
+    let (e, s) = yaml_edit_err("[l2_tc, l2_cf, l2_ft]", "[l2_tc, l2_xx, l2_ft]");
     assert!(matches!(e, ModelError::NotInUrdf { .. }), "{e:?}");
     assert!(
         s.contains("legs[1] (L2).joints[1]") && s.contains("l2_xx") && s.contains("morf.urdf"),
@@ -203,11 +192,7 @@ fn joint_missing_from_urdf_names_joint_and_field() {
 
 #[test]
 fn duplicate_joint_is_rejected() {
-    let dir = edited_morf(
-        |y| y.replace("[l2_tc, l2_cf, l2_ft]", "[l2_tc, l1_cf, l2_ft]"),
-        |u| u,
-    );
-    let (e, s) = load_err(&dir);
+    let (e, s) = yaml_edit_err("[l2_tc, l2_cf, l2_ft]", "[l2_tc, l1_cf, l2_ft]");
     assert!(matches!(e, ModelError::Duplicate { .. }), "{e:?}");
     assert!(s.contains("l1_cf"), "{s}");
 }

@@ -96,6 +96,10 @@ fn every_size_argument_out_of_range_is_a_clear_error() {
         ]
     };
     type Build<'a> = &'a dyn Fn(&str, &str) -> Vec<String>;
+    // What no count (at least 1, at most a bound) and no length of time (positive, bounded)
+    // may be.
+    const BAD_COUNT: &[&str] = &["0", "-1", "NaN", "1e12", "1e300", "1000000000000"];
+    const BAD_LENGTH: &[&str] = &["0", "-1", "NaN", "inf", "1e12", "1e300"];
     let cases: [(Build, &str, &[&str]); 8] = [
         // 0 threads is every core (documented), not an error.
         (
@@ -103,36 +107,12 @@ fn every_size_argument_out_of_range_is_a_clear_error() {
             "threads",
             &["-1", "NaN", "1e12", "1e300", "1000000000000", "100000"],
         ),
-        (
-            &train,
-            "iterations",
-            &["0", "-1", "NaN", "1e12", "1e300", "1000000000000"],
-        ),
-        (
-            &train,
-            "repeats",
-            &["0", "-1", "NaN", "1e12", "1e300", "1000000000000"],
-        ),
-        (
-            &train,
-            "stop-after",
-            &["0", "-1", "NaN", "1e12", "1e300", "1000000000000"],
-        ),
-        (
-            &episode,
-            "duration-s",
-            &["0", "-1", "NaN", "inf", "1e12", "1e300"],
-        ),
-        (
-            &sim2sim,
-            "seeds",
-            &["0", "-1", "NaN", "1e12", "1e300", "1000000000000"],
-        ),
-        (
-            &trajectories,
-            "periods",
-            &["0", "-1", "NaN", "inf", "1e12", "1e300"],
-        ),
+        (&train, "iterations", BAD_COUNT),
+        (&train, "repeats", BAD_COUNT),
+        (&train, "stop-after", BAD_COUNT),
+        (&episode, "duration-s", BAD_LENGTH),
+        (&sim2sim, "seeds", BAD_COUNT),
+        (&trajectories, "periods", BAD_LENGTH),
         // Seeds are any 64-bit number; a negative or fractional one is not.
         (
             &episode,

@@ -26,6 +26,30 @@ pub fn start_controller(domain: u16, extra: &[&str]) -> Running {
     })
 }
 
+/// The controller on the simulation's `/clock` (use_sim_time), running the policy `file`
+/// from the start.
+pub fn start_on_sim_time_with(domain: u16, file: &std::path::Path) -> Running {
+    start_controller(
+        domain,
+        &[
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            &format!("policy_file:={}", file.display()),
+        ],
+    )
+}
+
+/// Joint names in robot order.
+pub fn names(robot: &robot_model::RobotModel) -> Vec<String> {
+    robot
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+}
+
 pub fn start_manager(domain: u16, extra: &[&str]) -> Running {
     let builder = on_domain(policy_manager::builder(), domain, extra);
     Running::spawn("policy_manager", |shutdown| {
