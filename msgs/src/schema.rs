@@ -284,8 +284,12 @@ impl SlotDe<'_> {
 }
 
 macro_rules! unsupported_de {
-    ($($method:ident => $what:literal),* $(,)?) => {
-        $(fn $method<V: Visitor<'de>>(self, _visitor: V) -> Result<V::Value, SchemaError> {
+    ($($method:ident $(($($arg:ident: $ty:ty),*))? => $what:literal),* $(,)?) => {
+        $(fn $method<V: Visitor<'de>>(
+            self,
+            $($($arg: $ty,)*)?
+            _visitor: V,
+        ) -> Result<V::Value, SchemaError> {
             self.unsupported($what)
         })*
     };
@@ -418,37 +422,10 @@ impl<'de> Deserializer<'de> for SlotDe<'_> {
         deserialize_map => "map",
         deserialize_identifier => "identifier",
         deserialize_ignored_any => "ignored value",
-    }
-
-    fn deserialize_unit_struct<V: Visitor<'de>>(
-        self,
-        _name: &'static str,
-        _visitor: V,
-    ) -> Result<V::Value, SchemaError> {
-        self.unsupported("unit struct")
-    }
-    fn deserialize_newtype_struct<V: Visitor<'de>>(
-        self,
-        _name: &'static str,
-        _visitor: V,
-    ) -> Result<V::Value, SchemaError> {
-        self.unsupported("newtype struct")
-    }
-    fn deserialize_tuple_struct<V: Visitor<'de>>(
-        self,
-        _name: &'static str,
-        _len: usize,
-        _visitor: V,
-    ) -> Result<V::Value, SchemaError> {
-        self.unsupported("tuple struct")
-    }
-    fn deserialize_enum<V: Visitor<'de>>(
-        self,
-        _name: &'static str,
-        _variants: &'static [&'static str],
-        _visitor: V,
-    ) -> Result<V::Value, SchemaError> {
-        self.unsupported("enum")
+        deserialize_unit_struct(_name: &'static str) => "unit struct",
+        deserialize_newtype_struct(_name: &'static str) => "newtype struct",
+        deserialize_tuple_struct(_name: &'static str, _len: usize) => "tuple struct",
+        deserialize_enum(_name: &'static str, _variants: &'static [&'static str]) => "enum",
     }
 }
 

@@ -154,22 +154,14 @@ async fn main() {
         .expect("matched");
     tokio::time::sleep(Duration::from_millis(300)).await;
     let one_way = ping_pong(&publisher, &sub).await.map(Stats::new);
-    match &one_way {
-        Some(s) => s.print("Rust -> Rust one way"),
-        None => println!("Rust -> Rust one way: timed out"),
-    }
+    print_or_timed_out("Rust -> Rust one way", &one_way);
     drop((publisher, sub, a, b));
 
     // 2. round trip through a Rust echo node
     let domain = private_domain_id(150);
     let mut a = node("bench_ping", domain);
     let mut echo = node("bench_echo", domain);
-    let ping = a
-        .publisher::<JointTrajectory>("/bench/ping", qos::COMMAND)
-        .expect("pub");
-    let pong = a
-        .subscription::<JointTrajectory>("/bench/pong", qos::COMMAND)
-        .expect("sub");
+    let (ping, pong) = ping_and_pong(&mut a);
     let echo_in = echo
         .subscription::<JointTrajectory>("/bench/ping", qos::COMMAND)
         .expect("sub");
@@ -191,10 +183,7 @@ async fn main() {
         .expect("matched");
     tokio::time::sleep(Duration::from_millis(300)).await;
     let rust_rtt = ping_pong(&ping, &pong).await.map(Stats::new);
-    match &rust_rtt {
-        Some(s) => s.print("Rust -> Rust -> Rust round trip"),
-        None => println!("Rust -> Rust -> Rust round trip: timed out"),
-    }
+    print_or_timed_out("Rust -> Rust -> Rust round trip", &rust_rtt);
     echo_task.abort();
     drop((ping, pong, a, echo));
 
@@ -205,12 +194,7 @@ async fn main() {
     };
     let domain = private_domain_id(150);
     let mut a = node("bench_ping", domain);
-    let ping = a
-        .publisher::<JointTrajectory>("/bench/ping", qos::COMMAND)
-        .expect("pub");
-    let pong = a
-        .subscription::<JointTrajectory>("/bench/pong", qos::COMMAND)
-        .expect("sub");
+    let (ping, pong) = ping_and_pong(&mut a);
     let script = cpg_rbf::workspace_root().join("tests/python/cyclone_peer.py");
     let mut peer = Command::new(python)
         .arg(script)
@@ -255,6 +239,28 @@ async fn main() {
         }
         (Some(c), None) => c.print("Rust -> Cyclone (Python) -> Rust"),
         (None, _) => println!("Rust -> Cyclone -> Rust: timed out (peer not matched or silent)"),
+    }
+}
+
+/// The round-trip endpoints on `node`: a publisher on /bench/ping and a subscription to
+/// /bench/pong, reliable (`qos::COMMAND`).
+fn ping_and_pong(
+    node: &mut RosNode,
+) -> (Publisher<JointTrajectory>, Subscription<JointTrajectory>) {
+    let ping = node
+        .publisher::<JointTrajectory>("/bench/ping", qos::COMMAND)
+        .expect("pub");
+    let pong = node
+        .subscription::<JointTrajectory>("/bench/pong", qos::COMMAND)
+        .expect("sub");
+    (ping, pong)
+}
+
+/// `stats` printed as `what`, or that `what` timed out.
+fn print_or_timed_out(what: &str, stats: &Option<Stats>) {
+    match stats {
+        Some(s) => s.print(what),
+        None => println!("{what}: timed out"),
     }
 }
 

@@ -39,22 +39,28 @@ fn trajectory(tag: f64) -> JointTrajectory {
     }
 }
 
+/// `from` publishes `trajectory(tag)` on its `joint_trajectory` (as it resolves the name),
+/// `to` subscribed to `topic` receives it unchanged.
+async fn sent_and_received(from: &mut RosNode, to: &mut RosNode, topic: &str, tag: f64) {
+    let publisher = from
+        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
+        .expect("publisher");
+    let sub = to
+        .subscription::<JointTrajectory>(topic, qos::COMMAND)
+        .expect("subscription");
+    from.wait_for_subscriber(&publisher, WAIT)
+        .await
+        .unwrap_or_else(|e| panic!("matched on {topic}: {e}"));
+    publisher.publish(trajectory(tag)).expect("publish");
+    assert_eq!(first(&sub).await, trajectory(tag));
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn reliable_topic_carries_a_joint_trajectory() {
     let domain = private_domain_id(DOMAIN_BASE);
     let mut a = node("controller", domain, &[]);
     let mut b = node("sim_bridge", domain, &[]);
-    let publisher = a
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let sub = b
-        .subscription::<JointTrajectory>("/joint_trajectory", qos::COMMAND)
-        .expect("subscription");
-    a.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("matched");
-    publisher.publish(trajectory(0.25)).expect("publish");
-    assert_eq!(first(&sub).await, trajectory(0.25));
+    sent_and_received(&mut a, &mut b, "/joint_trajectory", 0.25).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -96,17 +102,7 @@ async fn remap_moves_a_topic() {
         "/robot/controller/state"
     );
     let mut b = node("listener", domain, &[]);
-    let publisher = a
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let sub = b
-        .subscription::<JointTrajectory>("/sim/cmd", qos::COMMAND)
-        .expect("subscription");
-    a.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("matched on the remapped name");
-    publisher.publish(trajectory(1.0)).expect("publish");
-    assert_eq!(first(&sub).await, trajectory(1.0));
+    sent_and_received(&mut a, &mut b, "/sim/cmd", 1.0).await;
 }
 
 async fn swap_round_trip(mapping: &str) {

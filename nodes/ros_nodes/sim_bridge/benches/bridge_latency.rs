@@ -60,10 +60,16 @@ fn trajectory(names: &[String], pose_rad: &[f64], stamp: Time, k: usize) -> Join
     traj(names, &q, stamp)
 }
 
-async fn paced(samples: usize, names: &[String], pose: &[f64]) {
-    let domain = private_domain_id(150);
-    // The commands are stamped with the system clock, decades ahead of the sim time:
-    // no future-stamp check.
+/// sim_bridge paced on `domain` and a controller's node publishing to it, matched. The
+/// commands are stamped with the system clock, decades ahead of the sim time: no
+/// future-stamp check.
+async fn paced_bridge(
+    domain: u16,
+) -> (
+    robot_bridge::RunningBridge,
+    ros_glue::RosNode,
+    ros_glue::ros2_client::Publisher<JointTrajectory>,
+) {
     let running = sim_bridge::start(
         node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
         false,
@@ -76,6 +82,12 @@ async fn paced(samples: usize, names: &[String], pose: &[f64]) {
     peer.wait_for_subscriber(&publisher, WAIT)
         .await
         .expect("matched");
+    (running, peer, publisher)
+}
+
+async fn paced(samples: usize, names: &[String], pose: &[f64]) {
+    let domain = private_domain_id(150);
+    let (running, mut peer, publisher) = paced_bridge(domain).await;
     let period = Duration::from_secs_f64(1.0 / 60.0);
     let warmup = 100;
     // The machine's noise floor: a bare thread sleeping to the same 60-Hz deadlines.
@@ -228,20 +240,7 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
     let dir = tempfile::tempdir().expect("tempdir");
-    // The commands are stamped with the system clock, decades ahead of the sim time:
-    // no future-stamp check.
-    let running = sim_bridge::start(
-        node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
-        false,
-    )
-    .expect("sim_bridge");
-    let mut peer = node("controller", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("matched");
+    let (running, mut peer, publisher) = paced_bridge(domain).await;
     // A plain subscriber counting what reaches it, with and without the recorder: the
     // bridge's ticks against the joint_states and /clock samples received.
     let probe_states = peer

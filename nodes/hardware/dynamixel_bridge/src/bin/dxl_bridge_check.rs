@@ -53,17 +53,19 @@ fn main() {
     let Some(config_path) = config_path else {
         usage()
     };
-    let model = match load_robot(&config_path, robot.as_deref()) {
-        Ok(m) => m,
-        Err(e) => {
-            eprintln!("dxl_bridge_check: {e}");
-            std::process::exit(2);
-        }
-    };
+    let model = load_robot_or_exit(&config_path, robot.as_deref());
     if let Err(e) = run(&config_path, &model, port, hold) {
         eprintln!("dxl_bridge_check: {e}");
         std::process::exit(1);
     }
+}
+
+/// [`load_robot`], or its error printed and exit 2 (a bad argument).
+fn load_robot_or_exit(config_path: &std::path::Path, robot: Option<&str>) -> robot_model::RobotModel {
+    load_robot(config_path, robot).unwrap_or_else(|e| {
+        eprintln!("dxl_bridge_check: {e}");
+        std::process::exit(2);
+    })
 }
 
 /// The robot whose joint ranges the servos get: `--robot` (a name or a folder), else the
@@ -168,13 +170,7 @@ fn calibrate_main(mut args: impl Iterator<Item = String>) -> ! {
     let Some(config_path) = config_path else {
         usage()
     };
-    let model = match load_robot(&config_path, robot.as_deref()) {
-        Ok(m) => m,
-        Err(e) => {
-            eprintln!("dxl_bridge_check: {e}");
-            std::process::exit(2);
-        }
-    };
+    let model = load_robot_or_exit(&config_path, robot.as_deref());
     let out = out.unwrap_or_else(|| {
         config_path
             .parent()

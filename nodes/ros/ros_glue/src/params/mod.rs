@@ -176,6 +176,37 @@ impl<T: ParamKind> Declare<'_, T> {
     }
 }
 
+/// `value` as a run-time set of the declared parameter `name` (`entry`): refused when the
+/// parameter is read-only, of another type (after coercion) or outside its descriptor and
+/// validator; the message names the parameter.
+fn runtime_value(
+    name: &str,
+    value: ParamValue,
+    entry: &Entry,
+) -> std::result::Result<ParamValue, String> {
+    if entry.descriptor.read_only {
+        return Err(format!("parameter `{name}` is read-only"));
+    }
+    let value = value
+        .coerce_to(entry.descriptor.param_type)
+        .map_err(|given| {
+            format!(
+                "parameter `{name}` is a {}, not a {}",
+                entry.descriptor.param_type,
+                given.param_type()
+            )
+        })?;
+    check_value(
+        name,
+        &value,
+        &ParamSource::Runtime,
+        &entry.descriptor,
+        entry.validator.as_ref(),
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(value)
+}
+
 fn check_value(
     name: &str,
     value: &ParamValue,
@@ -345,26 +376,7 @@ impl Params {
                 .entries
                 .get_mut(name)
                 .ok_or_else(|| format!("parameter `{}` is not declared", shown(name)))?;
-            if entry.descriptor.read_only {
-                return Err(format!("parameter `{name}` is read-only"));
-            }
-            let value = value
-                .coerce_to(entry.descriptor.param_type)
-                .map_err(|given| {
-                    format!(
-                        "parameter `{name}` is a {}, not a {}",
-                        entry.descriptor.param_type,
-                        given.param_type()
-                    )
-                })?;
-            check_value(
-                name,
-                &value,
-                &ParamSource::Runtime,
-                &entry.descriptor,
-                entry.validator.as_ref(),
-            )
-            .map_err(|e| e.to_string())?;
+            let value = runtime_value(name, value, entry)?;
             entry.value = value.clone();
             entry.source = ParamSource::Runtime;
             value
@@ -392,26 +404,7 @@ impl Params {
                     .entries
                     .get(&name)
                     .ok_or_else(|| format!("parameter `{}` is not declared", shown(&name)))?;
-                if entry.descriptor.read_only {
-                    return Err(format!("parameter `{name}` is read-only"));
-                }
-                let value = value
-                    .coerce_to(entry.descriptor.param_type)
-                    .map_err(|given| {
-                        format!(
-                            "parameter `{name}` is a {}, not a {}",
-                            entry.descriptor.param_type,
-                            given.param_type()
-                        )
-                    })?;
-                check_value(
-                    &name,
-                    &value,
-                    &ParamSource::Runtime,
-                    &entry.descriptor,
-                    entry.validator.as_ref(),
-                )
-                .map_err(|e| e.to_string())?;
+                let value = runtime_value(&name, value, entry)?;
                 checked.push((name, value));
             }
             checked
