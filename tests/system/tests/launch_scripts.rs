@@ -35,6 +35,23 @@ fn sim_sh(args: &[&str], env: &[(&str, &str)], log: &Path) -> Child {
     cmd.spawn().expect("bash")
 }
 
+/// Lets a recording suite run 2 s more, then Ctrl-C (SIGINT) to the script; its exit
+/// status (within 30 s).
+fn record_then_ctrl_c(
+    child: &mut std::process::Child,
+    log: &std::path::Path,
+) -> std::process::ExitStatus {
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    wait_bounded(child, Duration::from_secs(30), log)
+}
+
 fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatus {
     let start = Instant::now();
     loop {
@@ -152,15 +169,7 @@ fn sim_sh_record_writes_a_closed_bag_and_refuses_a_used_folder() {
         ],
         Duration::from_secs(60),
     );
-    std::thread::sleep(Duration::from_secs(2));
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    let status = wait_bounded(&mut child, Duration::from_secs(30), &log);
+    let status = record_then_ctrl_c(&mut child, &log);
     assert_eq!(status.code(), Some(130), "Ctrl-C: exit 130");
     let text = std::fs::read_to_string(&log).unwrap();
     assert_eq!(
@@ -223,15 +232,7 @@ fn morf_hardware_sh_record_records_the_servo_bridge() {
         &["recording /joint_states (", "recording /active_policy ("],
         Duration::from_secs(60),
     );
-    std::thread::sleep(Duration::from_secs(2));
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    let status = wait_bounded(&mut child, Duration::from_secs(30), &log);
+    let status = record_then_ctrl_c(&mut child, &log);
     assert_eq!(status.code(), Some(130));
     let text = std::fs::read_to_string(&log).unwrap();
     let b = bag_recorder::Bag::open(&bag).unwrap_or_else(|e| panic!("{e}:\n{text}"));

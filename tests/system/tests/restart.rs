@@ -42,6 +42,29 @@ where
     panic!("the controller does not run {policy} within {limit:?} (runs {last:?})");
 }
 
+/// Waits until the controller runs morf_indirect (within 60 s), then `ticks` ticks more.
+async fn walk_ticks<S, I, E>(states: &mut S, ticks: u64, nodes: &mut [&mut NodeProcess])
+where
+    S: futures::Stream<Item = Result<(ControllerState, I), E>> + Unpin,
+    E: std::fmt::Debug,
+{
+    let tick = controller_runs(states, "morf_indirect", Duration::from_secs(60), nodes).await;
+    loop {
+        let (s, _) = states.next().await.unwrap().unwrap();
+        if s.tick > tick + ticks {
+            break;
+        }
+    }
+}
+
+/// The positions (rad) of `joints` for `names`, in that order.
+fn positions_by_name(joints: &cpg_rbf_msgs::sensor_msgs::JointState, names: &[String]) -> Vec<f64> {
+    names
+        .iter()
+        .map(|n| joints.position[joints.name.iter().position(|h| h == n).unwrap()])
+        .collect()
+}
+
 /// The newest `joint_states` sample: the queued ones dropped, then the next (within 5 s).
 async fn newest_sample<S, I, E>(joints: &mut S) -> cpg_rbf_msgs::sensor_msgs::JointState
 where
@@ -267,19 +290,12 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
     let traj = traj.async_stream();
     futures::pin_mut!(states, joints, traj);
     // Walking for 3 s: the legs are far from the initial pose somewhere in a stride.
-    let tick = controller_runs(
+    walk_ticks(
         &mut states,
-        "morf_indirect",
-        Duration::from_secs(60),
+        180,
         &mut [&mut sim, &mut controller, &mut manager],
     )
     .await;
-    loop {
-        let (s, _) = states.next().await.unwrap().unwrap();
-        if s.tick > tick + 180 {
-            break;
-        }
-    }
     controller.signal("KILL");
     controller.wait_exit(Duration::from_secs(5));
     // The bridge holds the last targets: wait until the joints have settled (under load
@@ -295,10 +311,7 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let held_rad: Vec<f64> = names
-        .iter()
-        .map(|n| held.position[held.name.iter().position(|h| h == n).unwrap()])
-        .collect();
+    let held_rad = positions_by_name(&held, &names);
     let away = held_rad
         .iter()
         .zip(&initial)
@@ -331,10 +344,7 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
             }
         };
         if k == 0 {
-            previous = names
-                .iter()
-                .map(|n| latest.position[latest.name.iter().position(|h| h == n).unwrap()])
-                .collect();
+            previous = positions_by_name(&latest, &names);
         }
         assert_eq!(cmd.joint_names, names);
         let p = &cmd.points[0].positions;
@@ -395,20 +405,13 @@ async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again(
     let states = states.async_stream();
     let traj = traj.async_stream();
     futures::pin_mut!(states, traj);
-    let tick = controller_runs(
+    // 5 s of sim time on the first simulation.
+    walk_ticks(
         &mut states,
-        "morf_indirect",
-        Duration::from_secs(60),
+        300,
         &mut [&mut sim, &mut controller, &mut manager],
     )
     .await;
-    // 5 s of sim time on the first simulation.
-    loop {
-        let (s, _) = states.next().await.unwrap().unwrap();
-        if s.tick > tick + 300 {
-            break;
-        }
-    }
     sim.signal("KILL");
     sim.wait_exit(Duration::from_secs(5));
     // The last command's stamp: the old clock.

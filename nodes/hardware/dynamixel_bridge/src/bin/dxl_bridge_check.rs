@@ -61,7 +61,10 @@ fn main() {
 }
 
 /// [`load_robot`], or its error printed and exit 2 (a bad argument).
-fn load_robot_or_exit(config_path: &std::path::Path, robot: Option<&str>) -> robot_model::RobotModel {
+fn load_robot_or_exit(
+    config_path: &std::path::Path,
+    robot: Option<&str>,
+) -> robot_model::RobotModel {
     load_robot(config_path, robot).unwrap_or_else(|e| {
         eprintln!("dxl_bridge_check: {e}");
         std::process::exit(2);
