@@ -146,3 +146,17 @@ impl BridgeSettings {
         })
     }
 }
+
+/// The `broken_pose_rad` parameter both bridges declare (read-only): the pose (rad,
+/// joint-role order TC, CF, FT) a leg broken by `~/set_leg_broken` is held at; default
+/// [`crate::DEFAULT_BROKEN_POSE_RAD`].
+pub fn declare_broken_pose_rad(params: &Params) -> Result<Vec<f64>, BridgeError> {
+    Ok(params
+        .declare(
+            "broken_pose_rad",
+            crate::DEFAULT_BROKEN_POSE_RAD.to_vec(),
+            "pose (rad, joint-role order) a leg broken by ~/set_leg_broken is held at",
+        )
+        .read_only()
+        .get()?)
+}

@@ -66,14 +66,7 @@ impl HardwareBridgeConfig {
             )
             .read_only()
             .get()?;
-        let broken_pose_rad: Vec<f64> = params
-            .declare(
-                "broken_pose_rad",
-                DEFAULT_BROKEN_POSE_RAD.to_vec(),
-                "pose (rad, joint-role order) a leg broken by ~/set_leg_broken is held at",
-            )
-            .read_only()
-            .get()?;
+        let broken_pose_rad = robot_bridge::settings::declare_broken_pose_rad(params)?;
         let bridge = BridgeSettings::declare(params)?;
         Ok(HardwareBridgeConfig {
             robot,

@@ -63,14 +63,7 @@ impl SimBridgeConfig {
             .range(0.001, 3600.0)
             .read_only()
             .get()?;
-        let broken_pose_rad: Vec<f64> = params
-            .declare(
-                "broken_pose_rad",
-                DEFAULT_BROKEN_POSE_RAD.to_vec(),
-                "pose (rad, joint-role order) a leg broken by ~/set_leg_broken is held at",
-            )
-            .read_only()
-            .get()?;
+        let broken_pose_rad = robot_bridge::settings::declare_broken_pose_rad(params)?;
         let physics = declare_physics(params)?;
         let e = EpisodeServiceSettings::default();
         let episode = EpisodeServiceSettings {
