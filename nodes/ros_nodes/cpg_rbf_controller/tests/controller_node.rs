@@ -323,15 +323,17 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
         .node
         .client::<SetLegFault>("/policy_manager/set_leg_fault")
         .unwrap();
-    let reply = call::<SetLegFault>(
-        &probe.node,
-        &fault,
-        SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: true,
-        },
-    )
-    .await;
+    let set_r2 = |broken: bool| {
+        call::<SetLegFault>(
+            &probe.node,
+            &fault,
+            SetLegFaultRequest {
+                legs: vec!["R2".into()],
+                broken,
+            },
+        )
+    };
+    let reply = set_r2(true).await;
     assert!(reply.success, "{reply:?}");
     assert_eq!(reply.active_policy, "morf_d_semi_indirect");
     next_matching(&mut probe.state, "state on morf_d_semi_indirect", |s| {
@@ -344,15 +346,7 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     })
     .await;
 
-    let reply = call::<SetLegFault>(
-        &probe.node,
-        &fault,
-        SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: false,
-        },
-    )
-    .await;
+    let reply = set_r2(false).await;
     assert!(
         reply.success && reply.active_policy == "morf_indirect",
         "{reply:?}"

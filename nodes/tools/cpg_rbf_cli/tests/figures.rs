@@ -7,6 +7,15 @@ fn cli() -> Command {
     Command::new(env!("CARGO_BIN_EXE_cpg-rbf"))
 }
 
+/// Asserts that the command succeeded; shows its stderr otherwise.
+fn succeeded(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn figures_and_table_from_two_short_runs() {
     let dir = tempfile::tempdir().unwrap();
@@ -23,11 +32,7 @@ fn figures_and_table_from_two_short_runs() {
         .arg(&exp)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let figs = dir.path().join("figs");
     let out = cli()
         .args(["figures", "--runs"])
@@ -36,11 +41,7 @@ fn figures_and_table_from_two_short_runs() {
         .arg(&figs)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     for f in ["fig6_learning_curves", "fig7_sub_returns", "fig8_fig_test"] {
         for ext in ["png", "svg"] {
             let p = figs.join(format!("{f}.{ext}"));
@@ -74,11 +75,7 @@ fn figures_and_table_from_two_short_runs() {
         .args(["--duration-s", "1"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(json["distance_m"].as_f64().unwrap().is_finite());
     assert_eq!(json["robot"], "morf");
