@@ -418,22 +418,12 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
     }
     match packet.instruction {
         instruction::PING => {
-            let targets = if packet.id == BROADCAST_ID {
-                ids
-            } else {
-                vec![packet.id]
-            };
-            for id in targets {
-                if st.servos.contains_key(&id) {
-                    if is_silent(st, id) {
-                        continue;
-                    }
-                    let s = &st.servos[&id];
-                    let mut data = s.spec.model_number.to_le_bytes().to_vec();
-                    data.push(s.spec.firmware);
-                    st.log.push((Instant::now(), Event::Ping { id }));
-                    reply_to(st, id, 0, &data, true, &mut replies);
-                }
+            for id in addressed(st, packet.id, ids) {
+                let s = &st.servos[&id];
+                let mut data = s.spec.model_number.to_le_bytes().to_vec();
+                data.push(s.spec.firmware);
+                st.log.push((Instant::now(), Event::Ping { id }));
+                reply_to(st, id, 0, &data, true, &mut replies);
             }
         }
         instruction::READ if p.len() == 4 && packet.id != BROADCAST_ID => {
@@ -441,15 +431,7 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
             read_one(st, id, u16_at(p, 0), u16_at(p, 2), &mut replies);
         }
         instruction::WRITE if p.len() >= 3 => {
-            let targets = if packet.id == BROADCAST_ID {
-                ids
-            } else {
-                vec![packet.id]
-            };
-            for id in targets {
-                if !st.servos.contains_key(&id) || is_silent(st, id) {
-                    continue;
-                }
+            for id in addressed(st, packet.id, ids) {
                 let result = write_one(st, id, u16_at(p, 0), &p[2..]);
                 if packet.id != BROADCAST_ID && level(st, id) >= 2 {
                     reply_to(st, id, result.err().unwrap_or(0), &[], false, &mut replies);
@@ -457,15 +439,7 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
             }
         }
         instruction::REBOOT => {
-            let targets = if packet.id == BROADCAST_ID {
-                ids
-            } else {
-                vec![packet.id]
-            };
-            for id in targets {
-                if !st.servos.contains_key(&id) || is_silent(st, id) {
-                    continue;
-                }
+            for id in addressed(st, packet.id, ids) {
                 if packet.id != BROADCAST_ID && level(st, id) >= 2 {
                     reply_to(st, id, 0, &[], false, &mut replies);
                 }
@@ -520,6 +494,17 @@ fn handle(st: &mut BusState, packet: Packet, now: Instant) -> Vec<Reply> {
         }
     }
     replies
+}
+
+/// The servos that take a packet sent to `id` (every one on the bus, `all`, for a
+/// broadcast): those present and not silenced for this packet (a silenced one uses up its
+/// silence here).
+fn addressed(st: &mut BusState, id: u8, all: Vec<u8>) -> Vec<u8> {
+    let targets = if id == BROADCAST_ID { all } else { vec![id] };
+    targets
+        .into_iter()
+        .filter(|&t| st.servos.contains_key(&t) && !is_silent(st, t))
+        .collect()
 }
 
 fn is_silent(st: &mut BusState, id: u8) -> bool {
