@@ -149,3 +149,43 @@ pub async fn commands_status_with_drops(
     .await;
     diag_status(&array, &name).expect("commands status").clone()
 }
+
+/// A client of a bridge's `~/set_leg_broken`.
+pub type SetLegBrokenClient = ros2_client::Client<
+    cpg_rbf_msgs::srv::SetLegBrokenRequest,
+    cpg_rbf_msgs::srv::SetLegBrokenResponse,
+>;
+
+/// `~/set_leg_broken` for `leg`, one call (no retry), its reply within [`WAIT`].
+pub async fn set_leg_broken_once(
+    client: &SetLegBrokenClient,
+    leg: &str,
+    broken: bool,
+) -> cpg_rbf_msgs::srv::SetLegBrokenResponse {
+    call_once::<cpg_rbf_msgs::srv::SetLegBroken>(
+        client,
+        cpg_rbf_msgs::srv::SetLegBrokenRequest {
+            leg: leg.into(),
+            broken,
+        },
+    )
+    .await
+}
+
+/// `~/set_leg_broken` for `leg` with [`call`]'s retries (the call is idempotent).
+pub async fn set_leg_broken(
+    node: &RosNode,
+    client: &SetLegBrokenClient,
+    leg: &str,
+    broken: bool,
+) -> cpg_rbf_msgs::srv::SetLegBrokenResponse {
+    call::<cpg_rbf_msgs::srv::SetLegBroken>(
+        node,
+        client,
+        cpg_rbf_msgs::srv::SetLegBrokenRequest {
+            leg: leg.into(),
+            broken,
+        },
+    )
+    .await
+}

@@ -7,7 +7,7 @@ use cpg_rbf_msgs::{
     builtin_interfaces::Time,
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
     msg::LegFaults,
-    srv::{SetLegBroken, SetLegBrokenRequest},
+    srv::SetLegBroken,
     std_srvs::{Trigger, TriggerRequest},
 };
 use robot_bridge::{
@@ -16,7 +16,8 @@ use robot_bridge::{
     spawn_bridge,
     testing::{
         BridgePeer, WAIT, call_once, commands_status_with_drops, diag_status, diag_value,
-        dropped_once_each, eventually, first_where, first_where_within, next_sample, node, traj,
+        dropped_once_each, eventually, first_where, first_where_within, next_sample, node,
+        set_leg_broken, set_leg_broken_once, traj,
     },
 };
 use ros_glue::private_domain_id;
@@ -113,15 +114,7 @@ async fn services_answer_bad_arguments_with_failure_and_change_nothing() {
     let reset = peer.client::<Trigger>("/mock_bridge/reset").await;
     let estop = peer.client::<Trigger>("/mock_bridge/estop").await;
 
-    let call = |leg: &str, broken: bool| {
-        call_once::<SetLegBroken>(
-            &set_leg,
-            SetLegBrokenRequest {
-                leg: leg.into(),
-                broken,
-            },
-        )
-    };
+    let call = |leg: &str, broken: bool| set_leg_broken_once(&set_leg, leg, broken);
     let r = call("L9", true).await;
     assert!(!r.success, "{r:?}");
     assert!(
@@ -239,15 +232,7 @@ async fn a_leg_broken_or_repaired_is_on_diagnostics_at_once_not_a_period_later()
             .map(str::to_string)
     };
     for (broken, want) in [(true, "L2"), (false, "")] {
-        let r = robot_bridge::testing::call::<SetLegBroken>(
-            &peer.node,
-            &set_leg,
-            SetLegBrokenRequest {
-                leg: "L2".into(),
-                broken,
-            },
-        )
-        .await;
+        let r = set_leg_broken(&peer.node, &set_leg, "L2", broken).await;
         assert!(r.success, "{r:?}");
         first_where_within(
             &peer.diags,

@@ -13,12 +13,12 @@ use cpg_rbf_msgs::{
     builtin_interfaces::Time,
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
     msg::LegFaults,
-    srv::{SetLegBroken, SetLegBrokenRequest},
+    srv::SetLegBroken,
     std_srvs::{Trigger, TriggerRequest, TriggerResponse},
 };
 use robot_bridge::testing::{
     BridgePeer, WAIT, call_once, diag_status, diag_value, eventually, first_where, next_sample,
-    node, traj,
+    node, set_leg_broken_once, traj,
 };
 use ros_glue::private_domain_id;
 use servo_bus_emulator::hw_error;
@@ -294,15 +294,7 @@ async fn set_leg_broken_holds_the_leg_at_its_safe_pose_and_refuses_bad_arguments
     let (emu, p) = (&r.emu, &r.peer);
     let pose = initial_pose();
     wait_for_goals(emu, &pose, "standing").await;
-    let call = |leg: &str, broken: bool| {
-        call_once::<SetLegBroken>(
-            &set_leg,
-            SetLegBrokenRequest {
-                leg: leg.into(),
-                broken,
-            },
-        )
-    };
+    let call = |leg: &str, broken: bool| set_leg_broken_once(&set_leg, leg, broken);
     let reply = call("L4", true).await;
     assert!(
         !reply.success && reply.message.contains("unknown leg"),
@@ -339,14 +331,7 @@ async fn a_broken_pose_outside_the_hardware_limits_is_refused_and_changes_nothin
         .peer
         .client::<SetLegBroken>("/hardware_bridge/set_leg_broken")
         .await;
-    let reply = call_once::<SetLegBroken>(
-        &set_leg,
-        SetLegBrokenRequest {
-            leg: "R2".into(),
-            broken: true,
-        },
-    )
-    .await;
+    let reply = set_leg_broken_once(&set_leg, "R2", true).await;
     assert!(
         !reply.success && reply.message.contains("r2_ft"),
         "{reply:?}"

@@ -12,7 +12,7 @@ use cpg_rbf_msgs::{
     nav_msgs::Odometry,
     rosgraph_msgs::Clock,
     sensor_msgs::{Imu, JointState},
-    srv::{RunEpisode, RunEpisodeRequest, SetLegBroken, SetLegBrokenRequest},
+    srv::{RunEpisode, RunEpisodeRequest, SetLegBroken},
     std_srvs::{Trigger, TriggerRequest},
     trajectory_msgs::JointTrajectory,
 };
@@ -21,7 +21,8 @@ use robot_bridge::{
     DropReason, RunningBridge,
     testing::{
         BridgePeer, WAIT, call_once as call, commands_status_with_drops, diag_status, diag_value,
-        dropped_once_each, eventually, first_where, node, repo_root, traj,
+        dropped_once_each, eventually, first_where, node, repo_root, set_leg_broken,
+        set_leg_broken_once, traj,
     },
 };
 use ros_glue::{RosNode, convert::policy_to_msg, private_domain_id, qos};
@@ -268,15 +269,7 @@ async fn services_answer_at_once_while_a_controller_drives_lockstep() {
     .await;
     // `call` retries after 2 s (a reply sent before the server matched our reader is lost).
     for broken in [true, false] {
-        let r = robot_bridge::testing::call::<SetLegBroken>(
-            &peer.node,
-            &set_leg,
-            SetLegBrokenRequest {
-                leg: "R2".into(),
-                broken,
-            },
-        )
-        .await;
+        let r = set_leg_broken(&peer.node, &set_leg, "R2", broken).await;
         assert!(r.success, "{r:?}");
     }
     let r =
@@ -308,14 +301,7 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
             .map(str::to_string)
     };
 
-    let r = call::<SetLegBroken>(
-        &set_leg,
-        SetLegBrokenRequest {
-            leg: "L2".into(),
-            broken: true,
-        },
-    )
-    .await;
+    let r = set_leg_broken_once(&set_leg, "L2", true).await;
     assert!(r.success, "{r:?}");
     let t_break = first_where(js, "joint_states", |_| true).await.header.stamp;
     let held_after = Time::from_nanos(t_break.to_nanos() + 2_000_000_000);
@@ -337,25 +323,11 @@ async fn reset_and_set_leg_broken_with_good_and_bad_arguments() {
     .await;
 
     for leg in ["L7", "", "l2"] {
-        let r = call::<SetLegBroken>(
-            &set_leg,
-            SetLegBrokenRequest {
-                leg: leg.into(),
-                broken: true,
-            },
-        )
-        .await;
+        let r = set_leg_broken_once(&set_leg, leg, true).await;
         assert!(!r.success, "leg {leg:?}: {r:?}");
         assert!(r.message.contains("unknown leg"), "{r:?}");
     }
-    let r = call::<SetLegBroken>(
-        &set_leg,
-        SetLegBrokenRequest {
-            leg: "R5".into(),
-            broken: false,
-        },
-    )
-    .await;
+    let r = set_leg_broken_once(&set_leg, "R5", false).await;
     assert!(!r.success, "{r:?}");
     let a = first_where(diags, "a fresh diagnostics array", |_| true).await;
     let a = first_where(diags, "the next diagnostics array", |b| {
