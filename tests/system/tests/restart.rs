@@ -10,9 +10,9 @@ use std::time::{Duration, Instant};
 
 use common::{NodeProcess, drain, start_on_sim_time, start_sim_suite, test_node};
 use cpg_rbf_msgs::msg::{ControllerState, LegFaults, Policy};
-use cpg_rbf_msgs::srv::{SetLegFault, SetLegFaultRequest};
+use cpg_rbf_msgs::srv::SetLegFault;
 use futures::StreamExt;
-use ros_glue::{qos, testing::call};
+use ros_glue::{qos, testing::set_leg_fault};
 
 /// Waits (bounded) until the controller reports running `policy`; returns its tick then.
 async fn controller_runs<S, I, E>(
@@ -146,15 +146,7 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
     )
     .await;
     // R2 declared broken (the operator; joint tracking would do the same, slower).
-    let r = call::<SetLegFault>(
-        &me,
-        &fault,
-        SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: true,
-        },
-    )
-    .await;
+    let r = set_leg_fault(&me, &fault, &["R2"], true).await;
     assert!(r.success, "{}", r.message);
     assert_eq!(r.active_policy, "morf_d_semi_indirect");
     controller_runs(

@@ -13,9 +13,12 @@ use common::NodeProcess;
 
 use cpg_rbf_msgs::msg::{LegFaults, Policy};
 use cpg_rbf_msgs::nav_msgs::Odometry;
-use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault, SetLegFaultRequest};
+use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault};
 use futures::{FutureExt, StreamExt};
-use ros_glue::{qos, testing::call};
+use ros_glue::{
+    qos,
+    testing::{call, set_leg_fault},
+};
 
 /// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
 /// returns (x in m, sim time in s) of that sample.
@@ -172,15 +175,7 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     let fault = me
         .client::<SetLegFault>("/policy_manager/set_leg_fault")
         .unwrap();
-    let r = call::<SetLegFault>(
-        &me,
-        &fault,
-        SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: false,
-        },
-    )
-    .await;
+    let r = set_leg_fault(&me, &fault, &["R2"], false).await;
     assert!(r.success, "{}", r.message);
     assert_eq!(r.active_policy, "morf_indirect");
     let (x3, t3) = walk(

@@ -231,6 +231,25 @@ where
     }
 }
 
+/// policy_manager's `~/set_leg_fault` for `legs`, with [`call`]'s retries.
+pub async fn set_leg_fault(
+    node: &RosNode,
+    client: &ros2_client::Client<
+        cpg_rbf_msgs::srv::SetLegFaultRequest,
+        cpg_rbf_msgs::srv::SetLegFaultResponse,
+    >,
+    legs: &[&str],
+    broken: bool,
+) -> cpg_rbf_msgs::srv::SetLegFaultResponse {
+    let legs = legs.iter().map(|s| s.to_string()).collect();
+    call::<cpg_rbf_msgs::srv::SetLegFault>(
+        node,
+        client,
+        cpg_rbf_msgs::srv::SetLegFaultRequest { legs, broken },
+    )
+    .await
+}
+
 /// A random CPG-RBF policy with small weights (~0.01 rad offsets): a controller's rate
 /// limiter never acts, its outputs are exactly the core network's.
 pub fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {

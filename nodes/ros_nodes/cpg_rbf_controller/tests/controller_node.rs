@@ -323,16 +323,7 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
         .node
         .client::<SetLegFault>("/policy_manager/set_leg_fault")
         .unwrap();
-    let set_r2 = |broken: bool| {
-        call::<SetLegFault>(
-            &probe.node,
-            &fault,
-            SetLegFaultRequest {
-                legs: vec!["R2".into()],
-                broken,
-            },
-        )
-    };
+    let set_r2 = |broken: bool| set_leg_fault(&probe.node, &fault, &["R2"], broken);
     let reply = set_r2(true).await;
     assert!(reply.success, "{reply:?}");
     assert_eq!(reply.active_policy, "morf_d_semi_indirect");

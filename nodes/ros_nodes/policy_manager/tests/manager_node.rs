@@ -78,8 +78,7 @@ impl Client_ {
     }
 
     async fn set(&self, legs: &[&str], broken: bool) -> cpg_rbf_msgs::srv::SetLegFaultResponse {
-        let legs = legs.iter().map(|s| s.to_string()).collect();
-        call::<SetLegFault>(&self.node, &self.fault, SetLegFaultRequest { legs, broken }).await
+        set_leg_fault(&self.node, &self.fault, legs, broken).await
     }
 
     async fn list(&self) -> cpg_rbf_msgs::srv::ListPoliciesResponse {

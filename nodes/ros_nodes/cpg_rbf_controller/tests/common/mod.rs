@@ -16,7 +16,7 @@ use tokio::sync::mpsc;
 #[allow(unused_imports)] // not every test binary uses every helper
 pub use ros_glue::testing::{
     Peer, Running, WAIT, call, gentle, next_matching, node, on_domain, repo_root, ros_args, save,
-    wild,
+    set_leg_fault, wild,
 };
 
 pub fn start_controller(domain: u16, extra: &[&str]) -> Running {

@@ -7,7 +7,7 @@
 #[allow(unused_imports)] // not every test binary uses every helper
 pub use ros_glue::testing::{
     Peer, Running, WAIT, call, gentle, next_matching, node, on_domain, repo_root, ros_args, save,
-    wild,
+    set_leg_fault, wild,
 };
 
 /// The manager in-process; its state file in the temporary folder (one per domain, so
