@@ -10,7 +10,7 @@ use cpg_rbf::{Encoding, LocomotionNetwork, NetworkSettings, Policy};
 use cpg_rbf_msgs::{
     diagnostic_msgs::DiagnosticArray,
     msg::Policy as PolicyMsg,
-    srv::{SetLegFault, SetLegFaultRequest, SwapPolicy, SwapPolicyRequest},
+    srv::{SetLegFault, SwapPolicy, SwapPolicyRequest},
 };
 use ros_glue::{convert::policy_to_msg, private_domain_id, qos};
 
