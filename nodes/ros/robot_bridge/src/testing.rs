@@ -45,6 +45,12 @@ pub struct BridgePeer {
     pub faults: ros2_client::Subscription<LegFaults>,
 }
 
+impl std::fmt::Debug for BridgePeer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BridgePeer").finish_non_exhaustive()
+    }
+}
+
 impl BridgePeer {
     /// The peer node `name` on `domain`, once the bridge has subscribed to its commands.
     pub async fn new(name: &str, domain: u16) -> BridgePeer {
@@ -156,20 +162,18 @@ pub type SetLegBrokenClient = ros2_client::Client<
     cpg_rbf_msgs::srv::SetLegBrokenResponse,
 >;
 
-/// `~/set_leg_broken` for `leg`, one call (no retry), its reply within [`WAIT`].
-pub async fn set_leg_broken_once(
-    client: &SetLegBrokenClient,
+/// `~/set_leg_broken` for `leg`, one call (no retry), its reply within [`WAIT`]. The
+/// future borrows only `client`.
+pub fn set_leg_broken_once<'a>(
+    client: &'a SetLegBrokenClient,
     leg: &str,
     broken: bool,
-) -> cpg_rbf_msgs::srv::SetLegBrokenResponse {
-    call_once::<cpg_rbf_msgs::srv::SetLegBroken>(
-        client,
-        cpg_rbf_msgs::srv::SetLegBrokenRequest {
-            leg: leg.into(),
-            broken,
-        },
-    )
-    .await
+) -> impl std::future::Future<Output = cpg_rbf_msgs::srv::SetLegBrokenResponse> + use<'a> {
+    let request = cpg_rbf_msgs::srv::SetLegBrokenRequest {
+        leg: leg.into(),
+        broken,
+    };
+    call_once::<cpg_rbf_msgs::srv::SetLegBroken>(client, request)
 }
 
 /// `~/set_leg_broken` for `leg` with [`call`]'s retries (the call is idempotent).

@@ -10,7 +10,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use dynamixel_bridge::{Bridge, BridgeState, HardwareConfig, RobotJoint, model::reg};
+use dynamixel_bridge::{Bridge, BridgeState, HardwareConfig, RobotJoint};
 use hardware_bridge::{HardwareBackend, HardwareOptions};
 use robot_bridge::RobotBackend;
 use servo_bus_emulator::{Emulator, EmulatorConfig};

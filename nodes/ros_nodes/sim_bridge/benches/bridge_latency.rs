@@ -87,7 +87,7 @@ async fn paced_bridge(
 
 async fn paced(samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
-    let (running, mut peer, publisher) = paced_bridge(domain).await;
+    let (running, _peer, publisher) = paced_bridge(domain).await;
     let period = Duration::from_secs_f64(1.0 / 60.0);
     let warmup = 100;
     // The machine's noise floor: a bare thread sleeping to the same 60-Hz deadlines.

@@ -70,7 +70,7 @@ async fn standing_morf_publishes_joint_states_imu_odom_and_clock() {
     assert!(c2 > c1);
     // Settled: 1 s of sim time in the initial pose.
     let settled = Time { sec: 1, nanosec: 0 };
-    let state = first_where(js, "joint_states after 1 s", |m| m.header.stamp >= settled).await;
+    let state = first_where(&js, "joint_states after 1 s", |m| m.header.stamp >= settled).await;
     let model = morf();
     let names = names(&model);
     assert_eq!(state.name, names, "URDF joint names, robot.yaml order");
