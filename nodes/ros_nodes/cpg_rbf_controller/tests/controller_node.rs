@@ -10,7 +10,7 @@ use cpg_rbf::{Encoding, LocomotionNetwork, NetworkSettings, Policy};
 use cpg_rbf_msgs::{
     diagnostic_msgs::DiagnosticArray,
     msg::Policy as PolicyMsg,
-    srv::{SetLegFault, SetLegFaultRequest, SwapPolicy, SwapPolicyRequest},
+    srv::{SetLegFault, SwapPolicy, SwapPolicyRequest},
 };
 use ros_glue::{convert::policy_to_msg, private_domain_id, qos};
 
@@ -28,24 +28,11 @@ async fn joint_trajectory_equals_the_core_network_tick_by_tick_on_sim_time() {
     let policy = gentle(&robot.spec, Encoding::Indirect, 11);
     let file = save(dir.path(), "gentle_indirect", &policy);
     let mut probe = Probe::new(domain);
-    let mut ctl = start_controller(
-        domain,
-        &[
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            &format!("policy_file:={}", file.display()),
-        ],
-    );
+    let mut ctl = start_on_sim_time_with(domain, &file);
     let mut sim = SimDriver::new(&mut probe, 100, 60.0);
     let mut core = LocomotionNetwork::new(&robot.spec, &policy).unwrap();
     let mut want = vec![0.0; 18];
-    let names: Vec<String> = robot
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = names(&robot);
     let mut steps = 0u64;
     let mut last_tick = None;
     for _ in 0..120 {
@@ -129,15 +116,7 @@ async fn a_swap_to_morf_d_keeps_the_phase_and_never_exceeds_speed_times_dt() {
     let file = save(dir.path(), "a", &a);
     let mut probe = Probe::new(domain);
     let policy_pub = probe.publisher::<PolicyMsg>("active_policy", qos::LATCHED);
-    let mut ctl = start_controller(
-        domain,
-        &[
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            &format!("policy_file:={}", file.display()),
-        ],
-    );
+    let mut ctl = start_on_sim_time_with(domain, &file);
     let mut sim = SimDriver::new(&mut probe, 50, 60.0);
     let max_step: Vec<f64> = robot
         .actuators
@@ -228,15 +207,7 @@ async fn a_misfit_policy_is_refused_and_nothing_changes() {
         .node
         .subscribe_channel::<DiagnosticArray>("diagnostics", qos::STATE, 100)
         .unwrap();
-    let mut ctl = start_controller(
-        domain,
-        &[
-            "-p",
-            "use_sim_time:=true",
-            "-p",
-            &format!("policy_file:={}", file.display()),
-        ],
-    );
+    let mut ctl = start_on_sim_time_with(domain, &file);
     let mut sim = SimDriver::new(&mut probe, 10, 60.0);
     let mut core = LocomotionNetwork::new(&robot.spec, &a).unwrap();
     let mut want = vec![0.0; 18];
@@ -352,15 +323,8 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
         .node
         .client::<SetLegFault>("/policy_manager/set_leg_fault")
         .unwrap();
-    let reply = call::<SetLegFault>(
-        &probe.node,
-        &fault,
-        SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: true,
-        },
-    )
-    .await;
+    let set_r2 = |broken: bool| set_leg_fault(&probe.node, &fault, &["R2"], broken);
+    let reply = set_r2(true).await;
     assert!(reply.success, "{reply:?}");
     assert_eq!(reply.active_policy, "morf_d_semi_indirect");
     next_matching(&mut probe.state, "state on morf_d_semi_indirect", |s| {
@@ -373,15 +337,7 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     })
     .await;
 
-    let reply = call::<SetLegFault>(
-        &probe.node,
-        &fault,
-        SetLegFaultRequest {
-            legs: vec!["R2".into()],
-            broken: false,
-        },
-    )
-    .await;
+    let reply = set_r2(false).await;
     assert!(
         reply.success && reply.active_policy == "morf_indirect",
         "{reply:?}"

@@ -22,14 +22,11 @@
 use std::time::{Duration, Instant};
 
 use cpg_rbf_msgs::{
-    builtin_interfaces::Time,
-    sensor_msgs::JointState,
-    std_msgs::Header,
-    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+    builtin_interfaces::Time, sensor_msgs::JointState, trajectory_msgs::JointTrajectory,
 };
 use futures::StreamExt;
 use legged_sim::RobotModel;
-use robot_bridge::testing::{WAIT, node};
+use robot_bridge::testing::{WAIT, node, traj};
 use ros_glue::{private_domain_id, qos};
 
 fn percentiles(label: &str, mut v: Vec<f64>, unit: &str, scale: f64) {
@@ -58,25 +55,21 @@ fn unix_now() -> Time {
 
 /// A command near `pose_rad`; build it before taking the stamp.
 fn trajectory(names: &[String], pose_rad: &[f64], stamp: Time, k: usize) -> JointTrajectory {
-    let q = pose_rad;
     let wiggle = 0.05 * (k as f64 * 0.1).sin();
-    JointTrajectory {
-        header: Header {
-            stamp,
-            frame_id: String::new(),
-        },
-        joint_names: names.to_vec(),
-        points: vec![JointTrajectoryPoint {
-            positions: q.iter().map(|v| v + wiggle).collect(),
-            ..Default::default()
-        }],
-    }
+    let q: Vec<f64> = pose_rad.iter().map(|v| v + wiggle).collect();
+    traj(names, &q, stamp)
 }
 
-async fn paced(samples: usize, names: &[String], pose: &[f64]) {
-    let domain = private_domain_id(150);
-    // The commands are stamped with the system clock, decades ahead of the sim time:
-    // no future-stamp check.
+/// sim_bridge paced on `domain` and a controller's node publishing to it, matched. The
+/// commands are stamped with the system clock, decades ahead of the sim time: no
+/// future-stamp check.
+async fn paced_bridge(
+    domain: u16,
+) -> (
+    robot_bridge::RunningBridge,
+    ros_glue::RosNode,
+    ros_glue::ros2_client::Publisher<JointTrajectory>,
+) {
     let running = sim_bridge::start(
         node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
         false,
@@ -89,6 +82,12 @@ async fn paced(samples: usize, names: &[String], pose: &[f64]) {
     peer.wait_for_subscriber(&publisher, WAIT)
         .await
         .expect("matched");
+    (running, peer, publisher)
+}
+
+async fn paced(samples: usize, names: &[String], pose: &[f64]) {
+    let domain = private_domain_id(150);
+    let (running, _peer, publisher) = paced_bridge(domain).await;
     let period = Duration::from_secs_f64(1.0 / 60.0);
     let warmup = 100;
     // The machine's noise floor: a bare thread sleeping to the same 60-Hz deadlines.
@@ -241,20 +240,7 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
     let dir = tempfile::tempdir().expect("tempdir");
-    // The commands are stamped with the system clock, decades ahead of the sim time:
-    // no future-stamp check.
-    let running = sim_bridge::start(
-        node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
-        false,
-    )
-    .expect("sim_bridge");
-    let mut peer = node("controller", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("matched");
+    let (running, mut peer, publisher) = paced_bridge(domain).await;
     // A plain subscriber counting what reaches it, with and without the recorder: the
     // bridge's ticks against the joint_states and /clock samples received.
     let probe_states = peer

@@ -16,7 +16,7 @@ use tokio::sync::mpsc;
 #[allow(unused_imports)] // not every test binary uses every helper
 pub use ros_glue::testing::{
     Peer, Running, WAIT, call, gentle, next_matching, node, on_domain, repo_root, ros_args, save,
-    wild,
+    set_leg_fault, wild,
 };
 
 pub fn start_controller(domain: u16, extra: &[&str]) -> Running {
@@ -24,6 +24,30 @@ pub fn start_controller(domain: u16, extra: &[&str]) -> Running {
     Running::spawn("cpg_rbf_controller", |shutdown| {
         cpg_rbf_controller::run_until(builder, shutdown.wait())
     })
+}
+
+/// The controller on the simulation's `/clock` (use_sim_time), running the policy `file`
+/// from the start.
+pub fn start_on_sim_time_with(domain: u16, file: &std::path::Path) -> Running {
+    start_controller(
+        domain,
+        &[
+            "-p",
+            "use_sim_time:=true",
+            "-p",
+            &format!("policy_file:={}", file.display()),
+        ],
+    )
+}
+
+/// Joint names in robot order.
+pub fn names(robot: &robot_model::RobotModel) -> Vec<String> {
+    robot
+        .spec
+        .joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
 }
 
 pub fn start_manager(domain: u16, extra: &[&str]) -> Running {
