@@ -387,18 +387,19 @@ def cmd_clock(args, lib):
 
 
 def service_topics(args, lib):
-    """The participant, request and reply types, QoS and the request (rq) and reply (rr)
-    topics of service args.service of type args.type, named as rmw_cyclonedds names them."""
-    _domain, dp = make_participant(args)
+    """The domain, participant, request and reply types, QoS and the request (rq) and reply
+    (rr) topics of service args.service of type args.type, named as rmw_cyclonedds names
+    them. The caller keeps the domain alive: once it is collected, its entities fail."""
+    domain, dp = make_participant(args)
     req_cls, resp_cls = lib.service(args.type)
     qos = qos_of(args)
     rq_topic = Topic(dp, dds_topic_name("rq", args.service, "Request"), req_cls, qos=qos)
     rr_topic = Topic(dp, dds_topic_name("rr", args.service, "Reply"), resp_cls, qos=qos)
-    return dp, req_cls, resp_cls, qos, rq_topic, rr_topic
+    return domain, dp, req_cls, resp_cls, qos, rq_topic, rr_topic
 
 
 def cmd_call(args, lib):
-    dp, req_cls, resp_cls, qos, rq_topic, rr_topic = service_topics(args, lib)
+    _domain, dp, req_cls, resp_cls, qos, rq_topic, rr_topic = service_topics(args, lib)
     writer = DataWriter(dp, rq_topic, qos=qos)
     reader = DataReader(dp, rr_topic, qos=qos)
     if not wait_matched(
@@ -446,7 +447,7 @@ def cmd_call(args, lib):
 
 
 def cmd_serve(args, lib):
-    dp, req_cls, resp_cls, qos, rq_topic, rr_topic = service_topics(args, lib)
+    _domain, dp, req_cls, resp_cls, qos, rq_topic, rr_topic = service_topics(args, lib)
     reader = DataReader(dp, rq_topic, qos=qos)
     writer = DataWriter(dp, rr_topic, qos=qos)
     template = load_json(args.json)
