@@ -24,9 +24,11 @@ use serde::Serialize;
 use crate::budget::BusBudget;
 use crate::config::{HardwareConfig, JointMap};
 use crate::error::BridgeError;
+use crate::goals::{GoalRules, Goals};
 use crate::model::{HardwareError, reg};
 use crate::port::{self, CommError, DxlBus, ReadOutcome};
-use rate_limiter::{max_step_rad, step_towards};
+
+pub use crate::goals::WatchdogState;
 
 /// Lifecycle state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -56,18 +58,6 @@ impl std::fmt::Display for BridgeState {
             BridgeState::EStopped => "e-stopped",
         })
     }
-}
-
-/// Watchdog state (meaningful while `Active`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum WatchdogState {
-    /// Commands arrive in time.
-    Fed,
-    /// No command for `hold_after_ms`: holding the position reached then.
-    Holding,
-    /// No command for `torque_off_after_ms`: torque was turned off (state `Inactive`).
-    TorqueOff,
 }
 
 /// Communication result of one servo in one cycle.
@@ -275,24 +265,37 @@ pub struct CommandOutcome {
     pub clamped: Vec<String>,
 }
 
+/// What phase 3 of a cycle read.
+#[derive(Debug)]
+struct BlockRead {
+    /// Every servo, configuration order.
+    comm: Vec<CommStatus>,
+    /// A reply carried the alert bit (a hardware error to read).
+    alert: bool,
+    /// No polled servo answered at all.
+    bus_silent: bool,
+}
+
+/// No servo of several answered (every one timed out): a bus or timing fault.
+fn no_servo_answered(ids: &[u8], out: &[ReadOutcome]) -> bool {
+    ids.len() > 1
+        && out.iter().all(|o| {
+            matches!(
+                o,
+                ReadOutcome::Missing {
+                    error: CommError::Timeout,
+                    ..
+                }
+            )
+        })
+}
+
 /// Present readings of one joint.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Reading {
     position_rad: Option<f64>,
     velocity_rad_s: Option<f64>,
     current_a: Option<f64>,
-}
-
-/// The start-up move: a straight line in joint space from the measured pose to the initial
-/// pose, every joint arriving together. It advances by cycles, not by wall time (the
-/// rate_limiter rule): each cycle moves every joint by at most `startup_speed_rad_s x
-/// period`, so neither the configure time before it nor a loop stall during it makes a
-/// step bigger.
-#[derive(Debug, Clone)]
-struct StartupMove {
-    to: Vec<f64>,
-    /// Per joint, the step of one cycle (rad): its share of the straight line.
-    step_rad: Vec<f64>,
 }
 
 /// Turns all torque off from another thread (a SIGINT/SIGTERM handler, a watchdog of the
@@ -342,25 +345,20 @@ pub struct Bridge {
     bus: Option<Arc<Mutex<DxlBus>>>,
     latch: Arc<AtomicBool>,
     state: BridgeState,
-    watchdog: WatchdogState,
     cycle: u64,
-    target_rad: Vec<f64>,
-    goal_rad: Vec<f64>,
+    /// Goals, targets, start-up move, watchdog (phase 1 of the cycle).
+    goals: Goals,
     reading: Vec<Reading>,
     hw_error: Vec<HardwareError>,
     torque_on: Vec<bool>,
     missed: Vec<u32>,
     excluded: Vec<bool>,
-    rejoining: Vec<bool>,
     /// Which excluded servo the next probe pings (round robin).
     probe_turn: usize,
     /// Consecutive cycles in which no polled servo answered.
     bus_missed: u32,
     /// The cycle since which a probe ping waits for room in a period.
     probe_due_since: Option<u64>,
-    last_cycle_at: Option<Instant>,
-    last_command_at: Option<Instant>,
-    startup: Option<StartupMove>,
     status_due: bool,
 }
 
@@ -385,14 +383,15 @@ impl Bridge {
                 .map(|(i, j)| (j.name.clone(), i))
                 .collect(),
             ids: joints.iter().map(|j| j.id).collect(),
-            target_rad: joints
-                .iter()
-                .map(|j| j.calibration.clamp_rad(0.0, 0.0))
-                .collect(),
-            goal_rad: joints
-                .iter()
-                .map(|j| j.calibration.clamp_rad(0.0, 0.0))
-                .collect(),
+            goals: Goals::new(
+                joints.iter().map(|j| j.calibration).collect(),
+                GoalRules {
+                    period: config.period(),
+                    startup_speed_rad_s: config.startup_speed_rad_s,
+                    max_speed_rad_s: config.max_speed_rad_s,
+                    watchdog: config.watchdog,
+                },
+            ),
             joints,
             budget,
             config,
@@ -400,20 +399,15 @@ impl Bridge {
             bus: None,
             latch: Arc::new(AtomicBool::new(false)),
             state: BridgeState::Unconfigured,
-            watchdog: WatchdogState::Fed,
             cycle: 0,
             reading: vec![Reading::default(); n],
             hw_error: vec![HardwareError::default(); n],
             torque_on: vec![false; n],
             missed: vec![0; n],
             excluded: vec![false; n],
-            rejoining: vec![false; n],
             probe_turn: 0,
             bus_missed: 0,
             probe_due_since: None,
-            last_cycle_at: None,
-            last_command_at: None,
-            startup: None,
             status_due: false,
         })
     }
@@ -444,7 +438,7 @@ impl Bridge {
     }
 
     pub fn watchdog(&self) -> WatchdogState {
-        self.watchdog
+        self.goals.watchdog()
     }
 
     /// Joint names in configuration order (the order of every per-joint vector).
@@ -458,7 +452,7 @@ impl Bridge {
 
     /// The control period (s).
     pub fn period(&self) -> Duration {
-        Duration::from_secs_f64(1.0 / self.config.control_rate_hz)
+        self.config.period()
     }
 
     /// A handle to turn torque off from elsewhere; `None` before `configure`.
@@ -739,7 +733,8 @@ impl Bridge {
             let held = self.read_ticks_all(reg::GOAL_POSITION, "read goal position")?;
             for (i, t) in held.into_iter().enumerate() {
                 if let (true, Ok(t)) = (kept[i], t) {
-                    self.goal_rad[i] = self.joints[i].calibration.ticks_to_rad(t);
+                    self.goals
+                        .set_goal(i, self.joints[i].calibration.ticks_to_rad(t));
                 }
             }
         }
@@ -963,31 +958,7 @@ impl Bridge {
         }
         drop(bus);
         self.torque_on.iter_mut().for_each(|t| *t = true);
-        let max_delta = start
-            .iter()
-            .zip(initial_rad)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let cycle_step = max_step_rad(self.config.startup_speed_rad_s, self.period());
-        self.startup = Some(StartupMove {
-            to: initial_rad.to_vec(),
-            step_rad: start
-                .iter()
-                .zip(initial_rad)
-                .map(|(a, b)| {
-                    if max_delta > 0.0 {
-                        cycle_step * (a - b).abs() / max_delta
-                    } else {
-                        0.0
-                    }
-                })
-                .collect(),
-        });
-        self.goal_rad = start;
-        self.target_rad = initial_rad.to_vec();
-        self.last_command_at = Some(now);
-        self.rejoining.iter_mut().for_each(|r| *r = false);
-        self.watchdog = WatchdogState::Fed;
+        self.goals.start_up(start, initial_rad, now);
         self.state = BridgeState::Activating;
         Ok(())
     }
@@ -1061,18 +1032,15 @@ impl Bridge {
             }
             idx.push(i);
         }
-        let mut outcome = CommandOutcome::default();
-        for (&i, &v) in idx.iter().zip(positions_rad) {
-            let c = &self.joints[i].calibration;
-            let clamped = c.clamp_rad(v, self.target_rad[i]);
-            if clamped != v {
-                outcome.clamped.push(self.joints[i].name.clone());
-            }
-            self.target_rad[i] = clamped;
-        }
-        self.last_command_at = Some(now);
-        self.watchdog = WatchdogState::Fed;
-        Ok(outcome)
+        let clamped = self
+            .goals
+            .command(now, idx.into_iter().zip(positions_rad.iter().copied()));
+        Ok(CommandOutcome {
+            clamped: clamped
+                .into_iter()
+                .map(|i| self.joints[i].name.clone())
+                .collect(),
+        })
     }
 
     /// Torque off for every servo (sync write, twice), then reads Torque Enable back.
@@ -1124,7 +1092,7 @@ impl Bridge {
         if self.state != BridgeState::EStopped {
             self.state = BridgeState::Inactive;
         }
-        self.startup = None;
+        self.goals.cancel_start_up();
         Ok(report)
     }
 
@@ -1132,7 +1100,7 @@ impl Bridge {
     /// [`Self::reset_estop`]. Works in every state (without a port it only latches).
     pub fn estop(&mut self) -> Result<TorqueOffReport, BridgeError> {
         self.latch.store(true, Ordering::SeqCst);
-        self.startup = None;
+        self.goals.cancel_start_up();
         if self.bus.is_none() {
             self.state = BridgeState::EStopped;
             return Ok(TorqueOffReport {
@@ -1268,9 +1236,10 @@ impl Bridge {
                             continue;
                         }
                         self.torque_on[i] = true;
-                        self.rejoining[i] = true;
+                        self.goals.rejoin(i, start);
+                    } else {
+                        self.goals.set_goal(i, start);
                     }
-                    self.goal_rad[i] = start;
                     report.recovered.push(name);
                 }
                 Err(e) => report.failed.push((name, e.to_string())),
@@ -1290,7 +1259,7 @@ impl Bridge {
             })
         };
         self.bus = None;
-        self.startup = None;
+        self.goals.cancel_start_up();
         if self.state != BridgeState::EStopped {
             self.state = BridgeState::Unconfigured;
         }
@@ -1315,152 +1284,134 @@ impl Bridge {
                 state: self.state,
             });
         }
-        if self.latch.load(Ordering::SeqCst) && self.state != BridgeState::EStopped {
-            // Torque was turned off through a TorqueOffHandle.
-            self.state = BridgeState::EStopped;
-            self.startup = None;
-            self.torque_on.iter_mut().for_each(|t| *t = false);
-        }
+        self.take_latched_estop();
         self.cycle += 1;
-        let period = self.period();
-        let dt = match self.last_cycle_at {
-            Some(t) => now.saturating_duration_since(t).min(period),
-            None => period,
-        };
-        self.last_cycle_at = Some(now);
-        let n = self.joints.len();
 
-        // 1. What the goals should be.
-        let mut torque_off_now = false;
-        match self.state {
-            BridgeState::Activating => {
-                if let Some(m) = &self.startup {
-                    // One cycle of the straight-line move (never more, however late).
-                    for i in 0..n {
-                        self.goal_rad[i] = step_towards(self.goal_rad[i], m.to[i], m.step_rad[i]);
-                    }
-                    if self.goal_rad.iter().zip(&m.to).all(|(g, t)| g == t) {
-                        self.target_rad.clone_from(&m.to);
-                        self.startup = None;
-                        self.state = BridgeState::Active;
-                        self.last_command_at = Some(now);
-                        self.watchdog = WatchdogState::Fed;
-                    }
-                }
-            }
-            BridgeState::Active => {
-                let since = self
-                    .last_command_at
-                    .map_or(Duration::ZERO, |t| now.saturating_duration_since(t));
-                let wd = self.config.watchdog;
-                if since >= Duration::from_millis(wd.torque_off_after_ms) {
-                    torque_off_now = true;
-                } else if since >= Duration::from_millis(wd.hold_after_ms)
-                    && self.watchdog == WatchdogState::Fed
-                {
-                    self.watchdog = WatchdogState::Holding;
-                    for i in 0..n {
-                        let hold = self.reading[i].position_rad.unwrap_or(self.goal_rad[i]);
-                        self.target_rad[i] =
-                            self.joints[i].calibration.clamp_rad(hold, self.goal_rad[i]);
-                    }
-                }
-                for i in 0..n {
-                    let v = if self.rejoining[i] {
-                        self.config.startup_speed_rad_s
-                    } else {
-                        self.config.max_speed_rad_s
-                    };
-                    // speed x the cycle's time, capped at the period (a stall is one step).
-                    self.goal_rad[i] =
-                        step_towards(self.goal_rad[i], self.target_rad[i], max_step_rad(v, dt));
-                    if self.rejoining[i] && (self.goal_rad[i] - self.target_rad[i]).abs() < 1e-9 {
-                        self.rejoining[i] = false;
-                    }
-                }
-            }
-            _ => {}
-        }
-        for i in 0..n {
-            let c = &self.joints[i].calibration;
-            self.goal_rad[i] = c.clamp_rad(self.goal_rad[i], c.clamp_rad(0.0, 0.0));
+        // 1. What the goals should be (pure: `goals.rs`).
+        let measured: Vec<Option<f64>> = self.reading.iter().map(|r| r.position_rad).collect();
+        let step = self.goals.step(self.state, now, &measured);
+        if step.started_up {
+            self.state = BridgeState::Active;
         }
 
         let bus = self.bus("cycle")?;
         let mut bus = lock_bus(&bus);
-
         // 2. One sync write of goal positions (or torque off for the watchdog).
-        if torque_off_now {
-            let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-            let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-            a.or(b).map_err(|e| BridgeError::BusWrite {
-                operation: "watchdog torque off",
-                source: e,
-            })?;
-            log::warn!(
-                "watchdog: no command for {} ms, torque off",
-                self.config.watchdog.torque_off_after_ms
-            );
-            self.watchdog = WatchdogState::TorqueOff;
-            self.state = BridgeState::Inactive;
-            self.torque_on.iter_mut().for_each(|t| *t = false);
-            self.status_due = true;
-        } else if matches!(self.state, BridgeState::Activating | BridgeState::Active)
-            && !self.latch.load(Ordering::SeqCst)
-        {
-            let goals: Vec<(u8, u32)> = (0..n)
-                .map(|i| {
-                    let c = &self.joints[i].calibration;
-                    (
-                        self.joints[i].id,
-                        c.goal_ticks(self.goal_rad[i], self.goal_rad[i]) as u32,
-                    )
-                })
-                .collect();
-            port::sync_write_u32(&mut bus, reg::GOAL_POSITION, &goals).map_err(|e| {
-                BridgeError::BusWrite {
-                    operation: "write goal position",
-                    source: e,
-                }
-            })?;
+        if step.torque_off {
+            self.watchdog_torque_off(&mut bus)?;
+        } else {
+            self.write_goals(&mut bus)?;
         }
-
         // 3. One sync read of the configured block, every ID accounted for.
-        let (address, len) = self.config.read.block();
-        let (idx, ids): (Vec<usize>, Vec<u8>) = (0..n)
+        let read = self.read_block(&mut bus)?;
+        // 4. Hardware error status: periodically, and at once on an alert bit.
+        let status_read = self.read_status_if_due(&mut bus, read.alert)?;
+        // 5. Now and then a probe ping of one excluded servo.
+        self.probe_excluded(&mut bus, &read, started);
+        drop(bus);
+
+        Ok(self.report(read.comm, status_read))
+    }
+
+    /// Torque was turned off through a [`TorqueOffHandle`]: the bridge is e-stopped.
+    fn take_latched_estop(&mut self) {
+        if self.latch.load(Ordering::SeqCst) && self.state != BridgeState::EStopped {
+            self.state = BridgeState::EStopped;
+            self.goals.cancel_start_up();
+            self.torque_on.iter_mut().for_each(|t| *t = false);
+        }
+    }
+
+    /// Phase 2 when the watchdog asks: torque off on every servo (sync write, twice),
+    /// state `Inactive`.
+    fn watchdog_torque_off(&mut self, bus: &mut DxlBus) -> Result<(), BridgeError> {
+        let a = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        let b = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &self.ids, 0);
+        a.or(b).map_err(|e| BridgeError::BusWrite {
+            operation: "watchdog torque off",
+            source: e,
+        })?;
+        log::warn!(
+            "watchdog: no command for {} ms, torque off",
+            self.config.watchdog.torque_off_after_ms
+        );
+        self.goals.torque_turned_off();
+        self.state = BridgeState::Inactive;
+        self.torque_on.iter_mut().for_each(|t| *t = false);
+        self.status_due = true;
+        Ok(())
+    }
+
+    /// Phase 2: one sync write of every goal (ticks, within the limits) while torque is
+    /// meant to be on (`Activating`, `Active`, no e-stop latched); nothing otherwise.
+    fn write_goals(&mut self, bus: &mut DxlBus) -> Result<(), BridgeError> {
+        if !matches!(self.state, BridgeState::Activating | BridgeState::Active)
+            || self.latch.load(Ordering::SeqCst)
+        {
+            return Ok(());
+        }
+        let goals: Vec<(u8, u32)> = self
+            .joints
+            .iter()
+            .zip(self.goals.goal_rad())
+            .map(|(j, &g)| (j.id, j.calibration.goal_ticks(g, g) as u32))
+            .collect();
+        port::sync_write_u32(bus, reg::GOAL_POSITION, &goals).map_err(|e| BridgeError::BusWrite {
+            operation: "write goal position",
+            source: e,
+        })
+    }
+
+    /// Phase 3: one sync read of the configured block of every servo not excluded, and
+    /// each servo's reading or miss accounted. When no servo answered at all (a bus or
+    /// timing fault, not 18 silent servos) the read is retried at once the first time (a
+    /// hiccup of the adapter or of this process), and no servo's miss count advances
+    /// while it lasts.
+    fn read_block(&mut self, bus: &mut DxlBus) -> Result<BlockRead, BridgeError> {
+        let (idx, ids): (Vec<usize>, Vec<u8>) = (0..self.joints.len())
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
             .unzip();
-        let timing = self.reply_timing();
-        let retries = self.config.comm.retries;
-        let read = |bus: &mut DxlBus| {
-            port::sync_read_bounded(bus, &ids, address, len, retries, retries, &timing).map_err(
-                |e| BridgeError::BusRead {
-                    operation: "read present position",
-                    source: e,
-                },
-            )
-        };
-        let silent = |out: &[ReadOutcome]| {
-            ids.len() > 1
-                && out.iter().all(|o| {
-                    matches!(
-                        o,
-                        ReadOutcome::Missing {
-                            error: CommError::Timeout,
-                            ..
-                        }
-                    )
-                })
-        };
-        let mut out = read(&mut bus)?;
-        // No servo answered at all: a bus or timing fault, not 18 silent servos. Retried
-        // at once the first time (a hiccup of the adapter or of this process), and no
-        // servo's miss count advances while it lasts.
-        if silent(&out) && self.bus_missed == 0 {
-            out = read(&mut bus)?;
+        let mut out = self.sync_read_block(bus, &ids)?;
+        if no_servo_answered(&ids, &out) && self.bus_missed == 0 {
+            out = self.sync_read_block(bus, &ids)?;
         }
-        let bus_silent = silent(&out);
+        let bus_silent = no_servo_answered(&ids, &out);
+        self.count_bus_silence(bus_silent);
+        let (comm, alert) = self.account_reads(&idx, out, bus_silent);
+        Ok(BlockRead {
+            comm,
+            alert,
+            bus_silent,
+        })
+    }
+
+    /// The sync read of the configured block of `ids`, each reply waited for at most
+    /// `comm.reply_timeout_us` beyond its wire time.
+    fn sync_read_block(
+        &self,
+        bus: &mut DxlBus,
+        ids: &[u8],
+    ) -> Result<Vec<ReadOutcome>, BridgeError> {
+        let (address, len) = self.config.read.block();
+        let retries = self.config.comm.retries;
+        port::sync_read_bounded(
+            bus,
+            ids,
+            address,
+            len,
+            retries,
+            retries,
+            &self.reply_timing(),
+        )
+        .map_err(|e| BridgeError::BusRead {
+            operation: "read present position",
+            source: e,
+        })
+    }
+
+    /// Counts (and logs) consecutive cycles in which no servo answered.
+    fn count_bus_silence(&mut self, bus_silent: bool) {
         if bus_silent {
             self.bus_missed += 1;
             if self.bus_missed == 1 || self.bus_missed.is_power_of_two() {
@@ -1473,15 +1424,25 @@ impl Bridge {
             log::info!("the bus answers again after {} cycles", self.bus_missed);
             self.bus_missed = 0;
         }
-        let mut comm: Vec<CommStatus> = (0..n)
+    }
+
+    /// Each polled servo's reading (`out[k]` is servo `idx[k]`'s), its miss count and its
+    /// exclusion after `comm.exclude_after_missed_cycles` misses (not while the whole bus
+    /// is silent); the excluded ones have no reading. Returns every servo's comm status
+    /// and whether a reply carried the alert bit.
+    fn account_reads(
+        &mut self,
+        idx: &[usize],
+        out: Vec<ReadOutcome>,
+        bus_silent: bool,
+    ) -> (Vec<CommStatus>, bool) {
+        let mut comm: Vec<CommStatus> = (0..self.joints.len())
             .map(|i| CommStatus::Excluded {
                 missed_cycles: self.missed[i],
             })
             .collect();
         let mut alert = false;
-        for (k, o) in out.into_iter().enumerate() {
-            let i = idx[k];
-            let c = self.joints[i].calibration;
+        for (&i, o) in idx.iter().zip(out) {
             match o {
                 ReadOutcome::Ok {
                     data,
@@ -1490,21 +1451,7 @@ impl Bridge {
                 } => {
                     alert |= a;
                     self.missed[i] = 0;
-                    let le32 = |o: usize| {
-                        i32::from_le_bytes([data[o], data[o + 1], data[o + 2], data[o + 3]])
-                    };
-                    let pos_off = usize::from(len) - 4;
-                    let mut r = Reading {
-                        position_rad: Some(c.ticks_to_rad(le32(pos_off))),
-                        ..Reading::default()
-                    };
-                    if self.config.read.velocity || self.config.read.current {
-                        r.velocity_rad_s = Some(c.velocity_rad_s(le32(pos_off - 4)));
-                    }
-                    if self.config.read.current {
-                        r.current_a = Some(c.current_a(i16::from_le_bytes([data[0], data[1]])));
-                    }
-                    self.reading[i] = r;
+                    self.reading[i] = self.decode_reading(i, &data);
                     comm[i] = CommStatus::Ok { attempts };
                 }
                 ReadOutcome::Missing { error, attempts } => {
@@ -1517,18 +1464,8 @@ impl Bridge {
                         );
                     }
                     comm[i] = CommStatus::Missing { error, attempts };
-                    if bus_silent {
-                        continue;
-                    }
-                    self.missed[i] += 1;
-                    if self.missed[i] >= self.config.comm.exclude_after_missed_cycles.max(1) {
-                        self.excluded[i] = true;
-                        log::error!(
-                            "servo {} ({}): excluded after {} missed cycles",
-                            self.joints[i].id,
-                            self.joints[i].name,
-                            self.missed[i]
-                        );
+                    if !bus_silent {
+                        self.count_miss(i);
                     }
                 }
             }
@@ -1538,52 +1475,94 @@ impl Bridge {
                 self.reading[i] = Reading::default();
             }
         }
+        (comm, alert)
+    }
 
-        // 4. Hardware error status: periodically, and at once on an alert bit.
-        let hw_period = u64::from(self.config.hardware_error_period_cycles);
-        let status_read =
-            alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
-        if status_read {
-            self.status_due = false;
-            self.read_status(&mut bus, true)?;
+    /// Servo `i`'s configured block (`config.read`: [current,] [velocity,] position,
+    /// little-endian) in joint units.
+    fn decode_reading(&self, i: usize, data: &[u8]) -> Reading {
+        let c = self.joints[i].calibration;
+        let (_, len) = self.config.read.block();
+        let le32 = |o: usize| i32::from_le_bytes([data[o], data[o + 1], data[o + 2], data[o + 3]]);
+        let pos_off = usize::from(len) - 4;
+        let mut r = Reading {
+            position_rad: Some(c.ticks_to_rad(le32(pos_off))),
+            ..Reading::default()
+        };
+        if self.config.read.velocity || self.config.read.current {
+            r.velocity_rad_s = Some(c.velocity_rad_s(le32(pos_off - 4)));
         }
+        if self.config.read.current {
+            r.current_a = Some(c.current_a(i16::from_le_bytes([data[0], data[1]])));
+        }
+        r
+    }
 
-        // 5. Probe excluded servos now and then: one bounded ping of one of them (in turn)
-        //    every `probe_period_cycles`, in the part of the period the cycle left free
-        //    (so that it delays no cycle), or, when no cycle left room for a fifth of a
-        //    probe period, anyway (at most one reply timeout then).
+    /// One more missed cycle of servo `i`; excluded after `comm.exclude_after_missed_cycles`.
+    fn count_miss(&mut self, i: usize) {
+        self.missed[i] += 1;
+        if self.missed[i] >= self.config.comm.exclude_after_missed_cycles.max(1) {
+            self.excluded[i] = true;
+            log::error!(
+                "servo {} ({}): excluded after {} missed cycles",
+                self.joints[i].id,
+                self.joints[i].name,
+                self.missed[i]
+            );
+        }
+    }
+
+    /// Phase 4: Torque Enable .. Hardware Error Status, every `hardware_error_period_cycles`,
+    /// at once on an alert bit, and after a torque change. Returns whether it was read.
+    fn read_status_if_due(&mut self, bus: &mut DxlBus, alert: bool) -> Result<bool, BridgeError> {
+        let hw_period = u64::from(self.config.hardware_error_period_cycles);
+        let due =
+            alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));
+        if due {
+            self.status_due = false;
+            self.read_status(bus, true)?;
+        }
+        Ok(due)
+    }
+
+    /// Phase 5: one bounded ping of one excluded servo (in turn) every
+    /// `comm.probe_period_cycles`, in the part of the period the cycle left free (so that
+    /// it delays no cycle), or, when no cycle left room for a fifth of a probe period,
+    /// anyway (at most one reply timeout then). None while the whole bus is silent. A servo
+    /// that answers is polled again from the next cycle.
+    fn probe_excluded(&mut self, bus: &mut DxlBus, read: &BlockRead, started: Instant) {
         let probe = u64::from(self.config.comm.probe_period_cycles.max(1));
         if self.cycle.is_multiple_of(probe) && self.probe_due_since.is_none() {
             self.probe_due_since = Some(self.cycle);
         }
-        if let Some(since) = self.probe_due_since
-            && !bus_silent
-        {
-            let candidates: Vec<usize> = (0..n)
-                .filter(|&i| self.excluded[i] && !matches!(comm[i], CommStatus::Missing { .. }))
-                .collect();
-            let fits = started.elapsed() + timing.ping_wait() <= period;
-            if candidates.is_empty() {
-                self.probe_due_since = None;
-            } else if fits || self.cycle - since >= probe.div_ceil(5) {
-                self.probe_due_since = None;
-                let i = candidates[self.probe_turn % candidates.len()];
-                self.probe_turn = self.probe_turn.wrapping_add(1);
-                if port::ping_bounded(&mut bus, self.joints[i].id, &timing).is_ok() {
-                    log::info!(
-                        "servo {} ({}) answers again",
-                        self.joints[i].id,
-                        self.joints[i].name
-                    );
-                    self.excluded[i] = false;
-                    self.missed[i] = 0;
-                    self.status_due = true;
-                }
+        let Some(since) = self.probe_due_since else {
+            return;
+        };
+        if read.bus_silent {
+            return;
+        }
+        let candidates: Vec<usize> = (0..self.joints.len())
+            .filter(|&i| self.excluded[i] && !matches!(read.comm[i], CommStatus::Missing { .. }))
+            .collect();
+        let timing = self.reply_timing();
+        let fits = started.elapsed() + timing.ping_wait() <= self.period();
+        if candidates.is_empty() {
+            self.probe_due_since = None;
+        } else if fits || self.cycle - since >= probe.div_ceil(5) {
+            self.probe_due_since = None;
+            let i = candidates[self.probe_turn % candidates.len()];
+            self.probe_turn = self.probe_turn.wrapping_add(1);
+            if port::ping_bounded(bus, self.joints[i].id, &timing).is_ok() {
+                log::info!(
+                    "servo {} ({}) answers again",
+                    self.joints[i].id,
+                    self.joints[i].name
+                );
+                self.excluded[i] = false;
+                self.missed[i] = 0;
+                self.status_due = true;
             }
         }
-        drop(bus);
-
-        Ok(self.report(comm, status_read))
     }
 
     fn report(&self, comm: Vec<CommStatus>, status_read: bool) -> CycleReport {
@@ -1624,7 +1603,7 @@ impl Bridge {
                 position_rad: r.position_rad,
                 velocity_rad_s: r.velocity_rad_s,
                 current_a: r.current_a,
-                goal_rad: self.goal_rad[i],
+                goal_rad: self.goals.goal_rad()[i],
                 comm,
                 hardware_error: self.hw_error[i],
                 torque_enabled: self.torque_on[i],
@@ -1633,7 +1612,7 @@ impl Bridge {
         CycleReport {
             cycle: self.cycle,
             state: self.state,
-            watchdog: self.watchdog,
+            watchdog: self.goals.watchdog(),
             joints,
             faulty_legs: legs,
             status_read,

@@ -382,6 +382,11 @@ impl HardwareConfig {
         Ok(())
     }
 
+    /// The control period: `1 / control_rate_hz`.
+    pub fn period(&self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64(1.0 / self.control_rate_hz)
+    }
+
     /// Profile Velocity (register 112, in the model's velocity units) written to every servo:
     /// the largest value at or below `max_speed_rad_s`, so that the servo's own limit is
     /// never looser than the bridge's rate limit (1.8 rad/s on an XM430: 75 units, 1.799

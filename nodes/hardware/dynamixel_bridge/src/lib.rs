@@ -6,6 +6,7 @@ pub mod calibration;
 pub mod config;
 pub mod convert;
 pub mod error;
+pub mod goals;
 pub mod model;
 pub mod port;
 pub mod signals;
