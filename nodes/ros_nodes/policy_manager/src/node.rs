@@ -18,10 +18,13 @@ use cpg_rbf_msgs::{
 use futures::StreamExt;
 use robot_model::RobotModel;
 use ros_glue::{
-    NodeBuilder, ParamValue, RosNode, qos,
-    ros2_client::{Gid, MessageInfo, QosProfile, qos::History},
+    NodeBuilder, ParamValue, RosNode, ServiceCall,
+    params::ParamChange,
+    qos,
+    ros2_client::{Gid, MessageInfo, QosProfile, Subscription, qos::History},
+    service_channel,
 };
-use tokio::sync::mpsc;
+use tokio::sync::{broadcast, mpsc};
 
 use crate::{
     config::{ManagerConfig, names},
@@ -94,61 +97,22 @@ pub async fn run_until(
     let (robot, mut core) = start_core(&config)?;
     let fqn = node.fully_qualified_name().to_string();
     let clock = node.clock().clone();
-
-    let out = Outputs {
-        // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /active_policy
-        policy: node.publisher::<PolicyMsg>("active_policy", qos::LATCHED)?,
-        // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /leg_faults
-        faults: node.publisher::<LegFaults>("leg_faults", qos::LATCHED)?,
-        // ros2 topic echo /diagnostics
-        diagnostics: node.publisher::<DiagnosticArray>("diagnostics", qos::STATE)?,
-        fqn: fqn.clone(),
-        state_file: config.state_file.as_ref().map(|f| {
-            if f.as_os_str().is_empty() {
-                state::default_state_file(node.domain_id(), &fqn)
-            } else {
-                f.clone()
-            }
-        }),
-    };
-    // ros2 service call /policy_manager/swap_policy cpg_rbf_msgs/srv/SwapPolicy "{name: morf_d_semi_indirect}"
-    let swap_srv = node.server::<SwapPolicy>("~/swap_policy")?;
-    // ros2 service call /policy_manager/list_policies cpg_rbf_msgs/srv/ListPolicies
-    let list_srv = node.server::<ListPolicies>("~/list_policies")?;
-    // ros2 service call /policy_manager/set_leg_fault cpg_rbf_msgs/srv/SetLegFault "{legs: [R2], broken: true}"
-    let fault_srv = node.server::<SetLegFault>("~/set_leg_fault")?;
-    // ros2 topic pub --once /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2], source: topic}"
-    // Reliable and volatile, so that it matches volatile (`ros2 topic pub`) and latched
-    // publishers alike (a transient-local reader would not match a volatile writer).
-    let faults_in = node.subscription::<LegFaults>("leg_faults", qos::COMMAND)?;
-    // The same topic latched: a bridge's last sample (its servo faults) reaches a manager
-    // started (or restarted) after it.
-    let faults_latched = node.subscription::<LegFaults>("leg_faults", qos::LATCHED)?;
-    // ros2 topic echo /cpg_rbf_controller/state: which policy the controller runs.
-    let controller_state =
-        node.subscription::<ControllerState>(&config.controller_state_topic, qos::STATE)?;
+    let Endpoints {
+        out,
+        mut swap_calls,
+        mut list_calls,
+        mut fault_calls,
+        faults_in,
+        faults_latched,
+        controller_state,
+        mut joint_states,
+        mut commands,
+        mut diagnostics,
+    } = Endpoints::open(&mut node, &config, &fqn)?;
     let own_faults = out.faults.gid();
-    // ros2 topic pub /joint_states sensor_msgs/msg/JointState "{...}" (from the robot bridge)
-    let mut joint_states = if config.tracking_enabled {
-        Some(node.subscribe_channel::<JointState>("joint_states", MONITOR_QOS, 64)?)
-    } else {
-        None
-    };
-    // the controller's commands, as on `ros2 topic echo /joint_trajectory`
-    let mut commands = if config.tracking_enabled {
-        Some(node.subscribe_channel::<JointTrajectory>("joint_trajectory", MONITOR_QOS, 64)?)
-    } else {
-        None
-    };
-    // servo errors: ros2 topic pub --once /diagnostics diagnostic_msgs/msg/DiagnosticArray "{...}"
-    let mut diagnostics = if config.diagnostics_enabled {
-        Some(node.subscribe_channel::<DiagnosticArray>("diagnostics", MONITOR_QOS, 64)?)
-    } else {
-        None
-    };
     // ros2 param set /policy_manager tracking.tolerance_rad 0.5
     let params = node.params().clone();
-    let mut param_changes = params.subscribe();
+    let param_changes = params.subscribe();
     let mut rescan = tokio::time::interval(Duration::from_secs_f64(if config.rescan_s > 0.0 {
         config.rescan_s
     } else {
@@ -193,69 +157,112 @@ pub async fn run_until(
         // tracking waits unless told not to (tracking.needs_bridge_report).
         bridge_follows: !(config.tracking_needs_bridge_report && config.diagnostics_enabled),
         recover_on_ok: config.recover_on_ok,
+        own_faults,
         core,
         out,
         clock,
         params,
+        param_changes,
     };
-    let swap_requests = swap_srv.receive_request_stream();
-    let list_requests = list_srv.receive_request_stream();
-    let fault_requests = fault_srv.receive_request_stream();
     // Volatile and latched samples alike (a sample may come on both: applying it twice
     // changes nothing).
     let mut all_faults = futures::stream::select(faults_stream, latched_stream);
-    futures::pin_mut!(swap_requests, list_requests, fault_requests);
     tokio::pin!(shutdown);
 
     loop {
         tokio::select! {
-            Some(req) = swap_requests.next() => match req {
-                Ok((id, req)) => {
-                    let reply = m.on_swap(&req.name);
-                    if let Err(e) = swap_srv.async_send_response(id, reply).await {
-                        log::warn!("swap_policy reply: {e:?}");
-                    }
-                }
-                Err(e) => log::warn!("swap_policy: bad request: {e:?}"),
-            },
-            Some(req) = list_requests.next() => match req {
-                Ok((id, _)) => {
-                    let reply = m.on_list();
-                    if let Err(e) = list_srv.async_send_response(id, reply).await {
-                        log::warn!("list_policies reply: {e:?}");
-                    }
-                }
-                Err(e) => log::warn!("list_policies: bad request: {e:?}"),
-            },
-            Some(req) = fault_requests.next() => match req {
-                Ok((id, req)) => {
-                    let reply = m.on_set_leg_fault(&req.legs, req.broken);
-                    if let Err(e) = fault_srv.async_send_response(id, reply).await {
-                        log::warn!("set_leg_fault reply: {e:?}");
-                    }
-                }
-                Err(e) => log::warn!("set_leg_fault: bad request: {e:?}"),
-            },
-            Some(item) = all_faults.next() => match item {
-                // Our own latched state comes back too: ignored.
-                Ok((msg, info)) if info.publisher_gid() != own_faults => m.on_leg_faults(&msg),
-                Ok(_) => {}
-                Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
-            },
+            Some(call) = swap_calls.recv() => m.on_swap(call),
+            Some(call) = list_calls.recv() => m.on_list(call),
+            Some(call) = fault_calls.recv() => m.on_set_leg_fault(call),
+            Some(sample) = all_faults.next() => m.on_leg_faults_sample(sample),
             Some(cmd) = recv_opt(&mut commands) => m.on_command(&cmd),
             Some(js) = recv_opt(&mut joint_states) => m.on_joint_states(&js),
             Some(d) = recv_opt(&mut diagnostics) => m.on_diagnostics(&d),
             _ = rescan.tick(), if config.rescan_s > 0.0 => m.on_rescan(),
-            change = param_changes.recv() => match change {
-                Ok(change) => m.on_param_change(&change.name, &change.value),
-                Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {}
-                Err(tokio::sync::broadcast::error::RecvError::Closed) => param_changes = m.params.subscribe(),
-            },
-            () = &mut shutdown => {
-                log::info!("{fqn} stopping");
-                return Ok(());
-            }
+            change = m.param_changes.recv() => m.on_param_event(change),
+            () = &mut shutdown => break,
         }
+    }
+    log::info!("{fqn} stopping");
+    Ok(())
+}
+
+/// The node's publishers, services and subscriptions, as [`Endpoints::open`] creates them.
+struct Endpoints {
+    out: Outputs,
+    swap_calls: mpsc::Receiver<ServiceCall<SwapPolicy>>,
+    list_calls: mpsc::Receiver<ServiceCall<ListPolicies>>,
+    fault_calls: mpsc::Receiver<ServiceCall<SetLegFault>>,
+    faults_in: Subscription<LegFaults>,
+    faults_latched: Subscription<LegFaults>,
+    controller_state: Subscription<ControllerState>,
+    /// `None` unless `tracking.enabled`.
+    joint_states: Option<mpsc::Receiver<JointState>>,
+    /// `None` unless `tracking.enabled`.
+    commands: Option<mpsc::Receiver<JointTrajectory>>,
+    /// `None` unless `diagnostics.enabled`.
+    diagnostics: Option<mpsc::Receiver<DiagnosticArray>>,
+}
+
+impl Endpoints {
+    fn open(node: &mut RosNode, config: &ManagerConfig, fqn: &str) -> Result<Self, ManagerError> {
+        let out = Outputs {
+            // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /active_policy
+            policy: node.publisher::<PolicyMsg>("active_policy", qos::LATCHED)?,
+            // ros2 topic echo --qos-durability transient_local --qos-reliability reliable /leg_faults
+            faults: node.publisher::<LegFaults>("leg_faults", qos::LATCHED)?,
+            // ros2 topic echo /diagnostics
+            diagnostics: node.publisher::<DiagnosticArray>("diagnostics", qos::STATE)?,
+            fqn: fqn.to_string(),
+            state_file: config.state_file.as_ref().map(|f| {
+                if f.as_os_str().is_empty() {
+                    state::default_state_file(node.domain_id(), fqn)
+                } else {
+                    f.clone()
+                }
+            }),
+        };
+        Ok(Self {
+            out,
+            // ros2 service call /policy_manager/swap_policy cpg_rbf_msgs/srv/SwapPolicy "{name: morf_d_semi_indirect}"
+            swap_calls: service_channel::<SwapPolicy>(node, "~/swap_policy")?,
+            // ros2 service call /policy_manager/list_policies cpg_rbf_msgs/srv/ListPolicies
+            list_calls: service_channel::<ListPolicies>(node, "~/list_policies")?,
+            // ros2 service call /policy_manager/set_leg_fault cpg_rbf_msgs/srv/SetLegFault "{legs: [R2], broken: true}"
+            fault_calls: service_channel::<SetLegFault>(node, "~/set_leg_fault")?,
+            // ros2 topic pub --once /leg_faults cpg_rbf_msgs/msg/LegFaults "{broken_legs: [R2], source: topic}"
+            // Reliable and volatile, so that it matches volatile (`ros2 topic pub`) and latched
+            // publishers alike (a transient-local reader would not match a volatile writer).
+            faults_in: node.subscription::<LegFaults>("leg_faults", qos::COMMAND)?,
+            // The same topic latched: a bridge's last sample (its servo faults) reaches a
+            // manager started (or restarted) after it.
+            faults_latched: node.subscription::<LegFaults>("leg_faults", qos::LATCHED)?,
+            // ros2 topic echo /cpg_rbf_controller/state: which policy the controller runs.
+            controller_state: node
+                .subscription::<ControllerState>(&config.controller_state_topic, qos::STATE)?,
+            // ros2 topic pub /joint_states sensor_msgs/msg/JointState "{...}" (from the robot bridge)
+            joint_states: if config.tracking_enabled {
+                Some(node.subscribe_channel::<JointState>("joint_states", MONITOR_QOS, 64)?)
+            } else {
+                None
+            },
+            // the controller's commands, as on `ros2 topic echo /joint_trajectory`
+            commands: if config.tracking_enabled {
+                Some(node.subscribe_channel::<JointTrajectory>(
+                    "joint_trajectory",
+                    MONITOR_QOS,
+                    64,
+                )?)
+            } else {
+                None
+            },
+            // servo errors: ros2 topic pub --once /diagnostics diagnostic_msgs/msg/DiagnosticArray "{...}"
+            diagnostics: if config.diagnostics_enabled {
+                Some(node.subscribe_channel::<DiagnosticArray>("diagnostics", MONITOR_QOS, 64)?)
+            } else {
+                None
+            },
+        })
     }
 }
 
@@ -302,6 +309,10 @@ struct Manager {
     out: Outputs,
     clock: ros_glue::RosClock,
     params: ros_glue::Params,
+    /// `ros2 param set` of this node's parameters.
+    param_changes: broadcast::Receiver<ParamChange>,
+    /// Our own `leg_faults` publisher (its latched samples come back: ignored).
+    own_faults: Gid,
     monitor: TrackingMonitor,
     /// Whether the bridges follow their commands (`follows_commands` in diagnostics).
     bridge_follows: bool,
@@ -319,7 +330,12 @@ impl Manager {
     }
 
     /// `~/swap_policy`.
-    fn on_swap(&mut self, name: &str) -> SwapPolicyResponse {
+    fn on_swap(&mut self, call: ServiceCall<SwapPolicy>) {
+        let reply = self.swap(&call.request.name);
+        call.reply(reply);
+    }
+
+    fn swap(&mut self, name: &str) -> SwapPolicyResponse {
         self.rescan();
         let o = self.core.swap(name);
         self.out.apply(
@@ -337,7 +353,12 @@ impl Manager {
     }
 
     /// `~/list_policies`.
-    fn on_list(&mut self) -> ListPoliciesResponse {
+    fn on_list(&mut self, call: ServiceCall<ListPolicies>) {
+        let reply = self.list();
+        call.reply(reply);
+    }
+
+    fn list(&mut self) -> ListPoliciesResponse {
         self.rescan();
         let l = self.core.list();
         ListPoliciesResponse {
@@ -349,7 +370,12 @@ impl Manager {
     }
 
     /// `~/set_leg_fault`.
-    fn on_set_leg_fault(&mut self, legs: &[String], broken: bool) -> SetLegFaultResponse {
+    fn on_set_leg_fault(&mut self, call: ServiceCall<SetLegFault>) {
+        let reply = self.set_leg_fault(&call.request.legs, call.request.broken);
+        call.reply(reply);
+    }
+
+    fn set_leg_fault(&mut self, legs: &[String], broken: bool) -> SetLegFaultResponse {
         self.rescan();
         let o = self.core.set_leg_fault(legs, broken, FaultSource::Service);
         self.out.apply(
@@ -366,6 +392,19 @@ impl Manager {
             success: o.success,
             message: o.message,
             active_policy: o.active_policy,
+        }
+    }
+
+    /// A `leg_faults` sample (volatile or latched): another node's is applied, our own
+    /// ignored.
+    fn on_leg_faults_sample<E: std::fmt::Debug>(
+        &mut self,
+        sample: Result<(LegFaults, MessageInfo), E>,
+    ) {
+        match sample {
+            Ok((msg, info)) if info.publisher_gid() != self.own_faults => self.on_leg_faults(&msg),
+            Ok(_) => {}
+            Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
         }
     }
 
@@ -493,6 +532,18 @@ impl Manager {
     fn on_rescan(&mut self) {
         self.rescan();
         self.out.publish_status(&self.core, self.clock.now());
+    }
+
+    /// What the parameter store said: a change, changes lost to a slow loop (the next one
+    /// reads every setting again), or the store's sender gone (subscribed again).
+    fn on_param_event(&mut self, event: Result<ParamChange, broadcast::error::RecvError>) {
+        match event {
+            Ok(change) => self.on_param_change(&change.name, &change.value),
+            Err(broadcast::error::RecvError::Lagged(_)) => {}
+            Err(broadcast::error::RecvError::Closed) => {
+                self.param_changes = self.params.subscribe()
+            }
+        }
     }
 
     /// `ros2 param set`: the live tracking settings and `diagnostics.recover_on_ok`.
