@@ -564,7 +564,7 @@ mod tests {
         let mut t = t0;
         for k in 1..=200u32 {
             t = at(t0, k);
-            if k % 10 == 0 {
+            if k.is_multiple_of(10) {
                 g.command(t, [(0, 0.5)]);
             }
             assert_eq!(
@@ -668,7 +668,14 @@ mod tests {
                 0 => f64::NAN,
                 1 => f64::INFINITY,
                 2 => f64::NEG_INFINITY,
-                3 => 1e300 * if self.next_u64() % 2 == 0 { 1.0 } else { -1.0 },
+                3 => {
+                    1e300
+                        * if self.next_u64().is_multiple_of(2) {
+                            1.0
+                        } else {
+                            -1.0
+                        }
+                }
                 _ => (self.next_u64() % 10_000) as f64 / 1000.0 - 5.0,
             }
         }
@@ -726,7 +733,7 @@ mod tests {
             }
             let state = states[(rng.next_u64() % 4) as usize];
             let measured: Vec<Option<f64>> = (0..3)
-                .map(|_| (rng.next_u64() % 4 != 0).then(|| rng.value()))
+                .map(|_| (!rng.next_u64().is_multiple_of(4)).then(|| rng.value()))
                 .collect();
             let out = g.step(state, t, &measured);
             if out.torque_off {
