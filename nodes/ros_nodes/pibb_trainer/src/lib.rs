@@ -1,29 +1,4 @@
-//! The `pibb_trainer` node: PI^BB training (the `pibb_training` library) as a ROS 2 action,
-//! with the rollouts of each iteration run by a pool of episode workers over DDS
-//! (`episode_worker`, see `sim_bridge::worker`) or in-process.
-//!
-//! ```text
-//! ros2 action send_goal /pibb_trainer/train cpg_rbf_msgs/action/Train \
-//!     "{experiment_yaml_path: config/experiments/morf_indirect.yaml, iterations: 20}" --feedback
-//! ```
-//!
-//! Parameters: `runs_dir` (runs), `backend` (`dds` or `local`), `threads` (local backend;
-//! 0 = all cores), `experiment` (a file to train at start without waiting for a goal;
-//! empty = wait for goals), `iterations` (0: the iterations of that experiment, 0 = the
-//! file's), and for the pool (dds backend): `worker_status_topic`
-//! (`/episode_workers`: where workers announce themselves; the pool is whoever is alive
-//! there), `worker_heartbeat_timeout_s` (1.0: a worker silent this long is dead and its
-//! episodes go to others), `episode_timeout_s` (60: an episode not answered this long after
-//! its worker took it is sent again; the first valid answer wins), `max_rejections` (3: an
-//! episode whose answers were invalid this many times ends the run), `worker_wait_s` (0:
-//! how long an iteration may wait with no worker alive, 0 = forever; the wait is logged
-//! every 5 s). Each episode goes to one worker's own RunEpisode service, at most as many
-//! at once as the worker's announced capacity ([`scheduler`]). Results are bit-identical
-//! whatever the backend and whatever the pool does: the workers get the experiment's
-//! `legged_sim::RolloutSettings` and the results are put back in episode order. Several
-//! trainers may share one pool: each counts only its own episodes against a worker's
-//! capacity, and a worker serves the requests waiting for it by caller in turn
-//! (`sim_bridge::episode::FairQueue`), so each trainer gets an equal part of it.
+#![doc = include_str!("../README.md")]
 
 mod error;
 pub mod scheduler;
@@ -173,7 +148,7 @@ impl std::fmt::Debug for DdsBackend {
 
 impl DdsBackend {
     /// `status`: the workers' status samples; `clients`: where client requests go (served
-    /// by [`serve_client_requests`]); `settings_yaml`: the experiment's `RolloutSettings`;
+    /// by [`make_client`] on the node, see [`train`]); `settings_yaml`: the experiment's `RolloutSettings`;
     /// `robot`: the robot folder of its policies. Must be used from a blocking thread of
     /// `handle`'s runtime.
     pub fn new(
