@@ -69,7 +69,7 @@ impl FromStr for Encoding {
 /// What the motor neurons are driven by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Controller {
+pub enum ControllerKind {
     /// CPG -> RBF kernels -> weighted sum per joint (the paper's network).
     CpgRbf,
     /// The baseline of experiment VI-B-1: a fixed wave shape, learned gain and offset per
@@ -78,27 +78,27 @@ pub enum Controller {
     CpgOnly,
 }
 
-impl Controller {
-    pub const ALL: [Controller; 2] = [Controller::CpgRbf, Controller::CpgOnly];
+impl ControllerKind {
+    pub const ALL: [ControllerKind; 2] = [ControllerKind::CpgRbf, ControllerKind::CpgOnly];
 
     pub fn as_str(self) -> &'static str {
         match self {
-            Controller::CpgRbf => "cpg_rbf",
-            Controller::CpgOnly => "cpg_only",
+            ControllerKind::CpgRbf => "cpg_rbf",
+            ControllerKind::CpgOnly => "cpg_only",
         }
     }
 }
 
-impl fmt::Display for Controller {
+impl fmt::Display for ControllerKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.as_str())
     }
 }
 
-impl FromStr for Controller {
+impl FromStr for ControllerKind {
     type Err = CoreError;
     fn from_str(s: &str) -> Result<Self, CoreError> {
-        Controller::ALL
+        ControllerKind::ALL
             .into_iter()
             .find(|c| c.as_str() == s)
             .ok_or_else(|| CoreError::InvalidSetting {
@@ -270,6 +270,6 @@ mod tests {
         assert!("semi_indirect".parse::<Encoding>().is_ok());
         let err = "semi-indirect".parse::<Encoding>().unwrap_err().to_string();
         assert!(err.contains("unknown encoding \"semi-indirect\""), "{err}");
-        assert!("cpg".parse::<Controller>().is_err());
+        assert!("cpg".parse::<ControllerKind>().is_err());
     }
 }

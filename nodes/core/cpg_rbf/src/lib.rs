@@ -13,7 +13,7 @@ pub mod reward;
 pub mod robot;
 
 pub use cpg::{NetworkSettings, So2Cpg};
-pub use encoding::{Controller, Encoding, WeightLayout};
+pub use encoding::{ControllerKind, Encoding, WeightLayout};
 pub use error::CoreError;
 pub use gait::{GaitCriteria, GaitLayout, GaitReport};
 pub use network::{LocomotionNetwork, motor_neuron_cycle};

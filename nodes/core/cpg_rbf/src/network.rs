@@ -16,7 +16,7 @@
 use std::f64::consts::PI;
 
 use crate::cpg::{LimitCycle, So2Cpg};
-use crate::encoding::{Controller, WeightLayout};
+use crate::encoding::{ControllerKind, WeightLayout};
 use crate::error::CoreError;
 use crate::output::JointReach;
 use crate::policy::Policy;
@@ -252,7 +252,7 @@ impl LocomotionNetwork {
             let (c, s) = leg.rotation;
             let shifted = [c * o[0] - s * o[1], s * o[0] + c * o[1]];
             match self.policy.controller {
-                Controller::CpgRbf => {
+                ControllerKind::CpgRbf => {
                     self.rbf.activate(shifted, &mut self.activations);
                     for r in 0..roles {
                         let start = self.layout.offset(leg.group, r);
@@ -261,7 +261,7 @@ impl LocomotionNetwork {
                             w.iter().zip(&self.activations).map(|(w, a)| w * a).sum();
                     }
                 }
-                Controller::CpgOnly => {
+                ControllerKind::CpgOnly => {
                     for r in 0..roles {
                         let start = self.layout.offset(leg.group, r);
                         let (gain, offset_rad) = (params[start], params[start + 1]);
@@ -307,8 +307,8 @@ pub fn motor_neuron_cycle(
                 for r in 0..roles {
                     let w = policy.weights(g, r);
                     out.push(match policy.controller {
-                        Controller::CpgRbf => w.iter().zip(&act).map(|(w, a)| w * a).sum(),
-                        Controller::CpgOnly => w[1] + w[0] * if r == 0 { o[0] } else { o[1] },
+                        ControllerKind::CpgRbf => w.iter().zip(&act).map(|(w, a)| w * a).sum(),
+                        ControllerKind::CpgOnly => w[1] + w[0] * if r == 0 { o[0] } else { o[1] },
                     });
                 }
             }
@@ -351,7 +351,7 @@ mod tests {
     fn varied_policy(spec: &RobotSpec, encoding: Encoding) -> Policy {
         let mut p = Policy::initial(
             spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             encoding,
             NetworkSettings::default(),
         );
@@ -423,7 +423,7 @@ mod tests {
         let spec = hexapod();
         let p = Policy::initial(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Direct,
             NetworkSettings::default(),
         );
@@ -438,7 +438,7 @@ mod tests {
         let spec = hexapod();
         let mut p = Policy::initial(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Indirect,
             NetworkSettings::default(),
         );
@@ -481,7 +481,7 @@ mod tests {
             ..NetworkSettings::default()
         };
         for (k, scale) in [1e-3, 1.0, 1e3, 1e6].into_iter().enumerate() {
-            let mut p = Policy::initial(&spec, Controller::CpgRbf, Encoding::Direct, network);
+            let mut p = Policy::initial(&spec, ControllerKind::CpgRbf, Encoding::Direct, network);
             let w: Vec<f64> = (0..p.params().len())
                 .map(|i| scale * if (i * 7 + k) % 3 == 0 { 1.0 } else { -1.0 })
                 .collect();
@@ -507,7 +507,7 @@ mod tests {
         let spec = hexapod();
         let mut p = Policy::initial(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Direct,
             NetworkSettings::default(),
         );
@@ -533,7 +533,7 @@ mod tests {
         let spec = spec;
         let p = Policy::random(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::SemiIndirect,
             NetworkSettings::default(),
             0.03,
@@ -550,7 +550,7 @@ mod tests {
         let spec = hexapod();
         let p = Policy::initial(
             &spec,
-            Controller::CpgOnly,
+            ControllerKind::CpgOnly,
             Encoding::Indirect,
             NetworkSettings::default(),
         );

@@ -28,7 +28,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::cpg::NetworkSettings;
-use crate::encoding::{Controller, Encoding, WeightLayout};
+use crate::encoding::{ControllerKind, Encoding, WeightLayout};
 use crate::error::CoreError;
 use crate::robot::RobotSpec;
 
@@ -73,7 +73,7 @@ pub struct Provenance {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Policy {
     pub robot: String,
-    pub controller: Controller,
+    pub controller: ControllerKind,
     pub encoding: Encoding,
     pub network: NetworkSettings,
     pub groups: Vec<String>,
@@ -90,7 +90,7 @@ pub const FORMAT_VERSION: u32 = 1;
 struct PolicyFile {
     version: u32,
     robot: String,
-    controller: Controller,
+    controller: ControllerKind,
     encoding: Encoding,
     network: NetworkSettings,
     weights: IndexMap<String, IndexMap<String, Vec<f64>>>,
@@ -99,10 +99,10 @@ struct PolicyFile {
 }
 
 /// Parameters per joint of a controller.
-pub fn params_per_joint(controller: Controller, network: &NetworkSettings) -> usize {
+pub fn params_per_joint(controller: ControllerKind, network: &NetworkSettings) -> usize {
     match controller {
-        Controller::CpgRbf => network.rbf_kernels,
-        Controller::CpgOnly => 2,
+        ControllerKind::CpgRbf => network.rbf_kernels,
+        ControllerKind::CpgOnly => 2,
     }
 }
 
@@ -112,14 +112,14 @@ impl Policy {
     /// own oscillation, about 0.2 rad).
     pub fn initial(
         spec: &RobotSpec,
-        controller: Controller,
+        controller: ControllerKind,
         encoding: Encoding,
         network: NetworkSettings,
     ) -> Policy {
         let per_joint = params_per_joint(controller, &network);
         let layout = WeightLayout::new(spec, encoding, per_joint);
         let mut params = vec![0.0; layout.len()];
-        if controller == Controller::CpgOnly {
+        if controller == ControllerKind::CpgOnly {
             for gain in params.iter_mut().step_by(2) {
                 *gain = 1.0;
             }
@@ -140,7 +140,7 @@ impl Policy {
     /// from noise with twice PI^BB's exploration variance).
     pub fn random(
         spec: &RobotSpec,
-        controller: Controller,
+        controller: ControllerKind,
         encoding: Encoding,
         network: NetworkSettings,
         variance: f64,
@@ -335,8 +335,8 @@ impl Policy {
             for (role, w) in joints {
                 if w.len() != per_joint {
                     let what = match f.controller {
-                        Controller::CpgRbf => format!("rbf_kernels = {per_joint} weights"),
-                        Controller::CpgOnly => "2 values (gain, offset_rad)".to_string(),
+                        ControllerKind::CpgRbf => format!("rbf_kernels = {per_joint} weights"),
+                        ControllerKind::CpgOnly => "2 values (gain, offset_rad)".to_string(),
                     };
                     return Err(bad(
                         format!("weights.{group}.{role}"),
@@ -369,7 +369,7 @@ impl Policy {
     #[allow(clippy::too_many_arguments)]
     pub fn from_parts(
         robot: String,
-        controller: Controller,
+        controller: ControllerKind,
         encoding: Encoding,
         network: NetworkSettings,
         groups: Vec<String>,
@@ -575,7 +575,7 @@ mod tests {
         let spec = hexapod();
         Policy::random(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::SemiIndirect,
             NetworkSettings::default(),
             0.03,
@@ -784,7 +784,7 @@ mod tests {
         let spec = hexapod();
         let ind = Policy::random(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Indirect,
             NetworkSettings::default(),
             0.03,
@@ -805,7 +805,7 @@ mod tests {
         let spec = hexapod();
         let p = Policy::initial(
             &spec,
-            Controller::CpgOnly,
+            ControllerKind::CpgOnly,
             Encoding::Indirect,
             NetworkSettings::default(),
         );

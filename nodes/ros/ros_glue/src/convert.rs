@@ -4,8 +4,8 @@
 
 use cpg_rbf::policy::Provenance;
 use cpg_rbf::{
-    Controller, CoreError, Encoding, EpisodeScore, GaitReport, NetworkSettings, OutputMap, Policy,
-    Termination,
+    ControllerKind, CoreError, Encoding, EpisodeScore, GaitReport, NetworkSettings, OutputMap,
+    Policy, Termination,
 };
 use cpg_rbf_msgs::{msg, srv};
 
@@ -36,7 +36,7 @@ pub fn policy_to_msg(name: &str, p: &Policy) -> msg::Policy {
 /// otherwise (unknown controller or encoding, wrong weight count, NaN, bad settings).
 pub fn policy_from_msg(m: &msg::Policy) -> Result<(String, Policy), CoreError> {
     check_policy_msg_size(m)?;
-    let controller: Controller = m.controller.parse()?;
+    let controller: ControllerKind = m.controller.parse()?;
     let encoding: Encoding = m.encoding.parse()?;
     let network = NetworkSettings {
         alpha: m.alpha,
@@ -264,7 +264,7 @@ mod tests {
         };
         let mut p = Policy::random(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::SemiIndirect,
             network,
             0.03,
@@ -336,7 +336,7 @@ mod tests {
         let spec = quadruped();
         let p = Policy::initial(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Indirect,
             NetworkSettings::default(),
         );

@@ -10,7 +10,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy, RobotSpec};
+use cpg_rbf::{ControllerKind, Encoding, NetworkSettings, Policy, RobotSpec};
 use cpg_rbf_msgs::RosService;
 use tokio::sync::{mpsc, oneshot};
 
@@ -255,7 +255,7 @@ pub async fn set_leg_fault(
 pub fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
     Policy::random(
         spec,
-        Controller::CpgRbf,
+        ControllerKind::CpgRbf,
         encoding,
         NetworkSettings::default(),
         1e-5,
@@ -267,7 +267,7 @@ pub fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
 pub fn wild(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
     Policy::random(
         spec,
-        Controller::CpgRbf,
+        ControllerKind::CpgRbf,
         encoding,
         NetworkSettings::default(),
         0.5,

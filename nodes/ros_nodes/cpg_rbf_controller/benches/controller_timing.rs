@@ -27,7 +27,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
+use cpg_rbf::{ControllerKind, Encoding, NetworkSettings, Policy};
 use cpg_rbf_msgs::{
     msg::{ControllerState, Policy as PolicyMsg},
     srv::{SwapPolicy, SwapPolicyRequest},
@@ -112,7 +112,7 @@ async fn bench() -> anyhow::Result<()> {
     let morf_d = robot_model::RobotModel::load_by_name("morf_d")?;
     Policy::random(
         &morf.spec,
-        Controller::CpgRbf,
+        ControllerKind::CpgRbf,
         Encoding::Indirect,
         n,
         0.01,
@@ -121,7 +121,7 @@ async fn bench() -> anyhow::Result<()> {
     .save(dir.path().join("morf_indirect.yaml"))?;
     Policy::random(
         &morf_d.spec,
-        Controller::CpgRbf,
+        ControllerKind::CpgRbf,
         Encoding::SemiIndirect,
         n,
         0.01,

@@ -6,7 +6,7 @@
 
 use std::f64::consts::PI;
 
-use cpg_rbf::{Controller, Encoding, LocomotionNetwork, NetworkSettings, Policy, RobotSpec};
+use cpg_rbf::{ControllerKind, Encoding, LocomotionNetwork, NetworkSettings, Policy, RobotSpec};
 use robot_model::RobotModel;
 
 use crate::error::ControllerError;
@@ -158,7 +158,7 @@ pub struct PolicyRunner {
 pub fn standing_policy(spec: &RobotSpec, rate_hz: f64) -> Policy {
     Policy::initial(
         spec,
-        Controller::CpgRbf,
+        ControllerKind::CpgRbf,
         Encoding::Indirect,
         NetworkSettings {
             rate_hz,
@@ -567,7 +567,7 @@ mod tests {
     fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
         Policy::random(
             spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             encoding,
             NetworkSettings::default(),
             1e-5,
@@ -579,7 +579,7 @@ mod tests {
     fn wild(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
         Policy::random(
             spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             encoding,
             NetworkSettings::default(),
             1.0,

@@ -280,7 +280,7 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     let n = NetworkSettings::default();
     let indirect = Policy::random(
         &robot.spec,
-        cpg_rbf::Controller::CpgRbf,
+        cpg_rbf::ControllerKind::CpgRbf,
         Encoding::Indirect,
         n,
         0.01,
@@ -288,7 +288,7 @@ async fn with_policy_manager_the_controller_follows_swaps_and_leg_faults() {
     );
     let semi_d = Policy::random(
         &robot_d.spec,
-        cpg_rbf::Controller::CpgRbf,
+        cpg_rbf::ControllerKind::CpgRbf,
         Encoding::SemiIndirect,
         n,
         0.01,

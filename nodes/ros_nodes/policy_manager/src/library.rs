@@ -282,7 +282,7 @@ impl PolicyLibrary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cpg_rbf::{Controller, Encoding, NetworkSettings};
+    use cpg_rbf::{ControllerKind, Encoding, NetworkSettings};
 
     fn morf() -> cpg_rbf::RobotSpec {
         robot_model::RobotModel::load_by_name("morf").unwrap().spec
@@ -291,7 +291,7 @@ mod tests {
     fn policy(encoding: Encoding) -> Policy {
         Policy::initial(
             &morf(),
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             encoding,
             NetworkSettings::default(),
         )

@@ -545,7 +545,7 @@ impl ManagerCore {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cpg_rbf::{Controller, Encoding, NetworkSettings};
+    use cpg_rbf::{ControllerKind, Encoding, NetworkSettings};
 
     fn model(name: &str) -> RobotModel {
         RobotModel::load_by_name(name).unwrap()
@@ -566,12 +566,19 @@ mod tests {
         let morf = model("morf").spec;
         let morf_d = model("morf_d").spec;
         let laikago = model("laikago").spec;
-        Policy::random(&morf, Controller::CpgRbf, Encoding::Indirect, n, 0.01, 1)
-            .save(dir.path().join("morf_indirect.yaml"))
-            .unwrap();
+        Policy::random(
+            &morf,
+            ControllerKind::CpgRbf,
+            Encoding::Indirect,
+            n,
+            0.01,
+            1,
+        )
+        .save(dir.path().join("morf_indirect.yaml"))
+        .unwrap();
         Policy::random(
             &morf_d,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::SemiIndirect,
             n,
             0.01,
@@ -579,13 +586,27 @@ mod tests {
         )
         .save(dir.path().join("morf_d_semi_indirect.yaml"))
         .unwrap();
-        Policy::random(&laikago, Controller::CpgRbf, Encoding::Indirect, n, 0.01, 3)
-            .save(dir.path().join("laikago_indirect.yaml"))
-            .unwrap();
+        Policy::random(
+            &laikago,
+            ControllerKind::CpgRbf,
+            Encoding::Indirect,
+            n,
+            0.01,
+            3,
+        )
+        .save(dir.path().join("laikago_indirect.yaml"))
+        .unwrap();
         let alpha = model("alpha").spec;
-        Policy::random(&alpha, Controller::CpgRbf, Encoding::Indirect, n, 0.01, 4)
-            .save(dir.path().join("alpha_indirect.yaml"))
-            .unwrap();
+        Policy::random(
+            &alpha,
+            ControllerKind::CpgRbf,
+            Encoding::Indirect,
+            n,
+            0.01,
+            4,
+        )
+        .save(dir.path().join("alpha_indirect.yaml"))
+        .unwrap();
         let map = FaultMap::parse(
             &s(&[
                 "none=morf_indirect",
@@ -711,7 +732,7 @@ mod tests {
         let spec = model("morf").spec;
         Policy::initial(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Direct,
             NetworkSettings::default(),
         )
@@ -736,7 +757,7 @@ mod tests {
         assert_eq!(m.active_name(), "");
         Policy::initial(
             &spec,
-            Controller::CpgRbf,
+            ControllerKind::CpgRbf,
             Encoding::Indirect,
             NetworkSettings::default(),
         )

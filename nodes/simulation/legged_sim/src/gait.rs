@@ -201,7 +201,7 @@ pub fn fit_policy(
     network: cpg_rbf::cpg::NetworkSettings,
     waves: &[RoleWave],
 ) -> Result<Policy, SimError> {
-    use cpg_rbf::encoding::{Controller as Kind, Encoding};
+    use cpg_rbf::encoding::{ControllerKind as Kind, Encoding};
     let spec = &model.spec;
     if waves.len() != spec.joint_roles.len() {
         return Err(SimError::InvalidSetting {

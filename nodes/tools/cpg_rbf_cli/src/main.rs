@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use cpg_rbf::{Controller, Encoding};
+use cpg_rbf::{ControllerKind, Encoding};
 
 use trajectories::PolicySource;
 
@@ -418,7 +418,7 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 None => (
                     PolicySource::Random {
-                        controller: controller.parse::<Controller>()?,
+                        controller: controller.parse::<ControllerKind>()?,
                         encoding: encoding.parse::<Encoding>()?,
                         seed,
                     },

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use cpg_rbf::{
-    Controller, Encoding, LocomotionNetwork, NetworkSettings, PiBbSettings, Policy, RobotSpec,
+    ControllerKind, Encoding, LocomotionNetwork, NetworkSettings, PiBbSettings, Policy, RobotSpec,
 };
 use cpg_rbf_plots::{Figure, PALETTE, Panel, Series};
 
@@ -24,7 +24,7 @@ pub enum PolicySource {
     File(PathBuf),
     /// The paper's initial policy: noise with twice PI^BB's exploration variance.
     Random {
-        controller: Controller,
+        controller: ControllerKind,
         encoding: Encoding,
         seed: u64,
     },
@@ -277,7 +277,7 @@ mod tests {
         let policy = load_policy(
             &robot.spec,
             &PolicySource::Random {
-                controller: Controller::CpgRbf,
+                controller: ControllerKind::CpgRbf,
                 encoding: Encoding::SemiIndirect,
                 seed: 3,
             },

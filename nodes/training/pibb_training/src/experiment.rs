@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use cpg_rbf::{Controller, Encoding, NetworkSettings, PiBbSettings, Policy};
+use cpg_rbf::{ControllerKind, Encoding, NetworkSettings, PiBbSettings, Policy};
 use legged_sim::{EpisodeSettings, SimSettings};
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
@@ -104,7 +104,7 @@ pub struct Experiment {
     pub description: String,
     /// Robot folder name (morf, morf_d, laikago, alpha, or any folder under robots/).
     pub robot: String,
-    pub controller: Controller,
+    pub controller: ControllerKind,
     pub encoding: Encoding,
     /// PI^BB iterations per run (paper: 350).
     pub iterations: u64,

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use cpg_rbf::{Controller, Policy};
+use cpg_rbf::{ControllerKind, Policy};
 
 use crate::error::TrainError;
 use crate::experiment::{Experiment, InitialPolicy};
@@ -51,8 +51,8 @@ impl ExperimentData {
     pub fn label(&self) -> String {
         let e = &self.experiment;
         let mut label = match e.controller {
-            Controller::CpgRbf => e.encoding.as_str().replace("semi_indirect", "s-indirect"),
-            Controller::CpgOnly => "cpg only".to_string(),
+            ControllerKind::CpgRbf => e.encoding.as_str().replace("semi_indirect", "s-indirect"),
+            ControllerKind::CpgOnly => "cpg only".to_string(),
         };
         if matches!(e.initial_policy, InitialPolicy::File(_)) {
             label.push_str(" + prior");

@@ -1,7 +1,7 @@
 //! Rollout results must not depend on what a reused simulation ran before, nor on the
 //! thread count: PI^BB's resume and thread-independence rest on it.
 
-use cpg_rbf::{Controller, Encoding, NetworkSettings, Policy};
+use cpg_rbf::{ControllerKind, Encoding, NetworkSettings, Policy};
 use legged_sim::{EpisodeSettings, SimSettings};
 use pibb_training::{EpisodeBackend, EpisodeJob, LocalBackend, Prerun};
 use robot_model::RobotModel;
@@ -25,7 +25,7 @@ fn backend(robot: &RobotModel, threads: usize) -> LocalBackend {
 fn job(robot: &RobotModel, seed: u64) -> EpisodeJob {
     let policy = Policy::random(
         &robot.spec,
-        Controller::CpgRbf,
+        ControllerKind::CpgRbf,
         Encoding::Indirect,
         NetworkSettings::default(),
         0.03,

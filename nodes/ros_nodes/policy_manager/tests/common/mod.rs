@@ -66,7 +66,7 @@ pub fn save_library(
             let spec = robot_model::RobotModel::load_by_name(robot).unwrap().spec;
             let p = cpg_rbf::Policy::random(
                 &spec,
-                cpg_rbf::Controller::CpgRbf,
+                cpg_rbf::ControllerKind::CpgRbf,
                 encoding,
                 cpg_rbf::NetworkSettings::default(),
                 0.01,
