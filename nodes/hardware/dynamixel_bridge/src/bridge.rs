@@ -23,7 +23,7 @@ use serde::Serialize;
 
 use crate::budget::BusBudget;
 use crate::config::{HardwareConfig, JointMap};
-use crate::error::BridgeError;
+use crate::error::DxlError;
 use crate::goals::{GoalRules, Goals};
 use crate::model::{HardwareError, reg};
 use crate::port::{self, CommError, DxlBus, ReadOutcome};
@@ -214,9 +214,9 @@ fn read_ticks(
     address: u16,
     retries: u32,
     operation: &'static str,
-) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
+) -> Result<Vec<Result<i32, CommError>>, DxlError> {
     let out = port::sync_read_accounted(bus, ids, address, 4, retries).map_err(|e| {
-        BridgeError::BusRead {
+        DxlError::BusRead {
             operation,
             source: e,
         }
@@ -316,12 +316,12 @@ fn lock_bus(bus: &Mutex<DxlBus>) -> MutexGuard<'_, DxlBus> {
 impl TorqueOffHandle {
     /// Latches the e-stop and sends Torque Enable = 0 to every servo (twice, in case one
     /// packet is lost). Waits for a transaction in progress (at most a few tens of ms).
-    pub fn torque_off(&self) -> Result<(), BridgeError> {
+    pub fn torque_off(&self) -> Result<(), DxlError> {
         self.latch.store(true, Ordering::SeqCst);
         let mut bus = lock_bus(&self.bus);
         let first = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
         let second = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        first.or(second).map_err(|e| BridgeError::BusWrite {
+        first.or(second).map_err(|e| DxlError::BusWrite {
             operation: "torque off",
             source: e,
         })
@@ -365,7 +365,7 @@ pub struct Bridge {
 impl Bridge {
     /// A bridge for a validated configuration (see [`HardwareConfig::load`]); no I/O.
     /// `config_path` is used in error messages. Logs the bus budget.
-    pub fn new(config: HardwareConfig, config_path: &Path) -> Result<Self, BridgeError> {
+    pub fn new(config: HardwareConfig, config_path: &Path) -> Result<Self, DxlError> {
         config.validate(config_path, None)?;
         let joints = config.joint_maps();
         let n = joints.len();
@@ -416,7 +416,7 @@ impl Bridge {
     pub fn from_file(
         path: &Path,
         robot: Option<&[crate::config::RobotJoint<'_>]>,
-    ) -> Result<Self, BridgeError> {
+    ) -> Result<Self, DxlError> {
         let config = HardwareConfig::load(path, robot)?;
         Self::new(config, path)
     }
@@ -464,15 +464,15 @@ impl Bridge {
         })
     }
 
-    fn bus(&self, operation: &'static str) -> Result<Arc<Mutex<DxlBus>>, BridgeError> {
-        self.bus.clone().ok_or(BridgeError::WrongState {
+    fn bus(&self, operation: &'static str) -> Result<Arc<Mutex<DxlBus>>, DxlError> {
+        self.bus.clone().ok_or(DxlError::WrongState {
             operation,
             state: self.state,
         })
     }
 
-    fn servo_err(&self, i: usize, operation: &'static str, message: String) -> BridgeError {
-        BridgeError::Servo {
+    fn servo_err(&self, i: usize, operation: &'static str, message: String) -> DxlError {
+        DxlError::Servo {
             id: self.joints[i].id,
             joint: self.joints[i].name.clone(),
             operation,
@@ -498,7 +498,7 @@ impl Bridge {
         address: u16,
         data: &[u8],
         operation: &'static str,
-    ) -> Result<(), BridgeError> {
+    ) -> Result<(), DxlError> {
         let id = self.joints[i].id;
         let mut last = String::new();
         for _ in 0..=self.config.comm.retries {
@@ -518,7 +518,7 @@ impl Bridge {
         address: u16,
         len: u16,
         operation: &'static str,
-    ) -> Result<Vec<u8>, BridgeError> {
+    ) -> Result<Vec<u8>, DxlError> {
         let id = self.joints[i].id;
         let mut last = String::new();
         for _ in 0..=self.config.comm.retries {
@@ -569,7 +569,7 @@ impl Bridge {
         bus: &mut DxlBus,
         i: usize,
         torque: ConfigureTorque,
-    ) -> Result<ServoSetup, BridgeError> {
+    ) -> Result<ServoSetup, DxlError> {
         let id = self.joints[i].id;
         // Status Return Level first: at a lower level the servo does not answer writes.
         // Its own reply may therefore be missing: read it back instead.
@@ -641,7 +641,7 @@ impl Bridge {
 
     /// [`Self::configure_with`] with [`ConfigureTorque::Off`]: torque off on every servo
     /// (the check and calibration tools).
-    pub fn configure(&mut self) -> Result<ConfigureReport, BridgeError> {
+    pub fn configure(&mut self) -> Result<ConfigureReport, DxlError> {
         self.configure_with(ConfigureTorque::Off)
     }
 
@@ -652,18 +652,15 @@ impl Bridge {
     /// holds its own goal until [`Self::activate`] ramps from there, or
     /// [`Self::deactivate`]). Every servo is tried; all failures are reported together
     /// (torque off on every servo then). State `Inactive`.
-    pub fn configure_with(
-        &mut self,
-        torque: ConfigureTorque,
-    ) -> Result<ConfigureReport, BridgeError> {
+    pub fn configure_with(&mut self, torque: ConfigureTorque) -> Result<ConfigureReport, DxlError> {
         if self.state != BridgeState::Unconfigured {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "configure",
                 state: self.state,
             });
         }
         let mut bus = port::open(&self.config.port, self.config.baud_rate).map_err(|source| {
-            BridgeError::OpenPort {
+            DxlError::OpenPort {
                 port: self.config.port.clone(),
                 source,
             }
@@ -686,7 +683,7 @@ impl Bridge {
             }
             match ping {
                 None => failures.push(self.servo_err(i, "ping", last)),
-                Some(p) if p.data.model != expected => failures.push(BridgeError::WrongModel {
+                Some(p) if p.data.model != expected => failures.push(DxlError::WrongModel {
                     id,
                     joint: self.joints[i].name.clone(),
                     found: p.data.model,
@@ -697,7 +694,7 @@ impl Bridge {
             }
         }
         if !failures.is_empty() {
-            return Err(BridgeError::Servos {
+            return Err(DxlError::Servos {
                 operation: "ping",
                 failures,
             });
@@ -715,7 +712,7 @@ impl Bridge {
         }
         if !failures.is_empty() {
             let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-            return Err(BridgeError::Servos {
+            return Err(DxlError::Servos {
                 operation: "set up",
                 failures,
             });
@@ -753,7 +750,7 @@ impl Bridge {
         &mut self,
         address: u16,
         operation: &'static str,
-    ) -> Result<Vec<Result<i32, CommError>>, BridgeError> {
+    ) -> Result<Vec<Result<i32, CommError>>, DxlError> {
         let bus = self.bus(operation)?;
         let mut bus = lock_bus(&bus);
         read_ticks(
@@ -766,7 +763,7 @@ impl Bridge {
     }
 
     /// Reads every present position; error unless all are read.
-    fn read_present_all(&mut self, operation: &'static str) -> Result<Vec<f64>, BridgeError> {
+    fn read_present_all(&mut self, operation: &'static str) -> Result<Vec<f64>, DxlError> {
         let ticks = self.read_ticks_all(reg::PRESENT_POSITION, operation)?;
         let mut failures = Vec::new();
         let mut pose = Vec::with_capacity(ticks.len());
@@ -786,7 +783,7 @@ impl Bridge {
         if failures.is_empty() {
             Ok(pose)
         } else {
-            Err(BridgeError::Servos {
+            Err(DxlError::Servos {
                 operation,
                 failures,
             })
@@ -797,7 +794,7 @@ impl Bridge {
     /// in the control cycle (`in_cycle`) with its bounded reply timeouts, else (activation,
     /// recovery) with the library's, so that late replies on a loaded machine are not left
     /// on the bus for the writes that follow.
-    fn read_status(&mut self, bus: &mut DxlBus, in_cycle: bool) -> Result<(), BridgeError> {
+    fn read_status(&mut self, bus: &mut DxlBus, in_cycle: bool) -> Result<(), DxlError> {
         let (idx, ids): (Vec<usize>, Vec<u8>) = (0..self.joints.len())
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
@@ -820,7 +817,7 @@ impl Bridge {
         } else {
             port::sync_read_accounted(bus, &ids, address, len, retries)
         }
-        .map_err(|e| BridgeError::BusRead {
+        .map_err(|e| DxlError::BusRead {
             operation: "read hardware error status",
             source: e,
         })?;
@@ -840,20 +837,20 @@ impl Bridge {
     /// [`Self::cycle`], whatever the time between cycles (or since `configure`). Commands are
     /// accepted once the move is done (state `Active`), which [`Self::cycle`] reports. `now`
     /// is the watchdog's reference until the first cycle.
-    pub fn activate(&mut self, initial_rad: &[f64], now: Instant) -> Result<(), BridgeError> {
+    pub fn activate(&mut self, initial_rad: &[f64], now: Instant) -> Result<(), DxlError> {
         if self.latch.load(Ordering::SeqCst) {
-            return Err(BridgeError::EStopped {
+            return Err(DxlError::EStopped {
                 operation: "activate",
             });
         }
         if self.state != BridgeState::Inactive {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "activate",
                 state: self.state,
             });
         }
         if initial_rad.len() != self.joints.len() {
-            return Err(BridgeError::LengthMismatch {
+            return Err(DxlError::LengthMismatch {
                 names: self.joints.len(),
                 values: initial_rad.len(),
             });
@@ -861,7 +858,7 @@ impl Bridge {
         for (j, &v) in self.joints.iter().zip(initial_rad) {
             let c = &j.calibration;
             if !(v.is_finite() && (c.min_rad..=c.max_rad).contains(&v)) {
-                return Err(BridgeError::OutOfLimit {
+                return Err(DxlError::OutOfLimit {
                     joint: j.name.clone(),
                     value: v,
                     limit: (c.min_rad, c.max_rad),
@@ -875,7 +872,7 @@ impl Bridge {
         for (j, &p) in self.joints.iter().zip(&present) {
             let c = &j.calibration;
             if p < c.min_rad - TOLERANCE_RAD || p > c.max_rad + TOLERANCE_RAD {
-                return Err(BridgeError::OutOfLimit {
+                return Err(DxlError::OutOfLimit {
                     joint: j.name.clone(),
                     value: p,
                     limit: (c.min_rad, c.max_rad),
@@ -885,7 +882,7 @@ impl Bridge {
         let bus = self.bus("activate")?;
         let mut bus = lock_bus(&bus);
         self.read_status(&mut bus, false)?;
-        let faulty: Vec<BridgeError> = (0..self.joints.len())
+        let faulty: Vec<DxlError> = (0..self.joints.len())
             .filter(|&i| !self.hw_error[i].is_empty())
             .map(|i| {
                 self.servo_err(
@@ -896,7 +893,7 @@ impl Bridge {
             })
             .collect();
         if !faulty.is_empty() {
-            return Err(BridgeError::Servos {
+            return Err(DxlError::Servos {
                 operation: "activate",
                 failures: faulty,
             });
@@ -933,13 +930,13 @@ impl Bridge {
             .map(|(j, &r)| (j.id, j.calibration.goal_ticks(r, r) as u32))
             .collect();
         port::sync_write_u32(&mut bus, reg::GOAL_POSITION, &goals).map_err(|e| {
-            BridgeError::BusWrite {
+            DxlError::BusWrite {
                 operation: "write goal position",
                 source: e,
             }
         })?;
         if self.latch.load(Ordering::SeqCst) {
-            return Err(BridgeError::EStopped {
+            return Err(DxlError::EStopped {
                 operation: "activate",
             });
         }
@@ -951,7 +948,7 @@ impl Bridge {
         }
         if !failures.is_empty() {
             let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-            return Err(BridgeError::Servos {
+            return Err(DxlError::Servos {
                 operation: "torque on",
                 failures,
             });
@@ -968,7 +965,7 @@ impl Bridge {
         &mut self,
         initial_rad: &[f64],
         timeout: Duration,
-    ) -> Result<CycleReport, BridgeError> {
+    ) -> Result<CycleReport, DxlError> {
         let t0 = Instant::now();
         self.activate(initial_rad, t0)?;
         // The suite's tick rule (ticker): cycles on a fixed grid from t0; after a stall one
@@ -983,7 +980,7 @@ impl Bridge {
                 return Ok(report);
             }
             if now.duration_since(t0) > timeout {
-                return Err(BridgeError::WrongState {
+                return Err(DxlError::WrongState {
                     operation: "finish the start-up move in time",
                     state: self.state,
                 });
@@ -1000,20 +997,20 @@ impl Bridge {
         now: Instant,
         names: &[S],
         positions_rad: &[f64],
-    ) -> Result<CommandOutcome, BridgeError> {
+    ) -> Result<CommandOutcome, DxlError> {
         if self.latch.load(Ordering::SeqCst) || self.state == BridgeState::EStopped {
-            return Err(BridgeError::EStopped {
+            return Err(DxlError::EStopped {
                 operation: "command",
             });
         }
         if self.state != BridgeState::Active {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "accept commands",
                 state: self.state,
             });
         }
         if names.len() != positions_rad.len() {
-            return Err(BridgeError::LengthMismatch {
+            return Err(DxlError::LengthMismatch {
                 names: names.len(),
                 values: positions_rad.len(),
             });
@@ -1021,11 +1018,11 @@ impl Bridge {
         let mut idx = Vec::with_capacity(names.len());
         for (n, &v) in names.iter().zip(positions_rad) {
             let n = n.as_ref();
-            let i = *self.index.get(n).ok_or_else(|| BridgeError::NoSuchJoint {
+            let i = *self.index.get(n).ok_or_else(|| DxlError::NoSuchJoint {
                 joint: n.to_string(),
             })?;
             if v.is_nan() {
-                return Err(BridgeError::NonFinite {
+                return Err(DxlError::NonFinite {
                     joint: n.to_string(),
                     value: v,
                 });
@@ -1044,12 +1041,12 @@ impl Bridge {
     }
 
     /// Torque off for every servo (sync write, twice), then reads Torque Enable back.
-    fn torque_off_all(&mut self) -> Result<TorqueOffReport, BridgeError> {
+    fn torque_off_all(&mut self) -> Result<TorqueOffReport, DxlError> {
         let bus = self.bus("torque off")?;
         let mut bus = lock_bus(&bus);
         let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
         let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        a.or(b).map_err(|e| BridgeError::BusWrite {
+        a.or(b).map_err(|e| DxlError::BusWrite {
             operation: "torque off",
             source: e,
         })?;
@@ -1060,7 +1057,7 @@ impl Bridge {
             1,
             self.config.comm.retries,
         )
-        .map_err(|e| BridgeError::BusRead {
+        .map_err(|e| DxlError::BusRead {
             operation: "read torque enable",
             source: e,
         })?;
@@ -1081,9 +1078,9 @@ impl Bridge {
     }
 
     /// Torque off, state `Inactive`.
-    pub fn deactivate(&mut self) -> Result<TorqueOffReport, BridgeError> {
+    pub fn deactivate(&mut self) -> Result<TorqueOffReport, DxlError> {
         if self.state == BridgeState::Unconfigured {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "deactivate",
                 state: self.state,
             });
@@ -1098,7 +1095,7 @@ impl Bridge {
 
     /// E-stop: latch, torque off; commands and activation are refused until
     /// [`Self::reset_estop`]. Works in every state (without a port it only latches).
-    pub fn estop(&mut self) -> Result<TorqueOffReport, BridgeError> {
+    pub fn estop(&mut self) -> Result<TorqueOffReport, DxlError> {
         self.latch.store(true, Ordering::SeqCst);
         self.goals.cancel_start_up();
         if self.bus.is_none() {
@@ -1113,9 +1110,9 @@ impl Bridge {
     }
 
     /// Clears the e-stop latch; the bridge is `Inactive` (torque stays off: activate again).
-    pub fn reset_estop(&mut self) -> Result<(), BridgeError> {
+    pub fn reset_estop(&mut self) -> Result<(), DxlError> {
         if self.state != BridgeState::EStopped && !self.latch.load(Ordering::SeqCst) {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "reset the e-stop",
                 state: self.state,
             });
@@ -1134,13 +1131,13 @@ impl Bridge {
     /// their torque back on with goal = present and brings them to their target at the
     /// start-up speed. The other servos keep going. Blocks while a servo boots: up to
     /// about 2 s for one that does not come back (it is then listed in `failed`).
-    pub fn recover(&mut self, now: Instant) -> Result<RecoveryReport, BridgeError> {
+    pub fn recover(&mut self, now: Instant) -> Result<RecoveryReport, DxlError> {
         let _ = now;
         if matches!(
             self.state,
             BridgeState::Unconfigured | BridgeState::EStopped
         ) {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "recover",
                 state: self.state,
             });
@@ -1161,7 +1158,7 @@ impl Bridge {
         for i in faulty {
             let id = self.joints[i].id;
             let name = self.joints[i].name.clone();
-            let result = (|| -> Result<f64, BridgeError> {
+            let result = (|| -> Result<f64, DxlError> {
                 if !self.hw_error[i].is_empty() {
                     bus.reboot(id).map_err(|e| {
                         self.servo_err(i, "reboot", CommError::from(&e).to_string())
@@ -1249,7 +1246,7 @@ impl Bridge {
     }
 
     /// Torque off and close the port (state `Unconfigured`). Safe to call in any state.
-    pub fn shutdown(&mut self) -> Result<TorqueOffReport, BridgeError> {
+    pub fn shutdown(&mut self) -> Result<TorqueOffReport, DxlError> {
         let report = if self.bus.is_some() {
             self.torque_off_all()
         } else {
@@ -1275,11 +1272,11 @@ impl Bridge {
     /// it is excluded (`comm.exclude_after_missed_cycles`), then nothing but the probe.
     /// Per-servo problems are reported in the result, not as `Err`; `Err` means the port
     /// itself failed or the bridge is not configured.
-    pub fn cycle(&mut self, now: Instant) -> Result<CycleReport, BridgeError> {
+    pub fn cycle(&mut self, now: Instant) -> Result<CycleReport, DxlError> {
         // Wall time, for the room left in this period (`now` may be synthetic in tests).
         let started = Instant::now();
         if self.state == BridgeState::Unconfigured {
-            return Err(BridgeError::WrongState {
+            return Err(DxlError::WrongState {
                 operation: "cycle",
                 state: self.state,
             });
@@ -1324,10 +1321,10 @@ impl Bridge {
 
     /// Phase 2 when the watchdog asks: torque off on every servo (sync write, twice),
     /// state `Inactive`.
-    fn watchdog_torque_off(&mut self, bus: &mut DxlBus) -> Result<(), BridgeError> {
+    fn watchdog_torque_off(&mut self, bus: &mut DxlBus) -> Result<(), DxlError> {
         let a = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &self.ids, 0);
         let b = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        a.or(b).map_err(|e| BridgeError::BusWrite {
+        a.or(b).map_err(|e| DxlError::BusWrite {
             operation: "watchdog torque off",
             source: e,
         })?;
@@ -1344,7 +1341,7 @@ impl Bridge {
 
     /// Phase 2: one sync write of every goal (ticks, within the limits) while torque is
     /// meant to be on (`Activating`, `Active`, no e-stop latched); nothing otherwise.
-    fn write_goals(&mut self, bus: &mut DxlBus) -> Result<(), BridgeError> {
+    fn write_goals(&mut self, bus: &mut DxlBus) -> Result<(), DxlError> {
         if !matches!(self.state, BridgeState::Activating | BridgeState::Active)
             || self.latch.load(Ordering::SeqCst)
         {
@@ -1356,7 +1353,7 @@ impl Bridge {
             .zip(self.goals.goal_rad())
             .map(|(j, &g)| (j.id, j.calibration.goal_ticks(g, g) as u32))
             .collect();
-        port::sync_write_u32(bus, reg::GOAL_POSITION, &goals).map_err(|e| BridgeError::BusWrite {
+        port::sync_write_u32(bus, reg::GOAL_POSITION, &goals).map_err(|e| DxlError::BusWrite {
             operation: "write goal position",
             source: e,
         })
@@ -1367,7 +1364,7 @@ impl Bridge {
     /// timing fault, not 18 silent servos) the read is retried at once the first time (a
     /// hiccup of the adapter or of this process), and no servo's miss count advances
     /// while it lasts.
-    fn read_block(&mut self, bus: &mut DxlBus) -> Result<BlockRead, BridgeError> {
+    fn read_block(&mut self, bus: &mut DxlBus) -> Result<BlockRead, DxlError> {
         let (idx, ids): (Vec<usize>, Vec<u8>) = (0..self.joints.len())
             .filter(|&i| !self.excluded[i])
             .map(|i| (i, self.joints[i].id))
@@ -1388,11 +1385,7 @@ impl Bridge {
 
     /// The sync read of the configured block of `ids`, each reply waited for at most
     /// `comm.reply_timeout_us` beyond its wire time.
-    fn sync_read_block(
-        &self,
-        bus: &mut DxlBus,
-        ids: &[u8],
-    ) -> Result<Vec<ReadOutcome>, BridgeError> {
+    fn sync_read_block(&self, bus: &mut DxlBus, ids: &[u8]) -> Result<Vec<ReadOutcome>, DxlError> {
         let (address, len) = self.config.read.block();
         let retries = self.config.comm.retries;
         port::sync_read_bounded(
@@ -1404,7 +1397,7 @@ impl Bridge {
             retries,
             &self.reply_timing(),
         )
-        .map_err(|e| BridgeError::BusRead {
+        .map_err(|e| DxlError::BusRead {
             operation: "read present position",
             source: e,
         })
@@ -1514,7 +1507,7 @@ impl Bridge {
 
     /// Phase 4: Torque Enable .. Hardware Error Status, every `hardware_error_period_cycles`,
     /// at once on an alert bit, and after a torque change. Returns whether it was read.
-    fn read_status_if_due(&mut self, bus: &mut DxlBus, alert: bool) -> Result<bool, BridgeError> {
+    fn read_status_if_due(&mut self, bus: &mut DxlBus, alert: bool) -> Result<bool, DxlError> {
         let hw_period = u64::from(self.config.hardware_error_period_cycles);
         let due =
             alert || self.status_due || (hw_period > 0 && self.cycle.is_multiple_of(hw_period));

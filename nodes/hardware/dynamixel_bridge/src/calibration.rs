@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::HardwareConfig;
 use crate::convert::{Direction, JointCalibration};
-use crate::error::BridgeError;
+use crate::error::DxlError;
 use crate::model::reg;
 use crate::port::{self, CommError, DxlBus};
 
@@ -53,8 +53,8 @@ pub struct CalibrationFile {
     pub joints: Vec<CalibrationEntry>,
 }
 
-fn cal_err(hardware: &Path, file: &Path, field: impl Into<String>, reason: String) -> BridgeError {
-    BridgeError::Calibration {
+fn cal_err(hardware: &Path, file: &Path, field: impl Into<String>, reason: String) -> DxlError {
+    DxlError::Calibration {
         path: hardware.to_path_buf(),
         file: file.to_path_buf(),
         field: field.into(),
@@ -64,7 +64,7 @@ fn cal_err(hardware: &Path, file: &Path, field: impl Into<String>, reason: Strin
 
 impl CalibrationFile {
     /// Reads `file`, named by `hardware`'s `calibration` field.
-    pub fn load(hardware: &Path, file: &Path) -> Result<Self, BridgeError> {
+    pub fn load(hardware: &Path, file: &Path) -> Result<Self, DxlError> {
         let text = std::fs::read_to_string(file)
             .map_err(|e| cal_err(hardware, file, "file", format!("cannot read it: {e}")))?;
         serde_yaml::from_str(&text).map_err(|e| {
@@ -83,7 +83,7 @@ impl CalibrationFile {
         config: &mut HardwareConfig,
         hardware: &Path,
         file: &Path,
-    ) -> Result<(), BridgeError> {
+    ) -> Result<(), DxlError> {
         let mut seen = vec![false; config.joints.len()];
         for (i, e) in self.joints.iter().enumerate() {
             let field = format!("joints[{i}] ({})", e.name);
@@ -275,7 +275,7 @@ impl<R: BufRead, W: Write> Ask<R, W> {
     }
 
     /// y -> true, n -> false; other answers are refused and asked again.
-    fn yes_no(&mut self, question: &str) -> Result<bool, BridgeError> {
+    fn yes_no(&mut self, question: &str) -> Result<bool, DxlError> {
         for _ in 0..MAX_ASKS {
             let _ = write!(self.output, "{question} [y/n] ");
             let _ = self.output.flush();
@@ -283,9 +283,9 @@ impl<R: BufRead, W: Write> Ask<R, W> {
             let n = self
                 .input
                 .read_line(&mut line)
-                .map_err(|e| BridgeError::CalibrationRefused(format!("reading the answer: {e}")))?;
+                .map_err(|e| DxlError::CalibrationRefused(format!("reading the answer: {e}")))?;
             if n == 0 {
-                return Err(BridgeError::CalibrationRefused(
+                return Err(DxlError::CalibrationRefused(
                     "no answer (end of input)".into(),
                 ));
             }
@@ -295,7 +295,7 @@ impl<R: BufRead, W: Write> Ask<R, W> {
                 other => self.say(&format!("  {other:?} is not an answer: type y or n")),
             }
         }
-        Err(BridgeError::CalibrationRefused(format!(
+        Err(DxlError::CalibrationRefused(format!(
             "no y/n answer in {MAX_ASKS} tries to: {question}"
         )))
     }
@@ -311,13 +311,8 @@ struct Saved {
     max: u32,
 }
 
-fn servo_err(
-    name: &str,
-    id: u8,
-    operation: &'static str,
-    e: impl std::fmt::Display,
-) -> BridgeError {
-    BridgeError::Servo {
+fn servo_err(name: &str, id: u8, operation: &'static str, e: impl std::fmt::Display) -> DxlError {
+    DxlError::Servo {
         id,
         joint: name.to_string(),
         operation,
@@ -333,7 +328,7 @@ fn tx<T>(
     name: &str,
     id: u8,
     operation: &'static str,
-) -> Result<T, BridgeError> {
+) -> Result<T, DxlError> {
     let mut last = None;
     for _ in 0..3 {
         match f(bus) {
@@ -360,10 +355,10 @@ pub fn calibrate<R: BufRead, W: Write>(
     settings: Settings,
     input: R,
     output: W,
-) -> Result<Calibration, BridgeError> {
+) -> Result<Calibration, DxlError> {
     let maps = config.joint_maps();
     if standing_rad.len() != maps.len() {
-        return Err(BridgeError::LengthMismatch {
+        return Err(DxlError::LengthMismatch {
             names: maps.len(),
             values: standing_rad.len(),
         });
@@ -375,14 +370,14 @@ pub fn calibrate<R: BufRead, W: Write>(
             .reference_pose_rad
             .get(role)
             .copied()
-            .ok_or_else(|| BridgeError::InvalidConfig {
+            .ok_or_else(|| DxlError::InvalidConfig {
                 path: config_path.to_path_buf(),
                 field: "reference_pose_rad".into(),
                 reason: format!("no angle for role {role:?} of joints[{i}] ({})", j.name),
             })?;
         let c = &maps[i].calibration;
         if !(r.is_finite() && (c.min_rad..=c.max_rad).contains(&r)) {
-            return Err(BridgeError::InvalidConfig {
+            return Err(DxlError::InvalidConfig {
                 path: config_path.to_path_buf(),
                 field: format!("reference_pose_rad.{role}"),
                 reason: format!(
@@ -394,7 +389,7 @@ pub fn calibrate<R: BufRead, W: Write>(
         reference.push(r);
     }
     let mut bus =
-        port::open(&config.port, config.baud_rate).map_err(|source| BridgeError::OpenPort {
+        port::open(&config.port, config.baud_rate).map_err(|source| DxlError::OpenPort {
             port: config.port.clone(),
             source,
         })?;
@@ -454,7 +449,7 @@ pub fn calibrate<R: BufRead, W: Write>(
     }
     let calibration = result?;
     if !restore_failures.is_empty() {
-        return Err(BridgeError::Servos {
+        return Err(DxlError::Servos {
             operation: "restore the servo settings after calibration",
             failures: restore_failures,
         });
@@ -473,7 +468,7 @@ fn run<R: BufRead, W: Write>(
     settings: Settings,
     ask: &mut Ask<R, W>,
     saved: &mut Vec<Saved>,
-) -> Result<Calibration, BridgeError> {
+) -> Result<Calibration, DxlError> {
     let maps = config.joint_maps();
     let ids: Vec<u8> = maps.iter().map(|m| m.id).collect();
     let expected = config.servo_model.model_number();
@@ -492,7 +487,7 @@ fn run<R: BufRead, W: Write>(
         }
         match found {
             None => failures.push(servo_err(&m.name, m.id, "ping", last)),
-            Some(model) if model != expected => failures.push(BridgeError::WrongModel {
+            Some(model) if model != expected => failures.push(DxlError::WrongModel {
                 id: m.id,
                 joint: m.name.clone(),
                 found: model,
@@ -503,16 +498,14 @@ fn run<R: BufRead, W: Write>(
         }
     }
     if !failures.is_empty() {
-        return Err(BridgeError::Servos {
+        return Err(DxlError::Servos {
             operation: "ping",
             failures,
         });
     }
-    port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &ids, 0).map_err(|e| {
-        BridgeError::BusWrite {
-            operation: "torque off",
-            source: e,
-        }
+    port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &ids, 0).map_err(|e| DxlError::BusWrite {
+        operation: "torque off",
+        source: e,
     })?;
     ask.say(&format!(
         "{} servos found, torque off. Hang the robot up (legs free), keep the e-stop (power \
@@ -529,7 +522,7 @@ fn run<R: BufRead, W: Write>(
     if !ask
         .yes_no("Are the legs in the reference pose, the robot hung up and the e-stop at hand?")?
     {
-        return Err(BridgeError::CalibrationRefused(
+        return Err(DxlError::CalibrationRefused(
             "the legs are not in the reference pose".into(),
         ));
     }
@@ -707,7 +700,7 @@ fn run<R: BufRead, W: Write>(
     }
     candidate
         .validate(config_path, None)
-        .map_err(|e| BridgeError::CalibrationRefused(format!("the result does not fit: {e}")))?;
+        .map_err(|e| DxlError::CalibrationRefused(format!("the result does not fit: {e}")))?;
     let (lo, hi) = config.servo_model.position_range_ticks();
     for (m, (f, &q)) in candidate
         .joint_maps()
@@ -721,7 +714,7 @@ fn run<R: BufRead, W: Write>(
         };
         let t = c.rad_to_ticks_f64(q).round();
         if !(f64::from(lo)..=f64::from(hi)).contains(&t) {
-            return Err(BridgeError::CalibrationRefused(format!(
+            return Err(DxlError::CalibrationRefused(format!(
                 "the result does not fit: joint {}'s standing pose {q} rad is servo position {t} \
                  ticks, outside the servo's range {lo}..={hi}",
                 m.name
@@ -767,7 +760,7 @@ fn wait_at(
     id: u8,
     target: i32,
     timeout: Duration,
-) -> Result<i32, BridgeError> {
+) -> Result<i32, DxlError> {
     let t0 = Instant::now();
     loop {
         let p = tx(
@@ -798,7 +791,7 @@ fn wait_at(
 pub fn standing_pose(
     config: &HardwareConfig,
     model: &robot_model::RobotModel,
-) -> Result<Vec<f64>, BridgeError> {
+) -> Result<Vec<f64>, DxlError> {
     let pose = model.spec.initial_pose_rad();
     let names: Vec<&str> = model.spec.joints().map(|j| j.name.as_str()).collect();
     config
@@ -809,7 +802,7 @@ pub fn standing_pose(
                 .iter()
                 .position(|n| *n == j.name)
                 .map(|k| pose[k])
-                .ok_or_else(|| BridgeError::NoSuchJoint {
+                .ok_or_else(|| DxlError::NoSuchJoint {
                     joint: j.name.clone(),
                 })
         })
@@ -824,10 +817,10 @@ pub fn write(
     hardware: &Path,
     file: &Path,
     robot: Option<&[crate::config::RobotJoint<'_>]>,
-) -> Result<HardwareConfig, BridgeError> {
+) -> Result<HardwareConfig, DxlError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
-        move |source| BridgeError::Io { path, source }
+        move |source| DxlError::Io { path, source }
     };
     let text = std::fs::read_to_string(hardware).map_err(io(hardware))?;
     let dir = hardware.parent().unwrap_or(Path::new("."));
@@ -837,7 +830,7 @@ pub fn write(
         }
         _ => std::path::absolute(file).map_err(io(file))?,
     };
-    let replace = |path: &Path, content: &str| -> Result<(), BridgeError> {
+    let replace = |path: &Path, content: &str| -> Result<(), DxlError> {
         let tmp = path.with_extension("yaml.tmp");
         std::fs::write(&tmp, content).map_err(io(&tmp))?;
         std::fs::rename(&tmp, path).map_err(io(path))

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::budget::{BudgetInput, BusBudget};
 use crate::convert::{Direction, JointCalibration};
-use crate::error::BridgeError;
+use crate::error::DxlError;
 use crate::model::ServoModel;
 
 /// Baud rates an X-series servo can be set to.
@@ -289,8 +289,8 @@ impl HardwareConfig {
     /// have a servo, and a joint's limits are the robot's range unless the file tightens
     /// it. `None` (a bus without a robot) skips that and needs the limits in the file.
     /// With `calibration` set, the calibration file is read and applied first.
-    pub fn load(path: &Path, robot: Option<&[RobotJoint<'_>]>) -> Result<Self, BridgeError> {
-        let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
+    pub fn load(path: &Path, robot: Option<&[RobotJoint<'_>]>) -> Result<Self, DxlError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DxlError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -302,8 +302,8 @@ impl HardwareConfig {
     pub fn load_uncalibrated(
         path: &Path,
         robot: Option<&[RobotJoint<'_>]>,
-    ) -> Result<Self, BridgeError> {
-        let text = std::fs::read_to_string(path).map_err(|source| BridgeError::Io {
+    ) -> Result<Self, DxlError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DxlError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -316,7 +316,7 @@ impl HardwareConfig {
         text: &str,
         path: &Path,
         robot: Option<&[RobotJoint<'_>]>,
-    ) -> Result<Self, BridgeError> {
+    ) -> Result<Self, DxlError> {
         Self::parse(text, path, robot, true)
     }
 
@@ -325,8 +325,8 @@ impl HardwareConfig {
         path: &Path,
         robot: Option<&[RobotJoint<'_>]>,
         calibrated: bool,
-    ) -> Result<Self, BridgeError> {
-        let mut config: Self = serde_yaml::from_str(text).map_err(|source| BridgeError::Parse {
+    ) -> Result<Self, DxlError> {
+        let mut config: Self = serde_yaml::from_str(text).map_err(|source| DxlError::Parse {
             path: path.to_path_buf(),
             line: source.location().map(|l| l.line()),
             source,
@@ -349,11 +349,7 @@ impl HardwareConfig {
 
     /// Fills each joint's missing limits from the robot's range and refuses limits that
     /// would widen it.
-    fn take_robot_ranges(
-        &mut self,
-        path: &Path,
-        robot: &[RobotJoint<'_>],
-    ) -> Result<(), BridgeError> {
+    fn take_robot_ranges(&mut self, path: &Path, robot: &[RobotJoint<'_>]) -> Result<(), DxlError> {
         for (i, j) in self.joints.iter_mut().enumerate() {
             let Some(r) = robot.iter().find(|r| r.name == j.name) else {
                 continue; // validate() names the unknown joint
@@ -365,7 +361,7 @@ impl HardwareConfig {
                 match *given {
                     None => *given = Some(robot_limit),
                     Some(v) if (widens && v < robot_limit) || (!widens && v > robot_limit) => {
-                        return Err(BridgeError::InvalidConfig {
+                        return Err(DxlError::InvalidConfig {
                             path: path.to_path_buf(),
                             field: format!("joints[{i}] ({}).{field}", j.name),
                             reason: format!(
@@ -465,13 +461,9 @@ impl HardwareConfig {
     }
 
     /// Checks everything before any I/O; returns the first problem found.
-    pub fn validate(
-        &self,
-        path: &Path,
-        expected_joints: Option<&[&str]>,
-    ) -> Result<(), BridgeError> {
+    pub fn validate(&self, path: &Path, expected_joints: Option<&[&str]>) -> Result<(), DxlError> {
         let path_buf: PathBuf = path.to_path_buf();
-        let bad = |field: &str, reason: String| BridgeError::InvalidConfig {
+        let bad = |field: &str, reason: String| DxlError::InvalidConfig {
             path: path_buf.clone(),
             field: field.to_string(),
             reason,
@@ -583,7 +575,7 @@ impl HardwareConfig {
             if let Some(expected) = expected_joints
                 && !expected.contains(&j.name.as_str())
             {
-                return Err(BridgeError::UnknownJoint {
+                return Err(DxlError::UnknownJoint {
                     path: path_buf.clone(),
                     field: at("name"),
                     joint: j.name.clone(),
@@ -595,7 +587,7 @@ impl HardwareConfig {
                 return Err(bad(&at("id"), format!("{id} is not a servo id (0..=252)")));
             }
             if let Some(other) = ids.insert(id, j.name.as_str()) {
-                return Err(BridgeError::DuplicateId {
+                return Err(DxlError::DuplicateId {
                     path: path_buf.clone(),
                     field: at("id"),
                     id,
@@ -636,7 +628,7 @@ impl HardwareConfig {
             for (field, limit) in [("min_rad", min_rad), ("max_rad", max_rad)] {
                 let ticks = cal.rad_to_ticks_f64(limit).round();
                 if ticks < f64::from(range_lo) || ticks > f64::from(range_hi) {
-                    return Err(BridgeError::LimitOutsideServoRange {
+                    return Err(DxlError::LimitOutsideServoRange {
                         path: path_buf.clone(),
                         field: at(field),
                         joint: j.name.clone(),
@@ -651,7 +643,7 @@ impl HardwareConfig {
         if let Some(expected) = expected_joints
             && let Some(missing) = expected.iter().find(|e| !names.contains_key(**e))
         {
-            return Err(BridgeError::UnknownJoint {
+            return Err(DxlError::UnknownJoint {
                 path: path_buf.clone(),
                 field: "joints".into(),
                 joint: missing.to_string(),
@@ -661,7 +653,7 @@ impl HardwareConfig {
 
         let budget = self.bus_budget();
         if !budget.fits(self.control_rate_hz, self.bus_headroom) {
-            return Err(BridgeError::RateTooHigh {
+            return Err(DxlError::RateTooHigh {
                 path: path_buf,
                 field: "control_rate_hz".into(),
                 rate_hz: self.control_rate_hz,

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 /// name the file and the field (`joints[4] (l2_cf).id`).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum BridgeError {
+pub enum DxlError {
     /// The configuration file could not be read.
     #[error("{}: {source}", path.display())]
     Io {
@@ -113,7 +113,7 @@ pub enum BridgeError {
         source: dynamixel2::WriteError,
     },
     /// A read from the servos failed at the port (not a servo): its request could not be
-    /// sent. A servo that does not answer is a [`BridgeError::Servo`] or a comm fault.
+    /// sent. A servo that does not answer is a [`DxlError::Servo`] or a comm fault.
     #[error("bus read failed ({operation}): the request could not be sent: {source}")]
     BusRead {
         operation: &'static str,
@@ -141,7 +141,7 @@ pub enum BridgeError {
     #[error("{operation} failed for {} servo(s): {}", failures.len(), failures.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
     Servos {
         operation: &'static str,
-        failures: Vec<BridgeError>,
+        failures: Vec<DxlError>,
     },
     /// The calibration file named by a hardware.yaml (`path`, field `calibration`) is
     /// missing or does not fit it; `field` is the calibration file's field.

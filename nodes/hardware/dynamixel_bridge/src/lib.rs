@@ -19,6 +19,6 @@ pub use bridge::{
 pub use budget::{BudgetInput, BusBudget};
 pub use config::{HardwareConfig, JointConfig, JointMap, RobotJoint};
 pub use convert::{Direction, JointCalibration};
-pub use error::BridgeError;
+pub use error::DxlError;
 pub use model::{HardwareError, ServoModel};
 pub use port::CommError;

@@ -13,14 +13,14 @@ use std::thread::JoinHandle;
 use nix::sys::signal::{SigSet, Signal};
 
 use crate::bridge::TorqueOffHandle;
-use crate::error::BridgeError;
+use crate::error::DxlError;
 
 /// Blocks SIGINT and SIGTERM in the calling thread and starts the thread that waits for
 /// them. On a signal: torque off (e-stop latched), then `after(signal_number)`.
 pub fn torque_off_on_signals<F>(
     handle: TorqueOffHandle,
     after: F,
-) -> Result<JoinHandle<()>, BridgeError>
+) -> Result<JoinHandle<()>, DxlError>
 where
     F: FnOnce(i32) + Send + 'static,
 {
@@ -28,7 +28,7 @@ where
     set.add(Signal::SIGINT);
     set.add(Signal::SIGTERM);
     set.thread_block()
-        .map_err(|e| BridgeError::Signal(format!("cannot block SIGINT/SIGTERM: {e}")))?;
+        .map_err(|e| DxlError::Signal(format!("cannot block SIGINT/SIGTERM: {e}")))?;
     std::thread::Builder::new()
         .name("torque-off-on-signal".into())
         .spawn(move || {
@@ -46,5 +46,5 @@ where
             }
             after(signal as i32);
         })
-        .map_err(|e| BridgeError::Signal(format!("cannot start the signal thread: {e}")))
+        .map_err(|e| DxlError::Signal(format!("cannot start the signal thread: {e}")))
 }

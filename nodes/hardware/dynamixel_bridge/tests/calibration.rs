@@ -10,7 +10,7 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use dynamixel_bridge::calibration::{self, Settings};
-use dynamixel_bridge::{Bridge, BridgeError, Direction, HardwareConfig, RobotJoint};
+use dynamixel_bridge::{Bridge, Direction, DxlError, HardwareConfig, RobotJoint};
 use servo_bus_emulator::{Emulator, servo::reg};
 use servo_bus_emulator::{EmulatorConfig, Event};
 
@@ -91,7 +91,7 @@ fn run(
     hw: &Path,
     standing: &[f64],
     script: &str,
-) -> (Result<calibration::Calibration, BridgeError>, String) {
+) -> (Result<calibration::Calibration, DxlError>, String) {
     let mut out = Vec::new();
     let r = calibration::calibrate(
         config,
@@ -263,23 +263,17 @@ fn no_usable_answer_refuses_the_calibration_with_torque_off() {
     // Three bad answers for l1_cf.
     let (r, out) = run(&config, &hw, &standing, "y\ny\nx\nyy\n1\n");
     match r {
-        Err(BridgeError::CalibrationRefused(m)) => assert!(m.contains("l1_cf"), "{m}"),
+        Err(DxlError::CalibrationRefused(m)) => assert!(m.contains("l1_cf"), "{m}"),
         other => panic!("{other:?}\n{out}"),
     }
     assert_left_as_found(&emu, &before);
     // End of input (no one answering) is refused too.
     let (r, _) = run(&config, &hw, &standing, "y\ny\n");
-    assert!(
-        matches!(r, Err(BridgeError::CalibrationRefused(_))),
-        "{r:?}"
-    );
+    assert!(matches!(r, Err(DxlError::CalibrationRefused(_))), "{r:?}");
     assert_left_as_found(&emu, &before);
     // "n" to the reference pose question stops before anything moves.
     let (r, _) = run(&config, &hw, &standing, "n\n");
-    assert!(
-        matches!(r, Err(BridgeError::CalibrationRefused(_))),
-        "{r:?}"
-    );
+    assert!(matches!(r, Err(DxlError::CalibrationRefused(_))), "{r:?}");
 }
 
 #[test]
@@ -293,7 +287,7 @@ fn a_result_outside_the_servo_range_is_refused() {
     let (dir, hw, config, standing) = setup(&emu);
     let (r, out) = run(&config, &hw, &standing, &answers(&["y"; 18]));
     match r {
-        Err(BridgeError::CalibrationRefused(m)) => {
+        Err(DxlError::CalibrationRefused(m)) => {
             assert!(
                 m.contains("l1_ft") && m.contains("outside the servo's range"),
                 "{m}"
@@ -314,7 +308,7 @@ fn the_standing_pose_must_fit_the_servo_range_too() {
     standing[0] = 4.0;
     let (r, out) = run(&config, &hw, &standing, &answers(&["y"; 18]));
     match r {
-        Err(BridgeError::CalibrationRefused(m)) => {
+        Err(DxlError::CalibrationRefused(m)) => {
             assert!(m.contains("l1_tc's standing pose"), "{m}")
         }
         other => panic!("{other:?}\n{out}"),
@@ -322,7 +316,7 @@ fn the_standing_pose_must_fit_the_servo_range_too() {
 }
 
 /// hardware.yaml with `calibration: calibration.yaml` and that file's `text`.
-fn load_with_calibration(text: Option<&str>) -> Result<HardwareConfig, BridgeError> {
+fn load_with_calibration(text: Option<&str>) -> Result<HardwareConfig, DxlError> {
     let dir = tempfile::tempdir().expect("tempdir");
     let hw = dir.path().join("hardware.yaml");
     let shipped = std::fs::read_to_string(common::morf_hardware_yaml()).expect("read");
@@ -369,7 +363,7 @@ fn the_calibration_file_is_applied_and_its_errors_name_file_and_field() {
 
     let typo = good.replacen("zero_offset_ticks", "zero_ofset_ticks", 1);
     let e = load_with_calibration(Some(&typo)).expect_err("unknown field");
-    assert!(matches!(e, BridgeError::Calibration { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::Calibration { .. }), "{e:?}");
     let e = e.to_string();
     assert!(
         e.contains("calibration.yaml: line 2") && e.contains("zero_ofset_ticks"),

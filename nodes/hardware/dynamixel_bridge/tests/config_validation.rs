@@ -6,13 +6,13 @@ mod common;
 use std::path::Path;
 
 use common::{MORF_JOINTS, load_for_morf, morf_hardware_yaml, morf_model};
-use dynamixel_bridge::{BridgeError, HardwareConfig};
+use dynamixel_bridge::{DxlError, HardwareConfig};
 
 fn shipped_text() -> String {
     std::fs::read_to_string(morf_hardware_yaml()).expect("read hardware.yaml")
 }
 
-fn load_modified(edit: impl FnOnce(&str) -> String) -> BridgeError {
+fn load_modified(edit: impl FnOnce(&str) -> String) -> DxlError {
     let original = shipped_text();
     let text = edit(&original);
     assert_ne!(text, original, "the edit did not change the file");
@@ -105,10 +105,7 @@ fn ids_default_from_the_scheme_when_not_given() {
 fn duplicate_id_names_file_field_and_both_joints() {
     let e = load_modified(|t| t.replace("id: 22,", "id: 21,"));
     let msg = e.to_string();
-    assert!(
-        matches!(e, BridgeError::DuplicateId { id: 21, .. }),
-        "{e:?}"
-    );
+    assert!(matches!(e, DxlError::DuplicateId { id: 21, .. }), "{e:?}");
     assert!(msg.contains("hardware-test.yaml"), "{msg}");
     assert!(msg.contains("joints[4] (l2_cf).id"), "{msg}");
     assert!(msg.contains("l2_tc"), "{msg}");
@@ -119,7 +116,7 @@ fn unknown_joint_names_file_and_field() {
     let e = load_modified(|t| t.replace("name: r2_ft", "name: r2_tibia"));
     let msg = e.to_string();
     assert!(
-        matches!(&e, BridgeError::UnknownJoint { joint, .. } if joint == "r2_tibia"),
+        matches!(&e, DxlError::UnknownJoint { joint, .. } if joint == "r2_tibia"),
         "{e:?}"
     );
     assert!(
@@ -158,7 +155,7 @@ fn limit_outside_servo_range_names_file_and_field() {
     .expect_err("refused");
     let msg = e.to_string();
     assert!(
-        matches!(e, BridgeError::LimitOutsideServoRange { .. }),
+        matches!(e, DxlError::LimitOutsideServoRange { .. }),
         "{e:?}"
     );
     assert!(
@@ -186,7 +183,7 @@ fn zero_offset_and_direction_can_push_a_limit_out_of_range() {
 fn impossible_rate_names_the_field_and_prints_the_budget() {
     let e = load_modified(|t| t.replace("control_rate_hz: 100.0", "control_rate_hz: 400.0"));
     let msg = e.to_string();
-    assert!(matches!(e, BridgeError::RateTooHigh { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::RateTooHigh { .. }), "{e:?}");
     assert!(
         msg.contains("hardware-test.yaml: control_rate_hz: 400 Hz does not fit"),
         "{msg}"
@@ -197,7 +194,7 @@ fn impossible_rate_names_the_field_and_prints_the_budget() {
 #[test]
 fn default_return_delay_makes_100_hz_impossible() {
     let e = load_modified(|t| t.replace("return_delay_us: 0", "return_delay_us: 500"));
-    assert!(matches!(e, BridgeError::RateTooHigh { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::RateTooHigh { .. }), "{e:?}");
 }
 
 #[test]
@@ -205,7 +202,7 @@ fn unknown_key_is_a_parse_error_with_line() {
     let e =
         load_modified(|t| t.replace("bus_headroom: 0.8", "bus_headroom: 0.8\nbus_hedroom: 0.7"));
     match &e {
-        BridgeError::Parse { line, .. } => assert!(line.is_some(), "{e}"),
+        DxlError::Parse { line, .. } => assert!(line.is_some(), "{e}"),
         other => panic!("expected a parse error, got {other:?}"),
     }
     assert!(e.to_string().contains("bus_hedroom"), "{e}");
@@ -236,5 +233,5 @@ fn validation_happens_before_the_port_is_opened() {
     c.port = "/nonexistent/ttyUSB9".into();
     c.control_rate_hz = 10_000.0;
     let e = dynamixel_bridge::Bridge::new(c, Path::new("hw.yaml")).expect_err("refused");
-    assert!(matches!(e, BridgeError::RateTooHigh { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::RateTooHigh { .. }), "{e:?}");
 }

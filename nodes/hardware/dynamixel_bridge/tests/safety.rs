@@ -6,7 +6,7 @@ mod common;
 use std::time::Duration;
 
 use common::{MORF_JOINTS, active_morf_bridge, morf_pose};
-use dynamixel_bridge::{BridgeError, BridgeState, WatchdogState, model::reg};
+use dynamixel_bridge::{BridgeState, DxlError, WatchdogState, model::reg};
 use servo_bus_emulator::Event;
 
 /// xorshift64*: a deterministic source of arbitrary bit patterns.
@@ -67,7 +67,7 @@ fn fuzzed_commands_never_put_a_goal_outside_the_limits() {
         let values: Vec<f64> = (0..18).map(|_| rng.value()).collect();
         match bridge.command(now, &MORF_JOINTS, &values) {
             Ok(_) => {}
-            Err(BridgeError::NonFinite { .. }) => rejected += 1,
+            Err(DxlError::NonFinite { .. }) => rejected += 1,
             Err(e) => panic!("unexpected {e}"),
         }
         now += bridge.period();
@@ -129,7 +129,7 @@ fn command_errors_leave_targets_alone() {
         .command(now, &["l1_tc", "tail"], &[0.1, 0.0])
         .expect_err("unknown joint");
     assert!(
-        matches!(&e, BridgeError::NoSuchJoint { joint } if joint == "tail"),
+        matches!(&e, DxlError::NoSuchJoint { joint } if joint == "tail"),
         "{e:?}"
     );
     let e = bridge
@@ -138,7 +138,7 @@ fn command_errors_leave_targets_alone() {
     assert!(
         matches!(
             e,
-            BridgeError::LengthMismatch {
+            DxlError::LengthMismatch {
                 names: 1,
                 values: 2
             }
@@ -205,7 +205,7 @@ fn watchdog_holds_then_turns_torque_off() {
     assert!(
         matches!(
             e,
-            BridgeError::WrongState {
+            DxlError::WrongState {
                 state: BridgeState::Inactive,
                 ..
             }
@@ -246,9 +246,9 @@ fn estop_turns_torque_off_and_refuses_everything_until_reset() {
     let e = bridge
         .command(now, &["l1_tc"], &[0.0])
         .expect_err("refused");
-    assert!(matches!(e, BridgeError::EStopped { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::EStopped { .. }), "{e:?}");
     let e = bridge.activate(&morf_pose(), now).expect_err("refused");
-    assert!(matches!(e, BridgeError::EStopped { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::EStopped { .. }), "{e:?}");
     // Cycles still read positions (joint_states keep flowing) but write no goal.
     emu.clear_log();
     now += bridge.period();
@@ -313,5 +313,5 @@ fn deactivate_and_shutdown_leave_every_servo_limp() {
     let e = bridge
         .cycle(std::time::Instant::now())
         .expect_err("no port");
-    assert!(matches!(e, BridgeError::WrongState { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::WrongState { .. }), "{e:?}");
 }

@@ -7,7 +7,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::{morf_bridge, morf_ids, morf_pose};
-use dynamixel_bridge::{BridgeError, BridgeState, model::reg};
+use dynamixel_bridge::{BridgeState, DxlError, model::reg};
 use servo_bus_emulator::protocol::{BROADCAST_ID, instruction};
 use servo_bus_emulator::{Emulator, EmulatorConfig, Event, ServoSpec};
 
@@ -148,7 +148,7 @@ fn wrong_model_and_missing_servos_are_all_reported() {
     let e = bridge.configure().expect_err("must refuse");
     let msg = e.to_string();
     match &e {
-        BridgeError::Servos {
+        DxlError::Servos {
             operation: "ping",
             failures,
         } => assert_eq!(failures.len(), 2, "{msg}"),
@@ -199,7 +199,7 @@ fn activate_sets_goal_to_present_before_torque_on_then_moves_slowly() {
     let e = bridge
         .command(t0, &["l1_tc"], &[0.1])
         .expect_err("no commands while activating");
-    assert!(matches!(e, BridgeError::WrongState { .. }), "{e:?}");
+    assert!(matches!(e, DxlError::WrongState { .. }), "{e:?}");
 
     let log = emu.log();
     let goal_write = log
@@ -291,7 +291,7 @@ fn activate_refuses_an_initial_pose_outside_the_limits() {
     pose[2] = 0.3; // l1_ft at +17 deg: past its 0 deg limit (folded the wrong way)
     let e = bridge.activate(&pose, Instant::now()).expect_err("refused");
     assert!(
-        matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"),
+        matches!(&e, DxlError::OutOfLimit { joint, .. } if joint == "l1_ft"),
         "{e:?}"
     );
     assert_eq!(bridge.state(), BridgeState::Inactive);
@@ -307,7 +307,7 @@ fn activate_refuses_a_joint_lying_outside_its_limits() {
         .activate(&morf_pose(), Instant::now())
         .expect_err("refused");
     assert!(
-        matches!(&e, BridgeError::OutOfLimit { joint, .. } if joint == "l1_ft"),
+        matches!(&e, DxlError::OutOfLimit { joint, .. } if joint == "l1_ft"),
         "{e:?}"
     );
     assert!(!emu.servo(13).expect("servo").torque_enabled());

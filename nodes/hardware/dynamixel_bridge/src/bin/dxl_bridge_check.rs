@@ -19,7 +19,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, signals};
+use dynamixel_bridge::{Bridge, DxlError, HardwareConfig, signals};
 use ticker::{nanos_since, sleep_until_ns};
 
 fn usage() -> ! {
@@ -99,7 +99,7 @@ fn run(
     model: &robot_model::RobotModel,
     port: Option<PathBuf>,
     hold: bool,
-) -> Result<(), BridgeError> {
+) -> Result<(), DxlError> {
     let joints = dynamixel_bridge::RobotJoint::of(model);
     let mut config = HardwareConfig::load(config_path, Some(&joints))?;
     if let Some(p) = port {
@@ -139,7 +139,7 @@ fn run(
         schedule.fire(nanos_since(t0, now));
         match bridge.command(now, &names, &pose) {
             Ok(_) => {}
-            Err(BridgeError::EStopped { .. }) => {
+            Err(DxlError::EStopped { .. }) => {
                 // The signal thread is turning torque off and will exit the process.
                 std::thread::sleep(Duration::from_secs(1));
                 continue;
@@ -194,7 +194,7 @@ fn calibrate(
     model: &robot_model::RobotModel,
     port: Option<PathBuf>,
     out: &std::path::Path,
-) -> Result<(), BridgeError> {
+) -> Result<(), DxlError> {
     let joints = dynamixel_bridge::RobotJoint::of(model);
     let mut config = HardwareConfig::load_uncalibrated(config_path, Some(&joints))?;
     if let Some(p) = port {

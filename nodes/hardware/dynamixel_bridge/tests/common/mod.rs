@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use dynamixel_bridge::{Bridge, BridgeError, HardwareConfig, RobotJoint};
+use dynamixel_bridge::{Bridge, DxlError, HardwareConfig, RobotJoint};
 use servo_bus_emulator::{Emulator, EmulatorConfig};
 
 /// MORF's joint names in configuration order.
@@ -31,7 +31,7 @@ pub fn morf_model() -> robot_model::RobotModel {
 }
 
 /// Loads the shipped hardware.yaml (or `text` as if it were it) for MORF's joints.
-pub fn load_for_morf(text: Option<&str>, path: &Path) -> Result<HardwareConfig, BridgeError> {
+pub fn load_for_morf(text: Option<&str>, path: &Path) -> Result<HardwareConfig, DxlError> {
     let model = morf_model();
     let joints = RobotJoint::of(&model);
     match text {
