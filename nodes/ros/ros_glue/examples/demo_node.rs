@@ -103,9 +103,7 @@ async fn main() -> anyhow::Result<()> {
                         message: if ok { format!("active: {active}") } else { "empty name".into() },
                         active_policy: active.clone(),
                     };
-                    if let Err(e) = swap.async_send_response(id, reply).await {
-                        log::warn!("swap_policy reply: {e:?}");
-                    }
+                    ros_glue::send_reply(&swap, id, reply, "swap_policy").await;
                 }
                 Err(e) => log::warn!("swap_policy request: {e:?}"),
             },

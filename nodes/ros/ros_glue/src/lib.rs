@@ -23,7 +23,7 @@ pub use node::{NodeBuilder, RosNode, private_domain_id, shutdown_signal};
 pub use params::{ParamValue, Params};
 /// Re-exported so nodes need no direct dependency for the endpoint types.
 pub use ros2_client;
-pub use service::{ServiceCall, service_channel};
+pub use service::{ServiceCall, send_reply, service_channel};
 /// The suite's one tick rule (crate `ticker`), re-exported for the nodes.
 pub use ticker;
 

@@ -848,9 +848,7 @@ impl RosNode {
             while let Some(request) = requests.next().await {
                 match request {
                     Ok((id, req)) => {
-                        if let Err(e) = server.async_send_response(id, handler(req)).await {
-                            log::warn!("{absolute}: cannot send the reply: {e:?}");
-                        }
+                        crate::service::send_reply(&server, id, handler(req), &absolute).await;
                     }
                     Err(e) => log::warn!("{absolute}: bad request: {e:?}"),
                 }

@@ -29,6 +29,7 @@ use crate::{
     error::{GlueError, Result},
     params::{ParamType, ParamValue, Params},
     qos,
+    service::send_reply,
 };
 
 /// Most parameters (or names) one request may carry. A `set_parameters` with more is refused
@@ -310,9 +311,7 @@ async fn serve(
                     } else {
                         req.names.iter().map(|n| to_raw(&params.value(n))).collect()
                     };
-                    if let Err(e) = s.get.async_send_response(id, GetParametersResponse { values }).await {
-                        log::warn!("get_parameters reply: {e:?}");
-                    }
+                    send_reply(&s.get, id, GetParametersResponse { values }, "get_parameters").await;
                 }
                 Err(e) => log::warn!("get_parameters request: {e:?}"),
             },
@@ -324,9 +323,7 @@ async fn serve(
                     } else {
                         req.names.iter().map(|n| params.value(n).param_type() as u8).collect()
                     };
-                    if let Err(e) = s.types.async_send_response(id, GetParameterTypesResponse { values }).await {
-                        log::warn!("get_parameter_types reply: {e:?}");
-                    }
+                    send_reply(&s.types, id, GetParameterTypesResponse { values }, "get_parameter_types").await;
                 }
                 Err(e) => log::warn!("get_parameter_types request: {e:?}"),
             },
@@ -348,9 +345,7 @@ async fn serve(
                         set_result(r)
                     }).collect() };
                     publish_event(&events, &clock, &fqn, &changed);
-                    if let Err(e) = s.set.async_send_response(id, SetParametersResponse { results }).await {
-                        log::warn!("set_parameters reply: {e:?}");
-                    }
+                    send_reply(&s.set, id, SetParametersResponse { results }, "set_parameters").await;
                 }
                 Err(e) => log::warn!("set_parameters request: {e:?}"),
             },
@@ -370,18 +365,14 @@ async fn serve(
                         publish_event(&events, &clock, &fqn, changed);
                     }
                     let result = set_result(result.map(|_| ()));
-                    if let Err(e) = s.set_atomic.async_send_response(id, SetParametersAtomicallyResponse { result }).await {
-                        log::warn!("set_parameters_atomically reply: {e:?}");
-                    }
+                    send_reply(&s.set_atomic, id, SetParametersAtomicallyResponse { result }, "set_parameters_atomically").await;
                 }
                 Err(e) => log::warn!("set_parameters_atomically request: {e:?}"),
             },
             r = list_stream.select_next_some() => match r {
                 Ok((id, req)) => {
                     let result = list(&params.names(), &req.prefixes, req.depth);
-                    if let Err(e) = s.list.async_send_response(id, ListParametersResponse { result }).await {
-                        log::warn!("list_parameters reply: {e:?}");
-                    }
+                    send_reply(&s.list, id, ListParametersResponse { result }, "list_parameters").await;
                 }
                 Err(e) => log::warn!("list_parameters request: {e:?}"),
             },
@@ -393,9 +384,7 @@ async fn serve(
                     } else {
                         req.names.iter().map(|n| describe(&params, n)).collect()
                     };
-                    if let Err(e) = s.describe.async_send_response(id, DescribeParametersResponse { values }).await {
-                        log::warn!("describe_parameters reply: {e:?}");
-                    }
+                    send_reply(&s.describe, id, DescribeParametersResponse { values }, "describe_parameters").await;
                 }
                 Err(e) => log::warn!("describe_parameters request: {e:?}"),
             },

@@ -1,9 +1,13 @@
 //! A service served into a channel: for handlers that live in a node's own loop (so they see
 //! its state without locks) or that need `spawn_blocking`, instead of a callback.
 
-use std::sync::Arc;
+use std::{
+    sync::Arc,
+    time::{Duration, Instant},
+};
 
 use cpg_rbf_msgs::RosService;
+use ros2_client::{RmwRequestId, Server};
 use tokio::sync::{mpsc, oneshot};
 
 use crate::{Result, RosNode};
@@ -65,9 +69,7 @@ pub fn service_channel<S: RosService>(
                     let absolute = absolute.clone();
                     tokio::spawn(async move {
                         let Ok(response) = reply_rx.await else { return };
-                        if let Err(e) = server.async_send_response(id, response).await {
-                            log::warn!("{absolute}: cannot send the reply: {e:?}");
-                        }
+                        send_reply(&server, id, response, &absolute).await;
                     });
                 }
                 Err(e) => log::warn!("{absolute}: bad request: {e:?}"),
@@ -76,4 +78,43 @@ pub fn service_channel<S: RosService>(
     });
     node.attach_task(task);
     Ok(rx)
+}
+
+/// How long a server waits for a caller's reply reader to be matched before it replies
+/// anyway (see [`send_reply`]). Discovery between two processes on one host takes a few
+/// milliseconds to a few hundred under load.
+pub const REPLY_MATCH_WAIT: Duration = Duration::from_secs(2);
+
+/// Sends `response` to the caller of request `id` on `server` (named `what` in logs), once
+/// the server's reply writer has matched the caller's reply reader, waiting at most
+/// [`REPLY_MATCH_WAIT`].
+///
+/// Discovery is not symmetric: a client sees the server's request reader and reply writer
+/// (`wait_for_service`) and sends, possibly before the server's reply writer has matched the
+/// client's reply reader; a reliable volatile writer drops a reply written before that
+/// match, and the caller waits forever. rmw_cyclonedds waits in the same way before its
+/// replies. Every server of the suite replies through here.
+pub async fn send_reply<Req, Resp>(
+    server: &Server<Req, Resp>,
+    id: RmwRequestId,
+    response: Resp,
+    what: &str,
+) where
+    Req: ros2_client::Message + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    let deadline = Instant::now() + REPLY_MATCH_WAIT;
+    while !server.response_reader_matched(&id) {
+        if Instant::now() >= deadline {
+            log::warn!(
+                "{what}: the caller's reply reader is not matched after {REPLY_MATCH_WAIT:?}; \
+                 replying anyway (the reply may be lost)"
+            );
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+    if let Err(e) = server.async_send_response(id, response).await {
+        log::warn!("{what}: cannot send the reply: {e:?}");
+    }
 }

@@ -203,8 +203,29 @@ pub async fn call_once<S: RosService>(
         .expect("call succeeds")
 }
 
-/// Calls a service with retries (a reply sent before the server's reply writer matched
-/// our reader is lost; the services of the suite are idempotent).
+/// Whether `server`'s reply writer matches the reply reader of the caller of `id` within
+/// [`WAIT`]: what [`crate::send_reply`] waits for before it replies.
+pub async fn reply_reader_matches<Req, Resp>(
+    server: &ros2_client::Server<Req, Resp>,
+    id: &ros2_client::RmwRequestId,
+) -> bool
+where
+    Req: ros2_client::Message + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    let deadline = Instant::now() + WAIT;
+    while !server.response_reader_matched(id) {
+        if Instant::now() >= deadline {
+            return false;
+        }
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+    true
+}
+
+/// Calls a service with retries, for a server that may reply before its reply writer has
+/// matched our reader, a reply DDS then drops (servers of the suite wait for the match, see
+/// [`crate::send_reply`]; other servers may not). The services of the suite are idempotent.
 pub async fn call<S: RosService>(
     node: &RosNode,
     client: &ros2_client::Client<S::Request, S::Response>,

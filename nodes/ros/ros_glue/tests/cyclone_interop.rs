@@ -7,7 +7,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{Peer, WAIT, node};
+use common::{Peer, WAIT, node, reply_reader_matches};
 use cpg_rbf_msgs::{
     builtin_interfaces::{Duration as RosDuration, Time},
     sensor_msgs::JointState,
@@ -16,7 +16,7 @@ use cpg_rbf_msgs::{
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
 use futures::StreamExt;
-use ros_glue::{ParamValue, private_domain_id, qos};
+use ros_glue::{ParamValue, private_domain_id, qos, send_reply};
 use serde_json::{Value, json};
 
 const DOMAIN_BASE: u16 = 100;
@@ -201,10 +201,10 @@ async fn cyclone_client_calls_a_rust_service_the_rmw_cyclonedds_way() {
         let requests = server.receive_request_stream();
         futures::pin_mut!(requests);
         while let Some(Ok((id, req))) = requests.next().await {
-            server
-                .async_send_response(id, answer(&req.name))
-                .await
-                .expect("respond");
+            // The Cyclone caller's reply reader is recognised (else every reply would wait
+            // out REPLY_MATCH_WAIT).
+            assert!(reply_reader_matches(&server, &id).await, "{id:?}");
+            send_reply(&server, id, answer(&req.name), "swap_policy").await;
         }
     });
 

@@ -6,14 +6,16 @@ mod common;
 
 use std::{io::Write, time::Duration};
 
-use common::{WAIT, node};
+use common::{WAIT, node, reply_reader_matches};
 use cpg_rbf_msgs::{
     msg::Policy,
     srv::{SwapPolicy, SwapPolicyRequest, SwapPolicyResponse},
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
 use futures::StreamExt;
-use ros_glue::{GlueError, RosArgs, RosNode, private_domain_id, qos, ros2_client::Subscription};
+use ros_glue::{
+    GlueError, RosArgs, RosNode, private_domain_id, qos, ros2_client::Subscription, send_reply,
+};
 
 const DOMAIN_BASE: u16 = 0;
 
@@ -130,7 +132,8 @@ async fn swap_round_trip(mapping: &str) {
                 message: format!("asked for {}", req.name),
                 active_policy: "morf_indirect".into(),
             };
-            server.async_send_response(id, reply).await.expect("reply");
+            assert!(reply_reader_matches(&server, &id).await, "{id:?}");
+            send_reply(&server, id, reply, "swap_policy").await;
         }
     });
     let client = client_node
@@ -323,4 +326,56 @@ async fn a_dropped_channel_receiver_removes_its_reader() {
             tokio::time::sleep(Duration::from_millis(20)).await;
         }
     }
+}
+
+/// A client that has just found the service calls at once: its reply reader may not be
+/// matched by the server's reply writer yet, and a reliable volatile writer drops a reply
+/// written before the match. The server waits for the match (`send_reply`), so the first
+/// call of every fresh client is answered.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_first_call_of_every_fresh_client_is_answered() {
+    const CLIENTS: usize = 16;
+    let domain = private_domain_id(DOMAIN_BASE);
+    let mut server_node = node("policy_manager", domain, &[]);
+    let server = server_node
+        .server::<SwapPolicy>("~/swap_policy")
+        .expect("server");
+    let serving = tokio::spawn(async move {
+        let requests = server.receive_request_stream();
+        futures::pin_mut!(requests);
+        while let Some(Ok((id, req))) = requests.next().await {
+            let reply = SwapPolicyResponse {
+                success: true,
+                message: req.name,
+                active_policy: String::new(),
+            };
+            send_reply(&server, id, reply, "swap_policy").await;
+        }
+    });
+    let mut unanswered = Vec::new();
+    for i in 0..CLIENTS {
+        let mut client_node = node(&format!("cli{i}"), domain, &[]);
+        let client = client_node
+            .client::<SwapPolicy>("/policy_manager/swap_policy")
+            .expect("client");
+        client_node
+            .wait_for_service(&client, WAIT)
+            .await
+            .expect("service found");
+        let name = format!("call {i}");
+        let reply = tokio::time::timeout(
+            Duration::from_secs(5),
+            client.async_call_service(SwapPolicyRequest { name: name.clone() }),
+        )
+        .await;
+        match reply {
+            Ok(Ok(r)) => assert_eq!(r.message, name),
+            _ => unanswered.push(i),
+        }
+    }
+    serving.abort();
+    assert!(
+        unanswered.is_empty(),
+        "first calls never answered: {unanswered:?}"
+    );
 }

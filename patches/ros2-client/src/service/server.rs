@@ -8,6 +8,10 @@ use rustdds::mio1;
 use rustdds::{rpc::*, *};
 #[allow(unused_imports)]
 use log::{debug, error, info, warn};
+use std::{
+  collections::{BTreeMap, BTreeSet},
+  sync::{Arc, Mutex},
+};
 use futures::{StreamExt, pin_mut, stream::FusedStream};
 
 use crate::{
@@ -30,6 +34,9 @@ where
   service_mapping: ServiceMapping,
   request_receiver: SimpleDataReaderR<RequestWrapper<Req>>,
   response_sender: DataWriterR<ResponseWrapper<Resp>>,
+  // The node's map of local writers to the remote readers they matched (kept by the
+  // Spinner), to tell whether a caller's reply reader is matched yet.
+  writers_to_remote_readers: Arc<Mutex<BTreeMap<GUID, BTreeSet<GUID>>>>,
 }
 
 impl<Req, Resp> Server<Req, Resp>
@@ -65,7 +72,33 @@ where
       service_mapping,
       request_receiver,
       response_sender,
+      writers_to_remote_readers: Arc::clone(&node.writers_to_remote_readers),
     })
+  }
+
+  /// Whether the reply writer has matched a reply reader of the process that sent
+  /// `request`. Discovery is not symmetric: a client can see this server's endpoints (and
+  /// send) before this server's reply writer has matched the client's reply reader, and a
+  /// reliable volatile writer drops a reply written before that match. A server that waits
+  /// (bounded) for this to hold before replying does not lose the reply, as rmw_cyclonedds
+  /// does before its replies.
+  ///
+  /// The caller's process is the first 8 bytes of the request's writer GID: with every
+  /// service mapping they are the first 8 bytes of the client's GUID prefix (Cyclone DDS
+  /// prefixes start with a host and process id, rustdds prefixes are random). Needs a
+  /// running Spinner (see [`Node::spinner`]); without one this stays `false`.
+  pub fn response_reader_matched(&self, request: &RmwRequestId) -> bool {
+    let caller = request.writer_gid.to_bytes16();
+    self
+      .writers_to_remote_readers
+      .lock()
+      .unwrap()
+      .get(&self.response_sender.guid())
+      .is_some_and(|readers| {
+        readers
+          .iter()
+          .any(|r| r.to_bytes()[0..8] == caller[0..8])
+      })
   }
 
   /// Receive a request from Client.

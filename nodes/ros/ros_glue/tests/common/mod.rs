@@ -2,4 +2,4 @@
 
 #![allow(unused_imports)]
 
-pub use ros_glue::testing::{Peer, WAIT, node, repo_root};
+pub use ros_glue::testing::{Peer, WAIT, node, reply_reader_matches, repo_root};
