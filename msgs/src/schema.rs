@@ -283,6 +283,15 @@ impl SlotDe<'_> {
     }
 }
 
+macro_rules! scalar_de {
+    ($($method:ident => $visit:ident($ty:ident, |$n:ident| $value:expr)),* $(,)?) => {
+        $(fn $method<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
+            let $n = self.scalar(FieldType::$ty);
+            visitor.$visit($value)
+        })*
+    };
+}
+
 macro_rules! unsupported_de {
     ($($method:ident $(($($arg:ident: $ty:ty),*))? => $what:literal),* $(,)?) => {
         $(fn $method<V: Visitor<'de>>(
@@ -298,49 +307,20 @@ macro_rules! unsupported_de {
 impl<'de> Deserializer<'de> for SlotDe<'_> {
     type Error = SchemaError;
 
-    fn deserialize_bool<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Bool);
-        visitor.visit_bool(n % 2 == 1)
-    }
-    fn deserialize_i8<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Int8);
-        visitor.visit_i8(-((n % 100) as i8))
-    }
-    fn deserialize_u8<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::UInt8);
-        visitor.visit_u8((n % 250) as u8 + 1)
-    }
-    fn deserialize_i16<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Int16);
-        visitor.visit_i16(-(n as i16) * 3)
-    }
-    fn deserialize_u16<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::UInt16);
-        visitor.visit_u16(n as u16 * 3 + 256)
-    }
-    fn deserialize_i32<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Int32);
-        visitor.visit_i32(-(n as i32) * 65_537)
-    }
-    fn deserialize_u32<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::UInt32);
-        visitor.visit_u32(n as u32 * 65_537 + 70_000)
-    }
-    fn deserialize_i64<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Int64);
-        visitor.visit_i64(-(n as i64) * 4_294_967_311)
-    }
-    fn deserialize_u64<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::UInt64);
-        visitor.visit_u64(n * 4_294_967_311 + 5)
-    }
-    fn deserialize_f32<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Float32);
-        visitor.visit_f32(n as f32 + 0.25)
-    }
-    fn deserialize_f64<V: Visitor<'de>>(mut self, visitor: V) -> Result<V::Value, SchemaError> {
-        let n = self.scalar(FieldType::Float64);
-        visitor.visit_f64(n as f64 + 0.125)
+    // The sample value: every scalar a distinct value (the recorder's counter, mapped into
+    // the type's range).
+    scalar_de! {
+        deserialize_bool => visit_bool(Bool, |n| n % 2 == 1),
+        deserialize_i8 => visit_i8(Int8, |n| -((n % 100) as i8)),
+        deserialize_u8 => visit_u8(UInt8, |n| (n % 250) as u8 + 1),
+        deserialize_i16 => visit_i16(Int16, |n| -(n as i16) * 3),
+        deserialize_u16 => visit_u16(UInt16, |n| n as u16 * 3 + 256),
+        deserialize_i32 => visit_i32(Int32, |n| -(n as i32) * 65_537),
+        deserialize_u32 => visit_u32(UInt32, |n| n as u32 * 65_537 + 70_000),
+        deserialize_i64 => visit_i64(Int64, |n| -(n as i64) * 4_294_967_311),
+        deserialize_u64 => visit_u64(UInt64, |n| n * 4_294_967_311 + 5),
+        deserialize_f32 => visit_f32(Float32, |n| n as f32 + 0.25),
+        deserialize_f64 => visit_f64(Float64, |n| n as f64 + 0.125),
     }
     fn deserialize_str<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
         self.deserialize_string(visitor)

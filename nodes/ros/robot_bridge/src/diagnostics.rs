@@ -24,14 +24,16 @@ pub fn status(
     values: Vec<(String, String)>,
 ) -> DiagnosticStatus {
     DiagnosticStatus {
-        level: level.as_byte(),
-        name: format!("{node_name}: {name}"),
-        message,
         hardware_id,
-        values: values
-            .into_iter()
-            .map(|(key, value)| KeyValue { key, value })
-            .collect(),
+        ..ros_glue::diagnostics::status(
+            level.as_byte(),
+            format!("{node_name}: {name}"),
+            message,
+            values
+                .into_iter()
+                .map(|(key, value)| KeyValue { key, value })
+                .collect(),
+        )
     }
 }
 

@@ -14,7 +14,6 @@ use cpg_rbf_msgs::{
     rosgraph_msgs::Clock,
     sensor_msgs::{Imu, JointState},
     srv::{SetLegBroken, SetLegBrokenResponse},
-    std_msgs::Header,
     std_srvs::{Trigger, TriggerResponse},
     trajectory_msgs::JointTrajectory,
 };
@@ -636,13 +635,7 @@ impl<B: RobotBackend> Bridge<B> {
                 statuses.push(diagnostics::leg_fault_status(name, &leg.name, &f));
             }
         }
-        let msg = DiagnosticArray {
-            header: Header {
-                stamp: self.stamp(node),
-                frame_id: String::new(),
-            },
-            status: statuses,
-        };
+        let msg = ros_glue::diagnostics::array(self.stamp(node), statuses);
         if let Err(e) = self.endpoints.diagnostics.publish(msg) {
             log::debug!("diagnostics: {e:?}");
         }

@@ -658,6 +658,22 @@ impl RosNode {
         Ok((absolute, ros2))
     }
 
+    /// A service or action endpoint on `name` (resolved), made by `make` with the node's
+    /// service mapping; a failure is a [`GlueError::Dds`] naming `what` and the name.
+    fn named_endpoint<T, E>(
+        &mut self,
+        name: &str,
+        what: &str,
+        make: impl FnOnce(&mut Node, ServiceMapping, &ros2_client::Name) -> std::result::Result<T, E>,
+    ) -> Result<T>
+    where
+        E: std::error::Error + Send + Sync + 'static,
+    {
+        let (absolute, ros2_name) = self.resolve_ros2(name)?;
+        make(&mut self.node, self.service_mapping, &ros2_name)
+            .map_err(|e| GlueError::dds(format!("{what} {absolute}"), e))
+    }
+
     /// The node's DDS participant (a handle), for endpoints below ROS 2's typed ones: e.g.
     /// bag_recorder's readers that keep each sample's serialized bytes.
     pub fn dds_participant(&self) -> rustdds::DomainParticipant {
@@ -703,16 +719,15 @@ impl RosNode {
         &mut self,
         service: &str,
     ) -> Result<Server<S::Request, S::Response>> {
-        let (absolute, name) = self.resolve_ros2(service)?;
-        self.node
-            .create_server(
-                self.service_mapping,
-                &name,
+        self.named_endpoint(service, "service server", |node, mapping, name| {
+            node.create_server(
+                mapping,
+                name,
                 &service_type::<S>(),
                 qos::SERVICE,
                 qos::SERVICE,
             )
-            .map_err(|e| GlueError::dds(format!("service server {absolute}"), e))
+        })
     }
 
     /// A client of service type `S` on `service` (resolved), with the node's mapping.
@@ -720,16 +735,15 @@ impl RosNode {
         &mut self,
         service: &str,
     ) -> Result<Client<S::Request, S::Response>> {
-        let (absolute, name) = self.resolve_ros2(service)?;
-        self.node
-            .create_client(
-                self.service_mapping,
-                &name,
+        self.named_endpoint(service, "service client", |node, mapping, name| {
+            node.create_client(
+                mapping,
+                name,
                 &service_type::<S>(),
                 qos::SERVICE,
                 qos::SERVICE,
             )
-            .map_err(|e| GlueError::dds(format!("service client {absolute}"), e))
+        })
     }
 
     /// An action server of type `A` on `action` (resolved); status latched, other
@@ -742,21 +756,16 @@ impl RosNode {
         A::Goal: Clone,
         A::Result: Clone,
     {
-        let (absolute, name) = self.resolve_ros2(action)?;
-        self.node
-            .create_action_server(
-                self.service_mapping,
-                &name,
-                &action_type::<A>(),
-                ActionServerQosPolicies {
-                    goal_service: qos::SERVICE,
-                    result_service: qos::SERVICE,
-                    cancel_service: qos::SERVICE,
-                    feedback_publisher: qos::COMMAND,
-                    status_publisher: qos::LATCHED,
-                },
-            )
-            .map_err(|e| GlueError::dds(format!("action server {absolute}"), e))
+        let qos = ActionServerQosPolicies {
+            goal_service: qos::SERVICE,
+            result_service: qos::SERVICE,
+            cancel_service: qos::SERVICE,
+            feedback_publisher: qos::COMMAND,
+            status_publisher: qos::LATCHED,
+        };
+        self.named_endpoint(action, "action server", |node, mapping, name| {
+            node.create_action_server(mapping, name, &action_type::<A>(), qos)
+        })
     }
 
     /// An action client of type `A` on `action` (resolved).
@@ -768,21 +777,16 @@ impl RosNode {
         A::Goal: Clone,
         A::Result: Clone,
     {
-        let (absolute, name) = self.resolve_ros2(action)?;
-        self.node
-            .create_action_client(
-                self.service_mapping,
-                &name,
-                &action_type::<A>(),
-                ActionClientQosPolicies {
-                    goal_service: qos::SERVICE,
-                    result_service: qos::SERVICE,
-                    cancel_service: qos::SERVICE,
-                    feedback_subscription: qos::COMMAND,
-                    status_subscription: qos::LATCHED,
-                },
-            )
-            .map_err(|e| GlueError::dds(format!("action client {absolute}"), e))
+        let qos = ActionClientQosPolicies {
+            goal_service: qos::SERVICE,
+            result_service: qos::SERVICE,
+            cancel_service: qos::SERVICE,
+            feedback_subscription: qos::COMMAND,
+            status_subscription: qos::LATCHED,
+        };
+        self.named_endpoint(action, "action client", |node, mapping, name| {
+            node.create_action_client(mapping, name, &action_type::<A>(), qos)
+        })
     }
 
     /// Waits until `publisher` is matched with at least one subscription.
@@ -791,12 +795,10 @@ impl RosNode {
         publisher: &Publisher<M>,
         timeout: Duration,
     ) -> Result<()> {
-        wait_rechecking(timeout, || publisher.wait_for_subscription(&self.node))
-            .await
-            .ok_or_else(|| GlueError::Timeout {
-                what: "a subscriber".into(),
-                seconds: timeout.as_secs_f64(),
-            })
+        wait_rechecking(timeout, "a subscriber", || {
+            publisher.wait_for_subscription(&self.node)
+        })
+        .await
     }
 
     /// Waits until `subscription` is matched with at least one publisher.
@@ -805,12 +807,10 @@ impl RosNode {
         subscription: &Subscription<M>,
         timeout: Duration,
     ) -> Result<()> {
-        wait_rechecking(timeout, || subscription.wait_for_publisher(&self.node))
-            .await
-            .ok_or_else(|| GlueError::Timeout {
-                what: "a publisher".into(),
-                seconds: timeout.as_secs_f64(),
-            })
+        wait_rechecking(timeout, "a publisher", || {
+            subscription.wait_for_publisher(&self.node)
+        })
+        .await
     }
 
     /// Waits until `client`'s server is matched (request reader and reply writer).
@@ -823,12 +823,10 @@ impl RosNode {
         Req: ros2_client::Message + Clone + 'static,
         Resp: ros2_client::Message + 'static,
     {
-        wait_rechecking(timeout, || client.wait_for_service(&self.node))
-            .await
-            .ok_or_else(|| GlueError::Timeout {
-                what: "the service server".into(),
-                seconds: timeout.as_secs_f64(),
-            })
+        wait_rechecking(timeout, "the service server", || {
+            client.wait_for_service(&self.node)
+        })
+        .await
     }
 
     /// Serves service `S` on `service` (resolved) with `handler`, on a task that lives as
@@ -958,8 +956,9 @@ const RECHECK: Duration = Duration::from_millis(250);
 /// match recorded; a match recorded after its event (the spinner maps DDS events to graph
 /// events) is then never seen and the wait hangs (read in ros2-client 0.12.1's source; in
 /// one CI run a 30 s wait for a running node's service timed out, most likely so). A
-/// restarted wait reads the match state first. `None` on timeout.
-async fn wait_rechecking<F, Fut>(timeout: Duration, mut wait: F) -> Option<()>
+/// restarted wait reads the match state first. On timeout, [`GlueError::Timeout`] naming
+/// `what` (what was waited for).
+async fn wait_rechecking<F, Fut>(timeout: Duration, what: &str, mut wait: F) -> Result<()>
 where
     F: FnMut() -> Fut,
     Fut: std::future::Future<Output = ()>,
@@ -968,13 +967,16 @@ where
     loop {
         let left = deadline.saturating_duration_since(tokio::time::Instant::now());
         if left.is_zero() {
-            return None;
+            return Err(GlueError::Timeout {
+                what: what.into(),
+                seconds: timeout.as_secs_f64(),
+            });
         }
         if tokio::time::timeout(left.min(RECHECK), wait())
             .await
             .is_ok()
         {
-            return Some(());
+            return Ok(());
         }
     }
 }
@@ -1056,7 +1058,7 @@ mod tests {
         // match at once.
         let calls = std::cell::Cell::new(0);
         let t = std::time::Instant::now();
-        let r = wait_rechecking(Duration::from_secs(5), || {
+        let r = wait_rechecking(Duration::from_secs(5), "a match", || {
             calls.set(calls.get() + 1);
             let ready = calls.get() > 1;
             async move {
@@ -1066,13 +1068,21 @@ mod tests {
             }
         })
         .await;
-        assert_eq!(r, Some(()));
+        assert!(r.is_ok(), "{r:?}");
         assert_eq!(calls.get(), 2);
         assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
         // A wait that never resolves times out.
         let t = std::time::Instant::now();
-        let r = wait_rechecking(Duration::from_millis(600), std::future::pending::<()>).await;
-        assert_eq!(r, None);
+        let r = wait_rechecking(
+            Duration::from_millis(600),
+            "a match",
+            std::future::pending::<()>,
+        )
+        .await;
+        assert!(
+            matches!(&r, Err(GlueError::Timeout { what, .. }) if what == "a match"),
+            "{r:?}"
+        );
         assert!(
             t.elapsed() >= Duration::from_millis(600),
             "{:?}",

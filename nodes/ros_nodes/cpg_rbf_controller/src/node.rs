@@ -10,14 +10,18 @@ use std::{
 use cpg_rbf::{Policy, RobotSpec};
 use cpg_rbf_msgs::{
     builtin_interfaces::{Duration as RosDuration, Time},
-    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
+    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
     msg::{ControllerState, Policy as PolicyMsg},
     sensor_msgs::JointState,
     std_msgs::Header,
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
 use robot_model::RobotModel;
-use ros_glue::{NodeBuilder, ParamValue, RosNode, convert, qos};
+use ros_glue::{
+    NodeBuilder, ParamValue, RosNode, convert,
+    diagnostics::{self, kv},
+    qos,
+};
 
 use crate::{
     config::{ControllerConfig, names, resolve_path},
@@ -443,10 +447,6 @@ fn publish_diagnostics(
     restarts: &Restarts,
     missed: u64,
 ) {
-    let kv = |key: &str, value: String| KeyValue {
-        key: key.to_string(),
-        value,
-    };
     let mut values = vec![
         kv(diag_keys::ACTIVE_POLICY, runner.active_policy().to_string()),
         kv(diag_keys::ROBOT, runner.network().spec().name.clone()),
@@ -478,19 +478,15 @@ fn publish_diagnostics(
             format!("running {:?}", runner.active_policy()),
         ),
     };
-    let msg = DiagnosticArray {
-        header: Header {
-            stamp,
-            frame_id: String::new(),
-        },
-        status: vec![DiagnosticStatus {
+    let msg = diagnostics::array(
+        stamp,
+        vec![diagnostics::status(
             level,
-            name: format!("{fqn}: policy"),
+            format!("{fqn}: policy"),
             message,
-            hardware_id: String::new(),
             values,
-        }],
-    };
+        )],
+    );
     if let Err(e) = publisher.publish(msg) {
         log::warn!("diagnostics: {e:?}");
     }

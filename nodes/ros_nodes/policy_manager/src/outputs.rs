@@ -5,11 +5,15 @@ use std::path::PathBuf;
 
 use cpg_rbf_msgs::{
     builtin_interfaces::Time,
-    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
+    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus},
     msg::{LegFaults, Policy as PolicyMsg},
     std_msgs::Header,
 };
-use ros_glue::{convert, ros2_client::Publisher};
+use ros_glue::{
+    convert,
+    diagnostics::{self, kv},
+    ros2_client::Publisher,
+};
 
 use crate::{
     faults::{FaultSource, format_legs},
@@ -59,10 +63,6 @@ impl Outputs {
     }
 
     pub(crate) fn publish_status(&self, core: &ManagerCore, stamp: Time) {
-        let kv = |key: &str, value: String| KeyValue {
-            key: key.to_string(),
-            value,
-        };
         let lib = core.library();
         let failures = lib.failures();
         let mut values = vec![
@@ -97,19 +97,15 @@ impl Outputs {
                 format!("active {}", core.active_name()),
             )
         };
-        let msg = DiagnosticArray {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            status: vec![DiagnosticStatus {
+        let msg = diagnostics::array(
+            stamp,
+            vec![diagnostics::status(
                 level,
-                name: format!("{}: library", self.fqn),
+                format!("{}: library", self.fqn),
                 message,
-                hardware_id: String::new(),
                 values,
-            }],
-        };
+            )],
+        );
         if let Err(e) = self.diagnostics.publish(msg) {
             log::warn!("diagnostics: {e:?}");
         }
