@@ -113,6 +113,15 @@ impl RobotSpec {
         self.legs.iter().flat_map(|l| l.joints.iter())
     }
 
+    /// Per joint in joint-vector order: whether its leg works (is not broken); the gait
+    /// measures count only these joints.
+    pub fn joint_leg_works(&self) -> Vec<bool> {
+        self.legs
+            .iter()
+            .flat_map(|l| std::iter::repeat_n(!l.is_broken(), l.joints.len()))
+            .collect()
+    }
+
     /// The initial static pose (rad) in joint-vector order, broken legs at their held pose.
     pub fn initial_pose_rad(&self) -> Vec<f64> {
         self.legs

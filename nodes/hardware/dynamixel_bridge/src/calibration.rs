@@ -322,6 +322,18 @@ fn servo_err(name: &str, id: u8, operation: &'static str, e: impl std::fmt::Disp
 
 /// One transaction with the library's timing, tried up to 3 times (a late reply on a
 /// loaded machine is discarded by the next instruction); every step here is idempotent.
+/// Servo `id`'s present position (ticks), read with [`tx`]'s retries.
+fn present_position(bus: &mut DxlBus, name: &str, id: u8) -> Result<i32, DxlError> {
+    tx(
+        bus,
+        |b| b.read_u32(id, reg::PRESENT_POSITION),
+        name,
+        id,
+        "read present position",
+    )
+    .map(|ticks| ticks as i32)
+}
+
 fn tx<T>(
     bus: &mut DxlBus,
     mut f: impl FnMut(&mut DxlBus) -> Result<dynamixel2::Response<T>, dynamixel2::TransferError>,
@@ -621,13 +633,7 @@ fn run<R: BufRead, W: Write>(
             id,
             "write profile velocity",
         )?;
-        let start = tx(
-            bus,
-            |b| b.read_u32(id, reg::PRESENT_POSITION),
-            name,
-            id,
-            "read present position",
-        )? as i32;
+        let start = present_position(bus, name, id)?;
         let target = (f64::from(start) + c.direction.sign() * step * tpr).round() as i32;
         let target = target.clamp(lo, hi);
         tx(
@@ -763,13 +769,7 @@ fn wait_at(
 ) -> Result<i32, DxlError> {
     let t0 = Instant::now();
     loop {
-        let p = tx(
-            bus,
-            |b| b.read_u32(id, reg::PRESENT_POSITION),
-            name,
-            id,
-            "read present position",
-        )? as i32;
+        let p = present_position(bus, name, id)?;
         if (p - target).abs() <= 3 {
             return Ok(p);
         }

@@ -286,21 +286,27 @@ pub trait RobotBackend: Send + 'static {
     }
 }
 
+/// Joints named `names`, all of leg 0, each with limits -1..1 rad (the unit tests' robot).
+#[cfg(test)]
+pub(crate) fn unit_joints(names: &[&str]) -> Vec<JointInfo> {
+    names
+        .iter()
+        .map(|n| JointInfo {
+            name: n.to_string(),
+            lower_rad: -1.0,
+            upper_rad: 1.0,
+            leg: 0,
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn a_broken_pose_needs_one_angle_per_joint_within_its_limits() {
-        let joints: Vec<JointInfo> = ["r2_tc", "r2_cf"]
-            .iter()
-            .map(|n| JointInfo {
-                name: n.to_string(),
-                lower_rad: -1.0,
-                upper_rad: 1.0,
-                leg: 0,
-            })
-            .collect();
+        let joints = unit_joints(&["r2_tc", "r2_cf"]);
         let leg = LegInfo {
             name: "R2".into(),
             joints: vec![0, 1],

@@ -348,15 +348,7 @@ mod tests {
     use cpg_rbf_msgs::{std_msgs::Header, trajectory_msgs::JointTrajectoryPoint};
 
     fn joints() -> Vec<JointInfo> {
-        ["a", "b", "c"]
-            .iter()
-            .map(|n| JointInfo {
-                name: n.to_string(),
-                lower_rad: -1.0,
-                upper_rad: 1.0,
-                leg: 0,
-            })
-            .collect()
+        crate::backend::unit_joints(&["a", "b", "c"])
     }
 
     fn msg(names: &[&str], positions: &[f64], stamp_s: i32) -> JointTrajectory {

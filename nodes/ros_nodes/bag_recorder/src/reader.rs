@@ -332,6 +332,39 @@ pub struct ReindexReport {
     pub stopped: Option<String>,
 }
 
+impl ReindexReport {
+    /// What `scanned` recovered from `file` (`already_closed`: nothing was rewritten, and
+    /// nothing stopped the scan).
+    fn of(file: PathBuf, scanned: &Scan, already_closed: bool) -> ReindexReport {
+        let topics = scanned
+            .channels
+            .iter()
+            .map(|(id, c)| {
+                let n = scanned
+                    .messages
+                    .iter()
+                    .filter(|m| m.channel_id == *id)
+                    .count() as u64;
+                (c.topic.clone(), n)
+            })
+            .collect();
+        ReindexReport {
+            file,
+            already_closed,
+            chunks: scanned.chunks,
+            messages: scanned.messages.len() as u64,
+            topics,
+            first_ns: scanned.messages.iter().map(|m| m.log_time_ns).min(),
+            last_ns: scanned.last_log_time_ns(),
+            stopped: if already_closed {
+                None
+            } else {
+                scanned.stopped.clone()
+            },
+        }
+    }
+}
+
 impl std::fmt::Display for ReindexReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.already_closed {
@@ -368,26 +401,8 @@ impl std::fmt::Display for ReindexReport {
 pub fn reindex(dir: &Path) -> Result<ReindexReport> {
     let file = mcap_file(dir)?;
     let scanned = scan(&file)?;
-    let per_topic = |s: &Scan| -> Vec<(String, u64)> {
-        s.channels
-            .iter()
-            .map(|(id, c)| {
-                let n = s.messages.iter().filter(|m| m.channel_id == *id).count() as u64;
-                (c.topic.clone(), n)
-            })
-            .collect()
-    };
     if scanned.closed && dir.join(METADATA_FILE).exists() {
-        return Ok(ReindexReport {
-            file,
-            already_closed: true,
-            chunks: scanned.chunks,
-            messages: scanned.messages.len() as u64,
-            topics: per_topic(&scanned),
-            first_ns: scanned.messages.iter().map(|m| m.log_time_ns).min(),
-            last_ns: scanned.last_log_time_ns(),
-            stopped: None,
-        });
+        return Ok(ReindexReport::of(file, &scanned, true));
     }
     let name = file
         .file_name()
@@ -420,16 +435,7 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport> {
     }
     writer.finish()?;
     std::fs::rename(&tmp, &file).map_err(BagError::io(&file))?;
-    Ok(ReindexReport {
-        file,
-        already_closed: false,
-        chunks: scanned.chunks,
-        messages: scanned.messages.len() as u64,
-        topics: per_topic(&scanned),
-        first_ns: scanned.messages.iter().map(|m| m.log_time_ns).min(),
-        last_ns: scanned.last_log_time_ns(),
-        stopped: scanned.stopped,
-    })
+    Ok(ReindexReport::of(file, &scanned, false))
 }
 
 /// A `ros2 bag info`-like description of the bag in `dir`; for a bag that was not closed,

@@ -562,18 +562,9 @@ mod tests {
         RunnerSettings::default()
     }
 
-    /// Small weights (offsets of ~0.01 rad from the initial pose): every target stays
-    /// within speed x dt of the last one and of the initial pose.
-    fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
-        Policy::random(
-            spec,
-            ControllerKind::CpgRbf,
-            encoding,
-            NetworkSettings::default(),
-            1e-5,
-            seed,
-        )
-    }
+    // Small weights (offsets of ~0.01 rad from the initial pose): every target stays
+    // within speed x dt of the last one and of the initial pose.
+    use ros_glue::testing::gentle;
 
     /// Large weights: the rate limiter has work to do.
     fn wild(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {

@@ -177,13 +177,7 @@ impl EpisodeRunner {
         let settle_ticks = (settings.settle_s / tick_s).round() as usize;
         let mut trace =
             EpisodeTrace::new(model.spec.legs.len(), tick_s, model.mass_kg, episode_ticks);
-        let counted: Vec<bool> = model
-            .spec
-            .legs
-            .iter()
-            .flat_map(|l| std::iter::repeat_n(!l.is_broken(), l.joints.len()))
-            .collect();
-        trace.set_joints(&counted);
+        trace.set_joints(&model.spec.joint_leg_works());
         let pose = model.spec.initial_pose_rad();
         let default_reach = model
             .spec

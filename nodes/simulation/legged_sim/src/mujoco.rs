@@ -264,13 +264,7 @@ impl ReplayTrace {
         let nf = model.spec.legs.len();
         let nj = model.spec.num_joints();
         let mut trace = EpisodeTrace::new(nf, tick_s, model.mass_kg, self.ticks);
-        let counted: Vec<bool> = model
-            .spec
-            .legs
-            .iter()
-            .flat_map(|l| std::iter::repeat_n(!l.is_broken(), l.joints.len()))
-            .collect();
-        trace.set_joints(&counted);
+        trace.set_joints(&model.spec.joint_leg_works());
         for t in 0..self.ticks {
             let at_limit: Vec<bool> = (0..nj)
                 .map(|j| counted[j] && targets_rad.get(t).is_some_and(|r| reach[j].at_limit(r[j])))
