@@ -177,7 +177,8 @@ impl EpisodeRunner {
         let settle_ticks = (settings.settle_s / tick_s).round() as usize;
         let mut trace =
             EpisodeTrace::new(model.spec.legs.len(), tick_s, model.mass_kg, episode_ticks);
-        trace.set_joints(&model.spec.joint_leg_works());
+        let counted = model.spec.joint_leg_works();
+        trace.set_joints(&counted);
         let pose = model.spec.initial_pose_rad();
         let default_reach = model
             .spec

@@ -264,7 +264,8 @@ impl ReplayTrace {
         let nf = model.spec.legs.len();
         let nj = model.spec.num_joints();
         let mut trace = EpisodeTrace::new(nf, tick_s, model.mass_kg, self.ticks);
-        trace.set_joints(&model.spec.joint_leg_works());
+        let counted = model.spec.joint_leg_works();
+        trace.set_joints(&counted);
         for t in 0..self.ticks {
             let at_limit: Vec<bool> = (0..nj)
                 .map(|j| counted[j] && targets_rad.get(t).is_some_and(|r| reach[j].at_limit(r[j])))
