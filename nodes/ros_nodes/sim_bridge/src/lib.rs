@@ -1,7 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod backend;
-pub mod episode;
+pub mod run_episode;
 pub mod worker;
 
 use std::time::Duration;
@@ -11,7 +11,7 @@ use robot_bridge::{BridgeError, BridgeSettings, Pacing, RunningBridge, spawn_bri
 use ros_glue::{NodeBuilder, Params, RosNode};
 
 pub use backend::SimBackend;
-pub use episode::EpisodeServiceSettings;
+pub use run_episode::EpisodeServiceSettings;
 
 /// The node's default name.
 pub const NODE_NAME: &str = "sim_bridge";
@@ -192,7 +192,7 @@ pub fn start(mut node: RosNode, handle_signals: bool) -> Result<RunningBridge, B
     node.params().check_all_used()?;
     config.bridge.handle_signals = handle_signals;
     let model = load_robot(&config.robot)?;
-    let physics = episode::episode_sim_settings(&config.physics, &model);
+    let physics = run_episode::episode_sim_settings(&config.physics, &model);
     let backend = SimBackend::new(&model, physics.clone(), config.broken_pose_rad.clone())?;
     log::info!(
         "{}: {} in {} mode, {} Hz control, {} physics substep(s), {} PGS sweep(s)",
@@ -206,7 +206,7 @@ pub fn start(mut node: RosNode, handle_signals: bool) -> Result<RunningBridge, B
     // ros2 service call /sim_bridge/run_episode cpg_rbf_msgs/srv/RunEpisode "{...}"
     let calls =
         robot_bridge::service_channel::<cpg_rbf_msgs::srv::RunEpisode>(&mut node, "~/run_episode")?;
-    let task = tokio::spawn(episode::serve(calls, config.episode.clone()));
+    let task = tokio::spawn(run_episode::serve(calls, config.episode.clone()));
     node.attach_task(task);
     spawn_bridge(node, backend, config.bridge)
 }

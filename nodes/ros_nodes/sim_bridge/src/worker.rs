@@ -17,7 +17,7 @@
 //! A trainer addresses each request to one worker's service (`<node>/run_episode`), so a
 //! worker sees only its own requests. Requests beyond the free slots wait, by caller (each
 //! trainer's client), and a freed slot goes to the next caller in turn
-//! ([`crate::episode::FairQueue`]): several trainers on one pool get equal parts of every
+//! ([`crate::run_episode::FairQueue`]): several trainers on one pool get equal parts of every
 //! worker while they all have work waiting, whatever number of requests each sends.
 
 use std::sync::Arc;
@@ -29,7 +29,7 @@ use cpg_rbf_msgs::std_msgs::Header;
 use robot_bridge::BridgeError;
 use ros_glue::{NodeBuilder, Params, RosNode};
 
-use crate::episode::{self, EpisodeServiceSettings};
+use crate::run_episode::{self, EpisodeServiceSettings};
 
 /// The executable's default node name.
 pub const NODE_NAME: &str = "episode_worker";
@@ -174,7 +174,7 @@ pub fn start(mut node: RosNode) -> Result<RunningWorker, BridgeError> {
     let calls =
         robot_bridge::service_channel::<cpg_rbf_msgs::srv::RunEpisode>(&mut node, "~/run_episode")?;
     let busy = Arc::new(AtomicUsize::new(0));
-    let task = tokio::spawn(episode::serve_counting(
+    let task = tokio::spawn(run_episode::serve_counting(
         calls,
         config.episode.clone(),
         Arc::clone(&busy),

@@ -4,7 +4,7 @@
 //! updates; a control rate of 10^9 Hz; a duration of 10^12 s; from Eclipse Cyclone DDS
 //! (tests/python/cyclone_peer.py; run `bash tests/python/setup.sh` first) a 10 MB
 //! `settings_yaml`. Over real DDS (loopback, a private domain) to the episode worker (the
-//! same `episode::serve` as sim_bridge's). The Rust client's requests stay near 1 MB: from
+//! same `run_episode::serve` as sim_bridge's). The Rust client's requests stay near 1 MB: from
 //! rustdds to rustdds a 16 MB request took 36 s to arrive and a 10 MB one after it did not
 //! arrive within 60 s (its fragment repair: "from_base_and_set: max size (256) exceeded"),
 //! a transport limit, not the server's.

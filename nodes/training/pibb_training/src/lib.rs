@@ -1,13 +1,13 @@
 #![doc = include_str!("../README.md")]
 
-pub mod episodes;
+pub mod rollouts;
 pub mod error;
 pub mod experiment;
 pub mod results;
 pub mod run;
 pub mod ship;
 
-pub use episodes::{
+pub use rollouts::{
     EpisodeBackend, EpisodeJob, LocalBackend, MAX_THREADS, Rollout, check_threads, cores,
 };
 pub use error::TrainError;

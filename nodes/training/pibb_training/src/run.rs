@@ -27,7 +27,7 @@ use cpg_rbf::policy::write_atomically;
 use cpg_rbf::{EpisodeScore, GaitReport, Policy};
 use serde::{Deserialize, Serialize};
 
-use crate::episodes::{EpisodeBackend, EpisodeJob, Rollout};
+use crate::rollouts::{EpisodeBackend, EpisodeJob, Rollout};
 use crate::error::TrainError;
 use crate::experiment::Experiment;
 

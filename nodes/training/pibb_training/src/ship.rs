@@ -22,7 +22,7 @@ use cpg_rbf::Policy;
 use legged_sim::SimSettings;
 use serde::{Deserialize, Serialize};
 
-use crate::episodes::{EpisodeBackend, EpisodeJob, LocalBackend};
+use crate::rollouts::{EpisodeBackend, EpisodeJob, LocalBackend};
 use crate::error::TrainError;
 use crate::experiment::Experiment;
 use crate::results::{ExperimentData, RunData};
