@@ -400,23 +400,15 @@ mod tests {
 
     /// MORF, its joint names, a monitor on the default settings, the initial pose (rad), no
     /// ignored leg.
-    struct Fixture {
-        spec: RobotSpec,
-        n: Vec<String>,
-        m: TrackingMonitor,
-        pose: Vec<f64>,
-        none: LegSet,
-    }
-
-    fn fixture() -> Fixture {
+    fn fixture() -> (RobotSpec, Vec<String>, TrackingMonitor, Vec<f64>, LegSet) {
         let spec = morf();
-        Fixture {
-            n: names(&spec),
-            m: TrackingMonitor::new(&spec, TrackingSettings::default()),
-            pose: spec.initial_pose_rad(),
-            none: LegSet::new(),
-            spec,
-        }
+        (
+            spec.clone(),
+            names(&spec),
+            TrackingMonitor::new(&spec, TrackingSettings::default()),
+            spec.initial_pose_rad(),
+            LegSet::new(),
+        )
     }
 
     /// Runs `monitor` at 60 Hz from `from_s` to `to_s` with the command and measurement
@@ -441,13 +433,7 @@ mod tests {
 
     #[test]
     fn a_joint_off_its_command_over_the_window_makes_its_leg_faulty() {
-        let Fixture {
-            n,
-            mut m,
-            pose,
-            none,
-            ..
-        } = fixture();
+        let (_, n, mut m, pose, none) = fixture();
         // Three seconds following, then r2_cf sticks 1.2 rad off: the 2 s window's mean
         // error passes 0.8 rad once two thirds of it are stuck, 1.33 s later.
         let found = run(&mut m, &n, (0.0, 6.0), &none, |t| {
@@ -472,13 +458,7 @@ mod tests {
 
     #[test]
     fn a_joint_that_does_not_move_with_its_command_makes_its_leg_faulty() {
-        let Fixture {
-            n,
-            mut m,
-            pose,
-            none,
-            ..
-        } = fixture();
+        let (_, n, mut m, pose, none) = fixture();
         let w = std::f64::consts::TAU / 3.33;
         // Every joint swings +-0.5 rad; r2_cf follows for 4 s, then stays at the middle of
         // its swing: its mean error (0.32 rad) is within the tolerance, but it does not move.
@@ -504,13 +484,7 @@ mod tests {
     /// after R2). Had R1 kept failing, it would be found one window later.
     #[test]
     fn after_a_fault_every_window_starts_again() {
-        let Fixture {
-            spec,
-            n,
-            mut m,
-            pose,
-            ..
-        } = fixture();
+        let (spec, n, mut m, pose, _) = fixture();
         let r1_tc = n.iter().position(|j| j == "r1_tc").unwrap();
         let walk = |m: &mut TrackingMonitor, r1_back_s: f64| {
             let mut found: Vec<(f64, TrackingFault)> = Vec::new();
@@ -548,13 +522,7 @@ mod tests {
     /// again together and R2 (1.3 rad off) is reported again, not R1 (1.2 rad off).
     #[test]
     fn two_legs_failing_one_comparison_report_the_worse() {
-        let Fixture {
-            n,
-            mut m,
-            pose,
-            none,
-            ..
-        } = fixture();
+        let (_, n, mut m, pose, none) = fixture();
         let r1_tc = n.iter().position(|j| j == "r1_tc").unwrap();
         let mut found = Vec::new();
         for k in 0..(7 * 60) {
@@ -578,13 +546,7 @@ mod tests {
     /// (0.2 rad); the joint does not follow the blip, but it is on its command otherwise.
     #[test]
     fn a_joint_that_misses_a_brief_blip_of_its_command_is_no_fault() {
-        let Fixture {
-            n,
-            mut m,
-            pose,
-            none,
-            ..
-        } = fixture();
+        let (_, n, mut m, pose, none) = fixture();
         let found = run(&mut m, &n, (0.0, 8.0), &none, |t| {
             let mut command = pose.clone();
             if t % 2.0 < 0.1 {
@@ -600,13 +562,7 @@ mod tests {
     /// every middle leg faulty within seconds of walking.
     #[test]
     fn a_healthy_joint_that_lags_and_undershoots_is_no_fault() {
-        let Fixture {
-            n,
-            mut m,
-            pose,
-            none,
-            ..
-        } = fixture();
+        let (_, n, mut m, pose, none) = fixture();
         let w = std::f64::consts::TAU / 3.33;
         let at = |t: f64| {
             let command: Vec<f64> = pose.iter().map(|p| p + 1.2 * (w * t).sin()).collect();
@@ -634,13 +590,7 @@ mod tests {
     /// still far from the controller's pose) every leg was found faulty.
     #[test]
     fn joints_that_have_not_yet_followed_are_not_faulty() {
-        let Fixture {
-            n,
-            mut m,
-            pose,
-            none,
-            ..
-        } = fixture();
+        let (_, n, mut m, pose, none) = fixture();
         // Six seconds of moving in from far away: nothing found.
         let start_up = run(&mut m, &n, (0.0, 6.0), &none, |t| {
             let far: Vec<f64> = pose.iter().map(|p| p + 1.5 * (1.0 - t / 6.0)).collect();
@@ -660,13 +610,7 @@ mod tests {
 
     #[test]
     fn small_errors_glitches_held_poses_stale_commands_and_ignored_legs_are_no_fault() {
-        let Fixture {
-            spec,
-            n,
-            mut m,
-            pose,
-            none,
-        } = fixture();
+        let (spec, n, mut m, pose, none) = fixture();
         // A held pose (nothing to sweep), one joint 0.3 rad off, another glitching 1.5 rad
         // every other sample (mean 0.75 rad).
         let found = run(&mut m, &n, (0.0, 10.0), &none, |t| {

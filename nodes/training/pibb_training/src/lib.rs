@@ -1,17 +1,17 @@
 #![doc = include_str!("../README.md")]
 
-pub mod rollouts;
 pub mod error;
 pub mod experiment;
 pub mod results;
+pub mod rollouts;
 pub mod run;
 pub mod ship;
 
+pub use error::TrainError;
+pub use experiment::{Experiment, InitialPolicy, MAX_ITERATIONS, MAX_REPEATS, Prerun};
 pub use rollouts::{
     EpisodeBackend, EpisodeJob, LocalBackend, MAX_THREADS, Rollout, check_threads, cores,
 };
-pub use error::TrainError;
-pub use experiment::{Experiment, InitialPolicy, MAX_ITERATIONS, MAX_REPEATS, Prerun};
 pub use run::{
     BEST_GAIT_EVALUATION, BEST_GAIT_POLICY, BestGait, Checkpoint, FinalEvaluation, IterationEvent,
     Observer, ProgressMode, RunOptions, RunSummary, run_dir, train_repeat,

@@ -27,9 +27,9 @@ use cpg_rbf::policy::write_atomically;
 use cpg_rbf::{EpisodeScore, GaitReport, Policy};
 use serde::{Deserialize, Serialize};
 
-use crate::rollouts::{EpisodeBackend, EpisodeJob, Rollout};
 use crate::error::TrainError;
 use crate::experiment::Experiment;
+use crate::rollouts::{EpisodeBackend, EpisodeJob, Rollout};
 
 /// How progress is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -22,10 +22,10 @@ use cpg_rbf::Policy;
 use legged_sim::SimSettings;
 use serde::{Deserialize, Serialize};
 
-use crate::rollouts::{EpisodeBackend, EpisodeJob, LocalBackend};
 use crate::error::TrainError;
 use crate::experiment::Experiment;
 use crate::results::{ExperimentData, RunData};
+use crate::rollouts::{EpisodeBackend, EpisodeJob, LocalBackend};
 use crate::run::{BEST_GAIT_POLICY, FINAL_EVAL_EPISODES, FinalEvaluation, final_seed};
 
 /// A candidate needs the verdict on at least this share of its fresh episodes.
