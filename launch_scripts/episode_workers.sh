@@ -50,18 +50,15 @@ if ! [[ $capacity =~ ^[0-9]+$ ]]; then
 fi
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
-if [[ ! -x "$bin/episode_worker" ]]; then
-    echo "episode_workers.sh: $bin/episode_worker not found: cargo build --release --bins" >&2
-    exit 1
-fi
+me=episode_workers.sh
+# shellcheck source=lib/suite.sh
+source "$repo/launch_scripts/lib/suite.sh"
+require_bin episode_worker
 
 host="$(hostname 2>/dev/null || cat /proc/sys/kernel/hostname)"
 host="$(echo "$host" | tr -c 'a-zA-Z0-9_\n' '_' | tr 'A-Z' 'a-z')"
 [[ $host =~ ^[a-z_] ]] || host="h$host"
 
-me=episode_workers.sh
-# shellcheck source=lib/suite.sh
-source "$repo/launch_scripts/lib/suite.sh"
 for k in $(seq 1 "$count"); do
     start episode_worker -r "__node:=worker_${host}_$k" -p "capacity:=$capacity"
 done

@@ -44,10 +44,7 @@ if [[ -n "$port" && ! -e "$port" ]]; then
 fi
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
-if [[ ! -x "$bin/hardware_bridge" ]]; then
-    echo "morf_hardware.sh: $bin/hardware_bridge not found: cargo build --release --bins" >&2
-    exit 1
-fi
+require_bin hardware_bridge
 
 start_recorder_if_asked
 bridge_args=(-p robot:=morf)

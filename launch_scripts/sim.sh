@@ -57,10 +57,7 @@ if [[ $robot != morf ]]; then
 fi
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
-if [[ ! -x "$bin/sim_bridge" ]]; then
-    echo "sim.sh: $bin/sim_bridge not found: cargo build --release --bins" >&2
-    exit 1
-fi
+require_bin sim_bridge
 
 start_recorder_if_asked
 start sim_bridge -p "robot:=$robot" -p "mode:=$mode"

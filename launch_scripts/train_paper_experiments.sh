@@ -128,11 +128,9 @@ prior_ready=false
 declare -A running=() started_at=()
 failed=()
 
-stop_running() {
-    trap - INT TERM
-    for p in "${!running[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-    wait "${!running[@]}" 2>/dev/null || true
-}
+# shellcheck source=lib/suite.sh
+source launch_scripts/lib/suite.sh
+stop_running() { stop_pids "${!running[@]}"; }
 trap 'stop_running; exit 130' INT
 trap 'stop_running; exit 143' TERM
 

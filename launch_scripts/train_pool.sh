@@ -48,13 +48,10 @@ runs="${RUNS_DIR:-runs}"
 [[ $runs == /* ]] || runs="$caller_dir/$runs"
 
 bin="${CPG_RBF_BIN_DIR:-$repo/target/release}"
-if [[ ! -x "$bin/pibb_trainer" ]]; then
-    echo "train_pool.sh: $bin/pibb_trainer not found: cargo build --release --bins" >&2
-    exit 1
-fi
-
 me=train_pool.sh
 # shellcheck source=lib/suite.sh
 source "$repo/launch_scripts/lib/suite.sh"
+require_bin pibb_trainer
+
 start pibb_trainer -p backend:=dds -p "experiment:=$experiment" -p "runs_dir:=$runs"
 wait_any_then_stop_all

@@ -5,13 +5,25 @@
 
 pids=()
 
-stop_all() {
+# stop_pids PID...: SIGTERM to each, then waits for all of them (traps cleared first, so a
+# second Ctrl-C does not interrupt the wait).
+stop_pids() {
     trap - INT TERM
-    for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-    wait "${pids[@]}" 2>/dev/null || true
+    for p in "$@"; do kill -TERM "$p" 2>/dev/null || true; done
+    wait "$@" 2>/dev/null || true
 }
+
+stop_all() { stop_pids "${pids[@]}"; }
 trap 'stop_all; exit 130' INT
 trap 'stop_all; exit 143' TERM
+
+# require_bin NAME: exits 1, saying how to build it, unless `$bin/NAME` is an executable.
+require_bin() {
+    if [[ ! -x "$bin/$1" ]]; then
+        echo "$me: $bin/$1 not found: cargo build --release --bins" >&2
+        exit 1
+    fi
+}
 
 # start NAME ARGS...: the executable with its params file (if the repository has one).
 start() {
@@ -73,10 +85,7 @@ parse_suite_args() {
 start_recorder_if_asked() {
     [[ -n $record ]] || return 0
     [[ $record == /* ]] || record="$caller_dir/$record"
-    if [[ ! -x "$bin/bag_recorder" ]]; then
-        echo "$me: --record: $bin/bag_recorder not found: cargo build --release --bins" >&2
-        exit 1
-    fi
+    require_bin bag_recorder
     if [[ -e $record ]] && [[ -n $(ls -A "$record") ]]; then
         echo "$me: --record $record exists and is not empty (a recording never overwrites)" >&2
         exit 2
