@@ -144,7 +144,8 @@ fn plot(
         "time (s)",
         "leg",
     )
-    .y_range(-0.5, legs.len() as f64 - 0.5);
+    // Top to bottom in the robot's leg order.
+    .y_categories(legs.iter().rev().map(|l| l.name.clone()).collect());
     for (l, leg) in legs.iter().enumerate() {
         let y = (legs.len() - 1 - l) as f64;
         let mut start: Option<usize> = None;

@@ -109,6 +109,9 @@ pub struct Panel {
     pub bars: Option<Bars>,
     /// Fixed y range; computed from the data when `None`.
     pub y_range: Option<(f64, f64)>,
+    /// Names of the rows at y = 0, 1, 2, ... (e.g. a gait diagram's legs), shown instead of
+    /// numbers on the y axis.
+    pub y_categories: Option<Vec<String>>,
 }
 
 impl Panel {
@@ -137,6 +140,13 @@ impl Panel {
 
     pub fn y_range(mut self, lo: f64, hi: f64) -> Panel {
         self.y_range = Some((lo, hi));
+        self
+    }
+
+    /// Rows named `names` at y = 0, 1, 2, ... (the y range -0.5 .. n - 0.5).
+    pub fn y_categories(mut self, names: Vec<String>) -> Panel {
+        self.y_range = Some((-0.5, names.len() as f64 - 0.5));
+        self.y_categories = Some(names);
         self
     }
 
@@ -417,14 +427,25 @@ fn draw_panel<DB: DrawingBackend>(
         .y_label_area_size(56)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(&panel.x_label)
+    let row_name = |v: &f64| {
+        let names = panel.y_categories.as_deref().unwrap_or_default();
+        let i = v.round();
+        if (v - i).abs() < 1e-6 && i >= 0.0 {
+            names.get(i as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
         .label_style(("sans-serif", 12))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(e)?;
+        .light_line_style(WHITE.mix(0.0));
+    if let Some(names) = &panel.y_categories {
+        mesh.y_labels(names.len().max(1))
+            .y_label_formatter(&row_name);
+    }
+    mesh.draw().map_err(e)?;
     for s in &panel.series {
         if let Some(band) = &s.band {
             let upper = s.points.iter().zip(band).map(|(p, b)| (p.0, b.1));
