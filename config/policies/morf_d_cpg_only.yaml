@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - -0.1587925183712951
-    - -0.6334663288148391
+    - 0.45523686705484445
+    - -0.5516044417210882
     CF:
-    - -0.08695822818369442
-    - 0.04844538067785766
+    - 0.021447121420865585
+    - 0.0053590731235565355
     FT:
-    - 0.15609177783080871
-    - 0.20756805184378255
+    - -0.18830890479222145
+    - -0.029111604522140455
 provenance:
-  seed: 2
+  seed: 4
   iteration: 350
-  return: 0.05573718377203391
+  return: 0.06819657790785447
   experiment: morf_d_cpg_only
-  note: 'NO REAL GAIT: no repeat of 2 found one; the last policy with the best final return (4 episodes, mean velocity 0.012 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 5 found one; the last policy with the best final return (4 episodes, mean velocity 0.010 m/s); cpg-rbf export-policies'

@@ -40,19 +40,19 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "morf_d_cpg_only",
-        "barely moves (0.011 m/s), feet on the ground 96-100 %",
+        "barely moves (0.010 m/s), every foot down on every tick",
     ),
     (
         "morf_d_direct",
-        "15 % at a limit, 35-36 % rate-limited, L3 or R3 never down",
+        "7-11 % at a limit, 39-41 % rate-limited, L1 and R1 in phase",
     ),
     (
         "morf_d_indirect",
-        "barely moves (0.007-0.008 m/s): R1 and R3 stay down",
+        "barely moves (0.007-0.012 m/s): R1 stays down",
     ),
     (
         "morf_d_semi_indirect",
-        "holds L2 up (duty 0.20-0.22), 30-31 % rate-limited",
+        "holds L2 up (duty 0.02), L3 down 89-94 %, 23-24 % rate-limited",
     ),
     (
         "morf_d_semi_indirect_prior",
