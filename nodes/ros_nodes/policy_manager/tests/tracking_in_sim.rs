@@ -23,8 +23,9 @@ const RATE_HZ: f64 = 60.0;
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
 /// It is not a real gait (`pibb_training/tests/shipped_policies.rs`); it is the policy with
 /// the best final return of runs that found none, and leans on its hips: laikago_direct
-/// leaps, and a hip commanded through 1.80 rad moves 0.91 rad of it while the body's weight
-/// holds it at the motor's torque limit (mean error 0.95 rad over 2 s by 2.0 s).
+/// bounds with left and right in phase, and a front hip commanded through 0.74 rad moves
+/// 0.17 rad of it while the body's weight holds it at the motor's torque limit (mean error
+/// 0.41 rad over 2 s by 4.9 s).
 const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
 
 fn policies_dir() -> PathBuf {

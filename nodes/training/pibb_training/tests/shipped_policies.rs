@@ -36,7 +36,7 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "laikago_direct",
-        "pitch 0.43-0.56 rad, 17-22 % at a limit, body down 8-16 %",
+        "13-14 % at a limit, left and right in phase (0.86-0.98 periods), roll 0.32 rad",
     ),
     (
         "morf_d_cpg_only",
