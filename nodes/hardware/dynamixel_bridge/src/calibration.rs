@@ -418,10 +418,31 @@ pub fn calibrate<R: BufRead, W: Write>(
         &mut ask,
         &mut saved,
     );
-    // Whatever happened: torque off, then the EEPROM put back (it needs torque off).
+    // Whatever happened: torque off, then the EEPROM put back (it needs torque off). A
+    // SYNC_WRITE has no reply, so every servo's Torque Enable is read back, and a servo not
+    // confirmed off gets an acknowledged write.
     let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &ids, 0);
     let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &ids, 0);
     let mut restore_failures = Vec::new();
+    for m in &maps {
+        let read_back = tx(
+            &mut bus,
+            |b| b.read_u8(m.id, reg::TORQUE_ENABLE),
+            &m.name,
+            m.id,
+            "read torque enable",
+        );
+        if !matches!(read_back, Ok(0)) {
+            let off = tx(
+                &mut bus,
+                |b| b.write_u8(m.id, reg::TORQUE_ENABLE, 0),
+                &m.name,
+                m.id,
+                "torque off",
+            );
+            restore_failures.extend(off.err());
+        }
+    }
     for s in &saved {
         let name = maps
             .iter()
