@@ -5,9 +5,11 @@
 //! read back with the Python `rosbags` library: topics, types, counts against the 60 Hz
 //! rates, monotonic stamps, and the odom distance equal to the report's.
 
-use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+mod common;
+
+use std::time::Duration;
+
+use common::{launch_script, wait_bounded};
 
 const WALK_S: f64 = 8.0;
 
@@ -15,41 +17,20 @@ const WALK_S: f64 = 8.0;
 fn the_demo_finds_the_broken_leg_swaps_walks_on_and_its_bag_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
-    let bin_dir = Path::new(system_tests::exe("cpg_rbf_demo"))
-        .parent()
-        .unwrap();
     let log = dir.path().join("demo.log");
-    let file = std::fs::File::create(&log).unwrap();
-    let started = Instant::now();
-    let mut child = Command::new("bash")
-        .arg(cpg_rbf::workspace_root().join("launch_scripts/demo.sh"))
-        .args([
+    let mut child = launch_script(
+        "demo.sh",
+        &[
             "--walk-s",
             &WALK_S.to_string(),
             "--out",
             out.to_str().unwrap(),
-        ])
-        .env("CPG_RBF_BIN_DIR", bin_dir)
-        .env("ROS_DOMAIN_ID", ros_glue::private_domain_id(60).to_string())
-        .env_remove("RUST_LOG")
-        .stdin(Stdio::null())
-        .stdout(file.try_clone().unwrap())
-        .stderr(file)
-        .spawn()
-        .unwrap();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if started.elapsed() > Duration::from_secs(300) {
-            let _ = child.kill();
-            panic!(
-                "demo.sh still running after 300 s:\n{}",
-                std::fs::read_to_string(&log).unwrap_or_default()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(200));
-    };
+        ],
+        &[],
+        ros_glue::private_domain_id(60),
+        &log,
+    );
+    let status = wait_bounded(&mut child, Duration::from_secs(300), &log);
     let text = std::fs::read_to_string(&log).unwrap();
     eprintln!("{text}");
     assert!(status.success(), "demo.sh: {status}\n{text}");

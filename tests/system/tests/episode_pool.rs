@@ -6,79 +6,13 @@
 
 mod common;
 
-use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use common::NodeProcess;
+use common::pool::{self, PoolFolder, experiment, worker};
 use pibb_trainer::{Backend, PoolSettings};
-use pibb_training::{Experiment, IterationEvent, ProgressMode, RunOptions};
-
-fn experiment(iterations: u32, duration_s: f64) -> String {
-    format!(
-        "\
-name: pool_test
-robot: morf
-controller: cpg_rbf
-encoding: indirect
-iterations: {iterations}
-repeats: 1
-seed: 9
-evaluate_every: 3
-episode: {{ duration_s: {duration_s}, settle_s: 0.05 }}
-"
-    )
-}
-
-fn worker(domain: u16, name: &str, logs: &Path) -> NodeProcess {
-    NodeProcess::start(
-        system_tests::exe("episode_worker"),
-        domain,
-        &[
-            "--ros-args",
-            "-r",
-            &format!("__node:={name}"),
-            "-p",
-            "capacity:=1",
-        ],
-        logs,
-    )
-}
-
-fn files(runs: &Path) -> (String, String) {
-    let dir = runs.join("pool_test/seed_9");
-    let policy = std::fs::read_to_string(dir.join("latest_policy.yaml")).unwrap();
-    let mut ck: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
-            .unwrap();
-    ck["wall_time_s"] = serde_json::Value::Null;
-    (policy, ck.to_string())
-}
-
-/// The same experiment trained in-process (the reference).
-fn train_locally(exp_path: &Path, runs: &Path) {
-    let exp = Experiment::load(exp_path).unwrap();
-    let opts = RunOptions {
-        runs_dir: runs.to_path_buf(),
-        progress: ProgressMode::Quiet,
-        stop_after: None,
-        observer: None,
-    };
-    pibb_training::train(&exp, &opts, 2).unwrap();
-}
-
-/// Waits (bounded) until `log` contains `needle` `count` times.
-fn wait_for_log(p: &NodeProcess, needle: &str, count: usize, limit: Duration) {
-    let start = Instant::now();
-    while p.log_text().matches(needle).count() < count {
-        assert!(
-            start.elapsed() < limit,
-            "{needle:?} x{count} not in the log after {limit:?}:\n{}",
-            p.log_text()
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
+use pibb_training::IterationEvent;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
@@ -137,11 +71,11 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
     .expect("training on the pool finished in time")
     .unwrap();
     assert_eq!(out.iterations, 8);
-    train_locally(&exp, &dir.path().join("local"));
-    assert_eq!(
-        files(&dir.path().join("dds")),
-        files(&dir.path().join("local")),
-        "pool and in-process runs differ"
+    pool::assert_equals_in_process(
+        &exp,
+        &dir.path().join("dds"),
+        &dir.path().join("local"),
+        "the pool run",
     );
 
     let commits = commits.lock().unwrap().clone();
@@ -179,53 +113,29 @@ async fn a_killed_worker_and_a_joining_one_change_nothing_but_the_time() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn with_every_worker_dead_the_trainer_waits_says_so_and_goes_on() {
-    let dir = tempfile::tempdir().unwrap();
-    let logs = dir.path().join("logs");
-    std::fs::create_dir(&logs).unwrap();
-    let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(4, 0.5)).unwrap();
+    let f = PoolFolder::new("pool_test", &experiment(4, 0.5));
     let domain = ros_glue::private_domain_id(170);
-    let runs = dir.path().join("dds");
-    let mut trainer = NodeProcess::start(
-        system_tests::exe("pibb_trainer"),
-        domain,
-        &[
-            "--ros-args",
-            "-p",
-            &format!("experiment:={}", exp.display()),
-            "-p",
-            &format!("runs_dir:={}", runs.display()),
-        ],
-        &logs,
-    );
+    let mut trainer = pool::trainer(domain, &f.exp, &f.runs, &f.logs);
     let limit = Duration::from_secs(120);
     // No worker yet: it waits and says so (and keeps running).
-    wait_for_log(&trainer, "waiting for episode workers", 1, limit);
+    trainer.wait_for_log("waiting for episode workers", 1, limit);
     std::thread::sleep(Duration::from_secs(2));
     trainer.assert_running();
 
-    let a = worker(domain, "worker_a", &logs);
+    let a = worker(domain, "worker_a", &f.logs);
     // The first iteration committed (its checkpoint written).
-    let checkpoint = runs.join("pool_test/seed_9/checkpoint.json");
-    let start = Instant::now();
-    while !checkpoint.is_file() {
-        assert!(
-            start.elapsed() < limit,
-            "no iteration:\n{}",
-            trainer.log_text()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let checkpoint = f.runs.join("pool_test/seed_9/checkpoint.json");
+    trainer.wait_until("an iteration", limit, || checkpoint.is_file());
     a.signal("KILL");
     let killed = Instant::now();
-    wait_for_log(&trainer, "episode worker /worker_a lost", 1, limit);
+    trainer.wait_for_log("episode worker /worker_a lost", 1, limit);
     let noticed = killed.elapsed().as_secs_f64();
-    wait_for_log(&trainer, "waiting for episode workers", 2, limit);
+    trainer.wait_for_log("waiting for episode workers", 2, limit);
     std::thread::sleep(Duration::from_secs(3));
     trainer.assert_running();
 
     // The same worker name comes back (a new instance).
-    let _a2 = worker(domain, "worker_a", &logs);
+    let _a2 = worker(domain, "worker_a", &f.logs);
     let status = trainer.wait_exit(Duration::from_secs(300));
     let log = trainer.log_text();
     assert!(status.success(), "{log}");
@@ -234,10 +144,5 @@ async fn with_every_worker_dead_the_trainer_waits_says_so_and_goes_on() {
         noticed < 2.5,
         "the dead worker was noticed {noticed:.2} s after the kill"
     );
-    train_locally(&exp, &dir.path().join("local"));
-    assert_eq!(
-        files(&runs),
-        files(&dir.path().join("local")),
-        "pool and in-process runs differ"
-    );
+    f.assert_equals_in_process("the pool run");
 }

@@ -11,10 +11,8 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::NodeProcess;
-use cpg_rbf_msgs::msg::{ControllerState, Policy};
+use common::{NodeProcess, topics};
 use futures::StreamExt;
-use ros_glue::qos;
 use servo_bus_emulator::{Emulator, EmulatorConfig, hw_error};
 
 /// MORF's servo IDs in joint order: leg (L1..L3 = 1..3, R1..R3 = 4..6) x 10 + joint.
@@ -89,9 +87,7 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
         NodeProcess::start(system_tests::exe("policy_manager"), domain, &[], dir.path());
 
     let mut me = common::test_node("hardware_suite_test", domain);
-    let active = me
-        .subscription::<Policy>("active_policy", qos::LATCHED)
-        .unwrap();
+    let active = topics::active_policies(&mut me);
     let active = active.async_stream();
     futures::pin_mut!(active);
     let first = tokio::time::timeout(Duration::from_secs(30), active.next())
@@ -156,9 +152,7 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
 
     // policy_manager killed and restarted with no saved state: only the bridge's latched
     // leg_faults (servo_error, R2) can tell it that R2 is broken.
-    let states = me
-        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
-        .unwrap();
+    let states = topics::controller_states(&mut me);
     let states = states.async_stream();
     futures::pin_mut!(states);
     manager.signal("KILL");

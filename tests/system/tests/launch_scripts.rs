@@ -4,43 +4,23 @@
 //! on a bad parameter makes the script fail, and Ctrl-C stops it. `--record DIR` (sim.sh, and
 //! morf_hardware.sh on the servo-bus emulator) leaves a closed bag; a used folder is refused.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+mod common;
+
+use std::path::Path;
+use std::process::{Child, Command, ExitStatus};
 use std::time::{Duration, Instant};
 
-fn script() -> PathBuf {
-    cpg_rbf::workspace_root().join("launch_scripts/sim.sh")
-}
+use common::{launch_script, wait_bounded};
 
 /// sim.sh with `args`, `env` added, output to `log`.
 fn sim_sh(args: &[&str], env: &[(&str, &str)], log: &Path) -> Child {
-    let bin_dir = Path::new(system_tests::exe("sim_bridge")).parent().unwrap();
-    let out = std::fs::File::create(log).unwrap();
-    let mut cmd = Command::new("bash");
-    cmd.arg(script())
-        .args(args)
-        .env("CPG_RBF_BIN_DIR", bin_dir)
-        .env(
-            "ROS_DOMAIN_ID",
-            ros_glue::private_domain_id(160).to_string(),
-        )
-        .env("RUST_LOG", "info")
-        .env_remove("POLICY")
-        .stdin(Stdio::null())
-        .stdout(out.try_clone().unwrap())
-        .stderr(out);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.spawn().expect("bash")
+    let env = [&[("RUST_LOG", "info")], env].concat();
+    launch_script("sim.sh", args, &env, ros_glue::private_domain_id(160), log)
 }
 
 /// Lets a recording suite run 2 s more, then Ctrl-C (SIGINT) to the script; its exit
 /// status (within 30 s).
-fn record_then_ctrl_c(
-    child: &mut std::process::Child,
-    log: &std::path::Path,
-) -> std::process::ExitStatus {
+fn record_then_ctrl_c(child: &mut std::process::Child, log: &std::path::Path) -> ExitStatus {
     std::thread::sleep(Duration::from_secs(2));
     assert!(
         Command::new("kill")
@@ -50,23 +30,6 @@ fn record_then_ctrl_c(
             .success()
     );
     wait_bounded(child, Duration::from_secs(30), log)
-}
-
-fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatus {
-    let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return status;
-        }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            panic!(
-                "sim.sh still running after {limit:?}:\n{}",
-                std::fs::read_to_string(log).unwrap_or_default()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
 }
 
 #[test]
@@ -207,25 +170,17 @@ fn morf_hardware_sh_record_records_the_servo_bridge() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("hw.log");
     let bag = dir.path().join("robot_bag");
-    let bin_dir = Path::new(system_tests::exe("hardware_bridge"))
-        .parent()
-        .unwrap();
-    let out = std::fs::File::create(&log).unwrap();
-    let mut child = Command::new("bash")
-        .arg(cpg_rbf::workspace_root().join("launch_scripts/morf_hardware.sh"))
-        .arg(emu.path())
-        .args(["--record", bag.to_str().unwrap()])
-        .env("CPG_RBF_BIN_DIR", bin_dir)
-        .env(
-            "ROS_DOMAIN_ID",
-            ros_glue::private_domain_id(160).to_string(),
-        )
-        .env("RUST_LOG", "info")
-        .stdin(Stdio::null())
-        .stdout(out.try_clone().unwrap())
-        .stderr(out)
-        .spawn()
-        .unwrap();
+    let mut child = launch_script(
+        "morf_hardware.sh",
+        &[
+            emu.path().to_str().unwrap(),
+            "--record",
+            bag.to_str().unwrap(),
+        ],
+        &[("RUST_LOG", "info")],
+        ros_glue::private_domain_id(160),
+        &log,
+    );
     wait_for_log(
         &mut child,
         &log,

@@ -22,7 +22,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::NodeProcess;
-use pibb_training::{Experiment, ProgressMode, RunOptions};
+use common::pool::{self, PoolFolder};
 
 /// Hosts h1..=h`n` and their bridge, deleted on drop.
 struct Hosts {
@@ -222,43 +222,10 @@ fn hosts_or_skip(tag: &str) -> Option<Hosts> {
     }
 }
 
+/// The paper's 5-s episodes (~0.1 s of wall each): an iteration's 11 take ~0.7 s on two
+/// workers, so a worker killed just after a commit dies in the next iteration.
 fn experiment(iterations: u32) -> String {
-    // The paper's 5-s episodes (~0.1 s of wall each): an iteration's 11 take ~0.7 s on two
-    // workers, so a worker killed just after a commit dies in the next iteration.
-    format!(
-        "\
-name: pool_test
-robot: morf
-controller: cpg_rbf
-encoding: indirect
-iterations: {iterations}
-repeats: 1
-seed: 9
-evaluate_every: 3
-episode: {{ duration_s: 5.0, settle_s: 0.05 }}
-"
-    )
-}
-
-fn files(runs: &Path) -> (String, String) {
-    let dir = runs.join("pool_test/seed_9");
-    let policy = std::fs::read_to_string(dir.join("latest_policy.yaml")).unwrap();
-    let mut ck: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
-            .unwrap();
-    ck["wall_time_s"] = serde_json::Value::Null;
-    (policy, ck.to_string())
-}
-
-fn train_locally(exp_path: &Path, runs: &Path) {
-    let exp = Experiment::load(exp_path).unwrap();
-    let opts = RunOptions {
-        runs_dir: runs.to_path_buf(),
-        progress: ProgressMode::Quiet,
-        stop_after: None,
-        observer: None,
-    };
-    pibb_training::train(&exp, &opts, 2).unwrap();
+    pool::experiment(iterations, 5.0)
 }
 
 /// A worker in host `i`, knowing the trainer's host by `CPG_RBF_DDS_PEERS`.
@@ -268,17 +235,10 @@ fn worker(hosts: &Hosts, i: usize, domain: u16, logs: &Path) -> NodeProcess {
 
 fn worker_with_peers(hosts: &Hosts, i: usize, domain: u16, peer: &str, logs: &Path) -> NodeProcess {
     let addr = Hosts::addr(i);
-    NodeProcess::start_in(
+    pool::worker_in(
         Some(&hosts.ns(i)),
-        system_tests::exe("episode_worker"),
         domain,
-        &[
-            "--ros-args",
-            "-r",
-            &format!("__node:=worker_h{i}"),
-            "-p",
-            "capacity:=1",
-        ],
+        &format!("worker_h{i}"),
         &[
             ("CPG_RBF_DDS_INTERFACES", &addr),
             ("CPG_RBF_DDS_PEERS", peer),
@@ -301,22 +261,13 @@ fn trainer_with_peers(
     peers: &str,
     logs: &Path,
 ) -> NodeProcess {
-    NodeProcess::start_in(
+    let interfaces = format!("dds_interfaces:=[{}]", Hosts::addr(1));
+    pool::trainer_in(
         Some(&hosts.ns(1)),
-        system_tests::exe("pibb_trainer"),
         domain,
-        &[
-            "--ros-args",
-            "-p",
-            &format!("experiment:={}", exp.display()),
-            "-p",
-            &format!("runs_dir:={}", runs.display()),
-            "-p",
-            peers,
-            "-p",
-            &format!("dds_interfaces:=[{}]", Hosts::addr(1)),
-        ],
-        &[],
+        exp,
+        runs,
+        &["-p", peers, "-p", &interfaces],
         logs,
     )
 }
@@ -332,40 +283,23 @@ fn episodes_of(log: &str, worker: &str) -> u64 {
         .unwrap_or(0)
 }
 
-/// Polls (bounded) until `cond` holds; panics with the trainer's log otherwise.
-fn wait_until(what: &str, limit: Duration, p: &NodeProcess, mut cond: impl FnMut() -> bool) {
-    let start = Instant::now();
-    while !cond() {
-        assert!(
-            start.elapsed() < limit,
-            "{what}: not after {limit:?}:\n{}",
-            p.log_text()
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
 #[test]
 fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_process() {
     let Some(hosts) = hosts_or_skip("a") else {
         return;
     };
     let t0 = Instant::now();
-    let dir = tempfile::tempdir().unwrap();
-    let logs = dir.path().join("logs");
-    std::fs::create_dir(&logs).unwrap();
-    let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(4)).unwrap();
+    let f = PoolFolder::new("pool_test", &experiment(4));
+    let (logs, runs) = (&f.logs, &f.runs);
     let domain = ros_glue::private_domain_id(190);
-    let runs = dir.path().join("dds");
 
-    let _w2 = worker(&hosts, 2, domain, &logs);
-    let _w3 = worker(&hosts, 3, domain, &logs);
+    let _w2 = worker(&hosts, 2, domain, logs);
+    let _w3 = worker(&hosts, 3, domain, logs);
     let before: Vec<Traffic> = (1..=3).map(|i| hosts.traffic(i)).collect();
     let started = Instant::now();
-    let mut tr = trainer(&hosts, domain, &exp, &runs, &logs);
+    let mut tr = trainer(&hosts, domain, &f.exp, runs, logs);
     let mut joined = None;
-    wait_until("both workers joined", Duration::from_secs(30), &tr, || {
+    tr.wait_until("both workers joined", Duration::from_secs(30), || {
         let log = tr.log_text();
         if joined.is_none() && log.contains("episode worker /worker_h") {
             joined = Some(started.elapsed());
@@ -375,7 +309,7 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
     let both_joined = started.elapsed();
     let at_join: Vec<Traffic> = (1..=3).map(|i| hosts.traffic(i)).collect();
     let checkpoint = runs.join("pool_test/seed_9/checkpoint.json");
-    wait_until("the first iteration", Duration::from_secs(60), &tr, || {
+    tr.wait_until("the first iteration", Duration::from_secs(60), || {
         checkpoint.is_file()
     });
     let first_iteration = started.elapsed();
@@ -385,12 +319,7 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
     assert!(status.success(), "{log}");
     let after: Vec<Traffic> = (1..=3).map(|i| hosts.traffic(i)).collect();
 
-    train_locally(&exp, &dir.path().join("local"));
-    assert_eq!(
-        files(&runs),
-        files(&dir.path().join("local")),
-        "the run across hosts differs from the in-process one"
-    );
+    f.assert_equals_in_process("the run across hosts");
     let (e2, e3) = (
         episodes_of(&log, "/worker_h2"),
         episodes_of(&log, "/worker_h3"),
@@ -447,43 +376,33 @@ fn a_worker_sigkilled_on_one_host_leaves_the_run_to_the_other_with_the_same_resu
         return;
     };
     let t0 = Instant::now();
-    let dir = tempfile::tempdir().unwrap();
-    let logs = dir.path().join("logs");
-    std::fs::create_dir(&logs).unwrap();
-    let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(4)).unwrap();
+    let f = PoolFolder::new("pool_test", &experiment(4));
+    let (logs, runs) = (&f.logs, &f.runs);
     let domain = ros_glue::private_domain_id(190);
-    let runs = dir.path().join("dds");
 
-    let _w2 = worker(&hosts, 2, domain, &logs);
-    let w3 = worker(&hosts, 3, domain, &logs);
-    let mut tr = trainer(&hosts, domain, &exp, &runs, &logs);
-    wait_until("both workers joined", Duration::from_secs(30), &tr, || {
+    let _w2 = worker(&hosts, 2, domain, logs);
+    let w3 = worker(&hosts, 3, domain, logs);
+    let mut tr = trainer(&hosts, domain, &f.exp, runs, logs);
+    tr.wait_until("both workers joined", Duration::from_secs(30), || {
         tr.log_text().matches("joined (").count() >= 2
     });
     // Iteration 1 committed: the next one is under way on both workers.
     let checkpoint = runs.join("pool_test/seed_9/checkpoint.json");
-    wait_until("the first iteration", Duration::from_secs(60), &tr, || {
+    tr.wait_until("the first iteration", Duration::from_secs(60), || {
         checkpoint.is_file()
     });
     w3.signal("KILL");
     let killed = Instant::now();
-    wait_until(
+    tr.wait_until(
         "the trainer noticed the kill",
         Duration::from_secs(30),
-        &tr,
         || tr.log_text().contains("episode worker /worker_h3 lost"),
     );
     let noticed = killed.elapsed();
     let status = tr.wait_exit(Duration::from_secs(120));
     let log = tr.log_text();
     assert!(status.success(), "{log}");
-    train_locally(&exp, &dir.path().join("local"));
-    assert_eq!(
-        files(&runs),
-        files(&dir.path().join("local")),
-        "the run with a worker killed differs from the in-process one"
-    );
+    f.assert_equals_in_process("the run with a worker killed");
     let (e2, e3) = (
         episodes_of(&log, "/worker_h2"),
         episodes_of(&log, "/worker_h3"),
@@ -513,17 +432,13 @@ fn without_peer_lists_nothing_is_discovered_across_the_bridge() {
     let Some(hosts) = hosts_or_skip("c") else {
         return;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let logs = dir.path().join("logs");
-    std::fs::create_dir(&logs).unwrap();
-    let exp = dir.path().join("pool_test.yaml");
-    std::fs::write(&exp, experiment(1)).unwrap();
+    let f = PoolFolder::new("pool_test", &experiment(1));
+    let (logs, runs) = (&f.logs, &f.runs);
     let domain = ros_glue::private_domain_id(190);
-    let runs = dir.path().join("dds");
-    let _w2 = worker_with_peers(&hosts, 2, domain, "", &logs);
-    let _w3 = worker_with_peers(&hosts, 3, domain, "", &logs);
-    let mut tr = trainer_with_peers(&hosts, domain, &exp, &runs, "dds_peers:=[]", &logs);
-    wait_until("the trainer waits", Duration::from_secs(30), &tr, || {
+    let _w2 = worker_with_peers(&hosts, 2, domain, "", logs);
+    let _w3 = worker_with_peers(&hosts, 3, domain, "", logs);
+    let mut tr = trainer_with_peers(&hosts, domain, &f.exp, runs, "dds_peers:=[]", logs);
+    tr.wait_until("the trainer waits", Duration::from_secs(30), || {
         tr.log_text().contains("waiting for episode workers")
     });
     // With multicast through, discovery takes well under a second (0.2 s with peers).

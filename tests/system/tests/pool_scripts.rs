@@ -5,49 +5,18 @@
 //! written, the trainer's log naming both workers); SIGTERM stops the workers; bad
 //! arguments are refused before anything starts.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-fn script(name: &str) -> PathBuf {
-    cpg_rbf::workspace_root().join(format!("launch_scripts/{name}"))
-}
+use std::path::Path;
+use std::process::{Child, Command};
+use std::time::Duration;
 
+use common::{launch_script, wait_bounded};
+
+/// `launch_scripts/<name>` with `args` and `env` on `domain`, logging at info to `log`.
 fn run(name: &str, args: &[&str], env: &[(&str, &str)], domain: u16, log: &Path) -> Child {
-    let bin_dir = Path::new(system_tests::exe("episode_worker"))
-        .parent()
-        .unwrap();
-    let out = std::fs::File::create(log).unwrap();
-    let mut cmd = Command::new("bash");
-    cmd.arg(script(name))
-        .args(args)
-        .env("CPG_RBF_BIN_DIR", bin_dir)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "info")
-        .stdin(Stdio::null())
-        .stdout(out.try_clone().unwrap())
-        .stderr(out);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.spawn().expect("bash")
-}
-
-fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatus {
-    let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return status;
-        }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            panic!(
-                "still running after {limit:?}:\n{}",
-                std::fs::read_to_string(log).unwrap_or_default()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let env = [&[("RUST_LOG", "info")], env].concat();
+    launch_script(name, args, &env, domain, log)
 }
 
 #[test]

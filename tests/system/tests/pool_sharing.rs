@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use common::NodeProcess;
+use common::pool::{self, trainer, worker};
 use pibb_trainer::{Backend, PoolSettings};
-use pibb_training::{Experiment, IterationEvent, ProgressMode, RunOptions};
+use pibb_training::IterationEvent;
 
 /// A short experiment: `iterations` of 8 rollouts of `duration_s` episodes.
 fn experiment(name: &str, seed: u64, iterations: u32, duration_s: f64) -> String {
@@ -32,48 +33,8 @@ episode: {{ duration_s: {duration_s}, settle_s: 0.05 }}
     )
 }
 
-fn worker(domain: u16, name: &str, logs: &Path) -> NodeProcess {
-    NodeProcess::start(
-        system_tests::exe("episode_worker"),
-        domain,
-        &[
-            "--ros-args",
-            "-r",
-            &format!("__node:={name}"),
-            "-p",
-            "capacity:=1",
-        ],
-        logs,
-    )
-}
-
-fn trainer(domain: u16, exp: &Path, runs: &Path, logs: &Path) -> NodeProcess {
-    NodeProcess::start(
-        system_tests::exe("pibb_trainer"),
-        domain,
-        &[
-            "--ros-args",
-            "-p",
-            &format!("experiment:={}", exp.display()),
-            "-p",
-            &format!("runs_dir:={}", runs.display()),
-        ],
-        logs,
-    )
-}
-
 fn run_dir(runs: &Path, name: &str, seed: u64) -> PathBuf {
     runs.join(format!("{name}/seed_{seed}"))
-}
-
-/// The run's last policy and checkpoint (wall time left out): what must not change.
-fn files(dir: &Path) -> (String, String) {
-    let policy = std::fs::read_to_string(dir.join("latest_policy.yaml")).unwrap();
-    let mut ck: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
-            .unwrap();
-    ck["wall_time_s"] = serde_json::Value::Null;
-    (policy, ck.to_string())
 }
 
 /// The episodes a run's checkpoint counts so far (0 before the first; a checkpoint being
@@ -84,31 +45,6 @@ fn episodes_done(dir: &Path, last: u64) -> u64 {
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| v["episodes"].as_u64())
         .unwrap_or(last)
-}
-
-/// The same experiment trained in-process (the reference).
-fn train_locally(exp_path: &Path, runs: &Path) {
-    let exp = Experiment::load(exp_path).unwrap();
-    let opts = RunOptions {
-        runs_dir: runs.to_path_buf(),
-        progress: ProgressMode::Quiet,
-        stop_after: None,
-        observer: None,
-    };
-    pibb_training::train(&exp, &opts, 2).unwrap();
-}
-
-/// Waits (bounded) until `p`'s log contains `needle` `count` times.
-fn wait_for_log(p: &NodeProcess, needle: &str, count: usize, limit: Duration) {
-    let start = Instant::now();
-    while p.log_text().matches(needle).count() < count {
-        assert!(
-            start.elapsed() < limit,
-            "{needle:?} x{count} not in the log after {limit:?}:\n{}",
-            p.log_text()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 #[test]
@@ -130,7 +66,7 @@ fn two_trainers_share_two_workers_fairly_and_each_equals_its_in_process_run() {
     let wa = worker(domain, "worker_a", logs);
     let wb = worker(domain, "worker_b", logs);
     for w in [&wa, &wb] {
-        wait_for_log(w, "episode(s) at once", 1, Duration::from_secs(30));
+        w.wait_for_log("episode(s) at once", 1, Duration::from_secs(30));
     }
     let runs = dir.path().join("dds");
     let start = Instant::now();
@@ -200,15 +136,8 @@ fn two_trainers_share_two_workers_fairly_and_each_equals_its_in_process_run() {
             assert!(log.contains(&format!("episode worker {w}: ")), "{log}");
         }
     }
-    for (k, e) in exps.iter().enumerate() {
-        let local = dir.path().join("local");
-        train_locally(e, &local);
-        assert_eq!(
-            files(&dirs[k]),
-            files(&run_dir(&local, names[k].0, names[k].1)),
-            "{}: pool and in-process runs differ",
-            names[k].0
-        );
+    for (e, (name, _)) in exps.iter().zip(&names) {
+        pool::assert_equals_in_process(e, &runs, &dir.path().join("local"), name);
     }
 }
 
@@ -350,7 +279,7 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     b.signal("STOP");
     let stopped = Instant::now();
     let before = commits.len();
-    wait_for_log(&t, "episode worker /worker_b lost", 1, limit);
+    t.wait_for_log("episode worker /worker_b lost", 1, limit);
     let noticed = stopped.elapsed().as_secs_f64();
     while commits.len() == before {
         assert!(stopped.elapsed() < limit, "stalled:\n{}", t.log_text());
@@ -362,8 +291,7 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     // used again, nothing else changes.
     std::thread::sleep(Duration::from_secs(1));
     b.signal("CONT");
-    wait_for_log(
-        &t,
+    t.wait_for_log(
         "episode worker /worker_b joined",
         2,
         Duration::from_secs(10),
@@ -386,10 +314,5 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     );
     assert!(after_stop <= bound, "{after_stop:.2} s > {bound:.2} s");
     assert!(log.contains("episode(s) go to others"), "{log}");
-    train_locally(&exp, &dir.path().join("local"));
-    assert_eq!(
-        files(&run),
-        files(&run_dir(&dir.path().join("local"), "stopped", 7)),
-        "pool and in-process runs differ"
-    );
+    pool::assert_equals_in_process(&exp, &runs, &dir.path().join("local"), "the pool run");
 }

@@ -8,11 +8,11 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{NodeProcess, drain, start_on_sim_time, start_sim_suite, test_node};
-use cpg_rbf_msgs::msg::{ControllerState, LegFaults, Policy};
+use common::{NodeProcess, drain, start_on_sim_time, start_sim_suite, test_node, topics};
+use cpg_rbf_msgs::msg::ControllerState;
 use cpg_rbf_msgs::srv::SetLegFault;
 use futures::StreamExt;
-use ros_glue::{qos, testing::set_leg_fault};
+use ros_glue::testing::set_leg_fault;
 
 /// Waits (bounded) until the controller reports running `policy`; returns its tick then.
 async fn controller_runs<S, I, E>(
@@ -58,7 +58,7 @@ where
 }
 
 /// The positions (rad) of `joints` for `names`, in that order.
-fn positions_by_name(joints: &cpg_rbf_msgs::sensor_msgs::JointState, names: &[String]) -> Vec<f64> {
+fn positions_by_name(joints: &cpg_rbf_msgs::sensor_msgs::JointState, names: &[&str]) -> Vec<f64> {
     names
         .iter()
         .map(|n| joints.position[joints.name.iter().position(|h| h == n).unwrap()])
@@ -121,15 +121,9 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
     let (mut sim, mut controller, mut manager) =
         start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
     let mut me = test_node("restart_test", domain);
-    let states = me
-        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
-        .unwrap();
-    let active = me
-        .subscription::<Policy>("active_policy", qos::LATCHED)
-        .unwrap();
-    let faults = me
-        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
-        .unwrap();
+    let states = topics::controller_states(&mut me);
+    let active = topics::active_policies(&mut me);
+    let faults = topics::leg_faults(&mut me);
     let fault = me
         .client::<SetLegFault>("/policy_manager/set_leg_fault")
         .unwrap();
@@ -265,18 +259,9 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
     let (mut sim, mut controller, mut manager) =
         start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
     let mut me = test_node("controller_restart_test", domain);
-    let states = me
-        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
-        .unwrap();
-    let joints = me
-        .subscription::<cpg_rbf_msgs::sensor_msgs::JointState>("joint_states", qos::SENSOR)
-        .unwrap();
-    let traj = me
-        .subscription::<cpg_rbf_msgs::trajectory_msgs::JointTrajectory>(
-            "joint_trajectory",
-            qos::COMMAND,
-        )
-        .unwrap();
+    let states = topics::controller_states(&mut me);
+    let joints = topics::joint_states(&mut me);
+    let traj = topics::joint_commands(&mut me);
     let states = states.async_stream();
     let joints = joints.async_stream();
     let traj = traj.async_stream();
@@ -297,12 +282,7 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
     drain(&mut traj);
     let model = robot_model::RobotModel::load_by_name("morf").unwrap();
     let initial = model.spec.initial_pose_rad();
-    let names: Vec<String> = model
-        .spec
-        .joint_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = model.spec.joint_names();
     let held_rad = positions_by_name(&held, &names);
     let away = held_rad
         .iter()
@@ -385,15 +365,8 @@ async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again(
     let sim_args = ["--ros-args", "-p", "mode:=paced"];
     let (mut sim, mut controller, mut manager) = start_sim_suite(domain, &sim_args, logs.path());
     let mut me = test_node("sim_restart_test", domain);
-    let states = me
-        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
-        .unwrap();
-    let traj = me
-        .subscription::<cpg_rbf_msgs::trajectory_msgs::JointTrajectory>(
-            "joint_trajectory",
-            qos::COMMAND,
-        )
-        .unwrap();
+    let states = topics::controller_states(&mut me);
+    let traj = topics::joint_commands(&mut me);
     let states = states.async_stream();
     let traj = traj.async_stream();
     futures::pin_mut!(states, traj);

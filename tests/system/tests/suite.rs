@@ -9,16 +9,13 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::NodeProcess;
+use common::{NodeProcess, topics};
 
-use cpg_rbf_msgs::msg::{LegFaults, Policy};
+use cpg_rbf_msgs::msg::LegFaults;
 use cpg_rbf_msgs::nav_msgs::Odometry;
 use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault};
 use futures::{FutureExt, StreamExt};
-use ros_glue::{
-    qos,
-    testing::{call, set_leg_fault},
-};
+use ros_glue::testing::{call, set_leg_fault};
 
 /// Waits (bounded) until the body has moved `metres` forward of `from_x` on `odom`;
 /// returns (x in m, sim time in s) of that sample.
@@ -63,13 +60,9 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
         common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
 
     let mut me = common::test_node("suite_test", domain);
-    let odom = me.subscription::<Odometry>("odom", qos::SENSOR).unwrap();
-    let active = me
-        .subscription::<Policy>("active_policy", qos::LATCHED)
-        .unwrap();
-    let faults = me
-        .subscription::<LegFaults>("leg_faults", qos::LATCHED)
-        .unwrap();
+    let odom = topics::odometry(&mut me);
+    let active = topics::active_policies(&mut me);
+    let faults = topics::leg_faults(&mut me);
     let odom = odom.async_stream();
     let active = active.async_stream();
     let faults = faults.async_stream();

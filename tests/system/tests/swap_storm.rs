@@ -9,7 +9,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use cpg_rbf_msgs::msg::{ControllerState, Policy};
+use common::topics;
 use cpg_rbf_msgs::rosgraph_msgs::Clock;
 use cpg_rbf_msgs::srv::{SwapPolicy, SwapPolicyRequest};
 use cpg_rbf_msgs::trajectory_msgs::JointTrajectory;
@@ -82,15 +82,9 @@ async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the
     let (mut sim, mut controller, mut manager) =
         common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
     let mut me = common::test_node("swap_storm_test", domain);
-    let traj = me
-        .subscription::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .unwrap();
-    let states = me
-        .subscription::<ControllerState>("/cpg_rbf_controller/state", qos::STATE)
-        .unwrap();
-    let active = me
-        .subscription::<Policy>("active_policy", qos::LATCHED)
-        .unwrap();
+    let traj = topics::joint_commands(&mut me);
+    let states = topics::controller_states(&mut me);
+    let active = topics::active_policies(&mut me);
     let swap = me
         .client::<SwapPolicy>("/policy_manager/swap_policy")
         .unwrap();

@@ -15,7 +15,7 @@ use ros_glue::{RosNode, qos, ros2_client};
 
 pub use ros_glue::testing::{
     Peer, WAIT, call, call_once, eventually, first_where, first_where_within, next_sample,
-    on_domain, repo_root, ros_args, venv_python,
+    on_domain, repo_root, ros_args, sensor_peer, venv_python,
 };
 
 /// A one-point trajectory (what a controller publishes each tick): `positions` (rad) for

@@ -41,6 +41,36 @@ pub fn on_domain(builder: NodeBuilder, domain: u16, extra: &[&str]) -> NodeBuild
         .interfaces(["127.0.0.1".parse().expect("ip")])
 }
 
+/// A Cyclone peer on `domain` with [`crate::qos::SENSOR`]'s QoS (best effort, keep last 5)
+/// running `command` (`sub <topic> <type>`, `pub <topic> <type> <json>`, ...).
+pub fn sensor_peer(domain: u16, command: &[&str]) -> Peer {
+    let mut args = vec!["--reliability", "best_effort", "--depth", "5"];
+    args.extend_from_slice(command);
+    Peer::spawn(domain, &args)
+}
+
+/// A Cyclone peer on `domain` publishing `/clock` from 100 s: `count` samples, `step_s`
+/// apart in sim time, `rate_hz` of them a second; returned once it is ready.
+pub fn clock_peer(domain: u16, step_s: f64, rate_hz: f64, count: u32) -> Peer {
+    let (step, rate, count) = (step_s.to_string(), rate_hz.to_string(), count.to_string());
+    let mut peer = Peer::spawn(
+        domain,
+        &[
+            "clock",
+            "--start-s",
+            "100",
+            "--step-s",
+            &step,
+            "--rate",
+            &rate,
+            "--count",
+            &count,
+        ],
+    );
+    peer.wait_ready(WAIT);
+    peer
+}
+
 /// A plain node on `domain`, loopback only.
 pub fn node(name: &str, domain: u16, extra: &[&str]) -> RosNode {
     on_domain(RosNode::builder(name), domain, extra)

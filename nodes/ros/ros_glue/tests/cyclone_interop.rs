@@ -7,7 +7,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{Peer, WAIT, node, reply_reader_matches};
+use common::{Peer, WAIT, clock_peer, node, reply_reader_matches, sensor_peer};
 use cpg_rbf_msgs::{
     builtin_interfaces::{Duration as RosDuration, Time},
     sensor_msgs::JointState,
@@ -88,17 +88,9 @@ async fn cyclone_receives_joint_states_and_trajectories_with_the_right_values() 
         .expect("publisher");
 
     // Relative names resolve in the node's namespace: /robot/joint_states.
-    let mut sub_states = Peer::spawn(
+    let mut sub_states = sensor_peer(
         domain,
-        &[
-            "--reliability",
-            "best_effort",
-            "--depth",
-            "5",
-            "sub",
-            "/robot/joint_states",
-            "sensor_msgs/msg/JointState",
-        ],
+        &["sub", "/robot/joint_states", "sensor_msgs/msg/JointState"],
     );
     sub_states.wait_ready(WAIT);
     let got = publish_until_received(&states, &joint_state(), &mut sub_states);
@@ -144,13 +136,9 @@ async fn rust_receives_what_cyclone_publishes() {
     let sub = n
         .subscription::<JointState>("joint_states", qos::SENSOR)
         .expect("subscription");
-    let mut peer = Peer::spawn(
+    let mut peer = sensor_peer(
         domain,
         &[
-            "--reliability",
-            "best_effort",
-            "--depth",
-            "5",
             "pub",
             "/joint_states",
             "sensor_msgs/msg/JointState",
@@ -244,21 +232,7 @@ async fn cyclone_clock_drives_the_node_sim_time() {
     let n = node("sim_timed", domain, &["-p", "use_sim_time:=true"]);
     assert!(n.clock().is_simulated());
     assert_eq!(n.clock().try_now(), None, "no time before the first /clock");
-    let mut peer = Peer::spawn(
-        domain,
-        &[
-            "clock",
-            "--start-s",
-            "100",
-            "--step-s",
-            "0.01",
-            "--rate",
-            "100",
-            "--count",
-            "6000",
-        ],
-    );
-    peer.wait_ready(WAIT);
+    let _peer = clock_peer(domain, 0.01, 100.0, 6000);
     let first = n
         .clock()
         .wait_for_time(WAIT)

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use bag_recorder::{
-    Bag, BagError, BagInfo, BagWriter, TopicSpec, WriterOptions, decode, definitions::Definitions,
-    metadata::QosProfileYaml, reindex, scan,
+    Bag, BagError, BagInfo, BagWriter, TopicId, TopicSpec, WriterOptions, decode,
+    definitions::Definitions, metadata::QosProfileYaml, reindex, scan,
 };
 use cpg_rbf_msgs::{
     RosMessage, builtin_interfaces::Time, msg::Policy, nav_msgs::Odometry, std_msgs::Header,
@@ -68,6 +68,18 @@ fn policy() -> Policy {
     }
 }
 
+/// Adds the bags' two topics: `/odom` (best effort, volatile) and `/active_policy`
+/// (reliable, latched); returns their ids in that order.
+fn odom_and_policy(w: &mut BagWriter) -> (TopicId, TopicId) {
+    let o = w
+        .add_topic(spec::<Odometry>("/odom", false, false))
+        .unwrap();
+    let p = w
+        .add_topic(spec::<Policy>("/active_policy", true, true))
+        .unwrap();
+    (o, p)
+}
+
 const T0: u64 = 1_700_000_000_000_000_000;
 const PERIOD_NS: u64 = 16_666_667;
 
@@ -76,12 +88,7 @@ fn a_written_bag_reads_back_with_topics_types_counts_times_and_payloads() {
     let dir = tempfile::tempdir().unwrap();
     let bag_dir = dir.path().join("demo_bag");
     let mut w = BagWriter::create(&bag_dir, WriterOptions::default()).unwrap();
-    let o = w
-        .add_topic(spec::<Odometry>("/odom", false, false))
-        .unwrap();
-    let p = w
-        .add_topic(spec::<Policy>("/active_policy", true, true))
-        .unwrap();
+    let (o, p) = odom_and_policy(&mut w);
     w.write(p, T0, T0 - 1000, &cdr(&policy())).unwrap();
     for i in 0..300u32 {
         let t = T0 + u64::from(i) * PERIOD_NS;
@@ -168,12 +175,7 @@ fn a_recording_cut_anywhere_is_read_up_to_its_last_complete_chunk_and_reindexed(
         },
     )
     .unwrap();
-    let o = w
-        .add_topic(spec::<Odometry>("/odom", false, false))
-        .unwrap();
-    let p = w
-        .add_topic(spec::<Policy>("/active_policy", true, true))
-        .unwrap();
+    let (o, p) = odom_and_policy(&mut w);
     w.write(p, T0, T0, &cdr(&policy())).unwrap();
     let file = w.file_path().to_path_buf();
     // (file length, messages written) after each flush: complete chunks on disk.

@@ -65,6 +65,25 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
+/// From consecutive ticks `a` (arrival, header stamp in ns) of period `period_ms`: each
+/// interval's error (ms) at the subscriber and at the publisher, and the intervals over
+/// 1.5 periods by the stamps (missed ticks).
+fn interval_errors(a: &[(Instant, i64)], period_ms: f64) -> (Vec<f64>, Vec<f64>, usize) {
+    let sub = a
+        .windows(2)
+        .map(|w| ((w[1].0 - w[0].0).as_secs_f64() * 1e3 - period_ms).abs())
+        .collect();
+    let publ = a
+        .windows(2)
+        .map(|w| ((w[1].1 - w[0].1) as f64 / 1e6 - period_ms).abs())
+        .collect();
+    let missed = a
+        .windows(2)
+        .filter(|w| w[1].1 - w[0].1 > (1.5 * period_ms * 1e6) as i64)
+        .count();
+    (sub, publ, missed)
+}
+
 /// System time, ns since the epoch (the clock of the nodes' header stamps).
 fn now_ns() -> i64 {
     std::time::SystemTime::now()
@@ -240,18 +259,7 @@ async fn bench() -> anyhow::Result<()> {
     }
     let period_ms = 1000.0 / 60.0;
     let a: Vec<(Instant, i64)> = arrivals.lock().unwrap()[start..start + ticks + 1].to_vec();
-    let gaps = a
-        .windows(2)
-        .filter(|w| w[1].1 - w[0].1 > (1.5 * period_ms * 1e6) as i64)
-        .count();
-    let sub_err: Vec<f64> = a
-        .windows(2)
-        .map(|w| ((w[1].0 - w[0].0).as_secs_f64() * 1e3 - period_ms).abs())
-        .collect();
-    let pub_err: Vec<f64> = a
-        .windows(2)
-        .map(|w| ((w[1].1 - w[0].1) as f64 / 1e6 - period_ms).abs())
-        .collect();
+    let (sub_err, pub_err, gaps) = interval_errors(&a, period_ms);
     summary(
         "tick interval error at the subscriber (arrival)",
         "ms",
@@ -389,12 +397,7 @@ async fn bench() -> anyhow::Result<()> {
     let mut rows: Vec<(bool, f64, f64, f64, f64, usize)> = Vec::new();
     let mut reports = Vec::new();
     for r in 0..rounds {
-        let order = if r % 2 == 0 {
-            [false, true]
-        } else {
-            [true, false]
-        };
-        for recording in order {
+        for recording in bag_recorder::testing::paired_round(r) {
             let recorder = if recording {
                 let mut topics = bag_recorder::default_topics();
                 topics.push("/cpg_rbf_controller/state".into());
@@ -423,18 +426,7 @@ async fn bench() -> anyhow::Result<()> {
             }
             let a: Vec<(Instant, i64)> =
                 arrivals.lock().unwrap()[start..start + per_round + 1].to_vec();
-            let sub: Vec<f64> = a
-                .windows(2)
-                .map(|w| ((w[1].0 - w[0].0).as_secs_f64() * 1e3 - period_ms).abs())
-                .collect();
-            let publ: Vec<f64> = a
-                .windows(2)
-                .map(|w| ((w[1].1 - w[0].1) as f64 / 1e6 - period_ms).abs())
-                .collect();
-            let missed = a
-                .windows(2)
-                .filter(|w| w[1].1 - w[0].1 > (1.5 * period_ms * 1e6) as i64)
-                .count();
+            let (sub, publ, missed) = interval_errors(&a, period_ms);
             let q = |mut v: Vec<f64>, p: f64| {
                 v.sort_by(f64::total_cmp);
                 percentile(&v, p)
@@ -491,7 +483,7 @@ async fn bench() -> anyhow::Result<()> {
         ratio(2),
         ratio(3)
     );
-    print_recordings(&reports);
+    bag_recorder::testing::print_rounds(&reports);
 
     let _ = stop_c.send(());
     let _ = stop_m.send(());
@@ -501,45 +493,4 @@ async fn bench() -> anyhow::Result<()> {
     policy_task.abort();
     state_task.abort();
     Ok(())
-}
-
-/// Per topic over the recorded rounds: messages, drops, losses, bytes/s (medians).
-fn print_recordings(reports: &[bag_recorder::RecordReport]) {
-    let mut names: Vec<String> = Vec::new();
-    for r in reports {
-        for t in &r.topics {
-            if !names.contains(&t.name) {
-                names.push(t.name.clone());
-            }
-        }
-    }
-    println!(
-        "  recorded per round (median over {} rounds):",
-        reports.len()
-    );
-    for name in names {
-        let mut rate = Vec::new();
-        let mut bps = Vec::new();
-        let (mut dropped, mut lost, mut written) = (0, 0, 0);
-        for r in reports {
-            if let Some(t) = r.topics.iter().find(|t| t.name == name) {
-                rate.push(if t.span_s > 0.0 {
-                    t.written.saturating_sub(1) as f64 / t.span_s
-                } else {
-                    0.0
-                });
-                bps.push(t.bytes_per_s(r.recording_s));
-                dropped += t.dropped_queue_full;
-                lost += t.lost_in_dds;
-                written += t.written;
-            }
-        }
-        rate.sort_by(f64::total_cmp);
-        bps.sort_by(f64::total_cmp);
-        println!(
-            "    {name:<28} {:>6.1} msg/s {:>9.0} B/s  ({written} written, {dropped} dropped, {lost} lost)",
-            percentile(&rate, 0.5),
-            percentile(&bps, 0.5)
-        );
-    }
 }

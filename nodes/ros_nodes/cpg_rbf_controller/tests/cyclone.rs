@@ -81,22 +81,7 @@ async fn a_cyclone_clock_drives_the_controller_sim_time() {
     let mut ctl = start_controller(domain, &["-p", "use_sim_time:=true"]);
     let peer = tokio::task::spawn_blocking(move || {
         // rosgraph_msgs/Clock from 100 s, one 1/60-s step per sample, 60 samples a second.
-        let mut peer = Peer::spawn(
-            domain,
-            &[
-                "clock",
-                "--start-s",
-                "100",
-                "--step-s",
-                "0.0166666667",
-                "--rate",
-                "60",
-                "--count",
-                "3000",
-            ],
-        );
-        peer.wait_ready(WAIT);
-        peer
+        clock_peer(domain, 0.0166666667, 60.0, 3000)
     })
     .await
     .unwrap();

@@ -7,11 +7,15 @@
 //! `cargo bench -p pibb_trainer --bench pool` (`BENCH_ROUNDS`, default 3; `BENCH_EPISODES`
 //! per batch, default 8; the experiment's settings are config/experiments/morf_indirect.yaml's).
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::time::{Duration, Instant};
 
+use common::{node, worker};
 use pibb_trainer::{ClientRequest, DdsBackend, PoolSettings, make_client};
 use pibb_training::{EpisodeBackend, EpisodeJob, Experiment, LocalBackend};
-use ros_glue::{RosArgs, RosNode, qos};
+use ros_glue::qos;
 use tokio::sync::mpsc;
 
 fn env_or(name: &str, default: usize) -> usize {
@@ -19,17 +23,6 @@ fn env_or(name: &str, default: usize) -> usize {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
-}
-
-fn node(name: &str, domain: u16, extra: &[&str]) -> RosNode {
-    let mut args = vec!["bench", "--ros-args"];
-    args.extend_from_slice(extra);
-    RosNode::builder(name)
-        .domain_id(domain)
-        .args(RosArgs::parse(args).unwrap())
-        .rosout(false)
-        .build()
-        .unwrap()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -49,14 +42,7 @@ async fn pool_round(
     let workers: Vec<_> = capacities
         .iter()
         .enumerate()
-        .map(|(k, c)| {
-            sim_bridge::worker::start(node(
-                &format!("bench_worker_{k}"),
-                domain,
-                &["-p", &format!("capacity:={c}"), "-p", "robots:=[morf]"],
-            ))
-            .unwrap()
-        })
+        .map(|(k, c)| worker(domain, &format!("bench_worker_{k}"), *c))
         .collect();
     let mut trainer = node("bench_trainer", domain, &[]);
     let pool = PoolSettings::default();

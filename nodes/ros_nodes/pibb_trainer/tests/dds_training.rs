@@ -3,16 +3,19 @@
 //! trained in-process, with two honest workers, and with a worker that answers garbage
 //! (rejected, re-run on the honest one).
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
+use common::{node, worker};
 use cpg_rbf_msgs::msg::EpisodeWorkerStatus;
 use cpg_rbf_msgs::srv::{RunEpisode, RunEpisodeResponse};
 use pibb_trainer::{Backend, PoolSettings, train};
 use pibb_training::IterationEvent;
-use ros_glue::{RosArgs, RosNode, qos};
+use ros_glue::{RosNode, qos};
 
 const EXPERIMENT: &str = "\
 name: dds_test
@@ -25,26 +28,6 @@ seed: 5
 evaluate_every: 2
 episode: { duration_s: 0.5, settle_s: 0.05, reward: { body_contact_weight: 2.0 } }
 ";
-
-fn node(name: &str, domain: u16, extra: &[&str]) -> RosNode {
-    let mut args = vec!["prog", "--ros-args"];
-    args.extend_from_slice(extra);
-    RosNode::builder(name)
-        .domain_id(domain)
-        .args(RosArgs::parse(args).unwrap())
-        .rosout(false)
-        .build()
-        .unwrap()
-}
-
-fn worker(domain: u16, name: &str) -> sim_bridge::worker::RunningWorker {
-    sim_bridge::worker::start(node(
-        name,
-        domain,
-        &["-p", "capacity:=1", "-p", "robots:=[morf]"],
-    ))
-    .expect("the worker starts")
-}
 
 /// A worker that announces itself like a real one and answers every request at once with
 /// a non-finite return; counts the requests it got.
@@ -137,8 +120,8 @@ async fn train_both_ways(dir: &Path, trainer: &mut RosNode) -> Vec<u64> {
 async fn training_on_a_pool_of_two_equals_training_in_process() {
     let dir = tempfile::tempdir().unwrap();
     let domain = ros_glue::private_domain_id(150);
-    let _a = worker(domain, "worker_a");
-    let _b = worker(domain, "worker_b");
+    let _a = worker(domain, "worker_a", 1);
+    let _b = worker(domain, "worker_b", 1);
     let mut trainer = node("pibb_trainer", domain, &[]);
     let iterations = train_both_ways(dir.path(), &mut trainer).await;
     assert_eq!(
@@ -154,7 +137,7 @@ async fn garbage_answers_are_rejected_and_run_elsewhere() {
     let domain = ros_glue::private_domain_id(150);
     let asked = Arc::new(AtomicUsize::new(0));
     let _liar = liar(domain, asked.clone());
-    let _honest = worker(domain, "honest");
+    let _honest = worker(domain, "honest", 1);
     let mut trainer = node("pibb_trainer", domain, &[]);
     train_both_ways(dir.path(), &mut trainer).await;
     assert!(

@@ -8,6 +8,8 @@ pub mod manager;
 pub mod node;
 mod outputs;
 pub mod state;
+#[cfg(feature = "testing")]
+pub mod testing;
 pub mod tracking;
 
 pub use config::ManagerConfig;

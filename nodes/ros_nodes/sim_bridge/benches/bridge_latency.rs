@@ -26,7 +26,7 @@ use cpg_rbf_msgs::{
 };
 use futures::StreamExt;
 use legged_sim::RobotModel;
-use robot_bridge::testing::{WAIT, node, traj};
+use robot_bridge::testing::{BridgePeer, WAIT, node, traj};
 use ros_glue::{private_domain_id, qos};
 
 fn percentiles(label: &str, mut v: Vec<f64>, unit: &str, scale: f64) {
@@ -63,31 +63,19 @@ fn trajectory(names: &[String], pose_rad: &[f64], stamp: Time, k: usize) -> Join
 /// sim_bridge paced on `domain` and a controller's node publishing to it, matched. The
 /// commands are stamped with the system clock, decades ahead of the sim time: no
 /// future-stamp check.
-async fn paced_bridge(
-    domain: u16,
-) -> (
-    robot_bridge::RunningBridge,
-    ros_glue::RosNode,
-    ros_glue::ros2_client::Publisher<JointTrajectory>,
-) {
+async fn paced_bridge(domain: u16) -> (robot_bridge::RunningBridge, BridgePeer) {
     let running = sim_bridge::start(
         node("sim_bridge", domain, &["-p", "command_max_future_s:=0"]),
         false,
     )
     .expect("sim_bridge");
-    let mut peer = node("controller", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("matched");
-    (running, peer, publisher)
+    (running, BridgePeer::new("controller", domain).await)
 }
 
 async fn paced(samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
-    let (running, _peer, publisher) = paced_bridge(domain).await;
+    let (running, peer) = paced_bridge(domain).await;
+    let publisher = peer.commands;
     let period = Duration::from_secs_f64(1.0 / 60.0);
     let warmup = 100;
     // The machine's noise floor: a bare thread sleeping to the same 60-Hz deadlines.
@@ -164,16 +152,12 @@ async fn lockstep(samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
     let running = sim_bridge::start(node("sim_bridge", domain, &["-p", "mode:=lockstep"]), false)
         .expect("sim_bridge");
-    let mut peer = node("controller", domain, &[]);
-    let publisher = peer
-        .publisher::<JointTrajectory>("joint_trajectory", qos::COMMAND)
-        .expect("publisher");
-    let states = peer
-        .subscription::<JointState>("joint_states", qos::SENSOR)
-        .expect("joint_states");
-    peer.wait_for_subscriber(&publisher, WAIT)
-        .await
-        .expect("matched");
+    let BridgePeer {
+        node: peer,
+        commands: publisher,
+        states,
+        ..
+    } = BridgePeer::new("controller", domain).await;
     peer.wait_for_publisher(&states, WAIT)
         .await
         .expect("matched");
@@ -240,12 +224,15 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
     let dir = tempfile::tempdir().expect("tempdir");
-    let (running, mut peer, publisher) = paced_bridge(domain).await;
+    let (running, peer) = paced_bridge(domain).await;
     // A plain subscriber counting what reaches it, with and without the recorder: the
     // bridge's ticks against the joint_states and /clock samples received.
-    let probe_states = peer
-        .subscription::<JointState>("joint_states", qos::SENSOR)
-        .expect("joint_states");
+    let BridgePeer {
+        node: mut peer,
+        commands: publisher,
+        states: probe_states,
+        ..
+    } = peer;
     let probe_clock = peer
         .subscription::<cpg_rbf_msgs::rosgraph_msgs::Clock>("/clock", qos::CLOCK)
         .expect("/clock");
@@ -280,12 +267,7 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
     let mut reports = Vec::new();
     let mut k = 0;
     for r in 0..rounds {
-        let order = if r % 2 == 0 {
-            [false, true]
-        } else {
-            [true, false]
-        };
-        for recording in order {
+        for recording in bag_recorder::testing::paired_round(r) {
             let recorder = recording.then(|| {
                 bag_recorder::RecorderThread::spawn(
                     robot_bridge::testing::on_domain(bag_recorder::builder(), domain, &[]),
@@ -422,41 +404,7 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
         );
     }
     probe.abort();
-    let mut names_seen: Vec<String> = Vec::new();
-    for r in &reports {
-        for t in &r.topics {
-            if !names_seen.contains(&t.name) {
-                names_seen.push(t.name.clone());
-            }
-        }
-    }
-    println!(
-        "  recorded per round (median over {} rounds):",
-        reports.len()
-    );
-    for name in names_seen {
-        let mut rate = Vec::new();
-        let mut bps = Vec::new();
-        let (mut written, mut dropped, mut lost) = (0, 0, 0);
-        for r in &reports {
-            if let Some(t) = r.topics.iter().find(|t| t.name == name) {
-                rate.push(if t.span_s > 0.0 {
-                    t.written.saturating_sub(1) as f64 / t.span_s
-                } else {
-                    0.0
-                });
-                bps.push(t.bytes_per_s(r.recording_s));
-                written += t.written;
-                dropped += t.dropped_queue_full;
-                lost += t.lost_in_dds;
-            }
-        }
-        println!(
-            "    {name:<20} {:>6.1} msg/s {:>9.0} B/s  ({written} written, {dropped} dropped, {lost} lost)",
-            median(rate),
-            median(bps)
-        );
-    }
+    bag_recorder::testing::print_rounds(&reports);
     running.stop().await.expect("stop");
 }
 

@@ -6,7 +6,7 @@
 use cpg_rbf_msgs::diagnostic_msgs::DiagnosticArray;
 use futures::StreamExt;
 use legged_sim::RobotModel;
-use robot_bridge::testing::{Peer, WAIT, node};
+use robot_bridge::testing::{Peer, WAIT, node, sensor_peer};
 use ros_glue::{private_domain_id, qos};
 use serde_json::Value;
 
@@ -16,13 +16,9 @@ const DOMAIN_BASE: u16 = 60;
 async fn a_cyclone_subscriber_receives_joint_states_with_the_right_values() {
     let domain = private_domain_id(DOMAIN_BASE);
     let running = sim_bridge::start(node("sim_bridge", domain, &[]), false).expect("starts");
-    let mut peer = Peer::spawn(
+    let mut peer = sensor_peer(
         domain,
         &[
-            "--reliability",
-            "best_effort",
-            "--depth",
-            "5",
             "sub",
             "/joint_states",
             "sensor_msgs/msg/JointState",

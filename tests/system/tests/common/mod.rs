@@ -1,8 +1,11 @@
 //! Running the node executables in tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+pub mod pool;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
 
 /// A node executable that is killed when the test ends; its output goes to a log file.
 pub struct NodeProcess {
@@ -11,7 +14,7 @@ pub struct NodeProcess {
 }
 
 impl NodeProcess {
-    pub fn start(exe: &str, domain: u16, args: &[&str], logs: &std::path::Path) -> NodeProcess {
+    pub fn start(exe: &str, domain: u16, args: &[&str], logs: &Path) -> NodeProcess {
         Self::start_in(None, exe, domain, args, &[], logs)
     }
 
@@ -23,9 +26,9 @@ impl NodeProcess {
         domain: u16,
         args: &[&str],
         env: &[(&str, &str)],
-        logs: &std::path::Path,
+        logs: &Path,
     ) -> NodeProcess {
-        let name = std::path::Path::new(exe)
+        let name = Path::new(exe)
             .file_name()
             .unwrap()
             .to_string_lossy()
@@ -87,8 +90,8 @@ impl NodeProcess {
     }
 
     /// Waits (bounded) for the process to exit; panics with its log if it does not.
-    pub fn wait_exit(&mut self, limit: std::time::Duration) -> std::process::ExitStatus {
-        let start = std::time::Instant::now();
+    pub fn wait_exit(&mut self, limit: Duration) -> ExitStatus {
+        let start = Instant::now();
         loop {
             if let Some(status) = self.child.try_wait().unwrap() {
                 return status;
@@ -100,18 +103,38 @@ impl NodeProcess {
                     self.log_text()
                 );
             }
-            std::thread::sleep(std::time::Duration::from_millis(20));
+            std::thread::sleep(Duration::from_millis(20));
         }
     }
 
     /// The exit status if the process has exited (without waiting).
-    pub fn try_exit(&mut self) -> Option<std::process::ExitStatus> {
+    pub fn try_exit(&mut self) -> Option<ExitStatus> {
         self.child.try_wait().unwrap()
     }
 
     /// The node's output so far.
     pub fn log_text(&self) -> String {
         std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// Polls (bounded) until `cond` holds; panics naming `what`, with the node's log.
+    pub fn wait_until(&self, what: &str, limit: Duration, mut cond: impl FnMut() -> bool) {
+        let start = Instant::now();
+        while !cond() {
+            assert!(
+                start.elapsed() < limit,
+                "{what}: not after {limit:?}:\n{}",
+                self.log_text()
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// Waits (bounded) until the node's log contains `needle` `count` times.
+    pub fn wait_for_log(&self, needle: &str, count: usize, limit: Duration) {
+        self.wait_until(&format!("{needle:?} x{count} in the log"), limit, || {
+            self.log_text().matches(needle).count() >= count
+        });
     }
 }
 
@@ -130,7 +153,7 @@ pub const ON_SIM_TIME: &[&str] = &["--ros-args", "-p", "use_sim_time:=true"];
 pub fn start_sim_suite(
     domain: u16,
     sim_args: &[&str],
-    logs: &std::path::Path,
+    logs: &Path,
 ) -> (NodeProcess, NodeProcess, NodeProcess) {
     let sim = NodeProcess::start(system_tests::exe("sim_bridge"), domain, sim_args, logs);
     let controller = start_on_sim_time(system_tests::exe("cpg_rbf_controller"), domain, logs);
@@ -139,7 +162,7 @@ pub fn start_sim_suite(
 }
 
 /// A node executable on the simulation's `/clock` ([`ON_SIM_TIME`]).
-pub fn start_on_sim_time(exe: &str, domain: u16, logs: &std::path::Path) -> NodeProcess {
+pub fn start_on_sim_time(exe: &str, domain: u16, logs: &Path) -> NodeProcess {
     NodeProcess::start(exe, domain, ON_SIM_TIME, logs)
 }
 
@@ -151,7 +174,101 @@ pub fn test_node(name: &str, domain: u16) -> ros_glue::RosNode {
         .unwrap()
 }
 
+/// `launch_scripts/<name>` with `args`, run by bash as a user runs it, on this build's
+/// executables (`CPG_RBF_BIN_DIR`) on `domain`: `POLICY` and `RUST_LOG` unset unless `env`
+/// sets them; output to `log`.
+pub fn launch_script(
+    name: &str,
+    args: &[&str],
+    env: &[(&str, &str)],
+    domain: u16,
+    log: &Path,
+) -> Child {
+    let bin_dir = Path::new(system_tests::exe("sim_bridge")).parent().unwrap();
+    let out = std::fs::File::create(log).unwrap();
+    Command::new("bash")
+        .arg(cpg_rbf::workspace_root().join("launch_scripts").join(name))
+        .args(args)
+        .env("CPG_RBF_BIN_DIR", bin_dir)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env_remove("POLICY")
+        .env_remove("RUST_LOG")
+        .envs(env.iter().copied())
+        .stdin(Stdio::null())
+        .stdout(out.try_clone().unwrap())
+        .stderr(out)
+        .spawn()
+        .expect("bash")
+}
+
+/// Waits (bounded) for `child` (a script) to exit; kills it and panics with its `log` if
+/// it does not.
+pub fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!(
+                "{} still running after {limit:?}:\n{}",
+                log.display(),
+                std::fs::read_to_string(log).unwrap_or_default()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 /// Drops whatever `stream` has queued (samples received before now).
 pub fn drain<S: futures::Stream + Unpin>(stream: &mut S) {
     while let Some(Some(_)) = futures::FutureExt::now_or_never(futures::StreamExt::next(stream)) {}
+}
+
+/// The suite's topics as the test's node `me` subscribes to them: each with the type and
+/// QoS its publisher uses.
+pub mod topics {
+    use cpg_rbf_msgs::RosMessage;
+    use cpg_rbf_msgs::msg::{ControllerState, LegFaults, Policy};
+    use cpg_rbf_msgs::nav_msgs::Odometry;
+    use cpg_rbf_msgs::sensor_msgs::JointState;
+    use cpg_rbf_msgs::trajectory_msgs::JointTrajectory;
+    use ros_glue::ros2_client::{QosProfile, Subscription};
+    use ros_glue::{RosNode, qos};
+
+    fn subscribe<M: RosMessage>(me: &mut RosNode, topic: &str, qos: QosProfile) -> Subscription<M> {
+        me.subscription::<M>(topic, qos)
+            .unwrap_or_else(|e| panic!("subscribing to {topic}: {e}"))
+    }
+
+    /// The controller's state (`/cpg_rbf_controller/state`).
+    pub fn controller_states(me: &mut RosNode) -> Subscription<ControllerState> {
+        subscribe(me, "/cpg_rbf_controller/state", qos::STATE)
+    }
+
+    /// The policy policy_manager latches (`active_policy`).
+    pub fn active_policies(me: &mut RosNode) -> Subscription<Policy> {
+        subscribe(me, "active_policy", qos::LATCHED)
+    }
+
+    /// The broken legs policy_manager latches (`leg_faults`).
+    pub fn leg_faults(me: &mut RosNode) -> Subscription<LegFaults> {
+        subscribe(me, "leg_faults", qos::LATCHED)
+    }
+
+    /// The controller's joint targets (`joint_trajectory`).
+    pub fn joint_commands(me: &mut RosNode) -> Subscription<JointTrajectory> {
+        subscribe(me, "joint_trajectory", qos::COMMAND)
+    }
+
+    /// The bridge's measured joints (`joint_states`).
+    pub fn joint_states(me: &mut RosNode) -> Subscription<JointState> {
+        subscribe(me, "joint_states", qos::SENSOR)
+    }
+
+    /// The bridge's odometry (`odom`).
+    pub fn odometry(me: &mut RosNode) -> Subscription<Odometry> {
+        subscribe(me, "odom", qos::SENSOR)
+    }
 }

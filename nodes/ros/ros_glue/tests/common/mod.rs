@@ -2,4 +2,6 @@
 
 #![allow(unused_imports)]
 
-pub use ros_glue::testing::{Peer, WAIT, node, reply_reader_matches, repo_root};
+pub use ros_glue::testing::{
+    Peer, WAIT, clock_peer, node, reply_reader_matches, repo_root, sensor_peer,
+};

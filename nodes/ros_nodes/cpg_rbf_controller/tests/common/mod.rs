@@ -14,9 +14,11 @@ use ros_glue::{RosNode, qos, ros2_client::Publisher};
 use tokio::sync::mpsc;
 
 #[allow(unused_imports)] // not every test binary uses every helper
+pub use policy_manager::testing::start as start_manager;
+#[allow(unused_imports)] // not every test binary uses every helper
 pub use ros_glue::testing::{
-    Peer, Running, WAIT, call, gentle, next_matching, node, on_domain, repo_root, ros_args, save,
-    set_leg_fault, wild,
+    Peer, Running, WAIT, call, clock_peer, gentle, next_matching, node, on_domain, repo_root,
+    ros_args, save, set_leg_fault, wild,
 };
 
 pub fn start_controller(domain: u16, extra: &[&str]) -> Running {
@@ -48,13 +50,6 @@ pub fn names(robot: &robot_model::RobotModel) -> Vec<String> {
         .iter()
         .map(|s| s.to_string())
         .collect()
-}
-
-pub fn start_manager(domain: u16, extra: &[&str]) -> Running {
-    let builder = on_domain(policy_manager::builder(), domain, extra);
-    Running::spawn("policy_manager", |shutdown| {
-        policy_manager::run_until(builder, shutdown.wait())
-    })
 }
 
 pub fn morf() -> robot_model::RobotModel {

@@ -5,29 +5,12 @@
 #![allow(dead_code)]
 
 #[allow(unused_imports)] // not every test binary uses every helper
+pub use policy_manager::testing::start as start_manager;
+#[allow(unused_imports)] // not every test binary uses every helper
 pub use ros_glue::testing::{
     Peer, Running, WAIT, call, gentle, next_matching, node, on_domain, repo_root, ros_args, save,
     set_leg_fault, wild,
 };
-
-/// The manager in-process; its state file in the temporary folder (one per domain, so
-/// that the tests do not write into ~/.ros) unless `extra` names one.
-pub fn start_manager(domain: u16, extra: &[&str]) -> Running {
-    let state = format!(
-        "state_file:={}",
-        std::env::temp_dir()
-            .join(format!("policy_manager_test_domain{domain}.state.json"))
-            .display()
-    );
-    let mut args: Vec<&str> = extra.to_vec();
-    if !extra.iter().any(|a| a.starts_with("state_file:=")) {
-        args.extend(["-p", &state]);
-    }
-    let builder = on_domain(policy_manager::builder(), domain, &args);
-    Running::spawn("policy_manager", |shutdown| {
-        policy_manager::run_until(builder, shutdown.wait())
-    })
-}
 
 pub fn morf() -> robot_model::RobotModel {
     robot_model::RobotModel::load_by_name("morf").expect("robots/morf")
