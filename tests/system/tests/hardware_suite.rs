@@ -87,7 +87,7 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
         NodeProcess::start(system_tests::exe("policy_manager"), domain, &[], dir.path());
 
     let mut me = common::test_node("hardware_suite_test", domain);
-    let active = topics::active_policies(&mut me);
+    let active = topics::ACTIVE_POLICY.subscribe(&mut me);
     let active = active.async_stream();
     futures::pin_mut!(active);
     let first = tokio::time::timeout(Duration::from_secs(30), active.next())
@@ -152,7 +152,7 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
 
     // policy_manager killed and restarted with no saved state: only the bridge's latched
     // leg_faults (servo_error, R2) can tell it that R2 is broken.
-    let states = topics::controller_states(&mut me);
+    let states = topics::CONTROLLER_STATE.subscribe(&mut me);
     let states = states.async_stream();
     futures::pin_mut!(states);
     manager.signal("KILL");

@@ -8,9 +8,9 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{NodeProcess, drain, start_on_sim_time, start_sim_suite, test_node, topics};
+use common::{NodeProcess, drain, services, start_on_sim_time, start_sim_suite, test_node, topics};
 use cpg_rbf_msgs::msg::ControllerState;
-use cpg_rbf_msgs::srv::SetLegFault;
+
 use futures::StreamExt;
 use ros_glue::testing::set_leg_fault;
 
@@ -121,12 +121,10 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
     let (mut sim, mut controller, mut manager) =
         start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
     let mut me = test_node("restart_test", domain);
-    let states = topics::controller_states(&mut me);
-    let active = topics::active_policies(&mut me);
-    let faults = topics::leg_faults(&mut me);
-    let fault = me
-        .client::<SetLegFault>("/policy_manager/set_leg_fault")
-        .unwrap();
+    let states = topics::CONTROLLER_STATE.subscribe(&mut me);
+    let active = topics::ACTIVE_POLICY.subscribe(&mut me);
+    let faults = topics::LEG_FAULTS.subscribe(&mut me);
+    let fault = services::SET_LEG_FAULT.client(&mut me);
     let states = states.async_stream();
     let active = active.async_stream();
     let faults = faults.async_stream();
@@ -259,9 +257,9 @@ async fn a_restarted_controller_moves_from_the_held_pose_within_the_speed_limit(
     let (mut sim, mut controller, mut manager) =
         start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
     let mut me = test_node("controller_restart_test", domain);
-    let states = topics::controller_states(&mut me);
-    let joints = topics::joint_states(&mut me);
-    let traj = topics::joint_commands(&mut me);
+    let states = topics::CONTROLLER_STATE.subscribe(&mut me);
+    let joints = topics::JOINT_STATES.subscribe(&mut me);
+    let traj = topics::JOINT_TRAJECTORY.subscribe(&mut me);
     let states = states.async_stream();
     let joints = joints.async_stream();
     let traj = traj.async_stream();
@@ -365,8 +363,8 @@ async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again(
     let sim_args = ["--ros-args", "-p", "mode:=paced"];
     let (mut sim, mut controller, mut manager) = start_sim_suite(domain, &sim_args, logs.path());
     let mut me = test_node("sim_restart_test", domain);
-    let states = topics::controller_states(&mut me);
-    let traj = topics::joint_commands(&mut me);
+    let states = topics::CONTROLLER_STATE.subscribe(&mut me);
+    let traj = topics::JOINT_TRAJECTORY.subscribe(&mut me);
     let states = states.async_stream();
     let traj = traj.async_stream();
     futures::pin_mut!(states, traj);
@@ -395,12 +393,7 @@ async fn the_controller_follows_a_restarted_simulation_whose_clock_starts_again(
         logs.path(),
     );
     let model = robot_model::RobotModel::load_by_name("morf").unwrap();
-    let limit = model
-        .actuators
-        .iter()
-        .map(|a| a.speed_limit_rad_s)
-        .fold(f64::MIN, f64::max)
-        / 60.0;
+    let limit = common::max_step_rad(&model, 60.0);
     let initial = model.spec.initial_pose_rad();
     // The new simulation starts in the initial pose: the first command moves from there.
     let mut previous = initial.clone();

@@ -9,11 +9,11 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{NodeProcess, topics};
+use common::{NodeProcess, services, topics};
 
 use cpg_rbf_msgs::msg::LegFaults;
 use cpg_rbf_msgs::nav_msgs::Odometry;
-use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest, SetLegFault};
+use cpg_rbf_msgs::srv::{SetLegBroken, SetLegBrokenRequest};
 use futures::{FutureExt, StreamExt};
 use ros_glue::testing::{call, set_leg_fault};
 
@@ -60,9 +60,9 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
         common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=lockstep"], logs.path());
 
     let mut me = common::test_node("suite_test", domain);
-    let odom = topics::odometry(&mut me);
-    let active = topics::active_policies(&mut me);
-    let faults = topics::leg_faults(&mut me);
+    let odom = topics::ODOM.subscribe(&mut me);
+    let active = topics::ACTIVE_POLICY.subscribe(&mut me);
+    let faults = topics::LEG_FAULTS.subscribe(&mut me);
     let odom = odom.async_stream();
     let active = active.async_stream();
     let faults = faults.async_stream();
@@ -104,9 +104,7 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     }
 
     // Break R2 in the simulation only: policy_manager's joint tracking finds it and swaps.
-    let broken = me
-        .client::<SetLegBroken>("/sim_bridge/set_leg_broken")
-        .unwrap();
+    let broken = services::SET_LEG_BROKEN.client(&mut me);
     me.wait_for_service(&broken, Duration::from_secs(30))
         .await
         .unwrap();
@@ -165,9 +163,7 @@ async fn morf_walks_with_the_suite_and_keeps_walking_after_a_middle_leg_breaks()
     )
     .await;
     assert!(r.success, "{}", r.message);
-    let fault = me
-        .client::<SetLegFault>("/policy_manager/set_leg_fault")
-        .unwrap();
+    let fault = services::SET_LEG_FAULT.client(&mut me);
     let r = set_leg_fault(&me, &fault, &["R2"], false).await;
     assert!(r.success, "{}", r.message);
     assert_eq!(r.active_policy, "morf_indirect");

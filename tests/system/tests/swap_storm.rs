@@ -9,9 +9,9 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::topics;
+use common::{services, topics};
 use cpg_rbf_msgs::rosgraph_msgs::Clock;
-use cpg_rbf_msgs::srv::{SwapPolicy, SwapPolicyRequest};
+use cpg_rbf_msgs::srv::SwapPolicyRequest;
 use cpg_rbf_msgs::trajectory_msgs::JointTrajectory;
 use futures::StreamExt;
 use ros_glue::qos;
@@ -82,12 +82,10 @@ async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the
     let (mut sim, mut controller, mut manager) =
         common::start_sim_suite(domain, &["--ros-args", "-p", "mode:=paced"], logs.path());
     let mut me = common::test_node("swap_storm_test", domain);
-    let traj = topics::joint_commands(&mut me);
-    let states = topics::controller_states(&mut me);
-    let active = topics::active_policies(&mut me);
-    let swap = me
-        .client::<SwapPolicy>("/policy_manager/swap_policy")
-        .unwrap();
+    let traj = topics::JOINT_TRAJECTORY.subscribe(&mut me);
+    let states = topics::CONTROLLER_STATE.subscribe(&mut me);
+    let active = topics::ACTIVE_POLICY.subscribe(&mut me);
+    let swap = services::SWAP_POLICY.client(&mut me);
     let clock = me.subscription::<Clock>("/clock", qos::CLOCK).unwrap();
     let traj = traj.async_stream();
     let states = states.async_stream();
@@ -117,12 +115,7 @@ async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the
         .await
         .unwrap();
     let model = robot_model::RobotModel::load_by_name("morf").unwrap();
-    let limit = model
-        .actuators
-        .iter()
-        .map(|a| a.speed_limit_rad_s)
-        .fold(f64::MIN, f64::max)
-        / RATE_HZ;
+    let limit = common::max_step_rad(&model, RATE_HZ);
 
     // The rate before the storm, on this machine now (after what the reader queued).
     common::drain(&mut traj);
@@ -234,9 +227,7 @@ async fn a_hundred_swaps_in_two_seconds_keep_the_rate_limit_and_the_tick_and_the
         }
     }
     assert_eq!(latest.as_deref(), Some(last), "the latched active_policy");
-    let list = me
-        .client::<cpg_rbf_msgs::srv::ListPolicies>("/policy_manager/list_policies")
-        .unwrap();
+    let list = services::LIST_POLICIES.client(&mut me);
     let l = ros_glue::testing::call::<cpg_rbf_msgs::srv::ListPolicies>(
         &me,
         &list,

@@ -549,6 +549,7 @@ impl PolicyRunner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ros_glue::testing::gentle;
 
     fn morf() -> RobotModel {
         RobotModel::load_by_name("morf").expect("robots/morf")
@@ -560,19 +561,6 @@ mod tests {
 
     fn settings() -> RunnerSettings {
         RunnerSettings::default()
-    }
-
-    /// Small weights (offsets of ~0.01 rad from the initial pose): every target stays
-    /// within speed x dt of the last one and of the initial pose.
-    fn gentle(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {
-        Policy::random(
-            spec,
-            ControllerKind::CpgRbf,
-            encoding,
-            NetworkSettings::default(),
-            1e-5,
-            seed,
-        )
     }
 
     /// Large weights: the rate limiter has work to do.

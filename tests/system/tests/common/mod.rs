@@ -166,6 +166,17 @@ pub fn start_on_sim_time(exe: &str, domain: u16, logs: &Path) -> NodeProcess {
     NodeProcess::start(exe, domain, ON_SIM_TIME, logs)
 }
 
+/// The largest step (rad) any of `model`'s joints may make in one tick at `rate_hz`: its
+/// fastest servo's speed limit over the rate.
+pub fn max_step_rad(model: &robot_model::RobotModel, rate_hz: f64) -> f64 {
+    model
+        .actuators
+        .iter()
+        .map(|a| a.speed_limit_rad_s)
+        .fold(f64::MIN, f64::max)
+        / rate_hz
+}
+
 /// The test's own node `name` on `domain`.
 pub fn test_node(name: &str, domain: u16) -> ros_glue::RosNode {
     ros_glue::RosNode::builder(name)
@@ -226,9 +237,11 @@ pub fn drain<S: futures::Stream + Unpin>(stream: &mut S) {
     while let Some(Some(_)) = futures::FutureExt::now_or_never(futures::StreamExt::next(stream)) {}
 }
 
-/// The suite's topics as the test's node `me` subscribes to them: each with the type and
-/// QoS its publisher uses.
+/// The suite's topics as a test's node subscribes to them: each with the type and QoS its
+/// publisher uses (`topics::CONTROLLER_STATE.subscribe(&mut me)`).
 pub mod topics {
+    use std::marker::PhantomData;
+
     use cpg_rbf_msgs::RosMessage;
     use cpg_rbf_msgs::msg::{ControllerState, LegFaults, Policy};
     use cpg_rbf_msgs::nav_msgs::Odometry;
@@ -237,38 +250,82 @@ pub mod topics {
     use ros_glue::ros2_client::{QosProfile, Subscription};
     use ros_glue::{RosNode, qos};
 
-    fn subscribe<M: RosMessage>(me: &mut RosNode, topic: &str, qos: QosProfile) -> Subscription<M> {
-        me.subscription::<M>(topic, qos)
-            .unwrap_or_else(|e| panic!("subscribing to {topic}: {e}"))
+    /// A topic of messages `M`: its name and the QoS to read it with.
+    pub struct Topic<M> {
+        name: &'static str,
+        qos: QosProfile,
+        message: PhantomData<M>,
     }
 
-    /// The controller's state (`/cpg_rbf_controller/state`).
-    pub fn controller_states(me: &mut RosNode) -> Subscription<ControllerState> {
-        subscribe(me, "/cpg_rbf_controller/state", qos::STATE)
+    impl<M: RosMessage> Topic<M> {
+        const fn new(name: &'static str, qos: QosProfile) -> Topic<M> {
+            Topic {
+                name,
+                qos,
+                message: PhantomData,
+            }
+        }
+
+        /// `me`'s subscription to the topic.
+        pub fn subscribe(&self, me: &mut RosNode) -> Subscription<M> {
+            me.subscription::<M>(self.name, self.qos.clone())
+                .unwrap_or_else(|e| panic!("subscribing to {}: {e}", self.name))
+        }
     }
 
-    /// The policy policy_manager latches (`active_policy`).
-    pub fn active_policies(me: &mut RosNode) -> Subscription<Policy> {
-        subscribe(me, "active_policy", qos::LATCHED)
+    /// The controller's state.
+    pub const CONTROLLER_STATE: Topic<ControllerState> =
+        Topic::new("/cpg_rbf_controller/state", qos::STATE);
+    /// The policy policy_manager latches.
+    pub const ACTIVE_POLICY: Topic<Policy> = Topic::new("active_policy", qos::LATCHED);
+    /// The broken legs policy_manager latches.
+    pub const LEG_FAULTS: Topic<LegFaults> = Topic::new("leg_faults", qos::LATCHED);
+    /// The controller's joint targets.
+    pub const JOINT_TRAJECTORY: Topic<JointTrajectory> =
+        Topic::new("joint_trajectory", qos::COMMAND);
+    /// The bridge's measured joints.
+    pub const JOINT_STATES: Topic<JointState> = Topic::new("joint_states", qos::SENSOR);
+    /// The bridge's odometry.
+    pub const ODOM: Topic<Odometry> = Topic::new("odom", qos::SENSOR);
+}
+
+/// The suite's services as a test's node calls them
+/// (`services::SET_LEG_FAULT.client(&mut me)`).
+pub mod services {
+    use std::marker::PhantomData;
+
+    use cpg_rbf_msgs::RosService;
+    use cpg_rbf_msgs::srv::{ListPolicies, SetLegBroken, SetLegFault, SwapPolicy};
+    use ros_glue::RosNode;
+    use ros_glue::ros2_client::Client;
+
+    /// A service of type `S`: its name.
+    pub struct Service<S> {
+        name: &'static str,
+        service: PhantomData<S>,
     }
 
-    /// The broken legs policy_manager latches (`leg_faults`).
-    pub fn leg_faults(me: &mut RosNode) -> Subscription<LegFaults> {
-        subscribe(me, "leg_faults", qos::LATCHED)
+    impl<S: RosService> Service<S> {
+        const fn new(name: &'static str) -> Service<S> {
+            Service {
+                name,
+                service: PhantomData,
+            }
+        }
+
+        /// `me`'s client of the service.
+        pub fn client(&self, me: &mut RosNode) -> Client<S::Request, S::Response> {
+            me.client::<S>(self.name)
+                .unwrap_or_else(|e| panic!("a client of {}: {e}", self.name))
+        }
     }
 
-    /// The controller's joint targets (`joint_trajectory`).
-    pub fn joint_commands(me: &mut RosNode) -> Subscription<JointTrajectory> {
-        subscribe(me, "joint_trajectory", qos::COMMAND)
-    }
-
-    /// The bridge's measured joints (`joint_states`).
-    pub fn joint_states(me: &mut RosNode) -> Subscription<JointState> {
-        subscribe(me, "joint_states", qos::SENSOR)
-    }
-
-    /// The bridge's odometry (`odom`).
-    pub fn odometry(me: &mut RosNode) -> Subscription<Odometry> {
-        subscribe(me, "odom", qos::SENSOR)
-    }
+    /// policy_manager's leg fault declarations.
+    pub const SET_LEG_FAULT: Service<SetLegFault> = Service::new("/policy_manager/set_leg_fault");
+    /// policy_manager's policy swaps.
+    pub const SWAP_POLICY: Service<SwapPolicy> = Service::new("/policy_manager/swap_policy");
+    /// policy_manager's library listing.
+    pub const LIST_POLICIES: Service<ListPolicies> = Service::new("/policy_manager/list_policies");
+    /// sim_bridge's leg breaking and repair in the simulation.
+    pub const SET_LEG_BROKEN: Service<SetLegBroken> = Service::new("/sim_bridge/set_leg_broken");
 }
