@@ -228,11 +228,30 @@ fn experiment(iterations: u32) -> String {
     pool::experiment(iterations, 5.0)
 }
 
-/// A worker in host `i`, knowing the trainer's host by `CPG_RBF_DDS_PEERS`.
-fn worker(hosts: &Hosts, i: usize, domain: u16, logs: &Path) -> NodeProcess {
-    worker_with_peers(hosts, i, domain, &Hosts::addr(1), logs)
+/// What every test here starts with: three hosts (`tag`; `None` where they cannot be made,
+/// see [`hosts_or_skip`]), the pool folder of a run of `iterations`, and a worker in h2 and
+/// one in h3 that know the trainer's host by `peer` ("": none).
+struct Rig {
+    hosts: Hosts,
+    f: PoolFolder,
+    domain: u16,
+    workers: [NodeProcess; 2],
 }
 
+fn rig(tag: &str, iterations: u32, peer: &str) -> Option<Rig> {
+    let hosts = hosts_or_skip(tag)?;
+    let f = PoolFolder::new("pool_test", &experiment(iterations));
+    let domain = ros_glue::private_domain_id(190);
+    let workers = [2, 3].map(|i| worker_with_peers(&hosts, i, domain, peer, &f.logs));
+    Some(Rig {
+        hosts,
+        f,
+        domain,
+        workers,
+    })
+}
+
+/// A worker in host `i`, knowing the trainer's host by `CPG_RBF_DDS_PEERS` = `peer`.
 fn worker_with_peers(hosts: &Hosts, i: usize, domain: u16, peer: &str, logs: &Path) -> NodeProcess {
     let addr = Hosts::addr(i);
     pool::worker_in(
@@ -285,16 +304,17 @@ fn episodes_of(log: &str, worker: &str) -> u64 {
 
 #[test]
 fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_process() {
-    let Some(hosts) = hosts_or_skip("a") else {
+    let t0 = Instant::now();
+    let Some(Rig {
+        hosts,
+        f,
+        domain,
+        workers: _workers,
+    }) = rig("a", 4, &Hosts::addr(1))
+    else {
         return;
     };
-    let t0 = Instant::now();
-    let f = PoolFolder::new("pool_test", &experiment(4));
     let (logs, runs) = (&f.logs, &f.runs);
-    let domain = ros_glue::private_domain_id(190);
-
-    let _w2 = worker(&hosts, 2, domain, logs);
-    let _w3 = worker(&hosts, 3, domain, logs);
     let before: Vec<Traffic> = (1..=3).map(|i| hosts.traffic(i)).collect();
     let started = Instant::now();
     let mut tr = trainer(&hosts, domain, &f.exp, runs, logs);
@@ -372,16 +392,17 @@ fn a_trainer_and_two_workers_on_three_hosts_with_unicast_peers_train_as_in_proce
 
 #[test]
 fn a_worker_sigkilled_on_one_host_leaves_the_run_to_the_other_with_the_same_result() {
-    let Some(hosts) = hosts_or_skip("k") else {
+    let t0 = Instant::now();
+    let Some(Rig {
+        hosts,
+        f,
+        domain,
+        workers: [_w2, w3],
+    }) = rig("k", 4, &Hosts::addr(1))
+    else {
         return;
     };
-    let t0 = Instant::now();
-    let f = PoolFolder::new("pool_test", &experiment(4));
     let (logs, runs) = (&f.logs, &f.runs);
-    let domain = ros_glue::private_domain_id(190);
-
-    let _w2 = worker(&hosts, 2, domain, logs);
-    let w3 = worker(&hosts, 3, domain, logs);
     let mut tr = trainer(&hosts, domain, &f.exp, runs, logs);
     tr.wait_until("both workers joined", Duration::from_secs(30), || {
         tr.log_text().matches("joined (").count() >= 2
@@ -429,14 +450,16 @@ fn a_worker_sigkilled_on_one_host_leaves_the_run_to_the_other_with_the_same_resu
 /// (`OutMcastPkts` > 0), which the bridge does not pass, and find nobody.
 #[test]
 fn without_peer_lists_nothing_is_discovered_across_the_bridge() {
-    let Some(hosts) = hosts_or_skip("c") else {
+    let Some(Rig {
+        hosts,
+        f,
+        domain,
+        workers: _workers,
+    }) = rig("c", 1, "")
+    else {
         return;
     };
-    let f = PoolFolder::new("pool_test", &experiment(1));
     let (logs, runs) = (&f.logs, &f.runs);
-    let domain = ros_glue::private_domain_id(190);
-    let _w2 = worker_with_peers(&hosts, 2, domain, "", logs);
-    let _w3 = worker_with_peers(&hosts, 3, domain, "", logs);
     let mut tr = trainer_with_peers(&hosts, domain, &f.exp, runs, "dds_peers:=[]", logs);
     tr.wait_until("the trainer waits", Duration::from_secs(30), || {
         tr.log_text().contains("waiting for episode workers")

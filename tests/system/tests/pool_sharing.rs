@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use common::NodeProcess;
-use common::pool::{self, trainer, worker};
+use common::pool::{self, PoolFolder, trainer, worker};
 use pibb_trainer::{Backend, PoolSettings};
 use pibb_training::IterationEvent;
 
@@ -145,12 +145,10 @@ fn two_trainers_share_two_workers_fairly_and_each_equals_its_in_process_run() {
 async fn goal_after_goal_a_trainer_leaves_no_reader_or_writer_behind() {
     use cpg_rbf_msgs::msg::EpisodeWorkerStatus;
 
-    let dir = tempfile::tempdir().unwrap();
-    let logs = dir.path();
+    let f = PoolFolder::new("leak", &experiment("leak", 5, 3, 0.5));
+    let (dir, exp) = (&f.dir, &f.exp);
     let domain = ros_glue::private_domain_id(180);
-    let exp = dir.path().join("leak.yaml");
-    std::fs::write(&exp, experiment("leak", 5, 3, 0.5)).unwrap();
-    let w = worker(domain, "worker_a", logs);
+    let w = worker(domain, "worker_a", &f.logs);
     let mut trainer = ros_glue::RosNode::builder("pibb_trainer")
         .domain_id(domain)
         .rosout(false)
@@ -245,17 +243,14 @@ async fn goal_after_goal_a_trainer_leaves_no_reader_or_writer_behind() {
 
 #[test]
 fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_one_episode() {
-    let dir = tempfile::tempdir().unwrap();
-    let logs = dir.path();
-    let domain = ros_glue::private_domain_id(180);
-    let exp = dir.path().join("stopped.yaml");
     // 5-s episodes, ~0.1 s of wall each here: an iteration's 8-11 take ~0.5 s on two.
-    std::fs::write(&exp, experiment("stopped", 7, 12, 5.0)).unwrap();
-    let _a = worker(domain, "worker_a", logs);
-    let b = worker(domain, "worker_b", logs);
-    let runs = dir.path().join("dds");
-    let mut t = trainer(domain, &exp, &runs, logs);
-    let run = run_dir(&runs, "stopped", 7);
+    let f = PoolFolder::new("stopped", &experiment("stopped", 7, 12, 5.0));
+    let domain = ros_glue::private_domain_id(180);
+    let _a = worker(domain, "worker_a", &f.logs);
+    let b = worker(domain, "worker_b", &f.logs);
+    let runs = &f.runs;
+    let mut t = trainer(domain, &f.exp, runs, &f.logs);
+    let run = run_dir(runs, "stopped", 7);
     let limit = Duration::from_secs(120);
     // Iteration k committed = checkpoint counts its episodes; wait for 2, timing each.
     let mut last = 0;
@@ -314,5 +309,5 @@ fn a_stopped_worker_s_episodes_run_elsewhere_within_the_heartbeat_timeout_and_on
     );
     assert!(after_stop <= bound, "{after_stop:.2} s > {bound:.2} s");
     assert!(log.contains("episode(s) go to others"), "{log}");
-    pool::assert_equals_in_process(&exp, &runs, &dir.path().join("local"), "the pool run");
+    f.assert_equals_in_process("the pool run");
 }

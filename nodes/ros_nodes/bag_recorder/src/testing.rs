@@ -40,7 +40,7 @@ pub fn rosbags(bag: &Path) -> serde_json::Value {
 /// Whether to record in the two halves of round `r` of a paired benchmark: without and
 /// with a recorder, the first half alternating, so that drift over the run favours neither.
 pub fn paired_round(r: usize) -> [bool; 2] {
-    if r % 2 == 0 {
+    if r.is_multiple_of(2) {
         [false, true]
     } else {
         [true, false]
