@@ -21,9 +21,7 @@
 
 use std::time::{Duration, Instant};
 
-use cpg_rbf_msgs::{
-    builtin_interfaces::Time, sensor_msgs::JointState, trajectory_msgs::JointTrajectory,
-};
+use cpg_rbf_msgs::{builtin_interfaces::Time, trajectory_msgs::JointTrajectory};
 use futures::StreamExt;
 use legged_sim::RobotModel;
 use robot_bridge::testing::{BridgePeer, WAIT, node, traj};
