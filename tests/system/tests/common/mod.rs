@@ -187,7 +187,7 @@ pub fn test_node(name: &str, domain: u16) -> ros_glue::RosNode {
 
 /// `launch_scripts/<name>` with `args`, run by bash as a user runs it, on this build's
 /// executables (`CPG_RBF_BIN_DIR`) on `domain`: `POLICY` and `RUST_LOG` unset unless `env`
-/// sets them; output to `log`.
+/// sets them; output to `log`, files the nodes keep (`ROS_HOME`) in `log`'s folder.
 pub fn launch_script(
     name: &str,
     args: &[&str],
@@ -202,6 +202,7 @@ pub fn launch_script(
         .args(args)
         .env("CPG_RBF_BIN_DIR", bin_dir)
         .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("ROS_HOME", log.parent().expect("a log file in a folder"))
         .env_remove("POLICY")
         .env_remove("RUST_LOG")
         .envs(env.iter().copied())
