@@ -69,14 +69,9 @@ fn liar(domain: u16, asked: Arc<AtomicUsize>) -> RosNode {
     n
 }
 
+/// The run's last policy and checkpoint without its wall time.
 fn files(runs: &Path) -> (String, String) {
-    let dir = runs.join("dds_test/seed_5");
-    let policy = std::fs::read_to_string(dir.join("latest_policy.yaml")).unwrap();
-    let mut ck: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
-            .unwrap();
-    ck["wall_time_s"] = serde_json::Value::Null;
-    (policy, ck.to_string())
+    pibb_training::testing::policy_and_checkpoint(&runs.join("dds_test/seed_5"))
 }
 
 async fn train_both_ways(dir: &Path, trainer: &mut RosNode) -> Vec<u64> {

@@ -57,11 +57,10 @@ fn deterministic_files(runs: &Path) -> Vec<(String, String)> {
         .map(|l| l.rsplit_once(',').unwrap().0.to_string()) // drop wall_time_s
         .collect();
     out.push(("log.csv".into(), log.join("\n")));
-    let mut ck: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
-            .unwrap();
-    ck["wall_time_s"] = serde_json::Value::Null;
-    out.push(("checkpoint.json".into(), ck.to_string()));
+    out.push((
+        "checkpoint.json".into(),
+        pibb_training::testing::checkpoint_without_wall_time(&dir),
+    ));
     out
 }
 

@@ -6,6 +6,8 @@ pub mod experiment;
 pub mod results;
 pub mod run;
 pub mod ship;
+#[cfg(feature = "testing")]
+pub mod testing;
 
 pub use episodes::{
     EpisodeBackend, EpisodeJob, LocalBackend, MAX_THREADS, Rollout, check_threads, cores,

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use pibb_training::testing::policy_and_checkpoint;
 use pibb_training::{Experiment, ProgressMode, RunOptions};
 
 use super::NodeProcess;
@@ -125,26 +126,17 @@ fn quietly_into(runs: &Path) -> RunOptions {
     }
 }
 
-/// The run's last policy and checkpoint (wall time left out): what must not change.
-pub fn run_files(dir: &Path) -> (String, String) {
-    let policy = std::fs::read_to_string(dir.join("latest_policy.yaml")).unwrap();
-    let mut ck: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
-            .unwrap();
-    ck["wall_time_s"] = serde_json::Value::Null;
-    (policy, ck.to_string())
-}
-
 /// Trains the experiment in file `exp` in-process into `local` (the reference) and asserts
-/// that its run under `pool_runs` ended with the same [`run_files`]; `what` names the run.
+/// that its run under `pool_runs` ended with the same policy and checkpoint
+/// ([`policy_and_checkpoint`]); `what` names the run.
 pub fn assert_equals_in_process(exp: &Path, pool_runs: &Path, local: &Path, what: &str) {
     let exp = Experiment::load(exp).unwrap();
     let reference = quietly_into(local);
     pibb_training::train(&exp, &reference, 2).unwrap();
     let pool = pibb_training::run_dir(&quietly_into(pool_runs), &exp, exp.seed);
     assert_eq!(
-        run_files(&pool),
-        run_files(&pibb_training::run_dir(&reference, &exp, exp.seed)),
+        policy_and_checkpoint(&pool),
+        policy_and_checkpoint(&pibb_training::run_dir(&reference, &exp, exp.seed)),
         "{what} differs from the in-process one"
     );
 }
