@@ -549,6 +549,7 @@ impl PolicyRunner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ros_glue::testing::gentle;
 
     fn morf() -> RobotModel {
         RobotModel::load_by_name("morf").expect("robots/morf")
@@ -561,10 +562,6 @@ mod tests {
     fn settings() -> RunnerSettings {
         RunnerSettings::default()
     }
-
-    // Small weights (offsets of ~0.01 rad from the initial pose): every target stays
-    // within speed x dt of the last one and of the initial pose.
-    use ros_glue::testing::gentle;
 
     /// Large weights: the rate limiter has work to do.
     fn wild(spec: &RobotSpec, encoding: Encoding, seed: u64) -> Policy {

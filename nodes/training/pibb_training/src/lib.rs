@@ -6,6 +6,8 @@ pub mod results;
 pub mod rollouts;
 pub mod run;
 pub mod ship;
+#[cfg(feature = "testing")]
+pub mod testing;
 
 pub use error::TrainError;
 pub use experiment::{Experiment, InitialPolicy, MAX_ITERATIONS, MAX_REPEATS, Prerun};
