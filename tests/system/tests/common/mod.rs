@@ -197,7 +197,12 @@ pub fn launch_script(
 ) -> Child {
     let bin_dir = Path::new(system_tests::exe("sim_bridge")).parent().unwrap();
     let out = std::fs::File::create(log).unwrap();
-    Command::new("bash")
+    // A shell started with SIGINT ignored (as `cargo test &` in a non-interactive shell
+    // leaves it for its children) cannot trap it, so the scripts' Ctrl-C handling would not
+    // run: GNU env (coreutils >= 8.31) starts bash with SIGINT at its default, as from a
+    // terminal.
+    Command::new("env")
+        .args(["--default-signal=INT", "bash"])
         .arg(cpg_rbf::workspace_root().join("launch_scripts").join(name))
         .args(args)
         .env("CPG_RBF_BIN_DIR", bin_dir)
