@@ -322,6 +322,17 @@ fn servo_err(name: &str, id: u8, operation: &'static str, e: impl std::fmt::Disp
 
 /// One transaction with the library's timing, tried up to 3 times (a late reply on a
 /// loaded machine is discarded by the next instruction); every step here is idempotent.
+/// Writes servo `id`'s Goal Position (ticks), with [`tx`]'s retries.
+fn write_goal(bus: &mut DxlBus, name: &str, id: u8, ticks: i32) -> Result<(), DxlError> {
+    tx(
+        bus,
+        |b| b.write_u32(id, reg::GOAL_POSITION, ticks as u32),
+        name,
+        id,
+        "write goal position",
+    )
+}
+
 /// Servo `id`'s present position (ticks), read with [`tx`]'s retries.
 fn present_position(bus: &mut DxlBus, name: &str, id: u8) -> Result<i32, DxlError> {
     tx(
@@ -657,13 +668,7 @@ fn run<R: BufRead, W: Write>(
         let start = present_position(bus, name, id)?;
         let target = (f64::from(start) + c.direction.sign() * step * tpr).round() as i32;
         let target = target.clamp(lo, hi);
-        tx(
-            bus,
-            |b| b.write_u32(id, reg::GOAL_POSITION, start as u32),
-            name,
-            id,
-            "write goal position",
-        )?;
+        write_goal(bus, name, id, start)?;
         tx(
             bus,
             |b| b.write_u8(id, reg::TORQUE_ENABLE, 1),
@@ -671,26 +676,14 @@ fn run<R: BufRead, W: Write>(
             id,
             "torque on",
         )?;
-        tx(
-            bus,
-            |b| b.write_u32(id, reg::GOAL_POSITION, target as u32),
-            name,
-            id,
-            "write goal position",
-        )?;
+        write_goal(bus, name, id, target)?;
         let reached = wait_at(bus, name, id, target, settings.move_timeout)?;
         let question = format!(
             "{name} (servo {id}) moved {step:+.2} rad: did you see {}?",
             motion_hint(name, step)
         );
         let answer = ask.yes_no(&question);
-        tx(
-            bus,
-            |b| b.write_u32(id, reg::GOAL_POSITION, start as u32),
-            name,
-            id,
-            "write goal position",
-        )?;
+        write_goal(bus, name, id, start)?;
         let back = wait_at(bus, name, id, start, settings.move_timeout);
         tx(
             bus,
