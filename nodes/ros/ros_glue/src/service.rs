@@ -93,7 +93,8 @@ pub const REPLY_MATCH_WAIT: Duration = Duration::from_secs(2);
 /// (`wait_for_service`) and sends, possibly before the server's reply writer has matched the
 /// client's reply reader; a reliable volatile writer drops a reply written before that
 /// match, and the caller waits forever. rmw_cyclonedds waits in the same way before its
-/// replies. Every server of the suite replies through here.
+/// replies. Every service server of the suite replies through here; ros2-client's action
+/// server (pibb_trainer's `~/train`) replies on its own path and does not wait.
 pub async fn send_reply<Req, Resp>(
     server: &Server<Req, Resp>,
     id: RmwRequestId,
