@@ -89,22 +89,10 @@ impl NodeProcess {
         assert!(ok, "kill -{signal} {}", self.child.id());
     }
 
-    /// Waits (bounded) for the process to exit; panics with its log if it does not.
+    /// Waits (bounded) for the process to exit; kills it and panics with its log if it
+    /// does not ([`wait_bounded`]).
     pub fn wait_exit(&mut self, limit: Duration) -> ExitStatus {
-        let start = Instant::now();
-        loop {
-            if let Some(status) = self.child.try_wait().unwrap() {
-                return status;
-            }
-            if start.elapsed() > limit {
-                panic!(
-                    "{} still running after {limit:?}:\n{}",
-                    self.log.display(),
-                    self.log_text()
-                );
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        wait_bounded(&mut self.child, limit, &self.log)
     }
 
     /// The exit status if the process has exited (without waiting).
@@ -169,12 +157,12 @@ pub fn start_on_sim_time(exe: &str, domain: u16, logs: &Path) -> NodeProcess {
 /// The largest step (rad) any of `model`'s joints may make in one tick at `rate_hz`: its
 /// fastest servo's speed limit over the rate.
 pub fn max_step_rad(model: &robot_model::RobotModel, rate_hz: f64) -> f64 {
-    model
+    let fastest = model
         .actuators
         .iter()
         .map(|a| a.speed_limit_rad_s)
-        .fold(f64::MIN, f64::max)
-        / rate_hz
+        .fold(f64::MIN, f64::max);
+    rate_limiter::max_step_rad(fastest, Duration::from_secs_f64(1.0 / rate_hz))
 }
 
 /// The test's own node `name` on `domain`.
@@ -234,7 +222,7 @@ pub fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatu
                 std::fs::read_to_string(log).unwrap_or_default()
             );
         }
-        std::thread::sleep(Duration::from_millis(100));
+        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
