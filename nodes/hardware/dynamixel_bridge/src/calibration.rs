@@ -429,30 +429,23 @@ pub fn calibrate<R: BufRead, W: Write>(
         &mut ask,
         &mut saved,
     );
-    // Whatever happened: torque off, then the EEPROM put back (it needs torque off). A
-    // SYNC_WRITE has no reply, so every servo's Torque Enable is read back, and a servo not
-    // confirmed off gets an acknowledged write.
-    let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &ids, 0);
-    let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &ids, 0);
+    // Whatever happened: torque off (confirmed), then the EEPROM put back (it needs
+    // torque off).
     let mut restore_failures = Vec::new();
-    for m in &maps {
-        let read_back = tx(
-            &mut bus,
-            |b| b.read_u8(m.id, reg::TORQUE_ENABLE),
+    let unconfirmed = match crate::bridge::torque_off_confirmed(&mut bus, &ids, 2) {
+        Ok(report) => report.unconfirmed,
+        Err(e) => {
+            restore_failures.push(e);
+            Vec::new()
+        }
+    };
+    for m in maps.iter().filter(|m| unconfirmed.contains(&m.id)) {
+        restore_failures.push(servo_err(
             &m.name,
             m.id,
-            "read torque enable",
-        );
-        if !matches!(read_back, Ok(0)) {
-            let off = tx(
-                &mut bus,
-                |b| b.write_u8(m.id, reg::TORQUE_ENABLE, 0),
-                &m.name,
-                m.id,
-                "torque off",
-            );
-            restore_failures.extend(off.err());
-        }
+            "torque off",
+            "Torque Enable neither read back 0 nor acknowledged a write of 0",
+        ));
     }
     for s in &saved {
         let name = maps

@@ -41,8 +41,13 @@ where
                 }
             };
             log::warn!("{signal:?}: torque off");
-            if let Err(e) = handle.torque_off() {
-                log::error!("torque off on {signal:?} failed: {e}");
+            match handle.torque_off() {
+                Ok(report) if !report.unconfirmed.is_empty() => log::error!(
+                    "torque off on {signal:?} not confirmed for servo ids {:?}",
+                    report.unconfirmed
+                ),
+                Ok(_) => {}
+                Err(e) => log::error!("torque off on {signal:?} failed: {e}"),
             }
             after(signal as i32);
         })

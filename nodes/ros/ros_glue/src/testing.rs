@@ -148,19 +148,28 @@ impl Shutdown {
     }
 }
 
-/// The next item on `rx` for which `pred` holds, within [`WAIT`]; panics naming `what`.
-pub async fn next_matching<T>(
+/// The next item on `rx` for which `pred` holds, within [`WAIT`]; panics naming `what`, how
+/// many items were passed over and the last of them.
+pub async fn next_matching<T: std::fmt::Debug>(
     rx: &mut mpsc::Receiver<T>,
     what: &str,
     mut pred: impl FnMut(&T) -> bool,
 ) -> T {
     let deadline = tokio::time::Instant::now() + WAIT;
+    // What was passed over, for the failure message.
+    let mut skipped = 0usize;
+    let mut last_skipped = String::new();
     loop {
         match tokio::time::timeout_at(deadline, rx.recv()).await {
             Ok(Some(v)) if pred(&v) => return v,
-            Ok(Some(_)) => {}
-            Ok(None) => panic!("{what}: channel closed"),
-            Err(_) => panic!("{what}: nothing within {WAIT:?}"),
+            Ok(Some(v)) => {
+                skipped += 1;
+                last_skipped = format!("{v:?}").chars().take(600).collect();
+            }
+            Ok(None) => panic!("{what}: channel closed ({skipped} skipped, last {last_skipped})"),
+            Err(_) => panic!(
+                "{what}: nothing within {WAIT:?} ({skipped} samples skipped, the last: {last_skipped})"
+            ),
         }
     }
 }

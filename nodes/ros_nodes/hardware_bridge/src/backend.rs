@@ -692,8 +692,13 @@ impl RobotBackend for HardwareBackend {
 
     fn signal_stop(&self) -> Option<SignalStop> {
         let handle = self.bridge.torque_off_handle()?;
-        Some(Box::new(move || {
-            handle.torque_off().map_err(|e| e.to_string())
+        Some(Box::new(move || match handle.torque_off() {
+            Ok(report) if report.unconfirmed.is_empty() => Ok(()),
+            Ok(report) => Err(format!(
+                "torque off not confirmed for servo ids {:?}",
+                report.unconfirmed
+            )),
+            Err(e) => Err(e.to_string()),
         }))
     }
 

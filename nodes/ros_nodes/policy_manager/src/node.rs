@@ -1,6 +1,7 @@
 //! The node: parameters, endpoints and the event loop around a [`ManagerCore`].
 
 use std::{
+    collections::HashMap,
     future::Future,
     time::{Duration, Instant},
 };
@@ -124,18 +125,18 @@ pub async fn run_until(
     let faults_stream = faults_in.async_stream();
     let latched_stream = faults_latched.async_stream();
     futures::pin_mut!(faults_stream, latched_stream);
-    {
+    let seen = {
         let controller_stream = controller_state.async_stream();
         futures::pin_mut!(controller_stream);
-        let seen = listen_for_running_state(
+        listen_for_running_state(
             Duration::from_secs_f64(config.recovery_wait_s),
             &mut latched_stream,
             &mut controller_stream,
             own_faults,
         )
-        .await;
-        recover(&mut core, &out, &seen);
-    }
+        .await
+    };
+    recover(&mut core, &out, &seen);
     drop(controller_state);
 
     out.publish_policy(&core);
@@ -158,14 +159,15 @@ pub async fn run_until(
         bridge_follows: !(config.tracking_needs_bridge_report && config.diagnostics_enabled),
         recover_on_ok: config.recover_on_ok,
         own_faults,
+        faults_seen: seen_samples(&seen),
         core,
         out,
         clock,
         params,
         param_changes,
     };
-    // Volatile and latched samples alike (a sample may come on both: applying it twice
-    // changes nothing).
+    // Volatile and latched samples alike: a latched writer's sample comes on both, and
+    // `Manager::faults_seen` applies each sample once, in its writer's order.
     let mut all_faults = futures::stream::select(faults_stream, latched_stream);
     tokio::pin!(shutdown);
 
@@ -313,6 +315,8 @@ struct Manager {
     param_changes: broadcast::Receiver<ParamChange>,
     /// Our own `leg_faults` publisher (its latched samples come back: ignored).
     own_faults: Gid,
+    /// The `leg_faults` samples already applied, per publisher.
+    faults_seen: NewestSamples,
     monitor: TrackingMonitor,
     /// Whether the bridges follow their commands (`follows_commands` in diagnostics).
     bridge_follows: bool,
@@ -402,7 +406,14 @@ impl Manager {
         sample: Result<(LegFaults, MessageInfo), E>,
     ) {
         match sample {
-            Ok((msg, info)) if info.publisher_gid() != self.own_faults => self.on_leg_faults(&msg),
+            Ok((msg, info))
+                if info.publisher_gid() != self.own_faults
+                    && self
+                        .faults_seen
+                        .is_new(info.publisher_gid(), info.sequence_number()) =>
+            {
+                self.on_leg_faults(&msg)
+            }
             Ok(_) => {}
             Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
         }
@@ -575,12 +586,42 @@ impl Manager {
     }
 }
 
+/// The newest sample sequence number applied per publisher. A latched writer's sample
+/// reaches both `leg_faults` readers (volatile and latched), in any interleaving: a
+/// sample is applied only when it is newer than every one applied from its publisher,
+/// so a late copy of an old sample never undoes a newer one.
+#[derive(Debug, Default)]
+struct NewestSamples(HashMap<Gid, i64>);
+
+impl NewestSamples {
+    /// Whether `sequence` of `publisher` is newer than what was applied; if so it is
+    /// recorded as applied.
+    fn is_new(&mut self, publisher: Gid, sequence: i64) -> bool {
+        match self.0.get(&publisher) {
+            Some(&newest) if sequence <= newest => false,
+            _ => {
+                self.0.insert(publisher, sequence);
+                true
+            }
+        }
+    }
+}
+
+/// The samples a starting manager applied while it listened ([`recover`]).
+fn seen_samples(seen: &RunningState) -> NewestSamples {
+    let mut samples = NewestSamples::default();
+    for (gid, sequence, _) in &seen.faults {
+        samples.is_new(*gid, *sequence);
+    }
+    samples
+}
+
 /// What the running suite said while a starting manager listened.
 #[derive(Debug, Default)]
 struct RunningState {
     /// The last `leg_faults` sample of each other publisher (a bridge's latched servo
-    /// faults), in arrival order.
-    faults: Vec<(Gid, LegFaults)>,
+    /// faults) and its sequence number, in arrival order.
+    faults: Vec<(Gid, i64, LegFaults)>,
     /// The policy the controller runs, if it said.
     controller_policy: Option<String>,
 }
@@ -612,8 +653,8 @@ where
                 Ok((msg, info)) => {
                     let gid = info.publisher_gid();
                     if gid != own_faults {
-                        seen.faults.retain(|(g, _)| *g != gid);
-                        seen.faults.push((gid, msg));
+                        seen.faults.retain(|(g, _, _)| *g != gid);
+                        seen.faults.push((gid, info.sequence_number(), msg));
                     }
                 }
                 Err(e) => log::warn!("leg_faults: undecodable sample: {e:?}"),
@@ -650,7 +691,7 @@ fn recover(core: &mut ManagerCore, out: &Outputs, seen: &RunningState) {
             Err(e) => log::warn!("state_file: not resumed: {e}"),
         }
     }
-    for (_, msg) in &seen.faults {
+    for (_, _, msg) in &seen.faults {
         let source = FaultSource::from_msg(&msg.source);
         let o = core.set_broken_legs(&msg.broken_legs, source);
         if o.faults_changed || o.policy_changed {
@@ -707,5 +748,29 @@ fn rescan_now(core: &mut ManagerCore, out: &Outputs, clock: &ros_glue::RosClock)
     log_scan(&report);
     if let Some(o) = outcome {
         out.apply(core, &o, clock.now(), core.last_source(), "library rescan");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gid(n: u8) -> Gid {
+        let mut bytes = [0u8; 16];
+        bytes[0] = n;
+        Gid::from(bytes)
+    }
+
+    #[test]
+    fn a_late_copy_of_an_older_sample_is_not_applied_again() {
+        let mut seen = NewestSamples::default();
+        // Writer 1's samples 1 and 2 on the volatile reader, then both again on the latched.
+        assert!(seen.is_new(gid(1), 1));
+        assert!(seen.is_new(gid(1), 2));
+        assert!(!seen.is_new(gid(1), 1));
+        assert!(!seen.is_new(gid(1), 2));
+        // Another writer's numbers are its own.
+        assert!(seen.is_new(gid(2), 1));
+        assert!(seen.is_new(gid(1), 3));
     }
 }

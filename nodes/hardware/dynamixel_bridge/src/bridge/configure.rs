@@ -192,7 +192,7 @@ impl Bridge {
             }
         }
         if !failures.is_empty() {
-            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            let _ = torque_off_confirmed(&mut bus, &self.ids, self.config.comm.retries);
             return Err(DxlError::Servos {
                 operation: "set up",
                 failures,

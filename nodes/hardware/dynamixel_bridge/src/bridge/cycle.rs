@@ -86,18 +86,14 @@ impl Bridge {
         }
     }
 
-    /// Phase 2 when the watchdog asks: torque off on every servo (sync write, twice),
-    /// state `Inactive`.
+    /// Phase 2 when the watchdog asks: torque off on every servo, confirmed
+    /// ([`torque_off_confirmed`]), state `Inactive`.
     fn watchdog_torque_off(&mut self, bus: &mut DxlBus) -> Result<(), DxlError> {
-        let a = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        let b = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        a.or(b).map_err(|e| DxlError::BusWrite {
-            operation: "watchdog torque off",
-            source: e,
-        })?;
+        let report = torque_off_confirmed(bus, &self.ids, self.config.comm.retries)?;
         log::warn!(
-            "watchdog: no command for {} ms, torque off",
-            self.config.watchdog.torque_off_after_ms
+            "watchdog: no command for {} ms, torque off (not confirmed: {:?})",
+            self.config.watchdog.torque_off_after_ms,
+            report.unconfirmed
         );
         self.goals.torque_turned_off();
         self.state = BridgeState::Inactive;

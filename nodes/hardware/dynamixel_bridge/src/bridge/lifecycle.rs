@@ -120,7 +120,7 @@ impl Bridge {
             }
         }
         if !failures.is_empty() {
-            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            let _ = torque_off_confirmed(&mut bus, &self.ids, self.config.comm.retries);
             return Err(DxlError::Servos {
                 operation: "torque on",
                 failures,
@@ -162,38 +162,14 @@ impl Bridge {
         }
     }
 
-    /// Torque off for every servo (sync write, twice), then reads Torque Enable back.
+    /// Torque off for every servo, confirmed ([`torque_off_confirmed`]).
     fn torque_off_all(&mut self) -> Result<TorqueOffReport, DxlError> {
         let bus = self.bus("torque off")?;
         let mut bus = lock_bus(&bus);
-        let a = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        let b = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        a.or(b).map_err(|e| DxlError::BusWrite {
-            operation: "torque off",
-            source: e,
-        })?;
-        let out = port::sync_read_accounted(
-            &mut bus,
-            &self.ids,
-            reg::TORQUE_ENABLE,
-            1,
-            self.config.comm.retries,
-        )
-        .map_err(|e| DxlError::BusRead {
-            operation: "read torque enable",
-            source: e,
-        })?;
-        let mut report = TorqueOffReport {
-            confirmed: Vec::new(),
-            unconfirmed: Vec::new(),
-        };
-        for (i, o) in out.into_iter().enumerate() {
-            match o {
-                ReadOutcome::Ok { data, .. } if data[0] == 0 => {
-                    self.torque_on[i] = false;
-                    report.confirmed.push(self.ids[i]);
-                }
-                _ => report.unconfirmed.push(self.ids[i]),
+        let report = torque_off_confirmed(&mut bus, &self.ids, self.config.comm.retries)?;
+        for (i, id) in self.ids.iter().enumerate() {
+            if report.confirmed.contains(id) {
+                self.torque_on[i] = false;
             }
         }
         Ok(report)

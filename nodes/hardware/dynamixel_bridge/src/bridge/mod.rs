@@ -68,6 +68,45 @@ fn read_ticks(
         .collect())
 }
 
+/// The one torque-off of the crate: Torque Enable = 0 for every servo of `ids`, confirmed.
+/// A SYNC_WRITE (sent twice) has no reply, and a process that exits right after it may
+/// leave it unexecuted, so every servo's Torque Enable is then read back, and a servo not
+/// read back 0 gets an acknowledged WRITE (up to `retries` + 1 tries). `Err` only when the
+/// port itself fails; a servo that neither reads back 0 nor acknowledges is `unconfirmed`.
+pub(crate) fn torque_off_confirmed(
+    bus: &mut DxlBus,
+    ids: &[u8],
+    retries: u32,
+) -> Result<TorqueOffReport, DxlError> {
+    let a = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, ids, 0);
+    let b = port::sync_write_u8_all(bus, reg::TORQUE_ENABLE, ids, 0);
+    a.or(b).map_err(|e| DxlError::BusWrite {
+        operation: "torque off",
+        source: e,
+    })?;
+    let read_back =
+        port::sync_read_accounted(bus, ids, reg::TORQUE_ENABLE, 1, retries).map_err(|e| {
+            DxlError::BusRead {
+                operation: "read torque enable",
+                source: e,
+            }
+        })?;
+    let mut report = TorqueOffReport {
+        confirmed: Vec::new(),
+        unconfirmed: Vec::new(),
+    };
+    for (&id, outcome) in ids.iter().zip(read_back) {
+        let off = matches!(&outcome, ReadOutcome::Ok { data, .. } if data[0] == 0)
+            || (0..=retries).any(|_| bus.write_u8(id, reg::TORQUE_ENABLE, 0).is_ok());
+        if off {
+            report.confirmed.push(id);
+        } else {
+            report.unconfirmed.push(id);
+        }
+    }
+    Ok(report)
+}
+
 /// A register's bytes (1..=4, little-endian) as a number.
 fn le_u32(bytes: &[u8]) -> u32 {
     bytes
@@ -84,6 +123,7 @@ fn le_u32(bytes: &[u8]) -> u32 {
 pub struct TorqueOffHandle {
     bus: Arc<Mutex<DxlBus>>,
     ids: Vec<u8>,
+    retries: u32,
     latch: Arc<AtomicBool>,
 }
 
@@ -93,17 +133,13 @@ fn lock_bus(bus: &Mutex<DxlBus>) -> MutexGuard<'_, DxlBus> {
 }
 
 impl TorqueOffHandle {
-    /// Latches the e-stop and sends Torque Enable = 0 to every servo (twice, in case one
-    /// packet is lost). Waits for a transaction in progress (at most a few tens of ms).
-    pub fn torque_off(&self) -> Result<(), DxlError> {
+    /// Latches the e-stop and turns torque off on every servo, confirmed
+    /// ([`torque_off_confirmed`]). Waits for a transaction in progress (at most a few tens
+    /// of ms).
+    pub fn torque_off(&self) -> Result<TorqueOffReport, DxlError> {
         self.latch.store(true, Ordering::SeqCst);
         let mut bus = lock_bus(&self.bus);
-        let first = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        let second = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
-        first.or(second).map_err(|e| DxlError::BusWrite {
-            operation: "torque off",
-            source: e,
-        })
+        torque_off_confirmed(&mut bus, &self.ids, self.retries)
     }
 
     /// Whether the e-stop latch is set.
@@ -247,6 +283,7 @@ impl Bridge {
         self.bus.as_ref().map(|bus| TorqueOffHandle {
             bus: Arc::clone(bus),
             ids: self.ids.clone(),
+            retries: self.config.comm.retries,
             latch: Arc::clone(&self.latch),
         })
     }
@@ -461,7 +498,7 @@ impl Drop for Bridge {
     fn drop(&mut self) {
         if let Some(bus) = &self.bus {
             let mut bus = lock_bus(bus);
-            let _ = port::sync_write_u8_all(&mut bus, reg::TORQUE_ENABLE, &self.ids, 0);
+            let _ = torque_off_confirmed(&mut bus, &self.ids, self.config.comm.retries);
         }
     }
 }

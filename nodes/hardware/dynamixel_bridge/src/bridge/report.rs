@@ -175,9 +175,9 @@ impl std::fmt::Display for EepromWrite {
 /// Result of a torque-off.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct TorqueOffReport {
-    /// IDs whose Torque Enable read back 0.
+    /// IDs whose Torque Enable read back 0 or that acknowledged a torque-off write.
     pub confirmed: Vec<u8>,
-    /// IDs that could not be read back.
+    /// IDs that neither read back 0 nor acknowledged a torque-off write.
     pub unconfirmed: Vec<u8>,
 }
 
