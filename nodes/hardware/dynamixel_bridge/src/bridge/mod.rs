@@ -69,8 +69,8 @@ fn read_ticks(
 }
 
 /// The one torque-off of the crate: Torque Enable = 0 for every servo of `ids`, confirmed.
-/// A SYNC_WRITE (sent twice) has no reply, and a process that exits right after it may
-/// leave it unexecuted, so every servo's Torque Enable is then read back, and a servo not
+/// A SYNC_WRITE (sent twice) has no reply, so nothing says it was executed (a process
+/// exiting right after it cannot know): every servo's Torque Enable is then read back, and a servo not
 /// read back 0 gets an acknowledged WRITE (up to `retries` + 1 tries). `Err` only when the
 /// port itself fails; a servo that neither reads back 0 nor acknowledges is `unconfirmed`.
 pub(crate) fn torque_off_confirmed(
