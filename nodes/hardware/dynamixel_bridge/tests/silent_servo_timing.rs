@@ -24,6 +24,7 @@
 
 mod common;
 
+use sample_stats::median;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -178,11 +179,6 @@ struct Round {
     back_after: Duration,
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn measure(silent: &[u8]) -> (Vec<Round>, Vec<(Instant, bool)>) {
     let stop = Arc::new(AtomicBool::new(false));
     let (ready_tx, ready_rx) = std::sync::mpsc::channel();
@@ -300,7 +296,7 @@ fn a_silent_servo_does_not_slow_the_others() {
                 ms(f.back_after),
             );
         }
-        let ratio = median(ratios);
+        let ratio = median(&ratios);
         let detect = rounds.iter().map(|r| r.detect).max().expect("rounds");
         println!(
             "servos {silent:?}: median rate of the others / control bus {ratio:.3}; slowest leg \

@@ -77,12 +77,7 @@ impl Stats {
         Stats { sorted_us }
     }
     fn pct(&self, p: f64) -> f64 {
-        let n = self.sorted_us.len();
-        if n == 0 {
-            return f64::NAN;
-        }
-        let i = ((p / 100.0) * (n as f64 - 1.0)).round() as usize;
-        self.sorted_us[i.min(n - 1)]
+        sample_stats::quantile_of_sorted(&self.sorted_us, p / 100.0)
     }
     fn print(&self, what: &str) {
         println!(

@@ -1,6 +1,7 @@
 //! Test helpers (feature `testing`): a bag as the Python `rosbags` library reads it, and
 //! the benchmarks' summary of the recordings of several rounds.
 
+use sample_stats::median;
 use std::path::Path;
 use std::process::Command;
 
@@ -78,14 +79,8 @@ pub fn print_rounds(rounds: &[crate::RecordReport]) {
         }
         println!(
             "    {name:<28} {:>6.1} msg/s {:>9.0} B/s  ({written} written, {dropped} dropped, {lost} lost)",
-            median(rate_hz),
-            median(bytes_per_s)
+            median(&rate_hz),
+            median(&bytes_per_s)
         );
     }
-}
-
-/// The middle value of `v` (the upper one of an even count).
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }

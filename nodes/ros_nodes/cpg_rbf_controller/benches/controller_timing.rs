@@ -22,6 +22,7 @@
 //! `RECORD_ROUNDS`, `RECORD_TICKS`).
 //! Run it under `chrt -f 50` to see the effect of real-time scheduling.
 
+use sample_stats::{quantile, quantile_of_sorted};
 use std::{
     sync::{Arc, Mutex},
     time::{Duration, Instant},
@@ -57,14 +58,6 @@ fn args(extra: &[&str]) -> RosArgs {
     RosArgs::parse(a).expect("args")
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[i]
-}
-
 /// From consecutive ticks `a` (arrival, header stamp in ns) of period `period_ms`: each
 /// interval's error (ms) at the subscriber and at the publisher, and the intervals over
 /// 1.5 periods by the stamps (missed ticks).
@@ -96,9 +89,9 @@ fn summary(name: &str, unit: &str, mut v: Vec<f64>) {
     println!(
         "{name:<58} n={:<5} p50 {:>8.3} {unit}  p90 {:>8.3}  p99 {:>8.3}  max {:>8.3}",
         v.len(),
-        percentile(&v, 0.5),
-        percentile(&v, 0.9),
-        percentile(&v, 0.99),
+        quantile_of_sorted(&v, 0.5),
+        quantile_of_sorted(&v, 0.9),
+        quantile_of_sorted(&v, 0.99),
         v.last().copied().unwrap_or(f64::NAN)
     );
 }
@@ -427,10 +420,7 @@ async fn bench() -> anyhow::Result<()> {
             let a: Vec<(Instant, i64)> =
                 arrivals.lock().unwrap()[start..start + per_round + 1].to_vec();
             let (sub, publ, missed) = interval_errors(&a, period_ms);
-            let q = |mut v: Vec<f64>, p: f64| {
-                v.sort_by(f64::total_cmp);
-                percentile(&v, p)
-            };
+            let q = |v: Vec<f64>, p: f64| quantile(&v, p);
             rows.push((
                 recording,
                 q(publ.clone(), 0.5),
@@ -444,10 +434,7 @@ async fn bench() -> anyhow::Result<()> {
             }
         }
     }
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        percentile(&v, 0.5)
-    };
+    let median = |v: Vec<f64>| sample_stats::median(&v);
     for recording in [false, true] {
         let sel: Vec<_> = rows.iter().filter(|r| r.0 == recording).collect();
         println!(

@@ -10,6 +10,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
+use sample_stats::median;
 use std::time::{Duration, Instant};
 
 use common::{node, worker};
@@ -23,11 +24,6 @@ fn env_or(name: &str, default: usize) -> usize {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Seconds per batch on a pool of workers with these capacities (fresh workers and trainer).
@@ -143,7 +139,7 @@ async fn main() {
             .push(pool_round(domain, &[1, 1, 1, 1], &exp, &jobs, &reference).await);
         eprintln!("round {}/{rounds} done", r + 1);
     }
-    let med: Vec<f64> = rows.iter().map(|(_, v)| median(v.clone())).collect();
+    let med: Vec<f64> = rows.iter().map(|(_, v)| median(v)).collect();
     println!(
         "pool bench: {n} MORF episodes of {:.1} s per batch, {rounds} rounds, medians",
         exp.episode.duration_s

@@ -8,6 +8,7 @@
 
 mod common;
 
+use sample_stats::median;
 use std::io::Write as _;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -35,11 +36,6 @@ async fn swap_s(
     let s = t0.elapsed().as_secs_f64();
     assert!(r.success && r.active_policy == name, "{r:?}");
     s
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -99,7 +95,7 @@ async fn a_50_mb_file_in_the_library_does_not_delay_a_request() {
         e.contains("huge.yaml") && e.contains("more than the limit 1048576 bytes"),
         "{e}"
     );
-    let (b, a) = (median(before), median(after));
+    let (b, a) = (median(&before), median(&after));
     eprintln!(
         "swap_policy round trip: median {:.1} ms before the 50 MB file, {:.1} ms for the \
          first request after it (its scan met the file: +{:.1} ms), median {:.1} ms after \

@@ -21,6 +21,8 @@
 
 use std::time::{Duration, Instant};
 
+use sample_stats::{quantile, quantile_of_sorted};
+
 use cpg_rbf_msgs::{builtin_interfaces::Time, trajectory_msgs::JointTrajectory};
 use futures::StreamExt;
 use legged_sim::RobotModel;
@@ -33,7 +35,7 @@ fn percentiles(label: &str, mut v: Vec<f64>, unit: &str, scale: f64) {
         return;
     }
     v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize] * scale;
+    let at = |q: f64| quantile_of_sorted(&v, q) * scale;
     println!(
         "{label:<58} n {:>5}  p50 {:>8.1} {unit}  p90 {:>8.1} {unit}  p99 {:>8.1} {unit}  max {:>8.1} {unit}",
         v.len(),
@@ -211,14 +213,6 @@ async fn lockstep(samples: usize, names: &[String], pose: &[f64]) {
     running.stop().await.expect("stop");
 }
 
-fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
 async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: &[f64]) {
     let domain = private_domain_id(150);
     let dir = tempfile::tempdir().expect("tempdir");
@@ -326,11 +320,11 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
             rows.push((
                 recording,
                 [
-                    quantile(lat.clone(), 0.5),
-                    quantile(lat, 0.99),
-                    quantile(jitter.clone(), 0.5),
-                    quantile(jitter, 0.99),
-                    quantile(late, 0.99),
+                    quantile(&lat, 0.5),
+                    quantile(&lat, 0.99),
+                    quantile(&jitter, 0.5),
+                    quantile(&jitter, 0.99),
+                    quantile(&late, 0.99),
                 ],
             ));
             if let Some(rec) = recorder {
@@ -343,7 +337,7 @@ async fn paced_recording(rounds: usize, samples: usize, names: &[String], pose: 
             }
         }
     }
-    let median = |v: Vec<f64>| quantile(v, 0.5);
+    let median = |v: Vec<f64>| sample_stats::median(&v);
     for recording in [false, true] {
         let sel: Vec<&[f64; 5]> = rows
             .iter()

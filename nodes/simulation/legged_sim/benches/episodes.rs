@@ -18,6 +18,7 @@
 //! robot's settings, against dt 1/480 with 16 sweeps, over the reference gait and the robot's
 //! shipped policies (config/policies) with 5 seeds each (`BENCH_ACCURACY=0` skips it).
 
+use sample_stats::median;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -195,11 +196,6 @@ fn shipped_policies(model: &RobotModel) -> Vec<PathBuf> {
     files
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 /// Walking accuracy of rapier settings, against dt 1/480 with 16 PGS sweeps: the reference
 /// gait and every shipped policy of the robot, seeds 0-4 (the CPG pre-run phase), episodes in
 /// parallel; prints the median relative error of distance and mean power and the median
@@ -244,21 +240,21 @@ fn accuracy(model: &RobotModel, configs: &[(usize, usize)]) {
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-9);
         let pairs = results.iter().zip(&reference);
         let dist = median(
-            pairs
+            &pairs
                 .clone()
                 .map(|(r, f)| rel(r.score.distance_m, f.score.distance_m))
-                .collect(),
+                .collect::<Vec<_>>(),
         );
         let power = median(
-            pairs
+            &pairs
                 .clone()
                 .map(|(r, f)| rel(r.score.mean_power_w, f.score.mean_power_w))
-                .collect(),
+                .collect::<Vec<_>>(),
         );
         let ret = median(
-            pairs
+            &pairs
                 .map(|(r, f)| (r.score.return_value - f.score.return_value).abs())
-                .collect(),
+                .collect::<Vec<_>>(),
         );
         println!(
             "{:<8} accuracy, {} 1/{:.0} vs rapier p16 1/{:.0} ({} gaits x {SEEDS} seeds): distance {:.1} %, mean power {:.1} %, |return diff| {:.3} (medians)",

@@ -15,6 +15,7 @@
 //! iterations on one episode), as the suite trained before the gait work. Medians; the
 //! ratio is the one to compare across days.
 
+use sample_stats::median;
 use std::time::Instant;
 
 use cpg_rbf::OutputMap;
@@ -41,11 +42,6 @@ fn baseline(iterations: u64, seed: u64) -> Experiment {
     e.repeats = 1;
     e.seed = seed;
     e
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn opts(dir: &std::path::Path) -> RunOptions {
@@ -75,7 +71,7 @@ fn main() {
         pibb_training::train(&baseline(20, seed), &opts(dir.path()), 0).unwrap();
         base_walls.push(t.elapsed().as_secs_f64());
     }
-    let base = median(base_walls.clone());
+    let base = median(&base_walls);
     println!(
         "baseline (the paper's form, as trained before): 20 iterations in {base:.1} s median wall ({:?} s)",
         base_walls
@@ -124,7 +120,7 @@ fn main() {
         if walls.is_empty() {
             "-".to_string()
         } else {
-            let w = median(walls);
+            let w = median(&walls);
             format!("{w:.1} s = {:.2}x", w / base)
         }
     );
