@@ -6,7 +6,7 @@
 //! gait when it got the verdict on at least half of its fresh episodes. A real gait is worth
 //! shipping only if it stays one when the physics changes a little (a second engine, the
 //! real robot), so each real candidate is also run under every physics variation
-//! ([`SimSettings::physics_variants`]) on the final evaluation's seeds. The shipped policy is
+//! ([`SimSettings::physics_variants`]), each variation on seeds (start phases) of its own. The shipped policy is
 //! the real candidate with the verdict on the largest share of all its episodes (fresh and
 //! varied), then the largest fresh share, then the highest mean return. With no real
 //! candidate it is the last policy with the highest final return.
@@ -39,11 +39,32 @@ pub struct Verdicts {
 }
 
 /// The variation verdicts of one candidate as kept in its run folder
-/// (`<policy stem>.variations.json`), valid for the policy of `iterations`.
+/// (`<policy stem>.variations.json`), valid for the policy of `iterations` and episodes
+/// seeded by [`variation_seed`] (files of the earlier rule, every variation on the fresh
+/// episodes' seeds, lack `seeds` and are run again).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 struct Cached {
     iterations: u64,
+    seeds: SeedRule,
     verdicts: Verdicts,
+}
+
+/// How the varied episodes are seeded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum SeedRule {
+    /// Each variation on its own seeds ([`variation_seed`]).
+    DistinctPerVariation,
+}
+
+/// The seed of episode `k` under physics variation `v` (0-based) of repeat `seed`: the
+/// final evaluation's seed sequence continued, so that no two of the fresh and varied
+/// episodes share a seed. The seed sets the CPG pre-run and so the phase the episode
+/// starts in, and some gaits are real from some start phases only: Alpha indirect's
+/// seed-5 policy of iteration 235 was real on 4 of 4 fresh episodes and 24 of 24 varied
+/// ones when every variation reused the 4 fresh seeds, but on 1 of 3 other seeds.
+pub fn variation_seed(seed: u64, v: u64, k: u64) -> u64 {
+    final_seed(seed, FINAL_EVAL_EPISODES * (v + 1) + k)
 }
 
 /// A policy one repeat offers for shipping.
@@ -74,7 +95,8 @@ impl Candidate<'_> {
     fn cached(&self) -> Option<Verdicts> {
         let text = std::fs::read_to_string(self.cache_path()).ok()?;
         let c: Cached = serde_json::from_str(&text).ok()?;
-        (c.iterations == self.evaluation.iterations).then_some(c.verdicts)
+        (c.iterations == self.evaluation.iterations && c.seeds == SeedRule::DistinctPerVariation)
+            .then_some(c.verdicts)
     }
 
     /// The share of all its episodes (fresh and varied) with the verdict.
@@ -150,8 +172,9 @@ pub fn choose(candidates: &[Candidate<'_>]) -> Option<(usize, bool)> {
         .map(|(i, _)| (i, false))
 }
 
-/// `policy` under every physics variation of experiment `exp`'s own settings, on the final
-/// evaluation's seeds of repeat `seed` (deterministic; `threads` 0 = the cores).
+/// `policy` under every physics variation of experiment `exp`'s own settings, each on
+/// [`FINAL_EVAL_EPISODES`] seeds of its own ([`variation_seed`]) of repeat `seed`
+/// (deterministic; `threads` 0 = the cores).
 pub fn variation_verdicts(
     exp: &Experiment,
     policy: &Policy,
@@ -160,14 +183,14 @@ pub fn variation_verdicts(
 ) -> Result<Verdicts, TrainError> {
     let robot = exp.load_robot()?;
     let base: SimSettings = exp.sim_settings(&robot);
-    let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
-        .map(|k| EpisodeJob {
-            policy: policy.clone(),
-            seed: final_seed(seed, k),
-        })
-        .collect();
     let mut out = Verdicts::default();
-    for (_, settings) in base.physics_variants() {
+    for (v, (_, settings)) in (0u64..).zip(base.physics_variants()) {
+        let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
+            .map(|k| EpisodeJob {
+                policy: policy.clone(),
+                seed: variation_seed(seed, v, k),
+            })
+            .collect();
         let mut backend = LocalBackend::new(
             robot.clone(),
             settings,
@@ -200,6 +223,7 @@ pub fn policy_to_ship(
         let v = variation_verdicts(&e.experiment, &policy, c.run.seed, threads)?;
         let cached = Cached {
             iterations: c.evaluation.iterations,
+            seeds: SeedRule::DistinctPerVariation,
             verdicts: v,
         };
         cpg_rbf::policy::write_atomically(
@@ -275,6 +299,47 @@ mod tests {
                 .into_owned(),
             real,
         )
+    }
+
+    #[test]
+    fn no_two_fresh_or_varied_episodes_share_a_seed() {
+        let variations = SimSettings::default().physics_variants().len() as u64;
+        for seed in 1..=5 {
+            let mut seeds: Vec<u64> = (0..FINAL_EVAL_EPISODES)
+                .map(|k| final_seed(seed, k))
+                .collect();
+            for v in 0..variations {
+                seeds.extend((0..FINAL_EVAL_EPISODES).map(|k| variation_seed(seed, v, k)));
+            }
+            let n = seeds.len();
+            seeds.sort_unstable();
+            seeds.dedup();
+            assert_eq!(seeds.len(), n, "repeat {seed}");
+            assert_eq!(n as u64, FINAL_EVAL_EPISODES * (variations + 1));
+        }
+    }
+
+    #[test]
+    fn verdicts_kept_under_the_earlier_seed_rule_are_not_used() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = experiment(vec![RunData {
+            dir: dir.path().to_path_buf(),
+            ..run(1, None, evaluation(1.0, -1.0))
+        }]);
+        let c = candidates(&e).remove(0);
+        let earlier = r#"{"iterations": 1, "verdicts": {"real": 24, "episodes": 24}}"#;
+        std::fs::write(c.cache_path(), earlier).unwrap();
+        assert_eq!(c.cached(), None);
+        let now = Cached {
+            iterations: 1,
+            seeds: SeedRule::DistinctPerVariation,
+            verdicts: Verdicts {
+                real: 3,
+                episodes: 24,
+            },
+        };
+        std::fs::write(c.cache_path(), serde_json::to_string(&now).unwrap()).unwrap();
+        assert_eq!(c.cached(), Some(now.verdicts));
     }
 
     #[test]
