@@ -20,7 +20,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::episode::{Controller, EpisodeSettings};
 use crate::error::SimError;
+use crate::gait::NetworkController;
 use crate::sim::{SimSettings, Simulation};
+
+/// MuJoCo's physics step for replays, s (fine enough that its result does not depend on
+/// it).
+pub const REPLAY_DT_S: f64 = 1.0 / 480.0;
 
 /// The environment variable naming a Python that imports `mujoco` and `numpy`.
 pub const PYTHON_ENV: &str = "CPG_RBF_SIM_PYTHON";
@@ -314,5 +319,37 @@ pub fn record_targets(
             controller.targets(sim.sensors(), &mut t);
             t.clone()
         })
+        .collect())
+}
+
+/// `controller`'s episodes of `seeds` in MuJoCo: the targets it gives in rapier's
+/// standing simulation (open loop, [`record_targets`]) replayed at [`REPLAY_DT_S`] with
+/// `settings`' physics, scored by the same reward and gait report as a rapier episode.
+/// One Python process for all seeds; results in the order of `seeds`.
+pub fn replay_episodes(
+    python: &Path,
+    model: &RobotModel,
+    controller: &NetworkController,
+    settings: &SimSettings,
+    episode: &EpisodeSettings,
+    seeds: &[u64],
+) -> Result<Vec<(EpisodeScore, GaitReport)>, SimError> {
+    let mut job = MujocoJob::new(model, settings, episode, REPLAY_DT_S)?;
+    let ticks = (episode.duration_s * settings.control_hz).round() as usize;
+    for &seed in seeds {
+        let mut c = controller.clone();
+        job.episodes.push(ReplayEpisode {
+            seed,
+            targets_rad: record_targets(model, &mut c, seed, ticks)?,
+        });
+    }
+    let (_, traces) = replay(python, &job)?;
+    let net = controller.network();
+    let layout = GaitLayout::of(&model.spec, 1.0 / net.frequency_hz());
+    let tick_s = 1.0 / settings.control_hz;
+    Ok(traces
+        .iter()
+        .zip(&job.episodes)
+        .map(|(trace, e)| trace.score(model, episode, &e.targets_rad, net.reach(), &layout, tick_s))
         .collect())
 }

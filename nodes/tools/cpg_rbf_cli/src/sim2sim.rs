@@ -11,14 +11,11 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use cpg_rbf::gait::{GaitLayout, GaitReport};
+use cpg_rbf::gait::GaitReport;
 use legged_sim::gait::{NetworkController, Prerun};
-use legged_sim::mujoco::{self, MujocoJob, ReplayEpisode};
+use legged_sim::mujoco;
 use legged_sim::{EpisodeSettings, RobotModel, SimSettings, run_parallel};
 use serde::Serialize;
-
-/// MuJoCo's physics step, s (fine enough that its result does not depend on it).
-pub const MUJOCO_DT_S: f64 = 1.0 / 480.0;
 
 /// One policy in one engine (or physics variant), over the seeds.
 #[derive(Debug, Clone, Serialize)]
@@ -132,28 +129,11 @@ fn in_mujoco(
     episode: &EpisodeSettings,
     seeds: u64,
 ) -> Result<EngineResult> {
-    let mut job = MujocoJob::new(model, settings, episode, MUJOCO_DT_S)?;
-    let ticks = (episode.duration_s * settings.control_hz).round() as usize;
-    let mut targets = Vec::new();
-    for seed in 0..seeds {
-        let mut c = controller.clone();
-        let t = mujoco::record_targets(model, &mut c, seed, ticks)?;
-        job.episodes.push(ReplayEpisode {
-            seed,
-            targets_rad: t.clone(),
-        });
-        targets.push(t);
-    }
-    let (_, traces) = mujoco::replay(python, &job)?;
-    let net = controller.network();
-    let layout = GaitLayout::of(&model.spec, 1.0 / net.frequency_hz());
-    let tick_s = 1.0 / settings.control_hz;
-    Ok(EngineResult::new(traces.iter().zip(&targets).map(
-        |(trace, t)| {
-            let (score, gait) = trace.score(model, episode, t, net.reach(), &layout, tick_s);
-            (score.distance_m, score.return_value, gait)
-        },
-    )))
+    let seeds: Vec<u64> = (0..seeds).collect();
+    let results = mujoco::replay_episodes(python, model, controller, settings, episode, &seeds)?;
+    Ok(EngineResult::new(results.into_iter().map(|(score, gait)| {
+        (score.distance_m, score.return_value, gait)
+    })))
 }
 
 /// Runs every policy; MuJoCo when `python` is given.
