@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 2.6838182252607816
-    - -0.1009668826106538
+    - 2.5261873062509506
+    - -0.07296867921427776
     CF:
-    - 0.8893788618969385
-    - -0.10622683594025804
+    - 0.7306732017583946
+    - -0.09934071716162363
     FT:
-    - 0.015523751500888312
-    - 0.4576362920192617
+    - 0.1059407362246021
+    - 0.3751827544710171
 provenance:
-  seed: 1
+  seed: 3
   iteration: 350
-  return: -0.6155737523505336
+  return: -0.3044230793603562
   experiment: alpha_cpg_only
-  note: best real-gait policy of 2 repeats (iteration 350; real gait on 100 % of 4 fresh episodes and 24 of 24 under physics variations, mean velocity 0.082 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.100 m/s); cpg-rbf export-policies

@@ -81,4 +81,4 @@ provenance:
   iteration: 40
   return: -0.49709607947799367
   experiment: alpha_indirect
-  note: best real-gait policy of 2 repeats (iteration 40; real gait on 100 % of 4 fresh episodes and 24 of 24 under physics variations, mean velocity 0.093 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 40; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.093 m/s); cpg-rbf export-policies

@@ -209,4 +209,4 @@ provenance:
   iteration: 350
   return: -0.9429410973456489
   experiment: alpha_semi_indirect
-  note: 'NO REAL GAIT: no repeat of 2 found one; the last policy with the best final return (4 episodes, mean velocity 0.202 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 5 found one; the last policy with the best final return (4 episodes, mean velocity 0.202 m/s); cpg-rbf export-policies'

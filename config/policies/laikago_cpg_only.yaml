@@ -27,4 +27,4 @@ provenance:
   iteration: 270
   return: 1.961690901933311
   experiment: laikago_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 270; real gait on 100 % of 4 fresh episodes and 21 of 24 under physics variations, mean velocity 0.196 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 270; real gait on 100 % of 4 fresh episodes, 17 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.196 m/s); cpg-rbf export-policies

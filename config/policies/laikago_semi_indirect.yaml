@@ -145,4 +145,4 @@ provenance:
   iteration: 35
   return: -0.022397289644551954
   experiment: laikago_semi_indirect
-  note: best real-gait policy of 5 repeats (iteration 35; real gait on 100 % of 4 fresh episodes and 15 of 24 under physics variations, mean velocity 0.162 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 35; real gait on 100 % of 4 fresh episodes, 16 of 24 under physics variations, 0 of 4 in MuJoCo, mean velocity 0.162 m/s); cpg-rbf export-policies

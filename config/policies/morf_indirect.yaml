@@ -81,4 +81,4 @@ provenance:
   iteration: 340
   return: 1.1283157761948381
   experiment: morf_indirect
-  note: best real-gait policy of 5 repeats (iteration 340; real gait on 100 % of 4 fresh episodes and 24 of 24 under physics variations, mean velocity 0.140 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 340; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.140 m/s); cpg-rbf export-policies

@@ -209,4 +209,4 @@ provenance:
   iteration: 25
   return: -0.3917284829038222
   experiment: morf_semi_indirect
-  note: best real-gait policy of 5 repeats (iteration 25; real gait on 75 % of 4 fresh episodes and 18 of 24 under physics variations, mean velocity 0.070 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 25; real gait on 75 % of 4 fresh episodes, 20 of 24 under physics variations, 3 of 4 in MuJoCo, mean velocity 0.070 m/s); cpg-rbf export-policies

@@ -8,7 +8,7 @@ mod trajectories;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use cpg_rbf::{ControllerKind, Encoding};
 
 use trajectories::PolicySource;
@@ -94,8 +94,9 @@ enum Command {
     /// Copy the policy worth shipping of each experiment to <out>/<experiment>.yaml: of
     /// every repeat's best real-gait and last policy real on at least half of its fresh
     /// final episodes, the one that keeps the verdict on most episodes when also run under
-    /// the physics variations (step halved, contacts x2, friction 0.6/1.2, mass -/+10 %),
-    /// then the highest return; else the last policy with the best final return.
+    /// the physics variations (step halved, contacts x2, friction 0.6/1.2, mass -/+10 %)
+    /// and replayed in MuJoCo (--second-engine), then the highest return; else the last
+    /// policy with the best final return.
     ExportPolicies {
         #[arg(long, default_value = "runs")]
         runs: PathBuf,
@@ -107,6 +108,12 @@ enum Command {
         /// Threads for the physics-variation episodes (0 = every core).
         #[arg(long, default_value_t = 0, value_parser = parse_threads)]
         threads: usize,
+        /// Replay the real candidates' fresh episodes in MuJoCo too, their verdicts counted
+        /// with the others (needs a Python with mujoco: $CPG_RBF_SIM_PYTHON or .venv-sim, see
+        /// tests/python/sim_requirements.txt). auto: when such a Python is found (the
+        /// policy's note says which was used).
+        #[arg(long, value_enum, default_value_t = SecondEngine::Auto)]
+        second_engine: SecondEngine,
     },
     /// Is each policy a real gait, and the same one in MuJoCo? Runs every policy for
     /// `--seeds` episodes in rapier and, with the same joint targets, in MuJoCo on the same
@@ -154,6 +161,17 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// `export-policies --second-engine`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SecondEngine {
+    /// MuJoCo when a Python with it is found, else rapier only.
+    Auto,
+    /// MuJoCo, an error when no Python with it is found.
+    Mujoco,
+    /// rapier only.
+    None,
 }
 
 /// `--threads`: 0 (every core) up to `MAX_THREADS` (above the cores: capped at them).
@@ -302,7 +320,25 @@ fn run(cli: Cli) -> Result<()> {
             out,
             experiment,
             threads,
+            second_engine,
         } => {
+            let python = match second_engine {
+                SecondEngine::None => None,
+                SecondEngine::Auto | SecondEngine::Mujoco => {
+                    let p = legged_sim::mujoco::python();
+                    if p.is_none() {
+                        let what = format!(
+                            "no Python with mujoco and numpy ({} or .venv-sim, see tests/python/sim_requirements.txt)",
+                            legged_sim::mujoco::PYTHON_ENV
+                        );
+                        if second_engine == SecondEngine::Mujoco {
+                            bail!("export-policies --second-engine mujoco: {what}");
+                        }
+                        eprintln!("export-policies: {what}: rapier only");
+                    }
+                    p
+                }
+            };
             std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             let all = pibb_training::results::read_runs(&runs)?;
             for e in all
@@ -310,18 +346,31 @@ fn run(cli: Cli) -> Result<()> {
                 .filter(|e| experiment.is_empty() || experiment.contains(&e.experiment.name))
             {
                 let name = &e.experiment.name;
-                eprintln!("{name}: running the real candidates under the physics variations");
-                let Some((c, real)) = pibb_training::ship::policy_to_ship(e, threads)? else {
+                eprintln!(
+                    "{name}: running the real candidates under the physics variations{}",
+                    if python.is_some() {
+                        " and in MuJoCo"
+                    } else {
+                        ""
+                    }
+                );
+                let Some((c, real)) =
+                    pibb_training::ship::policy_to_ship(e, threads, python.as_deref())?
+                else {
                     println!("{name}: no finished run, skipped");
                     continue;
                 };
                 let fin = c.evaluation;
                 let mut policy = cpg_rbf::Policy::load(&c.file)?;
                 policy.provenance.return_value = Some(fin.mean_return);
+                let in_mujoco = match c.second_engine {
+                    Some(m) => format!(", {} of {} in MuJoCo", m.real, m.episodes),
+                    None => ", MuJoCo not run".to_string(),
+                };
                 policy.provenance.note = Some(if real {
                     let v = c.variations.unwrap_or_default();
                     format!(
-                        "best real-gait policy of {} repeats (iteration {}; real gait on {:.0} % of {} fresh episodes and {} of {} under physics variations, mean velocity {:.3} m/s); cpg-rbf export-policies",
+                        "best real-gait policy of {} repeats (iteration {}; real gait on {:.0} % of {} fresh episodes, {} of {} under physics variations{in_mujoco}, mean velocity {:.3} m/s); cpg-rbf export-policies",
                         e.runs.len(),
                         fin.iterations,
                         100.0 * fin.real_gait_fraction,
@@ -343,7 +392,10 @@ fn run(cli: Cli) -> Result<()> {
                 let varied = c
                     .variations
                     .map(|v| format!(", {} of {} varied", v.real, v.episodes))
-                    .unwrap_or_default();
+                    .unwrap_or_default()
+                    + &c.second_engine
+                        .map(|m| format!(", {} of {} in MuJoCo", m.real, m.episodes))
+                        .unwrap_or_default();
                 println!(
                     "{name}: seed {} iteration {} return {:.3}, real gait {:.0} %{varied}{} -> {}",
                     c.run.seed,

@@ -131,9 +131,9 @@ fn in_mujoco(
 ) -> Result<EngineResult> {
     let seeds: Vec<u64> = (0..seeds).collect();
     let results = mujoco::replay_episodes(python, model, controller, settings, episode, &seeds)?;
-    Ok(EngineResult::new(results.into_iter().map(|(score, gait)| {
-        (score.distance_m, score.return_value, gait)
-    })))
+    Ok(EngineResult::new(results.into_iter().map(
+        |(score, gait)| (score.distance_m, score.return_value, gait),
+    )))
 }
 
 /// Runs every policy; MuJoCo when `python` is given.

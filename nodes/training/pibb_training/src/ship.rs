@@ -16,10 +16,11 @@
 //! MuJoCo, while seed 1's (return -0.62) kept it on every variation and in MuJoCo; ranking by
 //! the fresh episodes alone shipped the first.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use cpg_rbf::Policy;
 use legged_sim::SimSettings;
+use legged_sim::gait::NetworkController;
 use serde::{Deserialize, Serialize};
 
 use crate::error::TrainError;
@@ -38,10 +39,10 @@ pub struct Verdicts {
     pub episodes: usize,
 }
 
-/// The variation verdicts of one candidate as kept in its run folder
-/// (`<policy stem>.variations.json`), valid for the policy of `iterations` and episodes
-/// seeded by [`variation_seed`] (files of the earlier rule, every variation on the fresh
-/// episodes' seeds, lack `seeds` and are run again).
+/// Verdicts of one candidate as kept in its run folder (`<policy stem>.variations.json`
+/// under the physics variations, `<policy stem>.mujoco.json` in the second engine), valid
+/// for the policy of `iterations` and episodes seeded as `seeds` says (files of the earlier
+/// rule, every variation on the fresh episodes' seeds, lack `seeds` and are run again).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 struct Cached {
     iterations: u64,
@@ -55,6 +56,31 @@ struct Cached {
 enum SeedRule {
     /// Each variation on its own seeds ([`variation_seed`]).
     DistinctPerVariation,
+    /// The fresh final episodes' seeds (the second engine replays those episodes).
+    FreshSeeds,
+}
+
+/// What a kept verdict file is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kept {
+    Variations,
+    SecondEngine,
+}
+
+impl Kept {
+    fn suffix(self) -> &'static str {
+        match self {
+            Kept::Variations => "variations",
+            Kept::SecondEngine => "mujoco",
+        }
+    }
+
+    fn seeds(self) -> SeedRule {
+        match self {
+            Kept::Variations => SeedRule::DistinctPerVariation,
+            Kept::SecondEngine => SeedRule::FreshSeeds,
+        }
+    }
 }
 
 /// The seed of episode `k` under physics variation `v` (0-based) of repeat `seed`: the
@@ -77,6 +103,9 @@ pub struct Candidate<'a> {
     pub evaluation: &'a FinalEvaluation,
     /// Its episodes under the physics variations (real candidates only).
     pub variations: Option<Verdicts>,
+    /// Its fresh episodes replayed in the second engine, MuJoCo (real candidates only,
+    /// when it is used).
+    pub second_engine: Option<Verdicts>,
 }
 
 impl Candidate<'_> {
@@ -85,29 +114,47 @@ impl Candidate<'_> {
         self.evaluation.real_gait_fraction >= REAL_SHARE
     }
 
-    /// Where its variation verdicts are kept.
-    fn cache_path(&self) -> PathBuf {
+    /// Where its `kept` verdicts are kept.
+    fn cache_path(&self, kept: Kept) -> PathBuf {
         let stem = self.file.file_stem().unwrap_or_default().to_string_lossy();
-        self.run.dir.join(format!("{stem}.variations.json"))
+        self.run.dir.join(format!("{stem}.{}.json", kept.suffix()))
     }
 
-    /// Its variation verdicts from the run folder, if they were run for this policy.
-    fn cached(&self) -> Option<Verdicts> {
-        let text = std::fs::read_to_string(self.cache_path()).ok()?;
+    /// Its `kept` verdicts from the run folder, if they were run for this policy.
+    fn cached(&self, kept: Kept) -> Option<Verdicts> {
+        let text = std::fs::read_to_string(self.cache_path(kept)).ok()?;
         let c: Cached = serde_json::from_str(&text).ok()?;
-        (c.iterations == self.evaluation.iterations && c.seeds == SeedRule::DistinctPerVariation)
+        (c.iterations == self.evaluation.iterations && c.seeds == kept.seeds())
             .then_some(c.verdicts)
     }
 
-    /// The share of all its episodes (fresh and varied) with the verdict.
+    /// Keeps `verdicts` in the run folder.
+    fn keep(&self, kept: Kept, verdicts: Verdicts) -> Result<(), TrainError> {
+        let cached = Cached {
+            iterations: self.evaluation.iterations,
+            seeds: kept.seeds(),
+            verdicts,
+        };
+        cpg_rbf::policy::write_atomically(
+            &self.cache_path(kept),
+            serde_json::to_string_pretty(&cached)
+                .expect("serialises")
+                .as_bytes(),
+        )?;
+        Ok(())
+    }
+
+    /// The share of all its episodes (fresh, varied, in the second engine) with the
+    /// verdict.
     pub fn real_share(&self) -> f64 {
         let fresh = self.evaluation.episodes.len() as f64;
         let v = self.variations.unwrap_or_default();
-        let total = fresh + v.episodes as f64;
+        let m = self.second_engine.unwrap_or_default();
+        let total = fresh + (v.episodes + m.episodes) as f64;
         if total == 0.0 {
             return self.evaluation.real_gait_fraction;
         }
-        (self.evaluation.real_gait_fraction * fresh + v.real as f64) / total
+        (self.evaluation.real_gait_fraction * fresh + (v.real + m.real) as f64) / total
     }
 }
 
@@ -131,6 +178,7 @@ pub fn candidates(e: &ExperimentData) -> Vec<Candidate<'_>> {
                 file,
                 evaluation,
                 variations: None,
+                second_engine: None,
             })
         })
         .collect()
@@ -206,44 +254,75 @@ pub fn variation_verdicts(
     Ok(out)
 }
 
-/// The policy of `e` to ship: its real candidates run under the physics variations (kept
-/// in their run folders, so a second export or the results table does not run them
-/// again), then [`choose`]. Returns the chosen candidate and whether it is a real gait.
-pub fn policy_to_ship(
-    e: &ExperimentData,
+/// `policy`'s fresh final episodes of repeat `seed` (the same seeds, so the same start
+/// phases and joint targets) replayed in MuJoCo through `python`, with experiment `exp`'s
+/// own physics, episode and pre-run settings ([`legged_sim::mujoco::replay_episodes`]).
+pub fn second_engine_verdicts(
+    exp: &Experiment,
+    policy: &Policy,
+    seed: u64,
+    python: &Path,
+) -> Result<Verdicts, TrainError> {
+    let robot = exp.load_robot()?;
+    let settings: SimSettings = exp.sim_settings(&robot);
+    let controller = NetworkController::new(&robot, policy, exp.prerun.to_sim())?;
+    let seeds: Vec<u64> = (0..FINAL_EVAL_EPISODES)
+        .map(|k| final_seed(seed, k))
+        .collect();
+    let results = legged_sim::mujoco::replay_episodes(
+        python,
+        &robot,
+        &controller,
+        &settings,
+        &exp.episode,
+        &seeds,
+    )?;
+    Ok(Verdicts {
+        real: results.iter().filter(|(_, g)| g.real_gait).count(),
+        episodes: results.len(),
+    })
+}
+
+/// The policy of `e` to ship: its real candidates run under the physics variations and,
+/// with `second_engine` (a Python with MuJoCo), replayed in MuJoCo (both kept in their run
+/// folders, so a second export or the results table does not run them again), then
+/// [`choose`]. Returns the chosen candidate and whether it is a real gait.
+pub fn policy_to_ship<'e>(
+    e: &'e ExperimentData,
     threads: usize,
-) -> Result<Option<(Candidate<'_>, bool)>, TrainError> {
+    second_engine: Option<&Path>,
+) -> Result<Option<(Candidate<'e>, bool)>, TrainError> {
     let mut all = candidates(e);
     for c in all.iter_mut().filter(|c| c.is_real()) {
-        if let Some(v) = c.cached() {
-            c.variations = Some(v);
+        c.variations = c.cached(Kept::Variations);
+        c.second_engine = second_engine.and_then(|_| c.cached(Kept::SecondEngine));
+        let missing_second = second_engine.is_some() && c.second_engine.is_none();
+        if c.variations.is_some() && !missing_second {
             continue;
         }
         let policy = Policy::load(&c.file)?;
-        let v = variation_verdicts(&e.experiment, &policy, c.run.seed, threads)?;
-        let cached = Cached {
-            iterations: c.evaluation.iterations,
-            seeds: SeedRule::DistinctPerVariation,
-            verdicts: v,
-        };
-        cpg_rbf::policy::write_atomically(
-            &c.cache_path(),
-            serde_json::to_string_pretty(&cached)
-                .expect("serialises")
-                .as_bytes(),
-        )?;
-        c.variations = Some(v);
+        if c.variations.is_none() {
+            let v = variation_verdicts(&e.experiment, &policy, c.run.seed, threads)?;
+            c.keep(Kept::Variations, v)?;
+            c.variations = Some(v);
+        }
+        if let (Some(python), true) = (second_engine, missing_second) {
+            let v = second_engine_verdicts(&e.experiment, &policy, c.run.seed, python)?;
+            c.keep(Kept::SecondEngine, v)?;
+            c.second_engine = Some(v);
+        }
     }
     Ok(choose(&all).map(|(i, real)| (all.swap_remove(i), real)))
 }
 
 /// What [`policy_to_ship`] chose, from the verdicts kept in the run folders only (no
 /// episodes run: for the results table). A real candidate never run under the variations
-/// counts its fresh episodes alone.
+/// or in the second engine counts the episodes it has.
 pub fn shipped_as_exported(e: &ExperimentData) -> Option<(Candidate<'_>, bool)> {
     let mut all = candidates(e);
     for c in all.iter_mut().filter(|c| c.is_real()) {
-        c.variations = c.cached();
+        c.variations = c.cached(Kept::Variations);
+        c.second_engine = c.cached(Kept::SecondEngine);
     }
     choose(&all).map(|(i, real)| (all.swap_remove(i), real))
 }
@@ -328,8 +407,8 @@ mod tests {
         }]);
         let c = candidates(&e).remove(0);
         let earlier = r#"{"iterations": 1, "verdicts": {"real": 24, "episodes": 24}}"#;
-        std::fs::write(c.cache_path(), earlier).unwrap();
-        assert_eq!(c.cached(), None);
+        std::fs::write(c.cache_path(Kept::Variations), earlier).unwrap();
+        assert_eq!(c.cached(Kept::Variations), None);
         let now = Cached {
             iterations: 1,
             seeds: SeedRule::DistinctPerVariation,
@@ -338,8 +417,17 @@ mod tests {
                 episodes: 24,
             },
         };
-        std::fs::write(c.cache_path(), serde_json::to_string(&now).unwrap()).unwrap();
-        assert_eq!(c.cached(), Some(now.verdicts));
+        std::fs::write(
+            c.cache_path(Kept::Variations),
+            serde_json::to_string(&now).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(c.cached(Kept::Variations), Some(now.verdicts));
+        // Kept per kind: the second engine's file is another one, with its own seeds.
+        assert_eq!(c.cached(Kept::SecondEngine), None);
+        c.keep(Kept::SecondEngine, now.verdicts).unwrap();
+        assert_eq!(c.cached(Kept::SecondEngine), Some(now.verdicts));
+        assert_eq!(c.cached(Kept::Variations), Some(now.verdicts));
     }
 
     #[test]
@@ -391,6 +479,7 @@ mod tests {
             file: PathBuf::from("p.yaml"),
             evaluation: &f,
             variations: None,
+            second_engine: None,
         };
         // Not run under the variations: the fresh share.
         assert_eq!(c.real_share(), 0.75);
@@ -401,5 +490,42 @@ mod tests {
             episodes: 24,
         });
         assert_eq!(c.real_share(), 0.5);
+        // The second engine's episodes count as the others do.
+        c.second_engine = Some(Verdicts {
+            real: 4,
+            episodes: 4,
+        });
+        assert_eq!(c.real_share(), 16.0 / 28.0);
+    }
+
+    #[test]
+    fn a_gait_that_fails_in_the_second_engine_loses_to_one_that_keeps_it() {
+        // As Alpha CPG-only's seeds 3 and 1: real on all 28 rapier episodes each, the
+        // first (higher return) on 2 of 4 in MuJoCo, the second on 4 of 4.
+        let runs = vec![
+            run(1, None, evaluation(1.0, -0.62)),
+            run(3, None, evaluation(1.0, -0.22)),
+        ];
+        let e = experiment(runs);
+        let mut c = candidates(&e);
+        let all = Verdicts {
+            real: 24,
+            episodes: 24,
+        };
+        for (c, mujoco_real) in c.iter_mut().zip([4, 2]) {
+            c.variations = Some(all);
+            c.second_engine = Some(Verdicts {
+                real: mujoco_real,
+                episodes: 4,
+            });
+        }
+        let (i, real) = choose(&c).unwrap();
+        assert!(real);
+        assert_eq!(c[i].run.seed, 1);
+        // Without the second engine the return decides.
+        for c in c.iter_mut() {
+            c.second_engine = None;
+        }
+        assert_eq!(c[choose(&c).unwrap().0].run.seed, 3);
     }
 }
