@@ -401,4 +401,4 @@ provenance:
   iteration: 350
   return: -2.1423256648511044
   experiment: morf_direct
-  note: 'NO REAL GAIT: no repeat of 3 found one; the last policy with the best final return (4 episodes, mean velocity 0.071 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 5 found one; the last policy with the best final return (4 episodes, mean velocity 0.071 m/s); cpg-rbf export-policies'

@@ -28,7 +28,7 @@ const REAL_GAITS: &[&str] = &[
 const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "alpha_direct",
-        "pitch 0.35-0.40 rad, roll 0.36 rad, 23-24 % at a limit, L2 lifted",
+        "pitch 0.47-0.48 rad, roll 0.28-0.31 rad, 26-28 % at a limit, R2 lifted",
     ),
     (
         "alpha_semi_indirect",
