@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 2.377834420531435
-    - -0.09308674730036634
+    - 2.4095153583076234
+    - -0.07297164306982826
     CF:
-    - 0.6571816098680241
-    - -0.007424172227834331
+    - 0.7127819284822272
+    - -0.0021655133015885536
     FT:
-    - 0.523303615385647
-    - 0.681261340599253
+    - 0.3036878567250049
+    - 0.4522723824304649
 provenance:
-  seed: 1
-  iteration: 350
-  return: 0.28791521365753886
+  seed: 3
+  iteration: 110
+  return: 0.5570886999785952
   experiment: morf_cpg_only
-  note: best real-gait policy of 2 repeats (iteration 350; real gait on 100 % of 4 fresh episodes and 24 of 24 under physics variations, mean velocity 0.059 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 110; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.067 m/s); cpg-rbf export-policies
