@@ -636,8 +636,8 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
          when it first did. \"Shipped\": the policy `cpg-rbf export-policies` writes to \
          config/policies (of the repeats' candidates real on at least half of their final \
          episodes, the one that keeps the verdict on most episodes also under the physics \
-         variations, else the last policy with the best final return), on the same final \
-         episodes.\n",
+         variations and replayed in MuJoCo, else the last policy with the best final \
+         return), on the same final episodes.\n",
         crate::run::FINAL_EVAL_EPISODES
     )
     .expect("string");
