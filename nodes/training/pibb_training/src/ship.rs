@@ -6,15 +6,19 @@
 //! gait when it got the verdict on at least half of its fresh episodes. A real gait is worth
 //! shipping only if it stays one when the physics changes a little (a second engine, the
 //! real robot), so each real candidate is also run under every physics variation
-//! ([`SimSettings::physics_variants`]), each variation on seeds (start phases) of its own. The shipped policy is
-//! the real candidate with the verdict on the largest share of all its episodes (fresh and
-//! varied), then the largest fresh share, then the highest mean return. With no real
-//! candidate it is the last policy with the highest final return.
+//! ([`SimSettings::physics_variants`]), each variation on seeds (start phases) of its own,
+//! and, when a Python with MuJoCo is given, its fresh episodes are replayed in MuJoCo
+//! ([`second_engine_verdicts`]). The shipped policy is the real candidate with the verdict
+//! on the largest share of all its episodes (fresh, varied, in MuJoCo), then the largest
+//! fresh share, then the highest mean return. With no real candidate it is the last policy
+//! with the highest final return.
 //!
-//! Measured on the second repeats: Alpha CPG-only's seed-2 policy (return -0.52, real on
+//! Measured: on the second repeats, Alpha CPG-only's seed-2 policy (return -0.52, real on
 //! 4 of 4 fresh episodes) kept its gait on 0 of 5 episodes at friction 0.6 and 1 of 5 in
 //! MuJoCo, while seed 1's (return -0.62) kept it on every variation and in MuJoCo; ranking by
-//! the fresh episodes alone shipped the first.
+//! the fresh episodes alone shipped the first. On the fifth repeats, its seed-3 policy of
+//! iteration 210 (return -0.22) was real on all 28 rapier episodes and on 2 of 5 in MuJoCo
+//! (a duty factor above 0.85): the rapier episodes alone would have shipped it.
 
 use std::path::{Path, PathBuf};
 
@@ -50,7 +54,7 @@ struct Cached {
     verdicts: Verdicts,
 }
 
-/// How the varied episodes are seeded.
+/// How the kept episodes are seeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum SeedRule {
@@ -317,7 +321,8 @@ pub fn policy_to_ship<'e>(
 
 /// What [`policy_to_ship`] chose, from the verdicts kept in the run folders only (no
 /// episodes run: for the results table). A real candidate never run under the variations
-/// or in the second engine counts the episodes it has.
+/// or in the second engine counts the episodes it has (so an export with the second engine
+/// off after one with it is read as the one with it).
 pub fn shipped_as_exported(e: &ExperimentData) -> Option<(Candidate<'_>, bool)> {
     let mut all = candidates(e);
     for c in all.iter_mut().filter(|c| c.is_real()) {
