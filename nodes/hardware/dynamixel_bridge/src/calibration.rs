@@ -429,8 +429,8 @@ pub fn calibrate<R: BufRead, W: Write>(
         &mut ask,
         &mut saved,
     );
-    // Whatever happened: torque off (confirmed), then the EEPROM put back (it needs
-    // torque off).
+    // Whatever happened: torque off (confirmed; 2 retries, the 3 tries of `tx`), then the
+    // EEPROM put back (it needs torque off).
     let mut restore_failures = Vec::new();
     let unconfirmed = match crate::bridge::torque_off_confirmed(&mut bus, &ids, 2) {
         Ok(report) => report.unconfirmed,

@@ -91,10 +91,15 @@ impl Bridge {
     fn watchdog_torque_off(&mut self, bus: &mut DxlBus) -> Result<(), DxlError> {
         let report = torque_off_confirmed(bus, &self.ids, self.config.comm.retries)?;
         log::warn!(
-            "watchdog: no command for {} ms, torque off (not confirmed: {:?})",
-            self.config.watchdog.torque_off_after_ms,
-            report.unconfirmed
+            "watchdog: no command for {} ms, torque off",
+            self.config.watchdog.torque_off_after_ms
         );
+        if !report.unconfirmed.is_empty() {
+            log::error!(
+                "watchdog torque off not confirmed for servo ids {:?}",
+                report.unconfirmed
+            );
+        }
         self.goals.torque_turned_off();
         self.state = BridgeState::Inactive;
         self.torque_on.iter_mut().for_each(|t| *t = false);
