@@ -64,6 +64,12 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
 ];
 
+/// Real gaits in rapier that lose the verdict in MuJoCo, with what fails there.
+const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[(
+    "laikago_semi_indirect",
+    "rolls (p95 roll above 0.25 rad) on every episode",
+)];
+
 /// Episode seeds (start phase, noise) that training did not use: its rollout and
 /// evaluation seeds are hashes of (repeat seed, iteration, index), `derive_seed`.
 const TEST_SEEDS: [u64; 3] = [900_001, 900_002, 900_003];
@@ -179,6 +185,38 @@ fn the_known_failures_still_fail() {
             wrong.push(format!(
                 "{name}: listed as not real ({why}) but real on {real}/3: move it to REAL_GAITS"
             ));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+/// The sim-to-sim target: every real gait but those of `NOT_REAL_IN_MUJOCO` keeps the
+/// verdict in MuJoCo (same URDF, servo model and joint targets, its experiment's physics)
+/// on at least half of 4 fresh episodes, as `export-policies` judges it; those listed still
+/// lose it. Needs a Python with mujoco and numpy (`tests/run_all.sh` installs
+/// tests/python/sim_requirements.txt and sets CPG_RBF_SIM_PYTHON).
+#[test]
+fn the_real_gaits_keep_the_verdict_in_mujoco() {
+    let python = legged_sim::mujoco::python().expect(
+        "no Python with mujoco and numpy: run tests/run_all.sh, or set CPG_RBF_SIM_PYTHON \
+         to one with tests/python/sim_requirements.txt installed",
+    );
+    let mut wrong = Vec::new();
+    for name in REAL_GAITS {
+        let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
+        let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
+        let v = pibb_training::ship::second_engine_verdicts(&exp, &policy, TEST_SEEDS[0], &python)
+            .unwrap();
+        eprintln!("{name}: real gait in MuJoCo on {} of {}", v.real, v.episodes);
+        assert_eq!(v.episodes, 4, "{name}");
+        let known = NOT_REAL_IN_MUJOCO.iter().find(|(n, _)| n == name);
+        match (known, 2 * v.real >= v.episodes) {
+            (None, false) => wrong.push(format!("{name}: real in MuJoCo on {} of 4", v.real)),
+            (Some((_, why)), true) => wrong.push(format!(
+                "{name}: listed as failing in MuJoCo ({why}) but real on {} of 4",
+                v.real
+            )),
+            _ => {}
         }
     }
     assert!(wrong.is_empty(), "{wrong:#?}");
