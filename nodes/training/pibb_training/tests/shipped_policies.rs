@@ -207,7 +207,10 @@ fn the_real_gaits_keep_the_verdict_in_mujoco() {
         let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
         let v = pibb_training::ship::second_engine_verdicts(&exp, &policy, TEST_SEEDS[0], &python)
             .unwrap();
-        eprintln!("{name}: real gait in MuJoCo on {} of {}", v.real, v.episodes);
+        eprintln!(
+            "{name}: real gait in MuJoCo on {} of {}",
+            v.real, v.episodes
+        );
         assert_eq!(v.episodes, 4, "{name}");
         let known = NOT_REAL_IN_MUJOCO.iter().find(|(n, _)| n == name);
         match (known, 2 * v.real >= v.episodes) {
