@@ -54,6 +54,14 @@ pub fn python() -> Option<PathBuf> {
     })
 }
 
+/// What to say when [`python`] finds none: where it looked and what to install.
+pub fn python_not_found() -> String {
+    format!(
+        "no Python with mujoco and numpy (${PYTHON_ENV}, <repo>/.venv-sim or python3; \
+         install tests/python/sim_requirements.txt, as tests/run_all.sh does)"
+    )
+}
+
 /// One episode to replay: its seed and one target row (rad, joint order) per tick.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReplayEpisode {

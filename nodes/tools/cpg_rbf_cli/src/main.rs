@@ -327,10 +327,7 @@ fn run(cli: Cli) -> Result<()> {
                 SecondEngine::Auto | SecondEngine::Mujoco => {
                     let p = legged_sim::mujoco::python();
                     if p.is_none() {
-                        let what = format!(
-                            "no Python with mujoco and numpy ({} or .venv-sim, see tests/python/sim_requirements.txt)",
-                            legged_sim::mujoco::PYTHON_ENV
-                        );
+                        let what = legged_sim::mujoco::python_not_found();
                         if second_engine == SecondEngine::Mujoco {
                             bail!("export-policies --second-engine mujoco: {what}");
                         }
@@ -363,10 +360,10 @@ fn run(cli: Cli) -> Result<()> {
                 let fin = c.evaluation;
                 let mut policy = cpg_rbf::Policy::load(&c.file)?;
                 policy.provenance.return_value = Some(fin.mean_return);
-                let in_mujoco = match c.second_engine {
-                    Some(m) => format!(", {} of {} in MuJoCo", m.real, m.episodes),
-                    None => ", MuJoCo not run".to_string(),
-                };
+                let mujoco = c
+                    .second_engine
+                    .map(|m| format!(", {} of {} in MuJoCo", m.real, m.episodes));
+                let in_mujoco = mujoco.as_deref().unwrap_or(", MuJoCo not run");
                 policy.provenance.note = Some(if real {
                     let v = c.variations.unwrap_or_default();
                     format!(
@@ -393,9 +390,7 @@ fn run(cli: Cli) -> Result<()> {
                     .variations
                     .map(|v| format!(", {} of {} varied", v.real, v.episodes))
                     .unwrap_or_default()
-                    + &c.second_engine
-                        .map(|m| format!(", {} of {} in MuJoCo", m.real, m.episodes))
-                        .unwrap_or_default();
+                    + mujoco.as_deref().unwrap_or_default();
                 println!(
                     "{name}: seed {} iteration {} return {:.3}, real gait {:.0} %{varied}{} -> {}",
                     c.run.seed,
@@ -426,8 +421,8 @@ fn run(cli: Cli) -> Result<()> {
                 let p = legged_sim::mujoco::python();
                 if p.is_none() {
                     eprintln!(
-                        "sim2sim: no Python with mujoco and numpy ({} or .venv-sim, see tests/python/sim_requirements.txt): rapier only",
-                        legged_sim::mujoco::PYTHON_ENV
+                        "sim2sim: {}: rapier only",
+                        legged_sim::mujoco::python_not_found()
                     );
                 }
                 p

@@ -197,10 +197,8 @@ fn the_known_failures_still_fail() {
 /// tests/python/sim_requirements.txt and sets CPG_RBF_SIM_PYTHON).
 #[test]
 fn the_real_gaits_keep_the_verdict_in_mujoco() {
-    let python = legged_sim::mujoco::python().expect(
-        "no Python with mujoco and numpy: run tests/run_all.sh, or set CPG_RBF_SIM_PYTHON \
-         to one with tests/python/sim_requirements.txt installed",
-    );
+    let python = legged_sim::mujoco::python()
+        .unwrap_or_else(|| panic!("{}", legged_sim::mujoco::python_not_found()));
     let mut wrong = Vec::new();
     for name in REAL_GAITS {
         let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
