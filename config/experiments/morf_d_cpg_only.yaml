@@ -40,6 +40,7 @@ episode:
     # 20; the paper's var(z) in m^2 does not see an 8-cm bob).
     rate_limit_weight: 2.0
     height_sd_weight: 20.0
+    gait_weight: 5.0
 # The paper's network with one change: each motor neuron's output is squashed smoothly (tanh)
 # into its joint's real range within 1 rad of the standing pose, so no weight can press a
 # joint against its limit and small outputs pass unchanged. `output: {map: clamp}` is the

@@ -206,7 +206,18 @@ pub struct GaitReport {
     pub real_gait: bool,
     /// The criteria that failed, each with its measured value (empty for a real gait).
     pub failures: Vec<String>,
+    /// How far the gait is from the verdict: the sum over the criteria of each one's
+    /// distance past its threshold as a share of the threshold (capped at 1; the legs'
+    /// duty factors and the pairs' phase offsets count as one criterion each, their mean),
+    /// from 0 for a real gait to [`MAX_SHORTFALL`]. What the reward's gait term pays
+    /// ([`RewardSettings::gait_weight`](crate::reward::RewardSettings::gait_weight)).
+    #[serde(default)]
+    pub shortfall: f64,
 }
+
+/// The largest [`GaitReport::shortfall`]: eight criteria (body off the ground, roll,
+/// pitch, at a limit, rate-limited, duty factors, phase offsets, speed), each at most 1.
+pub const MAX_SHORTFALL: f64 = 8.0;
 
 /// Contact intervals of one foot, `[start, end)` in ticks, with gaps of at most
 /// `MAX_GAP_TICKS` closed and intervals shorter than `MIN_CONTACT_TICKS` dropped (a foot
@@ -408,68 +419,106 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         0.0
     };
 
-    let mut failures = Vec::new();
+    // Every criterion as (its failure, how far it is from holding): a hinge at the
+    // threshold, scaled so that 1 is far outside (and NaN counts as 1). The verdict and
+    // the shortfall come from the same checks, so a policy is a real gait exactly when
+    // its shortfall is 0.
+    let mut checks: Vec<(Option<String>, f64)> = Vec::new();
+    let hinge = |excess: f64, scale: f64| {
+        if excess.is_nan() {
+            1.0
+        } else if excess <= 0.0 {
+            0.0
+        } else if scale > 0.0 {
+            (excess / scale).min(1.0)
+        } else {
+            1.0
+        }
+    };
     let c = criteria;
-    if 1.0 - body_ground_contact < c.min_body_off_ground {
-        failures.push(format!(
-            "body off the ground {:.0} % of ticks (< {:.0} %)",
-            100.0 * (1.0 - body_ground_contact),
-            100.0 * c.min_body_off_ground
-        ));
-    }
+    let off = 1.0 - body_ground_contact;
+    checks.push((
+        (off < c.min_body_off_ground).then(|| {
+            format!(
+                "body off the ground {:.0} % of ticks (< {:.0} %)",
+                100.0 * off,
+                100.0 * c.min_body_off_ground
+            )
+        }),
+        hinge(c.min_body_off_ground - off, c.min_body_off_ground),
+    ));
     for (what, v) in [("roll", roll_p95_rad), ("pitch", pitch_p95_rad)] {
         // NaN fails too.
-        if !matches!(v.partial_cmp(&c.max_tilt_p95_rad), Some(Less | Equal)) {
-            failures.push(format!(
-                "p95 |{what}| {v:.2} rad (> {:.2})",
-                c.max_tilt_p95_rad
-            ));
-        }
-    }
-    if at_limit > c.max_at_limit {
-        failures.push(format!(
-            "{:.1} % of joint-ticks at a limit (> {:.0} %)",
-            100.0 * at_limit,
-            100.0 * c.max_at_limit
+        let fails = !matches!(v.partial_cmp(&c.max_tilt_p95_rad), Some(Less | Equal));
+        checks.push((
+            fails.then(|| format!("p95 |{what}| {v:.2} rad (> {:.2})", c.max_tilt_p95_rad)),
+            hinge(v - c.max_tilt_p95_rad, c.max_tilt_p95_rad),
         ));
     }
-    if rate_limited > c.max_rate_limited {
-        failures.push(format!(
-            "{:.1} % of joint-ticks rate-limited (> {:.0} %)",
-            100.0 * rate_limited,
-            100.0 * c.max_rate_limited
-        ));
-    }
+    checks.push((
+        (at_limit > c.max_at_limit).then(|| {
+            format!(
+                "{:.1} % of joint-ticks at a limit (> {:.0} %)",
+                100.0 * at_limit,
+                100.0 * c.max_at_limit
+            )
+        }),
+        hinge(at_limit - c.max_at_limit, c.max_at_limit),
+    ));
+    checks.push((
+        (rate_limited > c.max_rate_limited).then(|| {
+            format!(
+                "{:.1} % of joint-ticks rate-limited (> {:.0} %)",
+                100.0 * rate_limited,
+                100.0 * c.max_rate_limited
+            )
+        }),
+        hinge(rate_limited - c.max_rate_limited, c.max_rate_limited),
+    ));
+    // The legs' and the pairs' shortfalls are means: each criterion weighs 1 however
+    // many legs the robot has.
     let [dlo, dhi] = c.duty_factor_range;
+    let legs = duty_factors.len().max(1) as f64;
     for d in &duty_factors {
-        if !(dlo..=dhi).contains(&d.duty_factor) {
-            failures.push(format!(
-                "{} duty factor {:.2} (not in {dlo:.2}..{dhi:.2})",
-                d.leg, d.duty_factor
-            ));
-        }
+        let v = d.duty_factor;
+        checks.push((
+            (!(dlo..=dhi).contains(&v))
+                .then(|| format!("{} duty factor {v:.2} (not in {dlo:.2}..{dhi:.2})", d.leg)),
+            hinge(dlo - v, dlo).max(hinge(v - dhi, 1.0 - dhi)) / legs,
+        ));
     }
+    let pairs = pair_phases.len().max(1) as f64;
     for p in &pair_phases {
-        match p.offset_periods {
-            None => failures.push(format!("{}/{}: a leg never touched down", p.left, p.right)),
-            Some(o) if phase_distance(o, c.pair_phase_offset) > c.pair_phase_tolerance => failures
-                .push(format!(
-                    "{}/{} phase offset {o:.2} periods (not {:.2} +- {:.2})",
-                    p.left, p.right, c.pair_phase_offset, c.pair_phase_tolerance
-                )),
-            Some(_) => {}
-        }
+        checks.push(match p.offset_periods {
+            None => (
+                Some(format!("{}/{}: a leg never touched down", p.left, p.right)),
+                1.0 / pairs,
+            ),
+            Some(o) => {
+                let off_by = phase_distance(o, c.pair_phase_offset) - c.pair_phase_tolerance;
+                (
+                    (off_by > 0.0).then(|| {
+                        format!(
+                            "{}/{} phase offset {o:.2} periods (not {:.2} +- {:.2})",
+                            p.left, p.right, c.pair_phase_offset, c.pair_phase_tolerance
+                        )
+                    }),
+                    hinge(off_by, 0.5 - c.pair_phase_tolerance) / pairs,
+                )
+            }
+        });
     }
     // NaN fails too.
-    if !matches!(
+    let slow = !matches!(
         speed_m_s.partial_cmp(&c.min_speed_m_s),
         Some(Greater | Equal)
-    ) {
-        failures.push(format!(
-            "speed {speed_m_s:.3} m/s (< {:.3})",
-            c.min_speed_m_s
-        ));
-    }
+    );
+    checks.push((
+        slow.then(|| format!("speed {speed_m_s:.3} m/s (< {:.3})", c.min_speed_m_s)),
+        hinge(c.min_speed_m_s - speed_m_s, c.min_speed_m_s.abs()),
+    ));
+    let shortfall = checks.iter().map(|(_, s)| s).sum();
+    let failures: Vec<String> = checks.into_iter().filter_map(|(f, _)| f).collect();
     GaitReport {
         body_ground_contact,
         body_height_min_m: if body_height_min_m.is_finite() {
@@ -488,6 +537,7 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         speed_m_s,
         real_gait: failures.is_empty(),
         failures,
+        shortfall,
     }
 }
 
@@ -565,6 +615,71 @@ mod tests {
         assert!((r.roll_p95_rad - 0.05).abs() < 0.002, "{}", r.roll_p95_rad);
         assert_eq!(r.stance_foot_speed_median_m_s, Some(0.01));
         assert!(r.real_gait, "{:?}", r.failures);
+    }
+
+    #[test]
+    fn the_shortfall_is_zero_exactly_for_a_real_gait_and_grows_past_each_threshold() {
+        let criteria = GaitCriteria::default();
+        let of = |duty: f64, offsets: [f64; 4]| {
+            report(
+                &synthetic(800, 200.0, duty, offsets),
+                &layout(200.0 * TICK_S),
+                &criteria,
+            )
+        };
+        let trot = [0.0, 0.5, 0.5, 0.0];
+        let real = of(0.6, trot);
+        assert!(real.real_gait);
+        assert_eq!(real.shortfall, 0.0);
+        // Duty 0.9 on every leg (0.904 counted in whole ticks) is 0.054 past 0.85, 0.36
+        // of the room above it.
+        let r = of(0.9, trot);
+        assert!(!r.real_gait);
+        let d = r.duty_factors[0].duty_factor;
+        assert!(
+            (r.shortfall - (d - 0.85) / 0.15).abs() < 1e-9,
+            "{} {r:?}",
+            r.shortfall
+        );
+        // Duty 0.175 is half way from 0.35 down to 0.
+        assert!((of(0.175, trot).shortfall - 0.5).abs() < 0.02);
+        // A pace-like quarter period between left and right: 0.25 from 0.5, 0.1 past the
+        // tolerance of 0.15, out of the 0.35 room up to 0.5.
+        let pace = of(0.6, [0.0, 0.25, 0.0, 0.25]);
+        assert!(!pace.real_gait);
+        assert!(
+            (pace.shortfall - 0.1 / 0.35).abs() < 0.03,
+            "{}",
+            pace.shortfall
+        );
+        // A foot that never lifts: duty 1 (1/4 of the duty criterion) and its pair has no
+        // phase (1/2 of the phase criterion).
+        let mut t = synthetic(800, 200.0, 0.6, trot);
+        for tick in 0..800 {
+            t.foot_in_contact[tick * 4 + 2] = true;
+        }
+        let r = report(&t, &layout(200.0 * TICK_S), &criteria);
+        assert!(
+            (r.shortfall - 0.75).abs() < 1e-9,
+            "{} {:?}",
+            r.shortfall,
+            r.failures
+        );
+        // Twice the tilt bound is the whole tilt criterion; NaN too.
+        let mut t = synthetic(800, 200.0, 0.6, trot);
+        for r in &mut t.body_rpy_rad {
+            r[1] = 0.6;
+        }
+        let r = report(&t, &layout(200.0 * TICK_S), &criteria);
+        assert!(
+            (r.shortfall - 1.0).abs() < 1e-9,
+            "{} {:?}",
+            r.shortfall,
+            r.failures
+        );
+        t.body_rpy_rad[0][1] = f64::NAN;
+        let r = report(&t, &layout(200.0 * TICK_S), &criteria);
+        assert!(r.shortfall >= 1.0 && r.shortfall <= MAX_SHORTFALL);
     }
 
     #[test]

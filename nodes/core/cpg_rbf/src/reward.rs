@@ -4,6 +4,7 @@
 //! ```text
 //! R = w1 distance - (w2 instability + collision + w4 slippage)
 //!     - w5 body_contact - w6 at_limit - w7 attitude - w8 rate_limited - w9 height_sd
+//!     - w10 gait_shortfall
 //! ```
 //!
 //! * distance: displacement of the body along x (the walking axis, REP-103), m.
@@ -32,12 +33,22 @@
 //! * height_sd (not in the paper, weight 0 by default): standard deviation of the body
 //!   height, m. The paper's var(z) in m^2 is ~1e-3 for a body bobbing 8 cm between strides;
 //!   the authors' later code weighted the deviation (120 sd(z)).
+//! * gait_shortfall (not in the paper, weight 0 by default): how far the episode is from
+//!   the "real gait" verdict ([`GaitReport::shortfall`]): per criterion of
+//!   [`GaitCriteria`] (body off the ground, p95 roll and pitch, joint-ticks at a limit and
+//!   rate-limited, every leg's duty factor, every left/right pair's phase offset, speed) its
+//!   distance past the threshold as a share of the threshold, capped at 1, summed; 0 for a
+//!   real gait. Computed from the episode's gait report ([`score_episode`]). The other
+//!   terms pay for the gait's parts linearly, so PI^BB trades them for distance: on
+//!   semi-indirect MORF it lifted the middle legs (duty factors down to 0.12) and sped the
+//!   targets up until 29 % of joint-ticks were rate-limited, in all five repeats.
 //! * cost of transport: `P / (m g v)`, `P` the mean of `sum_j |tau_j omega_j|` (W), m the
 //!   robot mass (kg), g = 9.82 m/s^2 (paper), v the mean forward velocity (m/s).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::CoreError;
+use crate::gait::{GaitCriteria, GaitLayout, GaitReport, MAX_SHORTFALL};
 
 /// Weights and thresholds of the reward. Defaults are the paper's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,6 +72,8 @@ pub struct RewardSettings {
     pub rate_limit_weight: f64,
     /// Weight of the standard deviation of the body height (per m; 0 = paper).
     pub height_sd_weight: f64,
+    /// Weight of the gait's shortfall from the "real gait" verdict (0 = paper).
+    pub gait_weight: f64,
     /// Instability is capped at this value (paper: 1.5).
     pub instability_threshold: f64,
     /// The collision term is capped at this value (paper: 1).
@@ -85,6 +98,7 @@ impl Default for RewardSettings {
             attitude_weight: 0.0,
             rate_limit_weight: 0.0,
             height_sd_weight: 0.0,
+            gait_weight: 0.0,
             instability_threshold: 1.5,
             collision_threshold: 1.0,
             collision_max_dist_m: 0.02,
@@ -96,7 +110,7 @@ impl Default for RewardSettings {
 
 impl RewardSettings {
     pub fn validate(&self) -> Result<(), CoreError> {
-        let checks: [(&str, f64, bool); 14] = [
+        let checks: [(&str, f64, bool); 15] = [
             ("distance_weight", self.distance_weight, true),
             ("instability_weight", self.instability_weight, true),
             ("collision_exponent", self.collision_exponent, true),
@@ -106,6 +120,7 @@ impl RewardSettings {
             ("attitude_weight", self.attitude_weight, true),
             ("rate_limit_weight", self.rate_limit_weight, true),
             ("height_sd_weight", self.height_sd_weight, true),
+            ("gait_weight", self.gait_weight, true),
             ("instability_threshold", self.instability_threshold, false),
             ("collision_threshold", self.collision_threshold, false),
             ("collision_max_dist_m", self.collision_max_dist_m, false),
@@ -304,6 +319,10 @@ pub struct EpisodeScore {
     /// Standard deviation of the body height, m (at least 0.1 for a failed episode).
     #[serde(default)]
     pub height_sd_m: f64,
+    /// The gait's shortfall from the verdict, 0 to [`MAX_SHORTFALL`] (the most for a
+    /// failed episode); 0 from [`score`], which does not see the gait report.
+    #[serde(default)]
+    pub gait_shortfall: f64,
     /// P / (m g v); `None` when the robot did not move forward (v <= 1 mm/s).
     pub cost_of_transport: Option<f64>,
     /// Mean mechanical power, W.
@@ -457,11 +476,38 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
         attitude,
         rate_limited,
         height_sd_m,
+        gait_shortfall: 0.0,
         cost_of_transport,
         mean_power_w,
         return_value,
         termination,
     }
+}
+
+/// The gait term's shortfall of an episode: its gait report's, the most for a failed
+/// episode (0 with no report).
+pub fn gait_shortfall(termination: &Termination, gait: Option<&GaitReport>) -> f64 {
+    if termination.is_failure() {
+        MAX_SHORTFALL
+    } else {
+        gait.map_or(0.0, |g| g.shortfall)
+    }
+}
+
+/// Scores an episode and reports its gait: [`score`] with the gait term, which needs the
+/// gait report. What every simulation's episode uses.
+pub fn score_episode(
+    trace: &EpisodeTrace,
+    s: &RewardSettings,
+    termination: Termination,
+    layout: &GaitLayout,
+    criteria: &GaitCriteria,
+) -> (EpisodeScore, GaitReport) {
+    let mut sc = score(trace, s, termination);
+    let gait = crate::gait::report(trace, layout, criteria);
+    sc.gait_shortfall = gait_shortfall(&sc.termination, Some(&gait));
+    sc.return_value -= s.gait_weight * sc.gait_shortfall;
+    (sc, gait)
 }
 
 /// Smallest distance (m) between two segments `[p0, p1]` and `[q0, q1]`, e.g. two leg
@@ -656,6 +702,38 @@ mod tests {
         assert_eq!(sc.return_value, -(1.5 + 1.0 + 1.0));
         let ok = score(&walking_trace(0.0, 0, 1.0), &s, Termination::Completed);
         assert!(ok.return_value > sc.return_value);
+    }
+
+    #[test]
+    fn the_gait_term_is_the_gait_reports_shortfall() {
+        let s = RewardSettings {
+            gait_weight: 2.0,
+            ..RewardSettings::default()
+        };
+        let layout = GaitLayout {
+            legs: Vec::new(),
+            period_s: 1.0,
+        };
+        let criteria = GaitCriteria::default();
+        let t = walking_trace(0.1, 0, 1.0);
+        let plain = score(&t, &s, Termination::Completed);
+        assert_eq!(plain.gait_shortfall, 0.0);
+        let (sc, gait) = score_episode(&t, &s, Termination::Completed, &layout, &criteria);
+        // Foot 0 never lifts and foot 1 never touches down (duty 1 and 0: the whole duty
+        // criterion), and no pair is declared; all else holds.
+        assert!(!gait.real_gait);
+        assert_eq!(gait.shortfall, 1.0, "{:?}", gait.failures);
+        assert_eq!(sc.gait_shortfall, 1.0);
+        assert!((sc.return_value - (plain.return_value - 2.0)).abs() < 1e-12);
+        let failed = Termination::Flipped { time_s: 1.0 };
+        let (sc, _) = score_episode(&t, &s, failed, &layout, &criteria);
+        assert_eq!(sc.gait_shortfall, MAX_SHORTFALL);
+        let bad = RewardSettings {
+            gait_weight: -1.0,
+            ..RewardSettings::default()
+        };
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("reward.gait_weight"), "{e}");
     }
 
     #[test]

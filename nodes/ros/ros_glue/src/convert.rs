@@ -202,6 +202,7 @@ pub fn episode_from_response(
             attitude: r.attitude,
             rate_limited: r.rate_limited,
             height_sd_m: r.height_sd_m,
+            gait_shortfall: cpg_rbf::reward::gait_shortfall(&termination, gait.as_ref()),
             cost_of_transport: r
                 .cost_of_transport
                 .is_finite()
@@ -298,6 +299,8 @@ mod tests {
             attitude: 0.125,
             rate_limited: 0.5,
             height_sd_m: 0.01,
+            // A failed episode's: the most.
+            gait_shortfall: cpg_rbf::gait::MAX_SHORTFALL,
             cost_of_transport: None,
             mean_power_w: 3.0,
             return_value: 0.7,
@@ -317,6 +320,7 @@ mod tests {
             speed_m_s: 0.1,
             real_gait: false,
             failures: vec!["body off the ground 50 % of ticks (< 95 %)".into()],
+            shortfall: 0.47,
         };
         let (back, g, sim_s) =
             episode_from_response(&episode_response(&score, Some(&gait), 5.0, 0.1)).unwrap();

@@ -6,7 +6,9 @@ use std::time::Instant;
 
 use cpg_rbf::gait::{GaitCriteria, GaitLayout, GaitReport};
 use cpg_rbf::output::{JointReach, OutputMap};
-use cpg_rbf::reward::{EpisodeScore, EpisodeTrace, RewardSettings, Termination, TickRecord, score};
+use cpg_rbf::reward::{
+    EpisodeScore, EpisodeTrace, RewardSettings, Termination, TickRecord, score_episode,
+};
 use rayon::prelude::*;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
@@ -285,11 +287,17 @@ impl EpisodeRunner {
             &sim.model().spec,
             controller.period_s().unwrap_or(DEFAULT_PERIOD_S),
         );
-        let gait = cpg_rbf::gait::report(&self.trace, &layout, &self.settings.gait_criteria);
+        let (score, gait) = score_episode(
+            &self.trace,
+            &self.reward,
+            termination,
+            &layout,
+            &self.settings.gait_criteria,
+        );
         EpisodeResult {
             robot: sim.model().spec.name.clone(),
             seed,
-            score: score(&self.trace, &self.reward, termination),
+            score,
             sim_time_s: (sim.ticks() - t0) as f64 * sim.tick_s(),
             wall_time_s: start.elapsed().as_secs_f64(),
             ticks: sim.ticks() - t0,

@@ -14,7 +14,7 @@ use std::process::Command;
 
 use cpg_rbf::gait::{GaitLayout, GaitReport};
 use cpg_rbf::output::JointReach;
-use cpg_rbf::reward::{EpisodeScore, EpisodeTrace, Termination, TickRecord, score};
+use cpg_rbf::reward::{EpisodeScore, EpisodeTrace, Termination, TickRecord, score_episode};
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
 
@@ -305,9 +305,7 @@ impl ReplayTrace {
             None => Termination::Completed,
             Some(time_s) => Termination::Flipped { time_s },
         };
-        let s = score(&trace, &reward, termination);
-        let g = cpg_rbf::gait::report(&trace, layout, &episode.gait_criteria);
-        (s, g)
+        score_episode(&trace, &reward, termination, layout, &episode.gait_criteria)
     }
 }
 

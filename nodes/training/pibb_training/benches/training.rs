@@ -36,6 +36,7 @@ fn baseline(iterations: u64, seed: u64) -> Experiment {
     r.attitude_weight = 0.0;
     r.rate_limit_weight = 0.0;
     r.height_sd_weight = 0.0;
+    r.gait_weight = 0.0;
     e.evaluate_every = 10;
     e.evaluation_episodes = 1;
     e.iterations = iterations;
