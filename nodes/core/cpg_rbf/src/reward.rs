@@ -343,7 +343,8 @@ fn mean(values: impl ExactSizeIterator<Item = f64>) -> f64 {
     }
 }
 
-/// Scores an episode. A failed episode (flip, non-finite physics) gets every penalty at
+/// Scores an episode, all terms but the gait term (which needs the gait report:
+/// [`score_episode`]). A failed episode (flip, non-finite physics) gets every penalty at
 /// its threshold and no credit for forward distance, so its return is finite and below
 /// any completed episode that did not move backwards.
 pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination) -> EpisodeScore {
