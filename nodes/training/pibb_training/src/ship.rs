@@ -7,7 +7,8 @@
 //! shipping only if it stays one when the physics changes a little (a second engine, the
 //! real robot), so each real candidate is also run under every physics variation
 //! ([`SimSettings::physics_variants`]), each variation on seeds (start phases) of its own,
-//! and, when a Python with MuJoCo is given, its fresh episodes are replayed in MuJoCo
+//! and, when a Python with MuJoCo is given, its fresh episodes are replayed in MuJoCo,
+//! where an episode counts when it keeps the verdict and 0.75 of its rapier distance
 //! ([`second_engine_verdicts`]). The shipped policy is the real candidate with the verdict
 //! on the largest share of all its episodes (fresh, varied, in MuJoCo), then the largest
 //! fresh share, then the highest mean return. With no real candidate it is the last policy
@@ -23,6 +24,7 @@
 use std::path::{Path, PathBuf};
 
 use cpg_rbf::Policy;
+use cpg_rbf::gait::GaitReport;
 use legged_sim::SimSettings;
 use legged_sim::gait::NetworkController;
 use serde::{Deserialize, Serialize};
@@ -54,14 +56,18 @@ struct Cached {
     verdicts: Verdicts,
 }
 
-/// How the kept episodes are seeded.
+/// How the kept episodes are seeded and judged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum SeedRule {
     /// Each variation on its own seeds ([`variation_seed`]).
     DistinctPerVariation,
-    /// The fresh final episodes' seeds (the second engine replays those episodes).
+    /// The fresh final episodes' seeds, the verdict alone (the earlier second-engine rule:
+    /// such files are run again).
     FreshSeeds,
+    /// The fresh final episodes' seeds (the second engine replays those episodes), the
+    /// verdict and the distance ([`kept_in_second_engine`]).
+    FreshSeedsKeepingDistance,
 }
 
 /// What a kept verdict file is about.
@@ -82,7 +88,7 @@ impl Kept {
     fn seeds(self) -> SeedRule {
         match self {
             Kept::Variations => SeedRule::DistinctPerVariation,
-            Kept::SecondEngine => SeedRule::FreshSeeds,
+            Kept::SecondEngine => SeedRule::FreshSeedsKeepingDistance,
         }
     }
 }
@@ -258,14 +264,33 @@ pub fn variation_verdicts(
     Ok(out)
 }
 
+/// A second-engine episode keeps the gait when it is a real gait and runs at least this
+/// share of the same episode's distance in rapier (issue 10's sim-to-sim target). With the
+/// verdict alone, MORF semi-indirect's shipped policy of the pass before the gait term was
+/// real on 5 of 5 episodes in MuJoCo but kept 0.73 of its distance.
+pub const SECOND_ENGINE_DISTANCE_SHARE: f64 = 0.75;
+
+/// Whether an episode that ran `rapier_distance_m` in rapier keeps its gait in the second
+/// engine, where it was judged `gait` and ran `second_distance_m`.
+pub fn kept_in_second_engine(
+    rapier_distance_m: f64,
+    second_distance_m: f64,
+    gait: &GaitReport,
+) -> bool {
+    gait.real_gait && second_distance_m >= SECOND_ENGINE_DISTANCE_SHARE * rapier_distance_m.max(0.0)
+}
+
 /// `policy`'s fresh final episodes of repeat `seed` (the same seeds, so the same start
-/// phases and joint targets) replayed in MuJoCo through `python`, with experiment `exp`'s
-/// own physics, episode and pre-run settings ([`legged_sim::mujoco::replay_episodes`]).
+/// phases and joint targets) run in rapier and replayed in MuJoCo through `python`, with
+/// experiment `exp`'s own physics, episode and pre-run settings
+/// ([`legged_sim::mujoco::replay_episodes`]); an episode counts as real when it keeps the
+/// gait ([`kept_in_second_engine`]). `threads` for the rapier episodes (0 = the cores).
 pub fn second_engine_verdicts(
     exp: &Experiment,
     policy: &Policy,
     seed: u64,
     python: &Path,
+    threads: usize,
 ) -> Result<Verdicts, TrainError> {
     let robot = exp.load_robot()?;
     let settings: SimSettings = exp.sim_settings(&robot);
@@ -273,6 +298,21 @@ pub fn second_engine_verdicts(
     let seeds: Vec<u64> = (0..FINAL_EVAL_EPISODES)
         .map(|k| final_seed(seed, k))
         .collect();
+    let jobs: Vec<EpisodeJob> = seeds
+        .iter()
+        .map(|&seed| EpisodeJob {
+            policy: policy.clone(),
+            seed,
+        })
+        .collect();
+    let rapier = LocalBackend::new(
+        robot.clone(),
+        settings.clone(),
+        exp.episode.clone(),
+        exp.prerun.clone(),
+        threads,
+    )?
+    .run_batch(&jobs)?;
     let results = legged_sim::mujoco::replay_episodes(
         python,
         &robot,
@@ -282,7 +322,11 @@ pub fn second_engine_verdicts(
         &seeds,
     )?;
     Ok(Verdicts {
-        real: results.iter().filter(|(_, g)| g.real_gait).count(),
+        real: rapier
+            .iter()
+            .zip(&results)
+            .filter(|(r, (s, g))| kept_in_second_engine(r.score.distance_m, s.distance_m, g))
+            .count(),
         episodes: results.len(),
     })
 }
@@ -311,7 +355,7 @@ pub fn policy_to_ship<'e>(
             c.variations = Some(v);
         }
         if let (Some(python), true) = (second_engine, missing_second) {
-            let v = second_engine_verdicts(&e.experiment, &policy, c.run.seed, python)?;
+            let v = second_engine_verdicts(&e.experiment, &policy, c.run.seed, python, threads)?;
             c.keep(Kept::SecondEngine, v)?;
             c.second_engine = Some(v);
         }
@@ -433,6 +477,30 @@ mod tests {
         c.keep(Kept::SecondEngine, now.verdicts).unwrap();
         assert_eq!(c.cached(Kept::SecondEngine), Some(now.verdicts));
         assert_eq!(c.cached(Kept::Variations), Some(now.verdicts));
+        // Second-engine verdicts of the verdict-only rule are run again.
+        let verdict_only =
+            r#"{"iterations": 1, "seeds": "fresh_seeds", "verdicts": {"real": 4, "episodes": 4}}"#;
+        std::fs::write(c.cache_path(Kept::SecondEngine), verdict_only).unwrap();
+        assert_eq!(c.cached(Kept::SecondEngine), None);
+    }
+
+    #[test]
+    fn a_second_engine_episode_keeps_the_gait_with_the_verdict_and_three_quarters_of_the_distance()
+    {
+        let mut gait: GaitReport = serde_json::from_str(
+            r#"{"body_ground_contact": 0.0, "body_height_min_m": 0.1, "body_height_mean_m": 0.1,
+                "roll_p95_rad": 0.0, "pitch_p95_rad": 0.0, "at_limit": 0.0, "rate_limited": 0.0,
+                "duty_factors": [], "pair_phases": [], "stance_foot_speed_median_m_s": null,
+                "speed_m_s": 0.1, "real_gait": true, "failures": []}"#,
+        )
+        .unwrap();
+        assert!(kept_in_second_engine(0.4, 0.301, &gait));
+        assert!(kept_in_second_engine(0.4, 0.5, &gait));
+        assert!(!kept_in_second_engine(0.4, 0.29, &gait));
+        // Backwards in rapier: the verdict alone.
+        assert!(kept_in_second_engine(-0.1, 0.0, &gait));
+        gait.real_gait = false;
+        assert!(!kept_in_second_engine(0.4, 0.4, &gait));
     }
 
     #[test]

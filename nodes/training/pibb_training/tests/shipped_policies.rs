@@ -65,10 +65,16 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
 ];
 
 /// Real gaits in rapier that lose the verdict in MuJoCo, with what fails there.
-const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[(
-    "laikago_semi_indirect",
-    "rolls (p95 roll above 0.25 rad) on every episode",
-)];
+const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[
+    (
+        "laikago_semi_indirect",
+        "rolls (p95 roll above 0.25 rad) on every episode",
+    ),
+    (
+        "morf_semi_indirect",
+        "a real gait in MuJoCo, but keeps about 0.73 of its rapier distance",
+    ),
+];
 
 /// Episode seeds (start phase, noise) that training did not use: its rollout and
 /// evaluation seeds are hashes of (repeat seed, iteration, index), `derive_seed`.
@@ -191,20 +197,21 @@ fn the_known_failures_still_fail() {
 }
 
 /// The sim-to-sim target: every real gait but those of `NOT_REAL_IN_MUJOCO` keeps the
-/// verdict in MuJoCo (same URDF, servo model and joint targets, its experiment's physics)
-/// on at least half of 4 fresh episodes, as `export-policies` judges it; those listed still
-/// lose it. Needs a Python with mujoco and numpy (`tests/run_all.sh` installs
+/// verdict and at least 0.75 of the same episode's rapier distance in MuJoCo (same URDF,
+/// servo model and joint targets, its experiment's physics) on at least half of 4 fresh
+/// episodes, as `export-policies` judges it; those listed still lose it. Needs a Python with mujoco and numpy (`tests/run_all.sh` installs
 /// tests/python/sim_requirements.txt and sets CPG_RBF_SIM_PYTHON).
 #[test]
-fn the_real_gaits_keep_the_verdict_in_mujoco() {
+fn the_real_gaits_keep_the_verdict_and_distance_in_mujoco() {
     let python = legged_sim::mujoco::python()
         .unwrap_or_else(|| panic!("{}", legged_sim::mujoco::python_not_found()));
     let mut wrong = Vec::new();
     for name in REAL_GAITS {
         let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
         let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
-        let v = pibb_training::ship::second_engine_verdicts(&exp, &policy, TEST_SEEDS[0], &python)
-            .unwrap();
+        let v =
+            pibb_training::ship::second_engine_verdicts(&exp, &policy, TEST_SEEDS[0], &python, 0)
+                .unwrap();
         eprintln!(
             "{name}: real gait in MuJoCo on {} of {}",
             v.real, v.episodes
