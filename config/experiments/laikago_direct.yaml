@@ -40,6 +40,10 @@ episode:
     # 20; the paper's var(z) in m^2 does not see an 8-cm bob).
     rate_limit_weight: 2.0
     height_sd_weight: 20.0
+    # ... and the gait itself: the episode's shortfall from the "real gait" verdict, each
+    # criterion's distance past its threshold as a share of it (at most 1), summed; 0 for a
+    # real gait, weighted 5 (README, "Real gait"). Without it PI^BB traded the gait's parts
+    # for distance: semi-indirect lifted the middle legs.
     gait_weight: 5.0
 # The paper's network with one change: each motor neuron's output is squashed smoothly (tanh)
 # into its joint's real range within 1 rad of the standing pose, so no weight can press a
