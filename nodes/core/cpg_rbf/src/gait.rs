@@ -455,26 +455,21 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
             hinge(v - c.max_tilt_p95_rad, c.max_tilt_p95_rad),
         ));
     }
-    checks.push((
-        (at_limit > c.max_at_limit).then(|| {
-            format!(
-                "{:.1} % of joint-ticks at a limit (> {:.0} %)",
-                100.0 * at_limit,
-                100.0 * c.max_at_limit
-            )
-        }),
-        hinge(at_limit - c.max_at_limit, c.max_at_limit),
-    ));
-    checks.push((
-        (rate_limited > c.max_rate_limited).then(|| {
-            format!(
-                "{:.1} % of joint-ticks rate-limited (> {:.0} %)",
-                100.0 * rate_limited,
-                100.0 * c.max_rate_limited
-            )
-        }),
-        hinge(rate_limited - c.max_rate_limited, c.max_rate_limited),
-    ));
+    for (what, v, max) in [
+        ("at a limit", at_limit, c.max_at_limit),
+        ("rate-limited", rate_limited, c.max_rate_limited),
+    ] {
+        checks.push((
+            (v > max).then(|| {
+                format!(
+                    "{:.1} % of joint-ticks {what} (> {:.0} %)",
+                    100.0 * v,
+                    100.0 * max
+                )
+            }),
+            hinge(v - max, max),
+        ));
+    }
     // The legs' and the pairs' shortfalls are means: each criterion weighs 1 however
     // many legs the robot has.
     let [dlo, dhi] = c.duty_factor_range;

@@ -56,15 +56,13 @@ struct Cached {
     verdicts: Verdicts,
 }
 
-/// How the kept episodes are seeded and judged.
+/// How the kept episodes are seeded and judged (a file of an earlier rule, such as the
+/// second engine's verdict-only `fresh_seeds`, does not parse and is run again).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum SeedRule {
     /// Each variation on its own seeds ([`variation_seed`]).
     DistinctPerVariation,
-    /// The fresh final episodes' seeds, the verdict alone (the earlier second-engine rule:
-    /// such files are run again).
-    FreshSeeds,
     /// The fresh final episodes' seeds (the second engine replays those episodes), the
     /// verdict and the distance ([`kept_in_second_engine`]).
     FreshSeedsKeepingDistance,
