@@ -50,7 +50,7 @@ async fn pool_round(
         tokio::runtime::Handle::current(),
         status,
         tx,
-        exp.rollout_settings(&robot).to_yaml(),
+        exp.rollout_settings(&robot),
         exp.robot.clone(),
         &pool,
     );
@@ -88,10 +88,7 @@ async fn main() {
     let robot = exp.load_robot().unwrap();
     let policy = exp.initial_policy(&robot, exp.seed).unwrap();
     let jobs: Vec<EpisodeJob> = (0..n as u64)
-        .map(|k| EpisodeJob {
-            policy: policy.clone(),
-            seed: 1000 + k,
-        })
+        .map(|k| EpisodeJob::new(policy.clone(), 1000 + k))
         .collect();
     let local = |threads: usize| {
         let mut b = LocalBackend::new(

@@ -129,6 +129,8 @@ pub struct DdsBackend {
     scheduler: Scheduler<Rollout>,
     /// (worker, request id) -> attempt
     in_flight: BTreeMap<(String, RmwRequestId), u64>,
+    /// The experiment's rollout settings, and their YAML as requests carry it.
+    settings: legged_sim::RolloutSettings,
     settings_yaml: String,
     robot: String,
     status_topic: String,
@@ -148,17 +150,19 @@ impl std::fmt::Debug for DdsBackend {
 
 impl DdsBackend {
     /// `status`: the workers' status samples; `clients`: where client requests go (served
-    /// by [`make_client`] on the node, see [`train`]); `settings_yaml`: the experiment's `RolloutSettings`;
+    /// by [`make_client`] on the node, see [`train`]); `settings`: the experiment's rollout settings
+    /// (a job's own physics replaces their `sim`);
     /// `robot`: the robot folder of its policies. Must be used from a blocking thread of
     /// `handle`'s runtime.
     pub fn new(
         handle: tokio::runtime::Handle,
         status: mpsc::Receiver<EpisodeWorkerStatus>,
         clients: mpsc::UnboundedSender<ClientRequest>,
-        settings_yaml: String,
+        settings: legged_sim::RolloutSettings,
         robot: String,
         pool: &PoolSettings,
     ) -> DdsBackend {
+        let settings_yaml = settings.to_yaml();
         DdsBackend {
             handle,
             status,
@@ -166,6 +170,7 @@ impl DdsBackend {
             links: BTreeMap::new(),
             scheduler: Scheduler::new(pool.scheduler.clone()),
             in_flight: BTreeMap::new(),
+            settings,
             settings_yaml,
             robot,
             status_topic: pool.status_topic.clone(),
@@ -355,7 +360,14 @@ impl DdsBackend {
                     policy: policy_to_msg(&name(a.episode), &jobs[a.episode].policy),
                     seed: jobs[a.episode].seed,
                     duration_s: 0.0,
-                    settings_yaml: self.settings_yaml.clone(),
+                    settings_yaml: match &jobs[a.episode].physics {
+                        None => self.settings_yaml.clone(),
+                        Some(physics) => legged_sim::RolloutSettings {
+                            sim: Some(physics.clone()),
+                            ..self.settings.clone()
+                        }
+                        .to_yaml(),
+                    },
                 };
                 let client = self
                     .links
@@ -471,13 +483,12 @@ pub async fn train(
             )?;
             let (tx, rx) = mpsc::unbounded_channel();
             client_requests = Some(rx);
-            let yaml = exp.rollout_settings(&robot).to_yaml();
             let robot_folder = exp.robot.clone();
             let mut backend = DdsBackend::new(
                 tokio::runtime::Handle::current(),
                 status,
                 tx,
-                yaml,
+                exp.rollout_settings(&robot),
                 robot_folder,
                 pool,
             );

@@ -26,6 +26,7 @@ iterations: 3
 repeats: 1
 seed: 5
 evaluate_every: 2
+physics_variation: true
 episode: { duration_s: 0.5, settle_s: 0.05, reward: { body_contact_weight: 2.0 } }
 ";
 

@@ -124,6 +124,14 @@ pub struct Experiment {
     /// (`SimSettings::for_robot`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sim: Option<SimSettings>,
+    /// Train under varied physics: iteration i's rollouts all run under physics setting
+    /// i mod 7 of the nominal one (0) and its six variations
+    /// ([`SimSettings::physics_variants`]: step halved, contacts x2, friction 0.6 and 1.2,
+    /// mass -/+10 %), so that PI^BB compares its rollouts under one physics and the policy
+    /// has to walk under all of them. The evaluations of theta stay on the nominal physics.
+    /// Off (the paper) unless set.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub physics_variation: bool,
     #[serde(default)]
     pub prerun: Prerun,
     /// Evaluate the noise-free policy theta every this many iterations (0: never): its
@@ -273,6 +281,17 @@ impl Experiment {
             .unwrap_or_else(|| SimSettings::for_robot(robot))
     }
 
+    /// The physics of iteration `iteration`'s rollouts when they differ from
+    /// [`Experiment::sim_settings`] (see [`Experiment::physics_variation`]).
+    pub fn rollout_physics(&self, robot: &RobotModel, iteration: u64) -> Option<SimSettings> {
+        if !self.physics_variation {
+            return None;
+        }
+        let variants = self.sim_settings(robot).physics_variants();
+        let v = (iteration % (variants.len() as u64 + 1)) as usize;
+        v.checked_sub(1).map(|v| variants[v].1.clone())
+    }
+
     /// The settings a rollout of this experiment runs with (for a remote episode server).
     pub fn rollout_settings(&self, robot: &RobotModel) -> legged_sim::RolloutSettings {
         legged_sim::RolloutSettings {
@@ -342,6 +361,41 @@ mod tests {
         assert_eq!(e.pibb, PiBbSettings::default());
         assert_eq!(e.episode.duration_s, 5.0);
         assert_eq!(e.initial_policy, InitialPolicy::Random);
+    }
+
+    #[test]
+    fn physics_variation_cycles_the_nominal_physics_and_its_variations_by_iteration() {
+        let dir = tempfile::tempdir().unwrap();
+        let off = Experiment::load(write(dir.path(), "off.yaml", MINIMAL)).unwrap();
+        let robot = off.load_robot().unwrap();
+        assert!((0..20).all(|i| off.rollout_physics(&robot, i).is_none()));
+        // Left out when off, so files and run fingerprints from before it are unchanged.
+        assert!(
+            !serde_yaml::to_string(&off)
+                .unwrap()
+                .contains("physics_variation")
+        );
+
+        let text = format!("{MINIMAL}physics_variation: true\n");
+        let on = Experiment::load(write(dir.path(), "on.yaml", &text)).unwrap();
+        let variants = on.sim_settings(&robot).physics_variants();
+        assert_eq!(variants.len(), 6);
+        for i in 0..21u64 {
+            let got = on.rollout_physics(&robot, i);
+            match i % 7 {
+                0 => assert_eq!(got, None, "iteration {i}"),
+                v => assert_eq!(
+                    got.as_ref(),
+                    Some(&variants[v as usize - 1].1),
+                    "iteration {i}"
+                ),
+            }
+        }
+        assert!(
+            serde_yaml::to_string(&on)
+                .unwrap()
+                .contains("physics_variation: true")
+        );
     }
 
     #[test]

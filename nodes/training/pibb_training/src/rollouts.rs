@@ -18,6 +18,20 @@ pub struct EpisodeJob {
     pub policy: Policy,
     /// Seeds the rollout's random CPG phase.
     pub seed: u64,
+    /// Physics of this rollout instead of the backend's own (the experiment's), for
+    /// training under physics variation ([`crate::Experiment::rollout_physics`]).
+    pub physics: Option<SimSettings>,
+}
+
+impl EpisodeJob {
+    /// A rollout of `policy` from seed `seed` under the backend's own physics.
+    pub fn new(policy: Policy, seed: u64) -> EpisodeJob {
+        EpisodeJob {
+            policy,
+            seed,
+            physics: None,
+        }
+    }
 }
 
 /// What the trainer needs back from a rollout.
@@ -42,13 +56,14 @@ struct Slot {
     runner: EpisodeRunner,
 }
 
-/// Episodes in this process on a thread pool; each job runs on its own reused simulation.
+/// Episodes in this process on a thread pool; each job runs on its own reused simulation
+/// (one set of simulations per physics setting the jobs ask for).
 pub struct LocalBackend {
     model: RobotModel,
-    sim_settings: SimSettings,
     episode: EpisodeSettings,
     prerun: Prerun,
-    slots: Vec<Slot>,
+    /// Simulations by physics; the first entry is the backend's own.
+    slots: Vec<(SimSettings, Vec<Slot>)>,
     pool: rayon::ThreadPool,
 }
 
@@ -56,7 +71,10 @@ impl std::fmt::Debug for LocalBackend {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LocalBackend")
             .field("robot", &self.model.spec.name)
-            .field("slots", &self.slots.len())
+            .field(
+                "slots",
+                &self.slots.iter().map(|(_, v)| v.len()).sum::<usize>(),
+            )
             .field("threads", &self.pool.current_num_threads())
             .finish()
     }
@@ -115,13 +133,12 @@ impl LocalBackend {
         // Build one slot now so that bad settings fail here, not inside a worker.
         let mut backend = LocalBackend {
             model,
-            sim_settings,
             episode,
             prerun,
-            slots: Vec::new(),
+            slots: vec![(sim_settings, Vec::new())],
             pool,
         };
-        backend.ensure_slots(1)?;
+        backend.ensure_slots(0, 1)?;
         Ok(backend)
     }
 
@@ -133,11 +150,25 @@ impl LocalBackend {
         self.pool.current_num_threads()
     }
 
-    fn ensure_slots(&mut self, n: usize) -> Result<(), TrainError> {
-        while self.slots.len() < n {
-            let sim = Simulation::new(&self.model, self.sim_settings.clone())?;
+    /// The index in `slots` of the simulations for `physics` (None: the backend's own).
+    fn physics_group(&mut self, physics: Option<&SimSettings>) -> usize {
+        let Some(p) = physics else { return 0 };
+        match self.slots.iter().position(|(s, _)| s == p) {
+            Some(i) => i,
+            None => {
+                self.slots.push((p.clone(), Vec::new()));
+                self.slots.len() - 1
+            }
+        }
+    }
+
+    /// At least `n` simulations in group `group`.
+    fn ensure_slots(&mut self, group: usize, n: usize) -> Result<(), TrainError> {
+        let (settings, slots) = &mut self.slots[group];
+        while slots.len() < n {
+            let sim = Simulation::new(&self.model, settings.clone())?;
             let runner = EpisodeRunner::new(&sim, self.episode.clone())?;
-            self.slots.push(Slot { sim, runner });
+            slots.push(Slot { sim, runner });
         }
         Ok(())
     }
@@ -145,15 +176,35 @@ impl LocalBackend {
 
 impl EpisodeBackend for LocalBackend {
     fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError> {
-        self.ensure_slots(jobs.len())?;
+        // Each job's physics group; the groups' simulations are taken out for the batch and
+        // put back after it.
+        let mut place = Vec::with_capacity(jobs.len());
+        let mut used: Vec<usize> = Vec::new();
+        for job in jobs {
+            let g = self.physics_group(job.physics.as_ref());
+            used.resize(self.slots.len(), 0);
+            place.push(g);
+            used[g] += 1;
+        }
+        for (g, &n) in used.iter().enumerate() {
+            self.ensure_slots(g, n)?;
+        }
+        let mut taken: Vec<std::vec::IntoIter<Slot>> = self
+            .slots
+            .iter_mut()
+            .map(|(_, v)| std::mem::take(v).into_iter())
+            .collect();
+        let mut batch: Vec<(usize, Slot)> = Vec::with_capacity(jobs.len());
+        for &g in &place {
+            batch.push((g, taken[g].next().expect("ensured above")));
+        }
         let model = &self.model;
         let prerun = self.prerun.to_sim();
-        let slots = &mut self.slots[..jobs.len()];
-        self.pool.install(|| {
-            slots
+        let results = self.pool.install(|| {
+            batch
                 .par_iter_mut()
                 .zip(jobs.par_iter())
-                .map(|(slot, job)| {
+                .map(|((_, slot), job)| {
                     let mut controller = NetworkController::new(model, &job.policy, prerun)?;
                     let r = slot.runner.run(&mut slot.sim, &mut controller, job.seed);
                     Ok(Rollout {
@@ -163,6 +214,15 @@ impl EpisodeBackend for LocalBackend {
                     })
                 })
                 .collect()
-        })
+        });
+        // Back in their groups in their order (a group's jobs took its first slots in
+        // order), then the ones this batch did not use.
+        for (g, slot) in batch {
+            self.slots[g].1.push(slot);
+        }
+        for ((_, v), rest) in self.slots.iter_mut().zip(taken) {
+            v.extend(rest);
+        }
+        results
     }
 }

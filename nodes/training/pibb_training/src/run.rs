@@ -549,13 +549,14 @@ pub fn train_repeat(
         let it = ck.pibb.iteration;
         let eps = ck.pibb.sample();
         let thetas = ck.pibb.rollouts(&eps);
+        let physics = exp.rollout_physics(robot, it);
         let mut jobs: Vec<EpisodeJob> = thetas
             .iter()
             .enumerate()
             .map(|(k, t)| {
                 Ok(EpisodeJob {
-                    policy: template.with_params(t)?,
-                    seed: rollout_seed(seed, it, k as u64),
+                    physics: physics.clone(),
+                    ..EpisodeJob::new(template.with_params(t)?, rollout_seed(seed, it, k as u64))
                 })
             })
             .collect::<Result<_, TrainError>>()?;
@@ -563,10 +564,10 @@ pub fn train_repeat(
         if evaluate {
             let policy = template.with_params(&ck.pibb.theta)?;
             for k in 0..exp.evaluation_episodes {
-                jobs.push(EpisodeJob {
-                    policy: policy.clone(),
-                    seed: evaluation_seed(seed, it, k),
-                });
+                jobs.push(EpisodeJob::new(
+                    policy.clone(),
+                    evaluation_seed(seed, it, k),
+                ));
             }
         }
         let results = backend.run_batch(&jobs)?;
@@ -658,10 +659,10 @@ pub fn train_repeat(
         None => {
             let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
                 .map(|k| {
-                    Ok(EpisodeJob {
-                        policy: template.with_params(&ck.pibb.theta)?,
-                        seed: final_seed(seed, k),
-                    })
+                    Ok(EpisodeJob::new(
+                        template.with_params(&ck.pibb.theta)?,
+                        final_seed(seed, k),
+                    ))
                 })
                 .collect::<Result<_, TrainError>>()?;
             let results = backend.run_batch(&jobs)?;
@@ -689,10 +690,10 @@ pub fn train_repeat(
                 None => {
                     let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
                         .map(|k| {
-                            Ok(EpisodeJob {
-                                policy: template.with_params(&b.params)?,
-                                seed: final_seed(seed, k),
-                            })
+                            Ok(EpisodeJob::new(
+                                template.with_params(&b.params)?,
+                                final_seed(seed, k),
+                            ))
                         })
                         .collect::<Result<_, TrainError>>()?;
                     let f = FinalEvaluation::of(b.iteration, backend.run_batch(&jobs)?);

@@ -239,25 +239,26 @@ pub fn variation_verdicts(
 ) -> Result<Verdicts, TrainError> {
     let robot = exp.load_robot()?;
     let base: SimSettings = exp.sim_settings(&robot);
-    let mut out = Verdicts::default();
-    for (v, (_, settings)) in (0u64..).zip(base.physics_variants()) {
-        let jobs: Vec<EpisodeJob> = (0..FINAL_EVAL_EPISODES)
-            .map(|k| EpisodeJob {
-                policy: policy.clone(),
-                seed: variation_seed(seed, v, k),
+    let jobs: Vec<EpisodeJob> = (0u64..)
+        .zip(base.physics_variants())
+        .flat_map(|(v, (_, settings))| {
+            (0..FINAL_EVAL_EPISODES).map(move |k| EpisodeJob {
+                physics: Some(settings.clone()),
+                ..EpisodeJob::new(policy.clone(), variation_seed(seed, v, k))
             })
-            .collect();
-        let mut backend = LocalBackend::new(
-            robot.clone(),
-            settings,
-            exp.episode.clone(),
-            exp.prerun.clone(),
-            threads,
-        )?;
-        for r in backend.run_batch(&jobs)? {
-            out.episodes += 1;
-            out.real += usize::from(r.gait.is_some_and(|g| g.real_gait));
-        }
+        })
+        .collect();
+    let mut backend = LocalBackend::new(
+        robot,
+        base,
+        exp.episode.clone(),
+        exp.prerun.clone(),
+        threads,
+    )?;
+    let mut out = Verdicts::default();
+    for r in backend.run_batch(&jobs)? {
+        out.episodes += 1;
+        out.real += usize::from(r.gait.is_some_and(|g| g.real_gait));
     }
     Ok(out)
 }
@@ -298,10 +299,7 @@ pub fn second_engine_verdicts(
         .collect();
     let jobs: Vec<EpisodeJob> = seeds
         .iter()
-        .map(|&seed| EpisodeJob {
-            policy: policy.clone(),
-            seed,
-        })
+        .map(|&seed| EpisodeJob::new(policy.clone(), seed))
         .collect();
     let rapier = LocalBackend::new(
         robot.clone(),

@@ -31,7 +31,7 @@ fn job(robot: &RobotModel, seed: u64) -> EpisodeJob {
         0.03,
         seed,
     );
-    EpisodeJob { policy, seed }
+    EpisodeJob::new(policy, seed)
 }
 
 #[test]
@@ -94,4 +94,70 @@ fn a_rollout_from_its_settings_equals_the_local_backends() {
         .unwrap();
     assert_eq!(here.score, remote.score);
     assert_eq!(here.sim_time_s, remote.sim_time_s);
+}
+
+#[test]
+fn a_batch_of_mixed_physics_equals_one_backend_per_physics() {
+    //! Training under physics variation runs jobs of several physics settings in one batch
+    //! (the iteration's rollouts varied, theta's evaluations nominal): each job must get
+    //! exactly what a backend of its own physics gives, whatever the order of the jobs.
+    let robot = RobotModel::load_by_name("morf").unwrap();
+    let variants = SimSettings::default().physics_variants();
+    let friction = variants
+        .iter()
+        .find(|(n, _)| *n == "friction 0.6")
+        .unwrap()
+        .1
+        .clone();
+    let mass = variants
+        .iter()
+        .find(|(n, _)| *n == "mass +10 %")
+        .unwrap()
+        .1
+        .clone();
+    let with = |seed: u64, physics: Option<&SimSettings>| EpisodeJob {
+        physics: physics.cloned(),
+        ..job(&robot, seed)
+    };
+    let jobs = vec![
+        with(1, Some(&friction)),
+        with(2, None),
+        with(3, Some(&mass)),
+        with(4, Some(&friction)),
+        with(5, None),
+    ];
+    let mut mixed = backend(&robot, 2);
+    let got = mixed.run_batch(&jobs).unwrap();
+    // Again, in another order and after the first batch (reused simulations).
+    let reversed: Vec<EpisodeJob> = jobs.iter().rev().cloned().collect();
+    let mut got_reversed = mixed.run_batch(&reversed).unwrap();
+    got_reversed.reverse();
+    assert_eq!(got, got_reversed);
+    for (job, r) in jobs.iter().zip(&got) {
+        let settings = job.physics.clone().unwrap_or_default();
+        let mut own = LocalBackend::new(
+            robot.clone(),
+            settings,
+            EpisodeSettings {
+                duration_s: 1.0,
+                settle_s: 0.1,
+                ..Default::default()
+            },
+            Prerun::default(),
+            1,
+        )
+        .unwrap();
+        let plain = EpisodeJob::new(job.policy.clone(), job.seed);
+        assert_eq!(
+            own.run_batch(std::slice::from_ref(&plain)).unwrap()[0],
+            *r,
+            "seed {}",
+            job.seed
+        );
+    }
+    // And the physics matters: the same episode on the nominal physics differs.
+    let nominal = mixed
+        .run_batch(&[EpisodeJob::new(jobs[0].policy.clone(), 1)])
+        .unwrap();
+    assert_ne!(nominal[0].score, got[0].score);
 }

@@ -111,10 +111,7 @@ fn verdicts(name: &str) -> (usize, Vec<String>) {
     .unwrap();
     let jobs: Vec<EpisodeJob> = TEST_SEEDS
         .iter()
-        .map(|&seed| EpisodeJob {
-            policy: policy.clone(),
-            seed,
-        })
+        .map(|&seed| EpisodeJob::new(policy.clone(), seed))
         .collect();
     let results = backend.run_batch(&jobs).unwrap();
     let mut real = 0;
