@@ -272,6 +272,8 @@ pub struct Summary {
     pub iterations_to_90: (f64, f64),
     /// The same as simulated rollout time (K rollouts x episode length), minutes.
     pub sim_minutes_to_90: (f64, f64),
+    /// Wall time of an iteration, s: the median over each repeat's iterations (a run
+    /// paused or sharing the machine for a while does not move it), averaged over repeats.
     pub wall_s_per_iteration: f64,
 }
 
@@ -542,11 +544,8 @@ pub fn summarize(e: &ExperimentData) -> Summary {
     let wall: Vec<f64> = e
         .runs
         .iter()
-        .filter_map(|r| {
-            r.log
-                .last()
-                .map(|l| l.wall_time_s / l.iteration.max(1) as f64)
-        })
+        .filter(|r| !r.log.is_empty())
+        .map(|r| median_iteration_wall_s(&r.log))
         .collect();
     Summary {
         repeats: e.runs.len(),
@@ -597,7 +596,7 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
         writeln!(s, "### {robot}\n").expect("string");
         writeln!(
             s,
-            "| experiment | runs (done) | iterations | final return | velocity (m/s) | instability | collision | slippage | body contact | COT | iterations to 90 % | sim. minutes to 90 % | wall s / iteration |"
+            "| experiment | runs (done) | iterations | final return | velocity (m/s) | instability | collision | slippage | body contact | COT | iterations to 90 % | sim. minutes to 90 % | wall s / iteration (median) |"
         )
         .expect("string");
         writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|").expect("string");
@@ -713,9 +712,33 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
     s
 }
 
+/// The median wall time of one iteration of a run, s (the log's `wall_time_s` is the
+/// run's total at each iteration, counted on across resumes).
+fn median_iteration_wall_s(log: &[LogRow]) -> f64 {
+    let steps: Vec<f64> = std::iter::once(0.0)
+        .chain(log.iter().map(|l| l.wall_time_s))
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .collect();
+    sample_stats::median(&steps)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_iterations_wall_time_is_the_median_so_a_pause_does_not_count() {
+        // 0.5 s per iteration, and a 600-s pause (SIGSTOP) before iteration 7.
+        let log: Vec<LogRow> = (1..=10u64)
+            .map(|i| LogRow {
+                wall_time_s: 0.5 * i as f64 + if i >= 7 { 600.0 } else { 0.0 },
+                ..row(i, 0.0)
+            })
+            .collect();
+        assert!((median_iteration_wall_s(&log) - 0.5).abs() < 1e-12);
+    }
 
     fn row(i: u64, r: f64) -> LogRow {
         LogRow {
