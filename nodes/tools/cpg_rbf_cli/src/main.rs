@@ -278,8 +278,13 @@ fn run(cli: Cli) -> Result<()> {
                 exp.validate().map_err(|e| e.in_file(&path))?;
                 for run in pibb_training::train(&exp, &opts, threads)? {
                     let fin = run.final_evaluation.as_ref();
+                    // The verdict of a final evaluation: real gait on k of its n episodes.
+                    let verdict = |f: &pibb_training::FinalEvaluation| {
+                        let real = f.gaits.iter().filter(|g| g.real_gait).count();
+                        format!("{real}/{}", f.episodes.len())
+                    };
                     println!(
-                        "{}: {} iterations{}, final return {}, velocity {} m/s, best rollout {}, wall {:.1} s",
+                        "{}: {} iterations{}, final return {}, velocity {} m/s, real gait {}, best real-gait theta {}, best rollout {}, wall {:.1} s",
                         run.dir.display(),
                         run.iterations_done,
                         if run.resumed_from > 0 {
@@ -289,6 +294,14 @@ fn run(cli: Cli) -> Result<()> {
                         },
                         fin.map_or("-".into(), |f| format!("{:.3}", f.mean_return)),
                         fin.map_or("-".into(), |f| format!("{:.3}", f.mean_velocity_m_s)),
+                        fin.map_or("-".into(), verdict),
+                        run.best_gait_evaluation
+                            .as_ref()
+                            .map_or("none".into(), |b| format!(
+                                "(it {}) {}",
+                                b.iterations,
+                                verdict(b)
+                            )),
                         run.best_return.map_or("-".into(), |b| format!("{b:.3}")),
                         run.wall_time_s
                     );

@@ -378,19 +378,20 @@ impl Progress {
         }
     }
 
-    fn iteration(&self, label: &str, it: u64, total: u64, mean: f64, best: f64) {
+    /// `gait`: what the evaluations of theta found so far ([`gait_note`]).
+    fn iteration(&self, label: &str, it: u64, total: u64, mean: f64, best: f64, gait: &str) {
         match self.mode {
             ProgressMode::Auto => {
                 if let Some(b) = &self.bar {
                     b.set_position(it);
-                    b.set_message(format!("return mean {mean:.3} best {best:.3}"));
+                    b.set_message(format!("return mean {mean:.3} best {best:.3}{gait}"));
                 }
             }
             ProgressMode::Plain if it.is_multiple_of(10) || it == total => {
                 let done = (it - self.first_iteration) as f64;
                 let per = self.start.elapsed().as_secs_f64() / done.max(1.0);
                 eprintln!(
-                    "{label}: iteration {it}/{total}  return mean {mean:.3} best {best:.3}  ETA {:.0} s",
+                    "{label}: iteration {it}/{total}  return mean {mean:.3} best {best:.3}{gait}  ETA {:.0} s",
                     per * (total - it) as f64
                 );
             }
@@ -403,6 +404,22 @@ impl Progress {
             b.finish();
         }
     }
+}
+
+/// The progress line's account of the gait: the last evaluation of theta (`(iteration,
+/// episodes with the verdict, episodes)`, none yet in this invocation) and the iteration
+/// theta was first a real gait on all of them; empty when theta is never evaluated.
+fn gait_note(evaluates: bool, last: Option<(u64, usize, usize)>, first: Option<u64>) -> String {
+    if !evaluates {
+        return String::new();
+    }
+    let last = last.map_or(String::new(), |(it, real, n)| {
+        format!("  theta real gait on {real}/{n} (it {it})")
+    });
+    let first = first.map_or("  not yet all real".to_string(), |it| {
+        format!("  first all real at it {it}")
+    });
+    format!("{last}{first}")
 }
 
 /// Trains one repeat (seed) of an experiment, resuming from its checkpoint if there is one.
@@ -531,6 +548,7 @@ pub fn train_repeat(
     let started = Instant::now();
     let wall_at_start = ck.wall_time_s;
     let mut this_invocation = 0u64;
+    let mut last_evaluation: Option<(u64, usize, usize)> = None;
     while ck.pibb.iteration < total {
         if opts.stop_after.is_some_and(|n| this_invocation >= n) {
             progress.finish();
@@ -574,10 +592,12 @@ pub fn train_repeat(
         let rollouts = &results[..thetas.len()];
         let evaluation = evaluate.then(|| &results[thetas.len()..]);
         if let Some(eval) = evaluation {
-            let passed = !eval.is_empty()
-                && eval
-                    .iter()
-                    .all(|r| r.gait.as_ref().is_some_and(|g| g.real_gait));
+            let real = eval
+                .iter()
+                .filter(|r| r.gait.as_ref().is_some_and(|g| g.real_gait))
+                .count();
+            last_evaluation = Some((it, real, eval.len()));
+            let passed = !eval.is_empty() && real == eval.len();
             let mean_return = mean(eval.iter().map(|r| r.score.return_value));
             if passed {
                 ck.first_real_gait_iteration.get_or_insert(it);
@@ -629,7 +649,18 @@ pub fn train_repeat(
                 .as_bytes(),
         )?;
         this_invocation += 1;
-        progress.iteration(&label, done, total, stats.mean_return, stats.best_return);
+        progress.iteration(
+            &label,
+            done,
+            total,
+            stats.mean_return,
+            stats.best_return,
+            &gait_note(
+                exp.evaluate_every > 0 && exp.evaluation_episodes > 0,
+                last_evaluation,
+                ck.first_real_gait_iteration,
+            ),
+        );
         if let Some(observe) = &opts.observer {
             observe(&IterationEvent {
                 experiment: exp.name.clone(),
@@ -736,6 +767,16 @@ mod tests {
 
     /// Regression: serde_json without `float_roundtrip` parsed some f64 one ulp off, so a
     /// resumed run drifted from the uninterrupted one after a few iterations.
+    #[test]
+    fn the_progress_line_says_what_the_evaluations_of_theta_found() {
+        assert_eq!(gait_note(false, Some((10, 3, 3)), Some(10)), "");
+        assert_eq!(gait_note(true, None, None), "  not yet all real");
+        assert_eq!(
+            gait_note(true, Some((40, 2, 3)), Some(12)),
+            "  theta real gait on 2/3 (it 40)  first all real at it 12"
+        );
+    }
+
     #[test]
     fn checkpoint_json_reloads_bit_exact() {
         let mut pibb = PiBb::new(cpg_rbf::PiBbSettings::default(), vec![0.0; 0], 3).unwrap();
