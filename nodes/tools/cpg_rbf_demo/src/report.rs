@@ -41,8 +41,8 @@ pub mod topics {
     pub const CLOCK: &str = "/clock";
 }
 
-/// Smallest forward speed, m/s, that counts as "keeps walking" (the MORF-D policy walks
-/// 0.15 m/s in training; standing still or drifting stays far below).
+/// Smallest forward speed, m/s, that counts as "keeps walking" (the shipped MORF-D policy
+/// walks 0.07 m/s in its 5-s episodes; standing still or drifting stays far below).
 pub const MIN_WALK_SPEED_M_S: f64 = 0.03;
 
 /// Errors of the report.

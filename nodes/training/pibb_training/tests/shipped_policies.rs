@@ -16,10 +16,12 @@ use pibb_training::{EpisodeBackend, EpisodeJob, Experiment, LocalBackend};
 const REAL_GAITS: &[&str] = &[
     "alpha_cpg_only",
     "alpha_indirect",
+    "alpha_semi_indirect",
     "laikago_cpg_only",
     "laikago_indirect",
     "laikago_semi_indirect",
     "morf_cpg_only",
+    "morf_d_semi_indirect",
     "morf_indirect",
     "morf_semi_indirect",
 ];
@@ -29,10 +31,6 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "alpha_direct",
         "pitch 0.47-0.48 rad, roll 0.28-0.31 rad, 26-28 % at a limit, R2 lifted",
-    ),
-    (
-        "alpha_semi_indirect",
-        "pitch 0.35 rad, 29 % rate-limited, L3 or R3 never down",
     ),
     (
         "laikago_direct",
@@ -51,12 +49,8 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
         "barely moves (0.007-0.012 m/s): R1 stays down",
     ),
     (
-        "morf_d_semi_indirect",
-        "holds L2 up (duty 0.02), L3 down 89-94 %, 23-24 % rate-limited",
-    ),
-    (
         "morf_d_semi_indirect_prior",
-        "L2 on the ground only 10-18 % of ticks, R3 91 %",
+        "L2 duty factor 0.30, 20.2 % rate-limited (real on 3 of 5 other seeds: on the edge)",
     ),
     (
         "morf_direct",
@@ -65,16 +59,10 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
 ];
 
 /// Real gaits in rapier that lose the verdict in MuJoCo, with what fails there.
-const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[
-    (
-        "laikago_semi_indirect",
-        "rolls (p95 roll above 0.25 rad) on every episode",
-    ),
-    (
-        "morf_semi_indirect",
-        "a real gait in MuJoCo, but keeps about 0.73 of its rapier distance",
-    ),
-];
+const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[(
+    "alpha_semi_indirect",
+    "a middle leg's duty factor under 0.35 (0.26-0.30 on 4 of 5 MuJoCo episodes, 0.33-0.37 in rapier)",
+)];
 
 /// Episode seeds (start phase, noise) that training did not use: its rollout and
 /// evaluation seeds are hashes of (repeat seed, iteration, index), `derive_seed`.
