@@ -21,6 +21,7 @@ const REAL_GAITS: &[&str] = &[
     "laikago_indirect",
     "laikago_semi_indirect",
     "morf_cpg_only",
+    "morf_d_indirect",
     "morf_d_semi_indirect",
     "morf_indirect",
     "morf_semi_indirect",
@@ -43,10 +44,6 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "morf_d_direct",
         "7-11 % at a limit, 39-41 % rate-limited, L1 and R1 in phase",
-    ),
-    (
-        "morf_d_indirect",
-        "barely moves (0.007-0.012 m/s): R1 stays down",
     ),
     (
         "morf_d_semi_indirect_prior",
