@@ -715,11 +715,14 @@ pub fn results_table(experiments: &[ExperimentData]) -> String {
 /// The median wall time of one iteration of a run, s (the log's `wall_time_s` is the
 /// run's total at each iteration, counted on across resumes).
 fn median_iteration_wall_s(log: &[LogRow]) -> f64 {
-    let steps: Vec<f64> = std::iter::once(0.0)
-        .chain(log.iter().map(|l| l.wall_time_s))
-        .collect::<Vec<_>>()
-        .windows(2)
-        .map(|w| w[1] - w[0])
+    let mut before = 0.0;
+    let steps: Vec<f64> = log
+        .iter()
+        .map(|l| {
+            let step = l.wall_time_s - before;
+            before = l.wall_time_s;
+            step
+        })
         .collect();
     sample_stats::median(&steps)
 }

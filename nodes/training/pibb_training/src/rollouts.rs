@@ -178,12 +178,12 @@ impl EpisodeBackend for LocalBackend {
     fn run_batch(&mut self, jobs: &[EpisodeJob]) -> Result<Vec<Rollout>, TrainError> {
         // Each job's physics group; the groups' simulations are taken out for the batch and
         // put back after it.
-        let mut place = Vec::with_capacity(jobs.len());
-        let mut used: Vec<usize> = Vec::new();
-        for job in jobs {
-            let g = self.physics_group(job.physics.as_ref());
-            used.resize(self.slots.len(), 0);
-            place.push(g);
+        let place: Vec<usize> = jobs
+            .iter()
+            .map(|job| self.physics_group(job.physics.as_ref()))
+            .collect();
+        let mut used = vec![0usize; self.slots.len()];
+        for &g in &place {
             used[g] += 1;
         }
         for (g, &n) in used.iter().enumerate() {
