@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 2.5261873062509506
-    - -0.07296867921427776
+    - 2.4146667199915157
+    - -0.10307852553946398
     CF:
-    - 0.7306732017583946
-    - -0.09934071716162363
+    - 0.8988126318550723
+    - -0.1384033499194342
     FT:
-    - 0.1059407362246021
-    - 0.3751827544710171
+    - 0.0935736723811104
+    - 0.29586482824706467
 provenance:
   seed: 3
   iteration: 350
-  return: -0.3044230793603562
+  return: -0.3515409104215846
   experiment: alpha_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.100 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.092 m/s); cpg-rbf export-policies

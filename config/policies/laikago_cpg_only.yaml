@@ -14,17 +14,17 @@ network:
 weights:
   all:
     hip:
-    - -0.4322293468842409
-    - -0.2860786131597776
+    - -0.8208017808404413
+    - -0.20233447960642606
     thigh:
-    - 1.4347510734915414
-    - 0.1588525444375861
+    - 1.8304551675599097
+    - 0.3376614772562242
     calf:
-    - 1.142829135782296
-    - -0.05051428868216987
+    - 1.1962169566543446
+    - -0.3245642427101097
 provenance:
-  seed: 2
-  iteration: 270
-  return: 1.961690901933311
+  seed: 1
+  iteration: 275
+  return: 2.260430820349683
   experiment: laikago_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 270; real gait on 100 % of 4 fresh episodes, 17 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.196 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 275; real gait on 100 % of 4 fresh episodes, 22 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.213 m/s); cpg-rbf export-policies

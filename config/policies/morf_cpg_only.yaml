@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 2.4095153583076234
-    - -0.07297164306982826
+    - 2.4745215305655974
+    - -0.054650177403836306
     CF:
-    - 0.7127819284822272
-    - -0.0021655133015885536
+    - 0.8143205497209396
+    - -0.07060049207307033
     FT:
-    - 0.3036878567250049
-    - 0.4522723824304649
+    - 1.3045663956340363
+    - 0.5905284885453956
 provenance:
-  seed: 3
-  iteration: 110
-  return: 0.5570886999785952
+  seed: 5
+  iteration: 190
+  return: 0.5656499371023753
   experiment: morf_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 110; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.067 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 190; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.071 m/s); cpg-rbf export-policies

@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 0.45523686705484445
-    - -0.5516044417210882
+    - 3.8131992199105564
+    - -0.4041606796560995
     CF:
-    - 0.021447121420865585
-    - 0.0053590731235565355
+    - 1.7149228593824226
+    - 0.16086741380697406
     FT:
-    - -0.18830890479222145
-    - -0.029111604522140455
+    - 0.8269480528868851
+    - 0.6764056188394345
 provenance:
-  seed: 4
+  seed: 3
   iteration: 350
-  return: 0.06819657790785447
+  return: -4.433167320135758
   experiment: morf_d_cpg_only
-  note: 'NO REAL GAIT: no repeat of 5 found one; the last policy with the best final return (4 episodes, mean velocity 0.010 m/s); cpg-rbf export-policies'
+  note: 'NO REAL GAIT: no repeat of 5 found one; the last policy with the best final return (4 episodes, mean velocity 0.052 m/s); cpg-rbf export-policies'

@@ -20,13 +20,13 @@ use robot_model::RobotModel;
 
 const RATE_HZ: f64 = 60.0;
 
-/// Shipped policies a leg does not follow in rapier, found faulty on the default settings.
-/// It is not a real gait (`pibb_training/tests/shipped_policies.rs`); it is the policy with
-/// the best final return of runs that found none, and leans on its hips: laikago_direct
-/// bounds with left and right in phase, and a front hip commanded through 0.74 rad moves
-/// 0.17 rad of it while the body's weight holds it at the motor's torque limit (mean error
-/// 0.41 rad over 2 s by 4.9 s).
-const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
+/// Shipped policies a leg does not follow in rapier, found faulty on the default settings:
+/// none today. The list is for a policy that leans on a joint harder than its motor can
+/// hold, as pass 5's laikago_direct did (it bounded with left and right in phase, and a
+/// front hip commanded through 0.74 rad moved 0.17 rad of it under the body's weight, at
+/// the motor's torque limit: a mean error of 0.41 rad over 2 s by 4.9 s). A listed policy
+/// must be found faulty, so the list cannot go stale.
+const NOT_FOLLOWED: &[&str] = &[];
 
 fn policies_dir() -> PathBuf {
     cpg_rbf::workspace_root().join("config/policies")

@@ -31,19 +31,19 @@ const REAL_GAITS: &[&str] = &[
 const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "alpha_direct",
-        "pitch 0.47-0.48 rad, roll 0.28-0.31 rad, 26-28 % at a limit, R2 lifted",
+        "27 % at a limit, 21 % rate-limited, R1 duty factor 0.26",
     ),
     (
         "laikago_direct",
-        "13-14 % at a limit, left and right in phase (0.86-0.98 periods), roll 0.32 rad",
+        "5.2 % at a limit, a front leg that never touches down (real on 2 of 5 other seeds)",
     ),
     (
         "morf_d_cpg_only",
-        "barely moves (0.010 m/s), every foot down on every tick",
+        "R1 never lifts (duty factor 0.98-1.00), 0.036-0.037 m/s",
     ),
     (
         "morf_d_direct",
-        "7-11 % at a limit, 39-41 % rate-limited, L1 and R1 in phase",
+        "35-37 % at a limit, 21 % rate-limited, L2 duty factor 0.29-0.31",
     ),
     (
         "morf_d_semi_indirect_prior",
@@ -51,7 +51,7 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "morf_direct",
-        "13-16 % at a limit, 38 % rate-limited, feet that never touch down",
+        "24-26 % at a limit, 21 % rate-limited, R2 duty factor 0.13-0.16",
     ),
 ];
 
