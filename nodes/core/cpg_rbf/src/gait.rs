@@ -102,6 +102,14 @@ pub struct GaitCriteria {
     pub pair_phase_tolerance: f64,
     /// Mean forward speed at least this, m/s (0.05: 0.25 m in a 5-s episode).
     pub min_speed_m_s: f64,
+    /// Steady progress: the body never falls back more than this behind the farthest
+    /// point it had reached, m (0.05). A walk's body sways forward and back within its
+    /// steps by millimetres to a few centimetres; one that lurches forward and slides back
+    /// (pass 6's Laikago RBF policies, 0.06-0.26 m) is no walk, whatever its mean speed.
+    pub max_backslide_m: f64,
+    /// ... counted from this long after the episode's start, s (0.5): the first steps
+    /// from the standing pose may rock the body back (Alpha's CPG-only gait, 0.05 m).
+    pub backslide_startup_s: f64,
 }
 
 impl Default for GaitCriteria {
@@ -115,6 +123,8 @@ impl Default for GaitCriteria {
             pair_phase_offset: 0.5,
             pair_phase_tolerance: 0.15,
             min_speed_m_s: 0.05,
+            max_backslide_m: 0.05,
+            backslide_startup_s: 0.5,
         }
     }
 }
@@ -148,6 +158,18 @@ impl GaitCriteria {
             return Err(bad(
                 "max_tilt_p95_rad",
                 format!("{} must be > 0", self.max_tilt_p95_rad),
+            ));
+        }
+        if !(self.max_backslide_m.is_finite() && self.max_backslide_m > 0.0) {
+            return Err(bad(
+                "max_backslide_m",
+                format!("{} must be > 0", self.max_backslide_m),
+            ));
+        }
+        if !(self.backslide_startup_s.is_finite() && self.backslide_startup_s >= 0.0) {
+            return Err(bad(
+                "backslide_startup_s",
+                format!("{} must be >= 0", self.backslide_startup_s),
             ));
         }
         if !self.min_speed_m_s.is_finite() {
@@ -202,6 +224,12 @@ pub struct GaitReport {
     pub stance_foot_speed_median_m_s: Option<f64>,
     /// Mean forward speed, m/s.
     pub speed_m_s: f64,
+    /// The largest distance the body fell back behind the farthest forward point it had
+    /// reached after the start-up ([`GaitCriteria::backslide_startup_s`]), m: 0 for a body
+    /// that never moved backwards, millimetres to centimetres for a walk whose body sways
+    /// within its steps, the length of the slide for one that lurches and slides back.
+    #[serde(default)]
+    pub max_backslide_m: f64,
     /// True when every criterion holds.
     pub real_gait: bool,
     /// The criteria that failed, each with its measured value (empty for a real gait).
@@ -215,9 +243,34 @@ pub struct GaitReport {
     pub shortfall: f64,
 }
 
-/// The largest [`GaitReport::shortfall`]: eight criteria (body off the ground, roll,
-/// pitch, at a limit, rate-limited, duty factors, phase offsets, speed), each at most 1.
-pub const MAX_SHORTFALL: f64 = 8.0;
+/// The largest [`GaitReport::shortfall`]: nine criteria (body off the ground, roll,
+/// pitch, at a limit, rate-limited, duty factors, phase offsets, speed, backslide), each
+/// at most 1.
+pub const MAX_SHORTFALL: f64 = 9.0;
+
+/// The words that name each criterion in a [`GaitReport::failures`] message, for
+/// grouping failures by criterion ("never touched down" is the phase criterion's message
+/// for a pair without a phase).
+pub const CRITERION_WORDS: [&str; 10] = [
+    "body off the ground",
+    "roll",
+    "pitch",
+    "at a limit",
+    "rate-limited",
+    "duty factor",
+    "phase offset",
+    "never touched down",
+    "speed",
+    "slid back",
+];
+
+/// The criterion a failure message is about (one of [`CRITERION_WORDS`]).
+pub fn criterion_of(failure: &str) -> Option<&'static str> {
+    CRITERION_WORDS
+        .iter()
+        .copied()
+        .find(|w| failure.contains(w))
+}
 
 /// Contact intervals of one foot, `[start, end)` in ticks, with gaps of at most
 /// `MAX_GAP_TICKS` closed and intervals shorter than `MIN_CONTACT_TICKS` dropped (a foot
@@ -314,6 +367,18 @@ fn quantile(mut values: Vec<f64>, p: f64) -> f64 {
     values.sort_by(f64::total_cmp);
     let rank = ((p * values.len() as f64).ceil() as usize).clamp(1, values.len());
     values[rank - 1]
+}
+
+/// The largest fall of `x` below its running maximum (0 for a sequence that never
+/// decreases); non-finite samples are skipped.
+fn max_backslide(x: impl Iterator<Item = f64>) -> f64 {
+    let mut farthest = f64::NEG_INFINITY;
+    let mut worst: f64 = 0.0;
+    for v in x.filter(|v| v.is_finite()) {
+        farthest = farthest.max(v);
+        worst = worst.max(farthest - v);
+    }
+    worst
 }
 
 /// Distance between two phases on the unit circle of periods, in [0, 0.5].
@@ -419,6 +484,21 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         0.0
     };
 
+    let startup_ticks = if trace.tick_s > 0.0 && criteria.backslide_startup_s.is_finite() {
+        (criteria.backslide_startup_s / trace.tick_s)
+            .round()
+            .max(0.0) as usize
+    } else {
+        0
+    };
+    let max_backslide_m = max_backslide(
+        trace
+            .body_position_m
+            .iter()
+            .skip(startup_ticks)
+            .map(|p| p[0]),
+    );
+
     // Every criterion as (its failure, how far it is from holding): a hinge at the
     // threshold, scaled so that 1 is far outside (and NaN counts as 1). The verdict and
     // the shortfall come from the same checks, so a policy is a real gait exactly when
@@ -512,6 +592,15 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         slow.then(|| format!("speed {speed_m_s:.3} m/s (< {:.3})", c.min_speed_m_s)),
         hinge(c.min_speed_m_s - speed_m_s, c.min_speed_m_s.abs()),
     ));
+    checks.push((
+        (max_backslide_m > c.max_backslide_m).then(|| {
+            format!(
+                "body slid back {max_backslide_m:.3} m (> {:.3})",
+                c.max_backslide_m
+            )
+        }),
+        hinge(max_backslide_m - c.max_backslide_m, c.max_backslide_m),
+    ));
     let shortfall = checks.iter().map(|(_, s)| s).sum();
     let failures: Vec<String> = checks.into_iter().filter_map(|(f, _)| f).collect();
     GaitReport {
@@ -530,6 +619,7 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         pair_phases,
         stance_foot_speed_median_m_s,
         speed_m_s,
+        max_backslide_m,
         real_gait: failures.is_empty(),
         failures,
         shortfall,
@@ -610,6 +700,57 @@ mod tests {
         assert!((r.roll_p95_rad - 0.05).abs() < 0.002, "{}", r.roll_p95_rad);
         assert_eq!(r.stance_foot_speed_median_m_s, Some(0.01));
         assert!(r.real_gait, "{:?}", r.failures);
+    }
+
+    #[test]
+    fn the_backslide_is_the_largest_fall_behind_the_farthest_point_reached() {
+        let trot = [0.0, 0.5, 0.5, 0.0];
+        let mut t = synthetic(800, 200.0, 0.6, trot);
+        let r = report(&t, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        assert_eq!(r.max_backslide_m, 0.0, "a steady walk never falls back");
+        // Forward to 0.5 m by tick 400, back to 0.3 m by tick 500, forward again past
+        // 0.5 m: the slide of 0.2 m counts, the later progress does not undo it.
+        for (tick, p) in t.body_position_m.iter_mut().enumerate() {
+            let x = tick as f64 / 800.0;
+            p[0] = if tick <= 400 {
+                x
+            } else if tick <= 500 {
+                0.5 - 0.2 * (tick - 400) as f64 / 100.0
+            } else {
+                0.3 + (tick - 500) as f64 / 200.0
+            };
+        }
+        t.body_position_m[600][0] = f64::NAN;
+        let r = report(&t, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        assert!(
+            (r.max_backslide_m - 0.2).abs() < 1e-12,
+            "{}",
+            r.max_backslide_m
+        );
+        // Four times the 0.05-m bound: the whole criterion, and the only failure.
+        assert!(!r.real_gait);
+        assert_eq!(r.failures.len(), 1, "{:?}", r.failures);
+        assert!(
+            r.failures[0].contains("slid back 0.200 m"),
+            "{:?}",
+            r.failures
+        );
+        assert!((r.shortfall - 1.0).abs() < 1e-9, "{}", r.shortfall);
+
+        // A rock back of 0.04 m in the start-up (the first 0.5 s, 30 ticks) is not
+        // counted; the same one later is, and is within the bound.
+        let rock = |from: usize| {
+            let mut t = synthetic(800, 200.0, 0.6, trot);
+            for p in &mut t.body_position_m[from..from + 20] {
+                p[0] -= 0.04;
+            }
+            report(&t, &layout(200.0 * TICK_S), &GaitCriteria::default())
+        };
+        let early = rock(5);
+        assert_eq!(early.max_backslide_m, 0.0);
+        let late = rock(300);
+        assert!((late.max_backslide_m - 0.04).abs() < 0.003, "{late:?}");
+        assert!(early.real_gait && late.real_gait, "{:?}", late.failures);
     }
 
     #[test]
@@ -754,6 +895,35 @@ mod tests {
     }
 
     #[test]
+    fn every_failure_message_names_its_criterion() {
+        // Everything wrong at once: body on the floor, tilted, at the limits, rate-limited,
+        // one foot never lifting, the others in phase, backwards and sliding.
+        let mut t = synthetic(800, 200.0, 0.6, [0.0, 0.0, 0.0, 0.0]);
+        for tick in 0..800 {
+            t.foot_in_contact[tick * 4 + 2] = true;
+            t.body_ground_contact[tick] = true;
+            t.body_rpy_rad[tick] = [0.5, 0.5, 0.0];
+            t.body_position_m[tick][0] = -(tick as f64) / 800.0;
+        }
+        t.joint_at_limit.iter_mut().for_each(|f| *f = true);
+        t.joint_rate_limited.iter_mut().for_each(|f| *f = true);
+        let r = report(&t, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        let named: Vec<_> = r.failures.iter().map(|f| criterion_of(f)).collect();
+        assert!(named.iter().all(Option::is_some), "{:?}", r.failures);
+        for w in CRITERION_WORDS
+            .iter()
+            .filter(|&&w| w != "never touched down" && w != "phase offset")
+        {
+            assert!(
+                named.contains(&Some(w)),
+                "{w} missing from {:?}",
+                r.failures
+            );
+        }
+        assert!(r.shortfall > MAX_SHORTFALL - 1.0 && r.shortfall <= MAX_SHORTFALL);
+    }
+
+    #[test]
     fn criteria_are_checked_by_name() {
         let c = GaitCriteria {
             duty_factor_range: [0.9, 0.2],
@@ -761,5 +931,24 @@ mod tests {
         };
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("gait_criteria.duty_factor_range"), "{e}");
+        for (c, field) in [
+            (
+                GaitCriteria {
+                    max_backslide_m: 0.0,
+                    ..GaitCriteria::default()
+                },
+                "max_backslide_m",
+            ),
+            (
+                GaitCriteria {
+                    backslide_startup_s: f64::NAN,
+                    ..GaitCriteria::default()
+                },
+                "backslide_startup_s",
+            ),
+        ] {
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.contains(&format!("gait_criteria.{field}")), "{e}");
+        }
     }
 }

@@ -36,7 +36,8 @@
 //! * gait_shortfall (not in the paper, weight 0 by default): how far the episode is from
 //!   the "real gait" verdict ([`GaitReport::shortfall`]): per criterion of
 //!   [`GaitCriteria`] (body off the ground, p95 roll and pitch, joint-ticks at a limit and
-//!   rate-limited, every leg's duty factor, every left/right pair's phase offset, speed) its
+//!   rate-limited, every leg's duty factor, every left/right pair's phase offset, speed,
+//!   the body's backslide) its
 //!   distance past the threshold as a share of the threshold, capped at 1, summed; 0 for a
 //!   real gait. Computed from the episode's gait report ([`score_episode`]). The other
 //!   terms pay for the gait's parts linearly, so PI^BB trades them for distance: on

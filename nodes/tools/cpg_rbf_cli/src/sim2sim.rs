@@ -69,22 +69,7 @@ impl EngineResult {
 
 /// The criterion a failure message is about ("duty factor", "phase offset", ...).
 fn criterion(failure: &str) -> String {
-    for c in [
-        "body off the ground",
-        "roll",
-        "pitch",
-        "at a limit",
-        "rate-limited",
-        "duty factor",
-        "phase offset",
-        "never touched down",
-        "speed",
-    ] {
-        if failure.contains(c) {
-            return c.to_string();
-        }
-    }
-    failure.to_string()
+    cpg_rbf::gait::criterion_of(failure).map_or_else(|| failure.to_string(), str::to_string)
 }
 
 /// A policy in both engines and, optionally, under changed physics in rapier.

@@ -1,8 +1,9 @@
 //! The policies shipped in config/policies are what the README says they are: each one
 //! listed in `REAL_GAITS` is a real gait (the core's verdict, `cpg_rbf::gait`: body
-//! carried, level, stepping in its pattern, targets off the limits, speed) on at least two
-//! of three fresh episodes under its experiment's own rollout settings (seeds that training
-//! never used; export-policies ships by the verdict on most episodes); each one listed in
+//! carried, level, stepping in its pattern, targets off the limits, speed, steady progress)
+//! on at least two of three fresh episodes under its experiment's own rollout settings
+//! (seeds that training never used; export-policies ships by the verdict on most
+//! episodes); each one listed in
 //! `KNOWN_NOT_REAL` is not, on any of them, with the reason measured when it was trained.
 //! One of three fits neither list. Every shipped file is in exactly one list, so a
 //! retrained policy that changes class fails here until the lists (and the README) say so.
@@ -18,7 +19,6 @@ const REAL_GAITS: &[&str] = &[
     "alpha_indirect",
     "alpha_semi_indirect",
     "laikago_cpg_only",
-    "laikago_indirect",
     "laikago_semi_indirect",
     "morf_cpg_only",
     "morf_d_indirect",
@@ -35,7 +35,11 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "laikago_direct",
-        "5.2 % at a limit, a front leg that never touches down (real on 2 of 5 other seeds)",
+        "lurches and slides back 0.23-0.25 m, 5.2 % at a limit, a front leg that never touches down",
+    ),
+    (
+        "laikago_indirect",
+        "lurches: the body slides back 0.07-0.12 m in a stride (its other criteria hold)",
     ),
     (
         "morf_d_cpg_only",
