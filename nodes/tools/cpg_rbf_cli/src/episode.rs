@@ -82,7 +82,14 @@ fn plot(
             .map(|(i, &t)| (t, f(i)))
             .collect::<Vec<_>>()
     };
-    let path = Panel::new("body position", "time (s)", "m")
+    let path = Panel::new(
+        format!(
+            "body position (slid back at most {:.3} m)",
+            result.gait.max_backslide_m
+        ),
+        "time (s)",
+        "m",
+    )
         .line(Series::new(
             "x (forward)",
             series(&|i| rec.body_m[i][0]),
