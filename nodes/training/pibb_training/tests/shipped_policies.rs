@@ -19,6 +19,7 @@ const REAL_GAITS: &[&str] = &[
     "alpha_indirect",
     "alpha_semi_indirect",
     "laikago_cpg_only",
+    "laikago_indirect",
     "laikago_semi_indirect",
     "morf_cpg_only",
     "morf_d_indirect",
@@ -36,10 +37,6 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "laikago_direct",
         "lurches and slides back 0.23-0.25 m, 5.2 % at a limit, a front leg that never touches down",
-    ),
-    (
-        "laikago_indirect",
-        "lurches: the body slides back 0.07-0.12 m in a stride (its other criteria hold)",
     ),
     (
         "morf_d_cpg_only",
