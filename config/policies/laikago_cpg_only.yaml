@@ -14,17 +14,17 @@ network:
 weights:
   all:
     hip:
-    - -0.8208017808404413
-    - -0.20233447960642606
+    - 1.785730413284775
+    - -0.633092746501823
     thigh:
-    - 1.8304551675599097
-    - 0.3376614772562242
+    - -2.5763680528761963
+    - 0.043857568598471244
     calf:
-    - 1.1962169566543446
-    - -0.3245642427101097
+    - 1.3025387175101077
+    - -0.9871008807959989
 provenance:
-  seed: 1
-  iteration: 275
-  return: 2.260430820349683
+  seed: 2
+  iteration: 350
+  return: 0.1321045566505104
   experiment: laikago_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 275; real gait on 100 % of 4 fresh episodes, 22 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.213 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.101 m/s); cpg-rbf export-policies

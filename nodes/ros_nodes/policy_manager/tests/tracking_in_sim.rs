@@ -21,12 +21,12 @@ use robot_model::RobotModel;
 const RATE_HZ: f64 = 60.0;
 
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings:
-/// none today. The list is for a policy that leans on a joint harder than its motor can
-/// hold, as pass 5's laikago_direct did (it bounded with left and right in phase, and a
-/// front hip commanded through 0.74 rad moved 0.17 rad of it under the body's weight, at
-/// the motor's torque limit: a mean error of 0.41 rad over 2 s by 4.9 s). A listed policy
-/// must be found faulty, so the list cannot go stale.
-const NOT_FOLLOWED: &[&str] = &[];
+/// policies that lean on a joint harder than its motor can hold. Pass 7's laikago_direct
+/// (not a real gait: 24-25 % of its targets at a limit, pitching 0.34 rad) commands RH's
+/// thigh through 1.44 rad and it moves 0.28 rad of it (a mean error of 0.30 rad over 2 s
+/// by 3.7 s); pass 5's bounded with left and right in phase and a front hip moved 0.17 of
+/// 0.74 rad. A listed policy must be found faulty, so the list cannot go stale.
+const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
 
 fn policies_dir() -> PathBuf {
     cpg_rbf::workspace_root().join("config/policies")

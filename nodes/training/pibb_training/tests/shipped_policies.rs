@@ -36,7 +36,7 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     ),
     (
         "laikago_direct",
-        "lurches and slides back 0.23-0.25 m, 5.2 % at a limit, a front leg that never touches down",
+        "24-25 % at a limit, p95 roll/pitch 0.32/0.34 rad, RF duty factor 0.33 (pass 7)",
     ),
     (
         "morf_d_cpg_only",
