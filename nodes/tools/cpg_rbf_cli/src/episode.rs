@@ -90,16 +90,16 @@ fn plot(
         "time (s)",
         "m",
     )
-        .line(Series::new(
-            "x (forward)",
-            series(&|i| rec.body_m[i][0]),
-            PALETTE[0],
-        ))
-        .line(Series::new(
-            "y (left)",
-            series(&|i| rec.body_m[i][1]),
-            PALETTE[1],
-        ));
+    .line(Series::new(
+        "x (forward)",
+        series(&|i| rec.body_m[i][0]),
+        PALETTE[0],
+    ))
+    .line(Series::new(
+        "y (left)",
+        series(&|i| rec.body_m[i][1]),
+        PALETTE[1],
+    ));
     let height = Panel::new(
         format!(
             "body height (body on ground {:.0} % of ticks)",
