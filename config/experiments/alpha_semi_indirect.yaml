@@ -7,6 +7,10 @@ initial_policy: random
 iterations: 350
 repeats: 5
 seed: 1
+# Trained under physics variation (pass 7): trained on the nominal physics alone, its
+# policy lost the gait in MuJoCo (a middle leg's duty factor under 0.35) and at link
+# masses -10 %; iteration i's rollouts here run under physics setting i mod 7.
+physics_variation: true
 pibb:
   rollouts: 8
   exploration_variance: 0.015   # a variance: the sampler draws with sd sqrt(0.015)

@@ -57,10 +57,10 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
 ];
 
 /// Real gaits in rapier that lose the verdict in MuJoCo, with what fails there.
-const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[(
-    "alpha_semi_indirect",
-    "a middle leg's duty factor under 0.35 (0.26-0.30 on 4 of 5 MuJoCo episodes, 0.33-0.37 in rapier)",
-)];
+/// None today; pass 6's alpha_semi_indirect was one (a middle leg's duty factor under 0.35
+/// in MuJoCo, 0.26-0.30, against 0.33-0.37 in rapier) until it was trained under physics
+/// variation.
+const NOT_REAL_IN_MUJOCO: &[(&str, &str)] = &[];
 
 /// Episode seeds (start phase, noise) that training did not use: its rollout and
 /// evaluation seeds are hashes of (repeat seed, iteration, index), `derive_seed`.
