@@ -7,6 +7,10 @@ initial_policy: {file: ../policies/morf_semi_indirect.yaml}
 iterations: 350
 repeats: 5
 seed: 1
+# Trained under physics variation (pass 7): trained on the nominal physics alone, its
+# shipped policy kept the gait on only 3 of 5 episodes in every engine (L2's duty factor
+# 0.30 on the others); iteration i's rollouts here run under physics setting i mod 7.
+physics_variation: true
 pibb:
   rollouts: 8
   exploration_variance: 0.015   # a variance: the sampler draws with sd sqrt(0.015)

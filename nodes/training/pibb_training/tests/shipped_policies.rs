@@ -24,6 +24,7 @@ const REAL_GAITS: &[&str] = &[
     "morf_cpg_only",
     "morf_d_indirect",
     "morf_d_semi_indirect",
+    "morf_d_semi_indirect_prior",
     "morf_indirect",
     "morf_semi_indirect",
 ];
@@ -45,10 +46,6 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "morf_d_direct",
         "35-37 % at a limit, 21 % rate-limited, L2 duty factor 0.29-0.31",
-    ),
-    (
-        "morf_d_semi_indirect_prior",
-        "L2 duty factor 0.30, 20.2 % rate-limited (real on 3 of 5 other seeds: on the edge)",
     ),
     (
         "morf_direct",
