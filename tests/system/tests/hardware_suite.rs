@@ -153,8 +153,10 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
     // policy_manager killed and restarted with no saved state: only the bridge's latched
     // leg_faults (servo_error, R2) can tell it that R2 is broken.
     let states = topics::CONTROLLER_STATE.subscribe(&mut me);
+    let faults = topics::LEG_FAULTS.subscribe(&mut me);
     let states = states.async_stream();
-    futures::pin_mut!(states);
+    let faults = faults.async_stream();
+    futures::pin_mut!(states, faults);
     manager.signal("KILL");
     manager.wait_exit(Duration::from_secs(5));
     common::drain(&mut active);
@@ -165,44 +167,18 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
         &["--ros-args", "-p", "state_file:=none"],
         dir.path(),
     );
-    let mut first: Option<(String, f64)> = None;
-    let mut states_seen = 0u32;
-    loop {
-        if let Some((_, at)) = &first
-            && restarted.elapsed().as_secs_f64() > at + 3.0
-        {
-            break;
-        }
-        assert!(
-            restarted.elapsed() < Duration::from_secs(30),
-            "the restarted manager published no policy:\n{}",
-            manager.log_text()
-        );
-        for n in [&mut bridge, &mut controller, &mut manager] {
-            n.assert_running();
-        }
-        tokio::select! {
-            Some(Ok((s, _))) = states.next() => {
-                assert_eq!(
-                    s.active_policy, "morf_d_semi_indirect",
-                    "the controller ran another policy {:.2} s after the manager's restart:\n{}",
-                    restarted.elapsed().as_secs_f64(),
-                    manager.log_text()
-                );
-                states_seen += 1;
-            }
-            Some(Ok((p, _))) = active.next(), if first.is_none() => {
-                first = Some((p.name, restarted.elapsed().as_secs_f64()));
-            }
-            () = tokio::time::sleep(Duration::from_millis(200)) => {}
-        }
-    }
-    let (name, at) = first.unwrap();
-    eprintln!(
-        "restarted manager (no state file): {name} latched {at:.2} s after the restart; {states_seen} controller states, all MORF-D's"
-    );
-    assert_eq!(name, "morf_d_semi_indirect");
-    assert!(states_seen > 60, "{states_seen} controller states");
+    let seen = common::watch_restarted_manager(
+        restarted,
+        "morf_d_semi_indirect",
+        3.0,
+        (&mut states, &mut active, &mut faults),
+        &mut [&mut manager, &mut bridge, &mut controller],
+    )
+    .await;
+    eprintln!("restarted manager (no state file): {seen:?}");
+    assert_eq!(seen.policy, "morf_d_semi_indirect");
+    assert_eq!(seen.faults, ["R2"]);
+    assert!(seen.states > 60, "{} controller states", seen.states);
     let log = manager.log_text();
     assert!(log.contains("recovered leg_faults"), "{log}");
 }

@@ -8,7 +8,10 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{NodeProcess, drain, services, start_on_sim_time, start_sim_suite, test_node, topics};
+use common::{
+    NodeProcess, drain, services, start_on_sim_time, start_sim_suite, test_node, topics,
+    watch_restarted_manager,
+};
 use cpg_rbf_msgs::msg::ControllerState;
 
 use futures::StreamExt;
@@ -161,53 +164,22 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
 
     // The new manager's first latched policy and faults are those it had; meanwhile and
     // for 5 s after, the controller runs MORF-D's policy on every tick.
-    let mut first_policy: Option<(String, f64)> = None;
-    let mut first_faults: Option<Vec<String>> = None;
-    let mut ticks = 0u64;
-    let mut last_tick = 0u64;
-    let deadline = Duration::from_secs(30);
-    loop {
-        if let (Some((_, at_s)), Some(_)) = (&first_policy, &first_faults)
-            && restarted.elapsed().as_secs_f64() > at_s + 5.0
-        {
-            break;
-        }
-        assert!(
-            restarted.elapsed() < deadline,
-            "the restarted manager published no policy ({first_policy:?}) or faults ({first_faults:?}) within {deadline:?}:\n{}",
-            manager.log_text()
-        );
-        for n in [&mut sim, &mut controller, &mut manager] {
-            n.assert_running();
-        }
-        tokio::select! {
-            Some(Ok((s, _))) = states.next() => {
-                assert_eq!(
-                    s.active_policy, "morf_d_semi_indirect",
-                    "the controller ran another policy {:.2} s after the manager's restart:\n{}",
-                    restarted.elapsed().as_secs_f64(),
-                    manager.log_text()
-                );
-                assert!(s.tick > last_tick, "the controller's ticks went back");
-                last_tick = s.tick;
-                ticks += 1;
-            }
-            Some(Ok((p, _))) = active.next(), if first_policy.is_none() => {
-                first_policy = Some((p.name, restarted.elapsed().as_secs_f64()));
-            }
-            Some(Ok((f, _))) = faults.next(), if first_faults.is_none() => {
-                first_faults = Some(f.broken_legs);
-            }
-            () = tokio::time::sleep(Duration::from_millis(200)) => {}
-        }
-    }
-    let (policy, after_s) = first_policy.unwrap();
-    eprintln!(
-        "restarted manager: {policy} latched {after_s:.2} s after the restart, faults {first_faults:?}; {ticks} controller states, all on morf_d_semi_indirect"
+    let seen = watch_restarted_manager(
+        restarted,
+        "morf_d_semi_indirect",
+        5.0,
+        (&mut states, &mut active, &mut faults),
+        &mut [&mut manager, &mut sim, &mut controller],
+    )
+    .await;
+    eprintln!("restarted manager: {seen:?}");
+    assert_eq!(seen.policy, "morf_d_semi_indirect");
+    assert_eq!(seen.faults, ["R2"]);
+    assert!(
+        seen.states > 60,
+        "the controller kept ticking ({} states)",
+        seen.states
     );
-    assert_eq!(policy, "morf_d_semi_indirect");
-    assert_eq!(first_faults.unwrap(), ["R2"]);
-    assert!(ticks > 60, "the controller kept ticking ({ticks} states)");
     let log = manager.log_text();
     assert!(log.contains("resumed the saved state"), "{log}");
 

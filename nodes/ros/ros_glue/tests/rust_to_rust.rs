@@ -14,7 +14,9 @@ use cpg_rbf_msgs::{
 };
 use futures::StreamExt;
 use ros_glue::{
-    GlueError, RosArgs, RosNode, private_domain_id, qos, ros2_client::Subscription, send_reply,
+    GlueError, RosArgs, RosNode, private_domain_id, qos,
+    ros2_client::{Client, Subscription},
+    send_reply,
 };
 
 const DOMAIN_BASE: u16 = 0;
@@ -107,6 +109,38 @@ async fn remap_moves_a_topic() {
     sent_and_received(&mut a, &mut b, "/sim/cmd", 1.0).await;
 }
 
+/// A client of `/policy_manager/swap_policy` on `node`, once it has found the service.
+async fn swap_policy_client(node: &mut RosNode) -> Client<SwapPolicyRequest, SwapPolicyResponse> {
+    let client = node
+        .client::<SwapPolicy>("/policy_manager/swap_policy")
+        .expect("client");
+    node.wait_for_service(&client, WAIT)
+        .await
+        .expect("service found");
+    client
+}
+
+/// Serves `~/swap_policy` on `node` with `answer` until the task is aborted. With
+/// `check_match`, every reply first asserts that the client's reply reader is matched
+/// (the service mapping in use found it).
+fn serve_swap_policy(
+    node: &mut RosNode,
+    check_match: bool,
+    answer: impl Fn(SwapPolicyRequest) -> SwapPolicyResponse + Send + 'static,
+) -> tokio::task::JoinHandle<()> {
+    let server = node.server::<SwapPolicy>("~/swap_policy").expect("server");
+    tokio::spawn(async move {
+        let requests = server.receive_request_stream();
+        futures::pin_mut!(requests);
+        while let Some(Ok((id, req))) = requests.next().await {
+            if check_match {
+                assert!(reply_reader_matches(&server, &id).await, "{id:?}");
+            }
+            send_reply(&server, id, answer(req), "swap_policy").await;
+        }
+    })
+}
+
 async fn swap_round_trip(mapping: &str) {
     let domain = private_domain_id(DOMAIN_BASE);
     let mut server_node = node(
@@ -120,29 +154,12 @@ async fn swap_round_trip(mapping: &str) {
         &["-p", &format!("service_mapping:={mapping}")],
     );
     assert_eq!(server_node.service_mapping(), client_node.service_mapping());
-    let server = server_node
-        .server::<SwapPolicy>("~/swap_policy")
-        .expect("server");
-    let serving = tokio::spawn(async move {
-        let requests = server.receive_request_stream();
-        futures::pin_mut!(requests);
-        while let Some(Ok((id, req))) = requests.next().await {
-            let reply = SwapPolicyResponse {
-                success: req.name == "morf_indirect",
-                message: format!("asked for {}", req.name),
-                active_policy: "morf_indirect".into(),
-            };
-            assert!(reply_reader_matches(&server, &id).await, "{id:?}");
-            send_reply(&server, id, reply, "swap_policy").await;
-        }
+    let serving = serve_swap_policy(&mut server_node, true, |req| SwapPolicyResponse {
+        success: req.name == "morf_indirect",
+        message: format!("asked for {}", req.name),
+        active_policy: "morf_indirect".into(),
     });
-    let client = client_node
-        .client::<SwapPolicy>("/policy_manager/swap_policy")
-        .expect("client");
-    client_node
-        .wait_for_service(&client, WAIT)
-        .await
-        .expect("service found");
+    let client = swap_policy_client(&mut client_node).await;
     for (name, ok) in [("morf_indirect", true), ("bogus", false)] {
         let reply = tokio::time::timeout(
             WAIT,
@@ -259,13 +276,7 @@ async fn serve_and_subscribe_channel_helpers() {
             active_policy: req.name,
         })
         .expect("serve");
-    let client = client_node
-        .client::<SwapPolicy>("/policy_manager/swap_policy")
-        .expect("client");
-    client_node
-        .wait_for_service(&client, WAIT)
-        .await
-        .expect("found");
+    let client = swap_policy_client(&mut client_node).await;
     let reply = tokio::time::timeout(
         WAIT,
         client.async_call_service(SwapPolicyRequest {
@@ -337,31 +348,15 @@ async fn the_first_call_of_every_fresh_client_is_answered() {
     const CLIENTS: usize = 16;
     let domain = private_domain_id(DOMAIN_BASE);
     let mut server_node = node("policy_manager", domain, &[]);
-    let server = server_node
-        .server::<SwapPolicy>("~/swap_policy")
-        .expect("server");
-    let serving = tokio::spawn(async move {
-        let requests = server.receive_request_stream();
-        futures::pin_mut!(requests);
-        while let Some(Ok((id, req))) = requests.next().await {
-            let reply = SwapPolicyResponse {
-                success: true,
-                message: req.name,
-                active_policy: String::new(),
-            };
-            send_reply(&server, id, reply, "swap_policy").await;
-        }
+    let serving = serve_swap_policy(&mut server_node, false, |req| SwapPolicyResponse {
+        success: true,
+        message: req.name,
+        active_policy: String::new(),
     });
     let mut unanswered = Vec::new();
     for i in 0..CLIENTS {
         let mut client_node = node(&format!("cli{i}"), domain, &[]);
-        let client = client_node
-            .client::<SwapPolicy>("/policy_manager/swap_policy")
-            .expect("client");
-        client_node
-            .wait_for_service(&client, WAIT)
-            .await
-            .expect("service found");
+        let client = swap_policy_client(&mut client_node).await;
         let name = format!("call {i}");
         let reply = tokio::time::timeout(
             Duration::from_secs(5),

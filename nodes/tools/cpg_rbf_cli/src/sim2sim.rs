@@ -92,33 +92,39 @@ impl PolicyReport {
     }
 }
 
-fn rapier(
-    model: &RobotModel,
-    controller: &NetworkController,
-    settings: &SimSettings,
-    episode: &EpisodeSettings,
+/// One policy's episodes, seeds `0..seeds`, as both engines run them.
+struct Episodes<'a> {
+    model: &'a RobotModel,
+    controller: &'a NetworkController,
+    episode: &'a EpisodeSettings,
     seeds: u64,
-) -> Result<EngineResult> {
-    let jobs = (0..seeds).map(|s| (controller.clone(), s)).collect();
-    let results = run_parallel(model, settings, episode, jobs, 0)?;
-    Ok(EngineResult::new(results.into_iter().map(|r| {
-        (r.score.distance_m, r.score.return_value, r.gait)
-    })))
 }
 
-fn in_mujoco(
-    python: &Path,
-    model: &RobotModel,
-    controller: &NetworkController,
-    settings: &SimSettings,
-    episode: &EpisodeSettings,
-    seeds: u64,
-) -> Result<EngineResult> {
-    let seeds: Vec<u64> = (0..seeds).collect();
-    let results = mujoco::replay_episodes(python, model, controller, settings, episode, &seeds)?;
-    Ok(EngineResult::new(results.into_iter().map(
-        |(score, gait)| (score.distance_m, score.return_value, gait),
-    )))
+impl Episodes<'_> {
+    fn in_rapier(&self, settings: &SimSettings) -> Result<EngineResult> {
+        let jobs = (0..self.seeds)
+            .map(|s| (self.controller.clone(), s))
+            .collect();
+        let results = run_parallel(self.model, settings, self.episode, jobs, 0)?;
+        Ok(EngineResult::new(results.into_iter().map(|r| {
+            (r.score.distance_m, r.score.return_value, r.gait)
+        })))
+    }
+
+    fn in_mujoco(&self, python: &Path, settings: &SimSettings) -> Result<EngineResult> {
+        let seeds: Vec<u64> = (0..self.seeds).collect();
+        let results = mujoco::replay_episodes(
+            python,
+            self.model,
+            self.controller,
+            settings,
+            self.episode,
+            &seeds,
+        )?;
+        Ok(EngineResult::new(results.into_iter().map(
+            |(score, gait)| (score.distance_m, score.return_value, gait),
+        )))
+    }
 }
 
 /// Runs every policy; MuJoCo when `python` is given.
@@ -139,25 +145,21 @@ pub fn run(
             .with_context(|| format!("{}: robot {}", path.display(), policy.robot))?;
         let controller = NetworkController::new(&model, &policy, Prerun::default())?;
         let settings = SimSettings::for_robot(&model);
-        let rapier_result = rapier(&model, &controller, &settings, &episode, seeds)?;
+        let episodes = Episodes {
+            model: &model,
+            controller: &controller,
+            episode: &episode,
+            seeds,
+        };
+        let rapier_result = episodes.in_rapier(&settings)?;
         let mujoco_result = match python {
-            Some(py) => Some(in_mujoco(
-                py,
-                &model,
-                &controller,
-                &settings,
-                &episode,
-                seeds,
-            )?),
+            Some(py) => Some(episodes.in_mujoco(py, &settings)?),
             None => None,
         };
         let mut variants_out = Vec::new();
         if robustness {
             for (name, s) in settings.physics_variants() {
-                variants_out.push((
-                    name.to_string(),
-                    rapier(&model, &controller, &s, &episode, seeds)?,
-                ));
+                variants_out.push((name.to_string(), episodes.in_rapier(&s)?));
             }
         }
         let report = PolicyReport {

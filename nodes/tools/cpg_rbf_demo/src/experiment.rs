@@ -213,71 +213,70 @@ fn speed(from: (f64, f64), to: (f64, f64)) -> f64 {
 }
 
 fn spawn_subscriptions(node: &mut RosNode, live: &Shared) -> anyhow::Result<()> {
-    let odom = node.subscription::<Odometry>("odom", qos::SENSOR)?;
-    let faults = node.subscription::<LegFaults>("leg_faults", qos::LATCHED)?;
-    let policy = node.subscription::<Policy>("active_policy", qos::LATCHED)?;
-    let state = node.subscription::<ControllerState>(topics::CONTROLLER_STATE, qos::STATE)?;
+    follow::<Odometry>(node, "odom", qos::SENSOR, live, |g, o| {
+        let t = secs(&o.header.stamp);
+        let p = &o.pose.pose.position;
+        let q = &o.pose.pose.orientation;
+        let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+        if let Some((x, y, h)) = g.prev {
+            g.walked += (p.x - x) * h.cos() + (p.y - y) * h.sin();
+        }
+        g.prev = Some((p.x, p.y, yaw));
+        g.odom = Some((t, g.walked, p.z));
+        let tilt = report::tilt_deg(q.x, q.y);
+        if tilt > report::FLIPPED_TILT_DEG && g.fell.is_none() {
+            g.fell = Some((t, tilt));
+        }
+        g.odom_at = Some(Instant::now());
+    })?;
+    follow::<LegFaults>(node, "leg_faults", qos::LATCHED, live, |g, f| {
+        g.faults.push(f)
+    })?;
+    follow::<Policy>(node, "active_policy", qos::LATCHED, live, |g, p| {
+        g.policies.push(p)
+    })?;
+    follow::<ControllerState>(node, topics::CONTROLLER_STATE, qos::STATE, live, |g, st| {
+        let known = g.policies.iter().any(|p| p.name == st.active_policy);
+        if st.active_policy != g.current && known {
+            g.current = st.active_policy.clone();
+            g.switches
+                .push((secs(&st.header.stamp), st.active_policy.clone()));
+        }
+    })
+}
+
+/// Subscribes to `topic` and hands every sample to `on_sample` with the live record locked,
+/// for as long as `node` lives.
+fn follow<M: cpg_rbf_msgs::RosMessage + Send + 'static>(
+    node: &mut RosNode,
+    topic: &str,
+    qos: ros_glue::ros2_client::QosProfile,
+    live: &Shared,
+    on_sample: impl Fn(&mut Live, M) + Send + 'static,
+) -> anyhow::Result<()> {
+    let sub = node.subscription::<M>(topic, qos)?;
     let l = Arc::clone(live);
     node.attach_task(tokio::spawn(async move {
-        let s = odom.async_stream();
+        let s = sub.async_stream();
         futures::pin_mut!(s);
         while let Some(item) = s.next().await {
-            if let Ok((o, _)) = item {
-                let mut g = lock(&l);
-                let t = secs(&o.header.stamp);
-                let p = &o.pose.pose.position;
-                let q = &o.pose.pose.orientation;
-                let yaw =
-                    (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-                if let Some((x, y, h)) = g.prev {
-                    g.walked += (p.x - x) * h.cos() + (p.y - y) * h.sin();
-                }
-                g.prev = Some((p.x, p.y, yaw));
-                g.odom = Some((t, g.walked, p.z));
-                let tilt = report::tilt_deg(q.x, q.y);
-                if tilt > report::FLIPPED_TILT_DEG && g.fell.is_none() {
-                    g.fell = Some((t, tilt));
-                }
-                g.odom_at = Some(Instant::now());
+            if let Ok((m, _)) = item {
+                on_sample(&mut lock(&l), m);
             }
         }
     }));
-    let l = Arc::clone(live);
-    node.attach_task(tokio::spawn(async move {
-        let s = faults.async_stream();
-        futures::pin_mut!(s);
-        while let Some(item) = s.next().await {
-            if let Ok((f, _)) = item {
-                lock(&l).faults.push(f);
-            }
-        }
-    }));
-    let l = Arc::clone(live);
-    node.attach_task(tokio::spawn(async move {
-        let s = policy.async_stream();
-        futures::pin_mut!(s);
-        while let Some(item) = s.next().await {
-            if let Ok((p, _)) = item {
-                lock(&l).policies.push(p);
-            }
-        }
-    }));
-    let l = Arc::clone(live);
-    node.attach_task(tokio::spawn(async move {
-        let s = state.async_stream();
-        futures::pin_mut!(s);
-        while let Some(item) = s.next().await {
-            if let Ok((st, _)) = item {
-                let mut g = lock(&l);
-                let known = g.policies.iter().any(|p| p.name == st.active_policy);
-                if st.active_policy != g.current && known {
-                    g.current = st.active_policy.clone();
-                    g.switches
-                        .push((secs(&st.header.stamp), st.active_policy.clone()));
-                }
-            }
-        }
-    }));
+    Ok(())
+}
+
+/// Breaks (or repairs) [`LEG`] in the simulation through sim_bridge's service.
+async fn set_leg_broken(
+    me: &RosNode,
+    client: &Client<SetLegBrokenRequest, SetLegBrokenResponse>,
+    broken: bool,
+) -> anyhow::Result<()> {
+    let leg = LEG.to_string();
+    let r = call::<SetLegBroken>(me, client, SetLegBrokenRequest { leg, broken }).await?;
+    anyhow::ensure!(r.success, "set_leg_broken {LEG} {broken}: {}", r.message);
     Ok(())
 }
 
@@ -337,16 +336,7 @@ async fn steps(
 
     // Counted before the break: the swap can follow the detection within a tick.
     let n_switches = lock(live).switches.len();
-    let r = call::<SetLegBroken>(
-        me,
-        broken_client,
-        SetLegBrokenRequest {
-            leg: LEG.into(),
-            broken: true,
-        },
-    )
-    .await?;
-    anyhow::ensure!(r.success, "set_leg_broken {LEG}: {}", r.message);
+    set_leg_broken(me, broken_client, true).await?;
     let break_t = lock(live).odom.map_or(0.0, |o| o.0);
     let n_faults = lock(live).faults.len();
     say.line(format!(
@@ -404,16 +394,7 @@ async fn steps(
         "MORF did not keep walking after the swap ({v:.3} m/s)"
     );
 
-    let r = call::<SetLegBroken>(
-        me,
-        broken_client,
-        SetLegBrokenRequest {
-            leg: LEG.into(),
-            broken: false,
-        },
-    )
-    .await?;
-    anyhow::ensure!(r.success, "set_leg_broken {LEG} false: {}", r.message);
+    set_leg_broken(me, broken_client, false).await?;
     let n_switches = lock(live).switches.len();
     let r = call::<SetLegFault>(
         me,

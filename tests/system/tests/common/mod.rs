@@ -226,6 +226,84 @@ pub fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatu
     }
 }
 
+/// What a restarted policy_manager latched, as [`watch_restarted_manager`] saw it.
+#[derive(Debug)]
+pub struct RestartSeen {
+    /// Its first latched active policy ...
+    pub policy: String,
+    /// ... this long after the restart, s.
+    pub policy_after_s: f64,
+    /// The first leg faults latched on `/leg_faults` after the restart.
+    pub faults: Vec<String>,
+    /// Controller states seen meanwhile; every one ran the expected policy, ticks rising.
+    pub states: u32,
+}
+
+/// Watches a policy_manager restarted at `restarted` until `linger_s` after its first
+/// latched policy and the first leg faults: every controller state meanwhile must run
+/// `policy`, with rising ticks. Fails after 30 s, or when one of `nodes` exits; the
+/// manager (`nodes[0]`) has its log in the failure.
+pub async fn watch_restarted_manager<S, A, F, I, E>(
+    restarted: Instant,
+    policy: &str,
+    linger_s: f64,
+    (states, active, faults): (&mut S, &mut A, &mut F),
+    nodes: &mut [&mut NodeProcess],
+) -> RestartSeen
+where
+    S: futures::Stream<Item = Result<(cpg_rbf_msgs::msg::ControllerState, I), E>> + Unpin,
+    A: futures::Stream<Item = Result<(cpg_rbf_msgs::msg::Policy, I), E>> + Unpin,
+    F: futures::Stream<Item = Result<(cpg_rbf_msgs::msg::LegFaults, I), E>> + Unpin,
+{
+    use futures::StreamExt;
+    let mut first_policy: Option<(String, f64)> = None;
+    let mut first_faults: Option<Vec<String>> = None;
+    let (mut states_seen, mut last_tick) = (0u32, 0u64);
+    let deadline = Duration::from_secs(30);
+    loop {
+        if let (Some((_, at_s)), Some(_)) = (&first_policy, &first_faults)
+            && restarted.elapsed().as_secs_f64() > at_s + linger_s
+        {
+            break;
+        }
+        assert!(
+            restarted.elapsed() < deadline,
+            "the restarted manager published no policy ({first_policy:?}) or faults ({first_faults:?}) within {deadline:?}:\n{}",
+            nodes[0].log_text()
+        );
+        for n in nodes.iter_mut() {
+            n.assert_running();
+        }
+        tokio::select! {
+            Some(Ok((s, _))) = states.next() => {
+                assert_eq!(
+                    s.active_policy, policy,
+                    "the controller ran another policy {:.2} s after the manager's restart:\n{}",
+                    restarted.elapsed().as_secs_f64(),
+                    nodes[0].log_text()
+                );
+                assert!(s.tick > last_tick, "the controller's ticks went back");
+                last_tick = s.tick;
+                states_seen += 1;
+            }
+            Some(Ok((p, _))) = active.next(), if first_policy.is_none() => {
+                first_policy = Some((p.name, restarted.elapsed().as_secs_f64()));
+            }
+            Some(Ok((f, _))) = faults.next(), if first_faults.is_none() => {
+                first_faults = Some(f.broken_legs);
+            }
+            () = tokio::time::sleep(Duration::from_millis(200)) => {}
+        }
+    }
+    let (policy, policy_after_s) = first_policy.expect("checked above");
+    RestartSeen {
+        policy,
+        policy_after_s,
+        faults: first_faults.expect("checked above"),
+        states: states_seen,
+    }
+}
+
 /// Drops whatever `stream` has queued (samples received before now).
 pub fn drain<S: futures::Stream + Unpin>(stream: &mut S) {
     while let Some(Some(_)) = futures::FutureExt::now_or_never(futures::StreamExt::next(stream)) {}

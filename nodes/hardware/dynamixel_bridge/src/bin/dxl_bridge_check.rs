@@ -32,31 +32,57 @@ fn usage() -> ! {
 
 fn main() {
     let mut args = std::env::args().skip(1).peekable();
-    if args.peek().map(String::as_str) == Some("calibrate") {
+    let calibrating = args.peek().map(String::as_str) == Some("calibrate");
+    if calibrating {
         args.next();
-        calibrate_main(args);
     }
-    let mut config_path: Option<PathBuf> = None;
-    let mut port: Option<PathBuf> = None;
-    let mut hold = false;
-    let mut robot: Option<String> = None;
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--port" => port = Some(args.next().unwrap_or_else(|| usage()).into()),
-            "--robot" => robot = Some(args.next().unwrap_or_else(|| usage())),
-            "--hold" => hold = true,
-            "-h" | "--help" => usage(),
-            _ if config_path.is_none() => config_path = Some(a.into()),
-            _ => usage(),
-        }
+    let a = Args::parse(args, calibrating);
+    let model = load_robot_or_exit(&a.config_path, a.robot.as_deref());
+    if calibrating {
+        calibrate_main(a, &model);
     }
-    let Some(config_path) = config_path else {
-        usage()
-    };
-    let model = load_robot_or_exit(&config_path, robot.as_deref());
-    if let Err(e) = run(&config_path, &model, port, hold) {
+    if let Err(e) = run(&a.config_path, &model, a.port, a.hold) {
         eprintln!("dxl_bridge_check: {e}");
         std::process::exit(1);
+    }
+}
+
+/// The command line of both modes; a flag of the other mode is a usage error.
+struct Args {
+    config_path: PathBuf,
+    port: Option<PathBuf>,
+    robot: Option<String>,
+    /// The check's `--hold`.
+    hold: bool,
+    /// `calibrate`'s `--out`.
+    out: Option<PathBuf>,
+}
+
+impl Args {
+    fn parse(mut args: impl Iterator<Item = String>, calibrating: bool) -> Args {
+        let mut config_path: Option<PathBuf> = None;
+        let (mut port, mut robot, mut hold, mut out) = (None, None, false, None);
+        while let Some(a) = args.next() {
+            match a.as_str() {
+                "--port" => port = Some(args.next().unwrap_or_else(|| usage()).into()),
+                "--robot" => robot = Some(args.next().unwrap_or_else(|| usage())),
+                "--hold" if !calibrating => hold = true,
+                "--out" if calibrating => out = Some(args.next().unwrap_or_else(|| usage()).into()),
+                "-h" | "--help" => usage(),
+                _ if config_path.is_none() => config_path = Some(a.into()),
+                _ => usage(),
+            }
+        }
+        let Some(config_path) = config_path else {
+            usage()
+        };
+        Args {
+            config_path,
+            port,
+            robot,
+            hold,
+            out,
+        }
     }
 }
 
@@ -155,32 +181,20 @@ fn run(
     }
 }
 
-fn calibrate_main(mut args: impl Iterator<Item = String>) -> ! {
-    let mut config_path: Option<PathBuf> = None;
-    let mut port: Option<PathBuf> = None;
-    let mut robot: Option<String> = None;
-    let mut out: Option<PathBuf> = None;
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--port" => port = Some(args.next().unwrap_or_else(|| usage()).into()),
-            "--robot" => robot = Some(args.next().unwrap_or_else(|| usage())),
-            "--out" => out = Some(args.next().unwrap_or_else(|| usage()).into()),
-            "-h" | "--help" => usage(),
-            _ if config_path.is_none() => config_path = Some(a.into()),
-            _ => usage(),
-        }
-    }
-    let Some(config_path) = config_path else {
-        usage()
-    };
-    let model = load_robot_or_exit(&config_path, robot.as_deref());
+fn calibrate_main(a: Args, model: &robot_model::RobotModel) -> ! {
+    let Args {
+        config_path,
+        port,
+        out,
+        ..
+    } = a;
     let out = out.unwrap_or_else(|| {
         config_path
             .parent()
             .unwrap_or(std::path::Path::new("."))
             .join("calibration.yaml")
     });
-    match calibrate(&config_path, &model, port, &out) {
+    match calibrate(&config_path, model, port, &out) {
         Ok(()) => std::process::exit(0),
         Err(e) => {
             eprintln!("dxl_bridge_check: {e}");
