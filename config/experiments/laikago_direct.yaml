@@ -9,6 +9,10 @@ repeats: 5
 seed: 1
 pibb:
   rollouts: 8
+  # The paper's 0.015, unlike the hexapods' direct experiments (0.015 / 6 per weight). At
+  # 0.015 / 4 (tried, not kept) seeds 1-3 found no real gait in 350 iterations and seed 4
+  # never had a rollout that stayed up (every one flipped, all returning -70.78: no signal
+  # for PI^BB); started at the paper's noise (initial_variance_factor 8), seed 1 did the same.
   exploration_variance: 0.015   # a variance: the sampler draws with sd sqrt(0.015)
   decay: 0.995
   temperature: 10.0             # h = 1/lambda

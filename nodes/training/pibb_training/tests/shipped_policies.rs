@@ -15,12 +15,14 @@ use pibb_training::{EpisodeBackend, EpisodeJob, Experiment, LocalBackend};
 /// Real gaits in rapier on at least two of the three test episodes.
 const REAL_GAITS: &[&str] = &[
     "alpha_cpg_only",
+    "alpha_direct",
     "alpha_indirect",
     "alpha_semi_indirect",
     "laikago_cpg_only",
     "laikago_indirect",
     "laikago_semi_indirect",
     "morf_cpg_only",
+    "morf_d_direct",
     "morf_d_indirect",
     "morf_d_semi_indirect",
     "morf_d_semi_indirect_prior",
@@ -31,10 +33,6 @@ const REAL_GAITS: &[&str] = &[
 /// Not a real gait on any test episode: (policy, what fails on them).
 const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
-        "alpha_direct",
-        "27 % at a limit, 21 % rate-limited, R1 duty factor 0.26",
-    ),
-    (
         "laikago_direct",
         "24-25 % at a limit, p95 roll/pitch 0.32/0.34 rad, RF duty factor 0.33 (pass 7)",
     ),
@@ -43,12 +41,8 @@ const KNOWN_NOT_REAL: &[(&str, &str)] = &[
         "R1 never lifts (duty factor 0.98-1.00), 0.036-0.037 m/s",
     ),
     (
-        "morf_d_direct",
-        "35-37 % at a limit, 21 % rate-limited, L2 duty factor 0.29-0.31",
-    ),
-    (
         "morf_direct",
-        "24-26 % at a limit, 21 % rate-limited, R2 duty factor 0.13-0.16",
+        "L2 duty factor 0.30-0.32, L2/R2 phase offset 0.65 periods (pass 8; real on 3 of 5 other seeds)",
     ),
 ];
 
