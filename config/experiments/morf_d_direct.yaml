@@ -12,8 +12,9 @@ pibb:
   # Not the paper's 0.015: the same exploration per policy as the indirect encoding,
   # 0.015 shared out over the 6 legs' own trajectories (0.015 / 6 per weight). At
   # 0.015 per weight no repeat found a real gait (pass 6: final returns about -11, the
-  # indirect encoding's -0.7 to 2): PI^BB puts nearly all weight on the best of 8 rollouts
-  # (h = 10), so each update moved every weight by about one noise draw, most at random.
+  # hexapods' indirect -1.1 to 0.4): PI^BB gives most of the weight to the best one or two
+  # of 8 rollouts (h = 10), so each update moved every weight by most of a noise draw,
+  # over 360 independently perturbed weights mostly at random.
   exploration_variance: 0.0025  # a variance: the sampler draws with sd sqrt(0.0025)
   decay: 0.995
   temperature: 10.0             # h = 1/lambda
