@@ -444,3 +444,30 @@ fn the_tool_runs_on_stdin_answers_and_writes_both_files() {
         assert!(!emu.servo(id).expect("servo").torque_enabled());
     }
 }
+
+/// A flag of the other mode, an unknown flag or a second file is a usage error (exit 2,
+/// the usage on stderr) before any file or port is opened.
+#[test]
+fn the_other_modes_flags_are_usage_errors() {
+    let hw = common::morf_hardware_yaml();
+    let hw = hw.to_str().expect("UTF-8 path");
+    for args in [
+        vec![hw, "--out", "x.yaml"],
+        vec!["calibrate", hw, "--hold"],
+        vec![hw, "--colour", "red"],
+        vec!["--out", "x.yaml", hw],
+        vec![hw, hw],
+        vec![],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_dxl_bridge_check"))
+            .args(&args)
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("usage: dxl_bridge_check"),
+            "{args:?}: {stderr}"
+        );
+    }
+}

@@ -68,7 +68,8 @@ impl Args {
                 "--robot" => robot = Some(args.next().unwrap_or_else(|| usage())),
                 "--hold" if !calibrating => hold = true,
                 "--out" if calibrating => out = Some(args.next().unwrap_or_else(|| usage()).into()),
-                "-h" | "--help" => usage(),
+                // `-h`, `--help`, an unknown flag, or the other mode's.
+                s if s.starts_with('-') => usage(),
                 _ if config_path.is_none() => config_path = Some(a.into()),
                 _ => usage(),
             }
