@@ -157,6 +157,10 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
     let states = states.async_stream();
     let faults = faults.async_stream();
     futures::pin_mut!(states, faults);
+    // What the bridge and the first manager latched comes first: dropped, so that the
+    // faults seen below are the restarted manager's.
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    common::drain(&mut faults);
     manager.signal("KILL");
     manager.wait_exit(Duration::from_secs(5));
     common::drain(&mut active);
