@@ -171,18 +171,14 @@ async fn the_suite_walks_morf_on_its_servos_and_swaps_when_a_middle_leg_servo_fa
         &["--ros-args", "-p", "state_file:=none"],
         dir.path(),
     );
-    let seen = common::watch_restarted_manager(
+    common::watch_restarted_manager(
         restarted,
-        "morf_d_semi_indirect",
+        ("morf_d_semi_indirect", &["R2"]),
         3.0,
         (&mut states, &mut active, &mut faults),
         &mut [&mut manager, &mut bridge, &mut controller],
     )
     .await;
-    eprintln!("restarted manager (no state file): {seen:?}");
-    assert_eq!(seen.policy, "morf_d_semi_indirect");
-    assert_eq!(seen.faults, ["R2"]);
-    assert!(seen.states > 60, "{} controller states", seen.states);
     let log = manager.log_text();
     assert!(log.contains("recovered leg_faults"), "{log}");
 }

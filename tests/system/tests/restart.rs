@@ -164,22 +164,14 @@ async fn a_restarted_policy_manager_resumes_the_broken_leg_and_the_policy_it_ran
 
     // The new manager's first latched policy and faults are those it had; meanwhile and
     // for 5 s after, the controller runs MORF-D's policy on every tick.
-    let seen = watch_restarted_manager(
+    watch_restarted_manager(
         restarted,
-        "morf_d_semi_indirect",
+        ("morf_d_semi_indirect", &["R2"]),
         5.0,
         (&mut states, &mut active, &mut faults),
         &mut [&mut manager, &mut sim, &mut controller],
     )
     .await;
-    eprintln!("restarted manager: {seen:?}");
-    assert_eq!(seen.policy, "morf_d_semi_indirect");
-    assert_eq!(seen.faults, ["R2"]);
-    assert!(
-        seen.states > 60,
-        "the controller kept ticking ({} states)",
-        seen.states
-    );
     let log = manager.log_text();
     assert!(log.contains("resumed the saved state"), "{log}");
 

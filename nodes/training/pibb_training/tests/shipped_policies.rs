@@ -4,8 +4,9 @@
 //! on at least two of three fresh episodes under its experiment's own rollout settings
 //! (seeds that training never used; export-policies ships by the verdict on most
 //! episodes); each one listed in `KNOWN_NOT_REAL` is not, on any of them, with the reason
-//! measured when it was trained. One of three fits neither list. Every shipped file is in exactly one list, so a
-//! retrained policy that changes class fails here until the lists (and the README) say so.
+//! measured when it was trained. One of three fits neither list. Every shipped file is in
+//! exactly one list, so a retrained policy that changes class fails here until the lists
+//! (and the README) say so.
 
 use std::path::PathBuf;
 

@@ -226,7 +226,7 @@ pub fn wait_bounded(child: &mut Child, limit: Duration, log: &Path) -> ExitStatu
     }
 }
 
-/// What a restarted policy_manager latched, as [`watch_restarted_manager`] saw it.
+/// What a restarted policy_manager latched, as [`watch_restarted_manager`] saw (and prints) it.
 #[derive(Debug)]
 pub struct RestartSeen {
     /// Its first latched active policy ...
@@ -241,16 +241,16 @@ pub struct RestartSeen {
 
 /// Watches a policy_manager restarted at `restarted` until `linger_s` after its first
 /// latched policy and the first leg faults: every controller state meanwhile must run
-/// `policy`, with rising ticks. Fails after 30 s, or when one of `nodes` exits; the
-/// manager (`nodes[0]`) has its log in the failure.
+/// `policy`, with rising ticks, and more than 60 of them; the first latched policy must be
+/// `policy` and the first faults `broken`. Fails after 30 s, or when one of `nodes` exits;
+/// the manager (`nodes[0]`) has its log in the failure.
 pub async fn watch_restarted_manager<S, A, F, I, E>(
     restarted: Instant,
-    policy: &str,
+    (policy, broken): (&str, &[&str]),
     linger_s: f64,
     (states, active, faults): (&mut S, &mut A, &mut F),
     nodes: &mut [&mut NodeProcess],
-) -> RestartSeen
-where
+) where
     S: futures::Stream<Item = Result<(cpg_rbf_msgs::msg::ControllerState, I), E>> + Unpin,
     A: futures::Stream<Item = Result<(cpg_rbf_msgs::msg::Policy, I), E>> + Unpin,
     F: futures::Stream<Item = Result<(cpg_rbf_msgs::msg::LegFaults, I), E>> + Unpin,
@@ -295,13 +295,21 @@ where
             () = tokio::time::sleep(Duration::from_millis(200)) => {}
         }
     }
-    let (policy, policy_after_s) = first_policy.expect("checked above");
-    RestartSeen {
-        policy,
+    let (first, policy_after_s) = first_policy.expect("checked above");
+    let seen = RestartSeen {
+        policy: first,
         policy_after_s,
         faults: first_faults.expect("checked above"),
         states: states_seen,
-    }
+    };
+    eprintln!("restarted manager: {seen:?}");
+    assert_eq!(seen.policy, policy);
+    assert_eq!(seen.faults, broken);
+    assert!(
+        seen.states > 60,
+        "the controller kept ticking ({} states)",
+        seen.states
+    );
 }
 
 /// Drops whatever `stream` has queued (samples received before now).
