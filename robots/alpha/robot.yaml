@@ -23,7 +23,12 @@ servo:
   stiffness_nm_per_rad: 40.0
   damping_nm_s_per_rad: 0.5
   speed_limit_rad_s: 1.8
-collision_max_dist_m: 0.03
+# Legs closer than this (m) get the full collision penalty of eq. (5), as on MORF. Alpha's
+# middle and hind coxae are mounted close (its crowded thorax): 0.029 m apart standing, about
+# 0.020 m at their closest while walking, 0.0145 m with both TCs at their facing limits. At
+# 0.03 the term was saturated at 1 in every pose, standing included, and told no two policies
+# apart; at 0.02 standing costs (0.02/0.029)^20 = 6e-4 and the facing limits the full 1.
+collision_max_dist_m: 0.02
 # Physics steps per 60-Hz control tick that a simulator should use: dt 1/60 s walks the reference tripod within 5 % of dt 1/240 s (README benchmark).
 physics_substeps: 1
 # Projected Gauss-Seidel sweeps per step (contacts, friction and servos solved together):

@@ -73,6 +73,17 @@ fn every_robot_stands_in_its_initial_pose_for_five_seconds() {
             r.body_ground_contact_fraction, 0.0,
             "{name}: the body touched the ground standing"
         );
+        // Eq. (5)'s collision term must tell legs that come together from legs that do not:
+        // standing still costs (almost) nothing. Alpha's folder once set 0.03 m, closer than
+        // its middle and hind coxae ever are, and the term was 1 in every pose.
+        assert!(
+            r.score.collision < 0.01,
+            "{name}: standing still costs a collision term of {} (its legs are {} m apart at \
+             the closest, collision_max_dist_m is {} m)",
+            r.score.collision,
+            sim.sensors().min_leg_distance_m,
+            m.collision_max_dist_m
+        );
         assert!(r.score.return_value.is_finite());
     }
 }
