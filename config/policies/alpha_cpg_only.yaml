@@ -14,17 +14,17 @@ network:
 weights:
   all:
     TC:
-    - 2.4146667199915157
-    - -0.10307852553946398
+    - 2.908862689606923
+    - -0.05893271600532361
     CF:
-    - 0.8988126318550723
-    - -0.1384033499194342
+    - 0.6527594521374116
+    - -0.11026960427155955
     FT:
-    - 0.0935736723811104
-    - 0.29586482824706467
+    - -0.0008194977245587001
+    - 0.28366008351406846
 provenance:
-  seed: 3
-  iteration: 350
-  return: -0.3515409104215846
+  seed: 5
+  iteration: 190
+  return: 0.6741700406432394
   experiment: alpha_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.092 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 190; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.102 m/s); cpg-rbf export-policies
