@@ -11,14 +11,18 @@ The job (see mujoco_robot.py) has, besides the model, "physics_dt_s", "flip_tilt
     {"mujoco_version": "...", "episodes": [{"seed": 3, "ticks": N, "flipped_at_s": null,
       "body_position_m": [[x, y, z], ...], "body_rpy_rad": [[r, p, y], ...],
       "foot_in_contact": [[bool per foot], ...], "foot_velocity_m_s": [[[vx, vy, vz] per foot], ...],
-      "body_ground_contact": [bool, ...], "power_w": [...], "joint_rate_limited": [[bool per joint], ...]}]}
+      "body_ground_contact": [bool, ...], "power_w": [...], "joint_rate_limited": [[bool per joint], ...],
+      "min_leg_distance_m": [m or null, ...], "legs_touching": [bool, ...]}]}
 
 The servo per physics step: the command moves towards the tick's target at most at the speed
 limit, inside the joint range (a joint is "rate-limited" in a tick when the command has not
 reached the target by its end); MuJoCo's position actuator (implicit, kp and kd) holds it with
 its force range set to the torque-speed envelope at the joint's present speed, as rapier's
 motor does. A foot or the body touches the floor when a contact is at most
-"contact_distance_m" away. Episodes end early when the body tilts beyond "flip_tilt_rad".
+"contact_distance_m" away. The leg-to-leg distance is the smallest distance between geoms of
+two different legs (null when none is within "leg_distance_margin_m"); they touch, as a
+foot touches the floor, at most "contact_distance_m" apart. Episodes end
+early when the body tilts beyond "flip_tilt_rad".
 """
 
 import json
@@ -58,10 +62,13 @@ def replay(model, job, targets):
     foot_radius = np.array(job["foot_radius_m"])
     body_bodies = {model.body(b).id for b in job["body_links"]}
     floor = model.geom("floor").id
+    leg_pairs = mr.leg_geom_pairs(model, job)
+    leg_margin = job.get("leg_distance_margin_m", 0.0)
     touch = job.get("contact_distance_m", 0.0)
     command = np.array(job["initial_rad"], dtype=float)
     out = {k: [] for k in ("body_position_m", "body_rpy_rad", "foot_in_contact", "foot_velocity_m_s",
-                           "body_ground_contact", "power_w", "joint_rate_limited")}
+                           "body_ground_contact", "power_w", "joint_rate_limited",
+                           "min_leg_distance_m", "legs_touching")}
     flipped_at = None
     jacp = np.zeros((3, model.nv))
     rows = [command.copy()] * job["settle_ticks"] + [np.array(t, dtype=float) for t in targets]
@@ -103,6 +110,14 @@ def replay(model, job, targets):
         out["foot_velocity_m_s"].append(velocities)
         out["body_ground_contact"].append(body_touch)
         out["power_w"].append(power)
+        # mj_geomDistance returns its bound for shapes farther apart (0.1 ms a tick for
+        # Alpha's 240 pairs).
+        leg_distance = min(
+            (mujoco.mj_geomDistance(model, data, a, b, leg_margin, None) for a, b in leg_pairs),
+            default=leg_margin,
+        )
+        out["min_leg_distance_m"].append(float(leg_distance) if leg_distance < leg_margin else None)
+        out["legs_touching"].append(bool(leg_distance <= touch))
         # Rate-limited: the command has not reached the target by the end of the tick,
         # whatever the physics step (as the rapier side counts it).
         out["joint_rate_limited"].append((np.abs(target - command) > 1e-9).tolist())

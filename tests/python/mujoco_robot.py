@@ -11,6 +11,7 @@ take a JSON job written by the Rust side (`legged_sim::mujoco::MujocoJob`):
      "kp": [...], "kd": [...], "torque_nm": [...], "no_load_rad_s": [...], "speed_rad_s": [...],
      "armature_kg_m2": [...], "friction": 0.9, "joint_damping_nm_s_per_rad": 0.1,
      "base_angular_damping_nm_s_per_rad": 0.1, "contact_distance_m": 0.001,
+     "leg_distance_margin_m": 0.04,
      "leg_of_body": {"l1_coxa": 0, ...}, "feet": ["l1_foot", ...], "body_links": ["base_link"]}
 
 What a URDF cannot say is added here: a floor, a free joint on the base, position servos
@@ -83,17 +84,13 @@ def assign_collision_bits(model, job):
     """Floor: collides with everything. Body geoms: bit 0, with the floor and the legs. Leg k
     geoms: bit k+1, with the floor, the body and the other legs. MuJoCo leaves out a body
     and its parent (a leg's first link and the body), as rapier's joints do."""
-    legs = job["leg_of_body"]  # body name -> leg index
-    nlegs = max(legs.values()) + 1
+    nlegs = max(job["leg_of_body"].values()) + 1
     all_legs = sum(1 << (k + 1) for k in range(nlegs))
-    for g in range(model.ngeom):
-        b = model.geom_bodyid[g]
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)
-        if b == 0:  # floor
+    for g, leg in enumerate(leg_of_geom(model, job)):
+        if model.geom_bodyid[g] == 0:  # floor
             model.geom_contype[g] = FLOOR_BIT
             model.geom_conaffinity[g] = FLOOR_BIT | 1 | all_legs
             continue
-        leg = legs.get(name, -1)
         if leg < 0:
             model.geom_contype[g] = 1
             model.geom_conaffinity[g] = FLOOR_BIT | all_legs
@@ -101,6 +98,26 @@ def assign_collision_bits(model, job):
             own = 1 << (leg + 1)
             model.geom_contype[g] = own
             model.geom_conaffinity[g] = FLOOR_BIT | 1 | (all_legs & ~own)
+
+
+def leg_of_geom(model, job):
+    """Per geom: the index of the leg its body belongs to, -1 for the floor and the body."""
+    legs = job["leg_of_body"]
+    return [
+        legs.get(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]), -1)
+        for g in range(model.ngeom)
+    ]
+
+
+def leg_geom_pairs(model, job):
+    """The pairs of geoms of two different legs (the leg-to-leg distance's candidates)."""
+    leg = leg_of_geom(model, job)
+    return [
+        (a, b)
+        for a in range(model.ngeom)
+        for b in range(a + 1, model.ngeom)
+        if leg[a] >= 0 and leg[b] >= 0 and leg[a] != leg[b]
+    ]
 
 
 def joint_indices(model, job):

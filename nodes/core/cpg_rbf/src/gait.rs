@@ -110,6 +110,11 @@ pub struct GaitCriteria {
     /// ... counted from this long after the episode's start, s (0.5): the first steps
     /// from the standing pose may rock the body back (Alpha's CPG-only gait, 0.05 m).
     pub backslide_startup_s: f64,
+    /// Two legs touch each other in at most this fraction of ticks (0.01, 3 ticks of a 5-s
+    /// episode: a graze). A gait whose legs knock together each stride (pass 7's Laikago
+    /// indirect policy: a front and a hind leg of a side touch in 30-35 % of ticks, in
+    /// rapier and in MuJoCo) would hurt a real robot, whatever the collision term charged.
+    pub max_legs_touching: f64,
 }
 
 impl Default for GaitCriteria {
@@ -125,6 +130,7 @@ impl Default for GaitCriteria {
             min_speed_m_s: 0.05,
             max_backslide_m: 0.05,
             backslide_startup_s: 0.5,
+            max_legs_touching: 0.01,
         }
     }
 }
@@ -145,6 +151,7 @@ impl GaitCriteria {
         fraction("min_body_off_ground", self.min_body_off_ground)?;
         fraction("max_at_limit", self.max_at_limit)?;
         fraction("max_rate_limited", self.max_rate_limited)?;
+        fraction("max_legs_touching", self.max_legs_touching)?;
         fraction("pair_phase_offset", self.pair_phase_offset)?;
         fraction("pair_phase_tolerance", self.pair_phase_tolerance)?;
         let [lo, hi] = self.duty_factor_range;
@@ -230,6 +237,9 @@ pub struct GaitReport {
     /// within its steps, the length of the slide for one that lurches and slides back.
     #[serde(default)]
     pub max_backslide_m: f64,
+    /// Fraction of ticks in which two different legs touch each other.
+    #[serde(default)]
+    pub legs_touching: f64,
     /// True when every criterion holds.
     pub real_gait: bool,
     /// The criteria that failed, each with its measured value (empty for a real gait).
@@ -243,15 +253,15 @@ pub struct GaitReport {
     pub shortfall: f64,
 }
 
-/// The largest [`GaitReport::shortfall`]: nine criteria (body off the ground, roll,
-/// pitch, at a limit, rate-limited, duty factors, phase offsets, speed, backslide), each
-/// at most 1.
-pub const MAX_SHORTFALL: f64 = 9.0;
+/// The largest [`GaitReport::shortfall`]: ten criteria (body off the ground, roll,
+/// pitch, at a limit, rate-limited, duty factors, phase offsets, speed, backslide, legs
+/// touching), each at most 1.
+pub const MAX_SHORTFALL: f64 = 10.0;
 
 /// The words that name each criterion in a [`GaitReport::failures`] message, for
 /// grouping failures by criterion ("never touched down" is the phase criterion's message
 /// for a pair without a phase).
-pub const CRITERION_WORDS: [&str; 10] = [
+pub const CRITERION_WORDS: [&str; 11] = [
     "body off the ground",
     "roll",
     "pitch",
@@ -262,6 +272,7 @@ pub const CRITERION_WORDS: [&str; 10] = [
     "never touched down",
     "speed",
     "slid back",
+    "legs touch",
 ];
 
 /// The criterion a failure message is about (one of [`CRITERION_WORDS`]).
@@ -601,6 +612,18 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         }),
         hinge(max_backslide_m - c.max_backslide_m, c.max_backslide_m),
     ));
+    // A touch for a tick or two is a graze; full shortfall at 10 % of ticks past the bound.
+    let legs_touching = frac(trace.legs_touching.iter().filter(|&&t| t).count(), n);
+    checks.push((
+        (legs_touching > c.max_legs_touching).then(|| {
+            format!(
+                "legs touch each other in {:.1} % of ticks (> {:.0} %)",
+                100.0 * legs_touching,
+                100.0 * c.max_legs_touching
+            )
+        }),
+        hinge(legs_touching - c.max_legs_touching, 0.1),
+    ));
     let shortfall = checks.iter().map(|(_, s)| s).sum();
     let failures: Vec<String> = checks.into_iter().filter_map(|(f, _)| f).collect();
     GaitReport {
@@ -620,6 +643,7 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         stance_foot_speed_median_m_s,
         speed_m_s,
         max_backslide_m,
+        legs_touching,
         real_gait: failures.is_empty(),
         failures,
         shortfall,
@@ -667,6 +691,7 @@ mod tests {
                 foot_in_contact: &contact,
                 foot_velocity_m_s: &[[0.01, 0.0, 0.0]; 4],
                 min_leg_distance_m: 1.0,
+                legs_touching: false,
                 joint_torque_nm: &[0.0, 0.0],
                 joint_velocity_rad_s: &[0.0, 0.0],
                 body_ground_contact: false,
@@ -819,6 +844,38 @@ mod tests {
     }
 
     #[test]
+    fn legs_that_knock_together_are_no_real_gait() {
+        let criteria = GaitCriteria::default();
+        let with_touches = |ticks: usize| {
+            let mut t = synthetic(800, 200.0, 0.6, [0.0, 0.5, 0.5, 0.0]);
+            // One touch every 800 / ticks ticks, spread over the episode as a stride's
+            // knock would be.
+            for k in 0..ticks {
+                t.legs_touching[k * 800 / ticks] = true;
+            }
+            report(&t, &layout(200.0 * TICK_S), &criteria)
+        };
+        let clean = with_touches(0);
+        assert!(clean.real_gait && clean.legs_touching == 0.0);
+        // 8 of 800 ticks is 1 %: a graze, still a real gait.
+        let graze = with_touches(8);
+        assert!(graze.real_gait, "{:?}", graze.failures);
+        assert_eq!(graze.shortfall, 0.0);
+        // 10 % of ticks: 0.09 past the bound, 0.9 of the criterion's shortfall.
+        let knock = with_touches(80);
+        assert!(!knock.real_gait);
+        assert!((knock.legs_touching - 0.1).abs() < 1e-12);
+        assert_eq!(
+            knock.failures,
+            vec!["legs touch each other in 10.0 % of ticks (> 1 %)".to_string()]
+        );
+        assert_eq!(criterion_of(&knock.failures[0]), Some("legs touch"));
+        assert!((knock.shortfall - 0.9).abs() < 1e-9, "{}", knock.shortfall);
+        // Every tick: capped at 1.
+        assert!((with_touches(800).shortfall - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
     fn other_offsets_and_duties_are_measured_and_judged() {
         // Pace-like quarter offset, duty 0.9: both fail, with the numbers in the message.
         let trace = synthetic(800, 200.0, 0.9, [0.0, 0.25, 0.0, 0.25]);
@@ -897,11 +954,12 @@ mod tests {
     #[test]
     fn every_failure_message_names_its_criterion() {
         // Everything wrong at once: body on the floor, tilted, at the limits, rate-limited,
-        // one foot never lifting, the others in phase, backwards and sliding.
+        // one foot never lifting, the others in phase, backwards and sliding, legs touching.
         let mut t = synthetic(800, 200.0, 0.6, [0.0, 0.0, 0.0, 0.0]);
         for tick in 0..800 {
             t.foot_in_contact[tick * 4 + 2] = true;
             t.body_ground_contact[tick] = true;
+            t.legs_touching[tick] = true;
             t.body_rpy_rad[tick] = [0.5, 0.5, 0.0];
             t.body_position_m[tick][0] = -(tick as f64) / 800.0;
         }

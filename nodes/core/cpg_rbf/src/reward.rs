@@ -161,6 +161,8 @@ pub struct TickRecord<'a> {
     pub foot_velocity_m_s: &'a [[f64; 3]],
     /// Smallest distance between two different legs, m.
     pub min_leg_distance_m: f64,
+    /// Two different legs touch each other (the engine's contact distance, as for feet).
+    pub legs_touching: bool,
     /// Per joint: measured torque, N m.
     pub joint_torque_nm: &'a [f64],
     /// Per joint: measured speed, rad/s.
@@ -193,6 +195,8 @@ pub struct EpisodeTrace {
     pub foot_speed_xy_m_s: Vec<f64>,
     /// Per tick: smallest leg-to-leg distance, m.
     pub min_leg_distance_m: Vec<f64>,
+    /// Per tick: two different legs touch each other.
+    pub legs_touching: Vec<bool>,
     /// Per tick: mechanical power sum_j |tau_j omega_j|, W.
     pub power_w: Vec<f64>,
     /// Per tick: body touches the ground.
@@ -216,6 +220,7 @@ impl EpisodeTrace {
             foot_in_contact: Vec::with_capacity(capacity_ticks * num_feet),
             foot_speed_xy_m_s: Vec::with_capacity(capacity_ticks * num_feet),
             min_leg_distance_m: Vec::with_capacity(capacity_ticks),
+            legs_touching: Vec::with_capacity(capacity_ticks),
             power_w: Vec::with_capacity(capacity_ticks),
             body_ground_contact: Vec::with_capacity(capacity_ticks),
             joint_counted: Vec::new(),
@@ -240,6 +245,7 @@ impl EpisodeTrace {
         self.foot_in_contact.clear();
         self.foot_speed_xy_m_s.clear();
         self.min_leg_distance_m.clear();
+        self.legs_touching.clear();
         self.power_w.clear();
         self.body_ground_contact.clear();
         self.joint_at_limit.clear();
@@ -263,6 +269,7 @@ impl EpisodeTrace {
         self.foot_speed_xy_m_s
             .extend(tick.foot_velocity_m_s.iter().map(|v| v[0].hypot(v[1])));
         self.min_leg_distance_m.push(tick.min_leg_distance_m);
+        self.legs_touching.push(tick.legs_touching);
         self.power_w.push(
             tick.joint_torque_nm
                 .iter()
@@ -374,8 +381,9 @@ pub fn score(trace: &EpisodeTrace, s: &RewardSettings, termination: Termination)
     let instability = finite_or_zero(var_z + mean_abs(2) + mean_abs(1) + mean_abs(0))
         .min(s.instability_threshold);
 
+    // Touching or NaN: the full term; no other leg in reach (infinitely far): none.
     let collision = mean(trace.min_leg_distance_m.iter().map(|&d| {
-        if d <= 0.0 || !d.is_finite() {
+        if d <= 0.0 || d.is_nan() {
             s.collision_threshold
         } else {
             (s.collision_max_dist_m / d)
@@ -582,6 +590,7 @@ mod tests {
                 foot_in_contact: &[true, false],
                 foot_velocity_m_s: &[foot_v, [1.0, 0.0, 0.0]],
                 min_leg_distance_m: leg_distance_m,
+                legs_touching: false,
                 joint_torque_nm: &[1.0, -2.0],
                 joint_velocity_rad_s: &[0.5, 0.5],
                 body_ground_contact: false,
@@ -630,6 +639,9 @@ mod tests {
         assert_eq!(at(0.0), 1.0);
         assert!((at(1.26 * s.collision_max_dist_m) - 1.26f64.powf(-20.0)).abs() < 1e-12);
         assert!(at(2.0 * s.collision_max_dist_m) < 1e-6);
+        // No leg within reach (MuJoCo's replay past its measuring margin): none; NaN: all.
+        assert_eq!(at(f64::INFINITY), 0.0);
+        assert_eq!(at(f64::NAN), 1.0);
     }
 
     #[test]
@@ -643,6 +655,7 @@ mod tests {
                 foot_in_contact: &[],
                 foot_velocity_m_s: &[],
                 min_leg_distance_m: 1.0,
+                legs_touching: false,
                 joint_torque_nm: &[],
                 joint_velocity_rad_s: &[],
                 body_ground_contact: true,
@@ -677,6 +690,7 @@ mod tests {
                 foot_in_contact: &[],
                 foot_velocity_m_s: &[],
                 min_leg_distance_m: 1.0,
+                legs_touching: false,
                 joint_torque_nm: &[],
                 joint_velocity_rad_s: &[],
                 body_ground_contact: false,

@@ -319,6 +319,7 @@ mod tests {
             stance_foot_speed_median_m_s: Some(0.01),
             speed_m_s: 0.1,
             max_backslide_m: 0.02,
+            legs_touching: 0.0,
             real_gait: false,
             failures: vec!["body off the ground 50 % of ticks (< 95 %)".into()],
             shortfall: 0.47,

@@ -268,6 +268,7 @@ impl EpisodeRunner {
                 foot_in_contact: &s.foot_in_contact,
                 foot_velocity_m_s: &s.foot_velocity_m_s,
                 min_leg_distance_m: s.min_leg_distance_m,
+                legs_touching: s.legs_touching,
                 joint_torque_nm: &s.joint_effort_nm,
                 joint_velocity_rad_s: &s.joint_velocity_rad_s,
                 body_ground_contact: s.body_ground_contact,

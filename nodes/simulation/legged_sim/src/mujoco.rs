@@ -91,6 +91,10 @@ pub struct MujocoJob {
     pub joint_damping_nm_s_per_rad: f64,
     pub base_angular_damping_nm_s_per_rad: f64,
     pub contact_distance_m: f64,
+    /// Two legs' shapes closer than this are measured (the leg-to-leg distance of the
+    /// collision term and of "legs touching"), m: twice the robot's `collision_max_dist_m`,
+    /// where the term is down to 1e-6.
+    pub leg_distance_margin_m: f64,
     pub flip_tilt_rad: f64,
     /// Link name -> leg index, for every link below a leg joint (collision filtering).
     pub leg_of_body: BTreeMap<String, usize>,
@@ -189,6 +193,7 @@ impl MujocoJob {
             joint_damping_nm_s_per_rad: settings.joint_damping_nm_s_per_rad,
             base_angular_damping_nm_s_per_rad: settings.base_angular_damping_nm_s_per_rad,
             contact_distance_m: settings.contact_distance_m,
+            leg_distance_margin_m: 2.0 * model.collision_max_dist_m,
             flip_tilt_rad: episode.flip_tilt_rad,
             leg_of_body,
             feet: model.foot_links.clone(),
@@ -214,6 +219,11 @@ pub struct ReplayTrace {
     pub body_ground_contact: Vec<bool>,
     pub power_w: Vec<f64>,
     pub joint_rate_limited: Vec<Vec<bool>>,
+    /// Smallest distance between two different legs' shapes, m; `None` when none are
+    /// closer than the job's `leg_distance_margin_m`.
+    pub min_leg_distance_m: Vec<Option<f64>>,
+    /// Two different legs touch (at most the job's `contact_distance_m` apart).
+    pub legs_touching: Vec<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -264,7 +274,8 @@ impl ReplayTrace {
     /// Scores the trace with the core's reward and gait report, as the rapier runner scores
     /// an episode: `targets_rad` the replayed targets (for "at a limit", with the
     /// controller's `reach`), `layout` the robot's legs and stride period. The leg-to-leg
-    /// distance is not measured in MuJoCo: the collision term is 0.
+    /// distance is MuJoCo's exact one between the shapes (rapier's collision term takes
+    /// each link as a capsule).
     pub fn score(
         &self,
         model: &RobotModel,
@@ -283,13 +294,20 @@ impl ReplayTrace {
             let at_limit: Vec<bool> = (0..nj)
                 .map(|j| counted[j] && targets_rad.get(t).is_some_and(|r| reach[j].at_limit(r[j])))
                 .collect();
+            let leg_distance_m = self
+                .min_leg_distance_m
+                .get(t)
+                .copied()
+                .flatten()
+                .unwrap_or(f64::INFINITY);
             // The trace records power, not torque and speed: one "joint" carrying it.
             trace.push(&TickRecord {
                 body_position_m: self.body_position_m[t],
                 body_rpy_rad: self.body_rpy_rad[t],
                 foot_in_contact: &self.foot_in_contact[t],
                 foot_velocity_m_s: &self.foot_velocity_m_s[t],
-                min_leg_distance_m: f64::INFINITY,
+                min_leg_distance_m: leg_distance_m,
+                legs_touching: self.legs_touching.get(t).copied().unwrap_or(false),
                 joint_torque_nm: &[self.power_w[t]],
                 joint_velocity_rad_s: &[1.0],
                 body_ground_contact: self.body_ground_contact[t],

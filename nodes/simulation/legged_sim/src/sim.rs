@@ -268,8 +268,12 @@ pub struct Sensors {
     pub foot_velocity_m_s: Vec<[f64; 3]>,
     /// The body (base link and what is welded to it) touches the ground.
     pub body_ground_contact: bool,
-    /// Smallest distance between two different legs' collision geometry, m (<= 0: touching).
+    /// Smallest distance between two different legs' collision geometry, m, with each link
+    /// taken as a capsule around its longest axis (what the reward's collision term uses).
     pub min_leg_distance_m: f64,
+    /// Two different legs touch: their exact collision shapes are at most
+    /// `contact_distance_m` apart, as a foot touches the ground.
+    pub legs_touching: bool,
 }
 
 impl Sensors {
@@ -623,6 +627,38 @@ impl Simulation {
     /// between shapes of two different legs, in the current pose. For checking that a
     /// robot's joint ranges keep its legs free.
     pub fn clearances_m(&self) -> (f64, f64) {
+        let mut body = f64::INFINITY;
+        for leg in &self.layout.leg_colliders {
+            for &(c, first_link) in leg {
+                if !first_link {
+                    for &b in &self.layout.body_colliders {
+                        body = body.min(self.collider_distance_m(c, b));
+                    }
+                }
+            }
+        }
+        (body, self.leg_to_leg_m())
+    }
+
+    /// The smallest exact distance (m, 0 when touching) between collision shapes of two
+    /// different legs.
+    fn leg_to_leg_m(&self) -> f64 {
+        let legs = &self.layout.leg_colliders;
+        let mut best = f64::INFINITY;
+        for (i, leg) in legs.iter().enumerate() {
+            for &(c, _) in leg {
+                for other in &legs[i + 1..] {
+                    for &(o, _) in other {
+                        best = best.min(self.collider_distance_m(c, o));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Exact distance between two robot colliders in the current pose, m (0 when touching).
+    fn collider_distance_m(&self, a: ColliderHandle, b: ColliderHandle) -> f64 {
         let st = &self.state;
         let pose = |c: ColliderHandle| {
             let col = &st.colliders[c];
@@ -632,29 +668,9 @@ impl Simulation {
                 col.shape(),
             )
         };
-        let dist = |a: ColliderHandle, b: ColliderHandle| {
-            let ((pa, sa), (pb, sb)) = (pose(a), pose(b));
-            rapier3d::parry::query::distance(&pa, sa, &pb, sb)
-                .map_or(f64::INFINITY, |d| d.distance as f64)
-        };
-        let legs = &self.layout.leg_colliders;
-        let mut body = f64::INFINITY;
-        let mut other_leg = f64::INFINITY;
-        for (i, leg) in legs.iter().enumerate() {
-            for &(c, first_link) in leg {
-                if !first_link {
-                    for &b in &self.layout.body_colliders {
-                        body = body.min(dist(c, b));
-                    }
-                }
-                for other in &legs[i + 1..] {
-                    for &(o, _) in other {
-                        other_leg = other_leg.min(dist(c, o));
-                    }
-                }
-            }
-        }
-        (body, other_leg)
+        let ((pa, sa), (pb, sb)) = (pose(a), pose(b));
+        rapier3d::parry::query::distance(&pa, sa, &pb, sb)
+            .map_or(f64::INFINITY, |d| d.distance as f64)
     }
 
     /// Whether leg `leg` is currently broken.
@@ -819,8 +835,16 @@ impl Simulation {
         out.body_ground_contact = self.layout.body_colliders.iter().any(|&c| touching(c));
         out.min_leg_distance_m =
             min_leg_distance(&st.bodies, &self.layout, &mut self.segments_world);
+        // Only legs whose capsules are that close need the exact shapes' distance.
+        self.sensors.legs_touching = self.sensors.min_leg_distance_m <= LEGS_NEAR_M
+            && self.leg_to_leg_m() <= self.settings.contact_distance_m;
     }
 }
+
+/// Capsule distance between two legs (m) below which [`Sensors::legs_touching`] checks the
+/// exact shapes: a box taken as a capsule around its longest axis differs from it by at
+/// most its corners' overhang (Laikago's 0.25 x 0.045 x 0.05 m thigh: 0.009 m).
+const LEGS_NEAR_M: f64 = 0.03;
 
 /// A leg segment in world coordinates: end points (m) and radius (m).
 type WorldSegment = ([f64; 3], [f64; 3], f64);

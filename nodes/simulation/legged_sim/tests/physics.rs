@@ -596,3 +596,26 @@ fn alphas_joint_ranges_keep_its_legs_off_its_body_and_each_other() {
     }
     assert_eq!(checked, 6 * 27 + 4);
 }
+
+#[test]
+fn legs_that_touch_each_other_are_sensed_on_their_shapes() {
+    //! Laikago's thighs reach from -30 to 225 deg: its left front leg swung back under the
+    //! body and its left hind leg forward meet (as pass 7's indirect policy's did in a
+    //! third of its ticks). Sensed in the pose the simulation is built in.
+    let m = model("laikago");
+    let with_thighs = |front_rad: f64, hind_rad: f64| {
+        let mut mm = m.clone();
+        for (leg, thigh_rad) in [("LF", front_rad), ("LH", hind_rad)] {
+            mm.spec.legs[m.spec.leg_index(leg).unwrap()].joints[1].initial_rad = thigh_rad;
+        }
+        Simulation::new(&mm, SimSettings::for_robot(&mm)).unwrap()
+    };
+    let standing = Simulation::new(&m, SimSettings::for_robot(&m)).unwrap();
+    assert!(!standing.sensors().legs_touching);
+    let apart = with_thighs(1.4, 0.2);
+    let gap = apart.clearances_m().1;
+    assert!(gap > 0.01 && !apart.sensors().legs_touching, "{gap} m");
+    let meeting = with_thighs(1.4, -0.3);
+    assert_eq!(meeting.clearances_m().1, 0.0);
+    assert!(meeting.sensors().legs_touching);
+}

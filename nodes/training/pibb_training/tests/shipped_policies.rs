@@ -170,6 +170,68 @@ fn the_known_failures_still_fail() {
     assert!(wrong.is_empty(), "{wrong:#?}");
 }
 
+/// MuJoCo measures the legs' distance as rapier does (its exact shapes there, capsules in
+/// rapier's collision term): morf_d_cpg_only knocks its legs together in both engines.
+#[test]
+fn legs_touching_is_seen_in_both_engines() {
+    let python = legged_sim::mujoco::python()
+        .unwrap_or_else(|| panic!("{}", legged_sim::mujoco::python_not_found()));
+    let name = "morf_d_cpg_only";
+    let policy = Policy::load(repo().join(format!("config/policies/{name}.yaml"))).unwrap();
+    let exp = Experiment::load(repo().join(format!("config/experiments/{name}.yaml"))).unwrap();
+    let robot = exp.load_robot().unwrap();
+    let settings = exp.sim_settings(&robot);
+    let controller =
+        legged_sim::gait::NetworkController::new(&robot, &policy, exp.prerun.to_sim()).unwrap();
+    let seeds = [TEST_SEEDS[0]];
+    let job = EpisodeJob::new(policy.clone(), seeds[0]);
+    let rapier = LocalBackend::new(
+        robot.clone(),
+        settings.clone(),
+        exp.episode.clone(),
+        exp.prerun,
+        0,
+    )
+    .unwrap()
+    .run_batch(std::slice::from_ref(&job))
+    .unwrap()
+    .remove(0);
+    let (mujoco_score, mujoco_gait) = legged_sim::mujoco::replay_episodes(
+        &python,
+        &robot,
+        &controller,
+        &settings,
+        &exp.episode,
+        &seeds,
+    )
+    .unwrap()
+    .remove(0);
+    let rapier_gait = rapier.gait.expect("a gait report");
+    for (engine, gait) in [("rapier", &rapier_gait), ("MuJoCo", &mujoco_gait)] {
+        assert!(
+            gait.legs_touching > 0.05 && gait.failures.iter().any(|f| f.contains("legs touch")),
+            "{engine}: legs touching in {} of ticks, {:?}",
+            gait.legs_touching,
+            gait.failures
+        );
+    }
+    // The same knocks: the engines' shares of touching ticks and collision terms agree
+    // within a factor of 2.
+    let ratio = |a: f64, b: f64| a.max(b) / a.min(b);
+    assert!(
+        ratio(rapier_gait.legs_touching, mujoco_gait.legs_touching) < 2.0,
+        "touching: rapier {}, MuJoCo {}",
+        rapier_gait.legs_touching,
+        mujoco_gait.legs_touching
+    );
+    assert!(
+        ratio(rapier.score.collision, mujoco_score.collision) < 2.0,
+        "collision term: rapier {}, MuJoCo {}",
+        rapier.score.collision,
+        mujoco_score.collision
+    );
+}
+
 /// The sim-to-sim target: every real gait but those of `NOT_REAL_IN_MUJOCO` keeps the
 /// verdict and at least 0.75 of the same episode's rapier distance in MuJoCo (same URDF,
 /// servo model and joint targets, its experiment's physics) on at least half of 4 fresh
