@@ -14,17 +14,17 @@ network:
 weights:
   all:
     hip:
-    - 1.785730413284775
-    - -0.633092746501823
+    - 1.5766847649642866
+    - -0.7423223555200934
     thigh:
-    - -2.5763680528761963
-    - 0.043857568598471244
+    - -3.089822578809543
+    - 0.02599370465814906
     calf:
-    - 1.3025387175101077
-    - -0.9871008807959989
+    - 1.2590078624842098
+    - -0.8692986091720879
 provenance:
   seed: 2
-  iteration: 350
-  return: 0.1321045566505104
+  iteration: 290
+  return: 0.41424756246544375
   experiment: laikago_cpg_only
-  note: best real-gait policy of 5 repeats (iteration 350; real gait on 100 % of 4 fresh episodes, 24 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.101 m/s); cpg-rbf export-policies
+  note: best real-gait policy of 5 repeats (iteration 290; real gait on 100 % of 4 fresh episodes, 23 of 24 under physics variations, 4 of 4 in MuJoCo, mean velocity 0.122 m/s); cpg-rbf export-policies

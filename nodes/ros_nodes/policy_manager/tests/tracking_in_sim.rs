@@ -21,12 +21,13 @@ use robot_model::RobotModel;
 const RATE_HZ: f64 = 60.0;
 
 /// Shipped policies a leg does not follow in rapier, found faulty on the default settings:
-/// policies that lean on a joint harder than its motor can hold. Pass 7's laikago_direct
-/// (not a real gait: 24-25 % of its targets at a limit, pitching 0.34 rad) commands RH's
-/// thigh through 1.44 rad and it moves 0.28 rad of it (a mean error of 0.30 rad over 2 s
-/// by 3.7 s); pass 5's bounded with left and right in phase and a front hip moved 0.17 of
-/// 0.74 rad. A listed policy must be found faulty, so the list cannot go stale.
-const NOT_FOLLOWED: &[&str] = &["laikago_direct"];
+/// policies that lean on a joint harder than its motor can hold. None today. Pass 7's
+/// laikago_direct (not a real gait: 24-25 % of its targets at a limit, pitching 0.34 rad)
+/// commanded RH's thigh through 1.44 rad and it moved 0.28 rad of it (a mean error of
+/// 0.30 rad over 2 s by 3.7 s); pass 5's bounded with left and right in phase and a front
+/// hip moved 0.17 of 0.74 rad; pass 10's is followed. A listed policy must be found
+/// faulty, so the list cannot go stale.
+const NOT_FOLLOWED: &[&str] = &[];
 
 fn policies_dir() -> PathBuf {
     cpg_rbf::workspace_root().join("config/policies")

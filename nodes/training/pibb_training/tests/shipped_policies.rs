@@ -35,7 +35,7 @@ const REAL_GAITS: &[&str] = &[
 const KNOWN_NOT_REAL: &[(&str, &str)] = &[
     (
         "laikago_direct",
-        "24-25 % at a limit, p95 roll/pitch 0.32/0.34 rad, RF duty factor 0.33 (pass 7)",
+        "LF duty factor 0.30, LF/RF phase offset 0.75 periods, backslides over 0.05 m (pass 10)",
     ),
     (
         "morf_d_cpg_only",
