@@ -240,6 +240,14 @@ pub struct GaitReport {
     /// Fraction of ticks in which two different legs touch each other.
     #[serde(default)]
     pub legs_touching: f64,
+    /// The body's heading at the end minus at the start, rad (+ to the left, unwrapped):
+    /// measured, not judged (the verdict asks for no heading).
+    #[serde(default)]
+    pub heading_change_rad: f64,
+    /// The body's sideways displacement over the episode, m (+ to the left): measured, not
+    /// judged.
+    #[serde(default)]
+    pub sideways_m: f64,
     /// True when every criterion holds.
     pub real_gait: bool,
     /// The criteria that failed, each with its measured value (empty for a real gait).
@@ -390,6 +398,21 @@ fn max_backslide(x: impl Iterator<Item = f64>) -> f64 {
         worst = worst.max(farthest - v);
     }
     worst
+}
+
+/// The yaw at the end minus the yaw at the start of `yaw_rad`, unwrapped (each step taken
+/// the short way round), rad; 0 for fewer than two finite samples.
+fn heading_change(yaw_rad: impl Iterator<Item = f64>) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let mut last: Option<f64> = None;
+    let mut turned = 0.0;
+    for y in yaw_rad.filter(|y| y.is_finite()) {
+        if let Some(prev) = last {
+            turned += (y - prev + PI).rem_euclid(TAU) - PI;
+        }
+        last = Some(y);
+    }
+    turned
 }
 
 /// Distance between two phases on the unit circle of periods, in [0, 0.5].
@@ -644,6 +667,11 @@ pub fn report(trace: &EpisodeTrace, layout: &GaitLayout, criteria: &GaitCriteria
         speed_m_s,
         max_backslide_m,
         legs_touching,
+        heading_change_rad: heading_change(trace.body_rpy_rad.iter().map(|r| r[2])),
+        sideways_m: match (trace.body_position_m.first(), trace.body_position_m.last()) {
+            (Some(a), Some(b)) if (b[1] - a[1]).is_finite() => b[1] - a[1],
+            _ => 0.0,
+        },
         real_gait: failures.is_empty(),
         failures,
         shortfall,
@@ -841,6 +869,32 @@ mod tests {
         t.body_rpy_rad[0][1] = f64::NAN;
         let r = report(&t, &layout(200.0 * TICK_S), &criteria);
         assert!(r.shortfall >= 1.0 && r.shortfall <= MAX_SHORTFALL);
+    }
+
+    #[test]
+    fn heading_and_sideways_drift_are_measured_not_judged() {
+        let mut t = synthetic(800, 200.0, 0.6, [0.0, 0.5, 0.5, 0.0]);
+        // Turning left by 4 rad in all, through the -pi/pi seam, drifting 0.3 m left.
+        for (k, (r, p)) in t
+            .body_rpy_rad
+            .iter_mut()
+            .zip(t.body_position_m.iter_mut())
+            .enumerate()
+        {
+            let a = 4.0 * k as f64 / 799.0;
+            r[2] =
+                (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            p[1] = 0.3 * k as f64 / 799.0;
+        }
+        let r = report(&t, &layout(200.0 * TICK_S), &GaitCriteria::default());
+        assert!(
+            (r.heading_change_rad - 4.0).abs() < 1e-9,
+            "{}",
+            r.heading_change_rad
+        );
+        assert!((r.sideways_m - 0.3).abs() < 1e-12, "{}", r.sideways_m);
+        assert!(r.real_gait, "{:?}", r.failures);
+        assert_eq!(heading_change([].into_iter()), 0.0);
     }
 
     #[test]

@@ -320,6 +320,8 @@ mod tests {
             speed_m_s: 0.1,
             max_backslide_m: 0.02,
             legs_touching: 0.0,
+            heading_change_rad: 0.4,
+            sideways_m: -0.1,
             real_gait: false,
             failures: vec!["body off the ground 50 % of ticks (< 95 %)".into()],
             shortfall: 0.47,

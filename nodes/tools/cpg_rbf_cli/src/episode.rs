@@ -84,8 +84,8 @@ fn plot(
     };
     let path = Panel::new(
         format!(
-            "body position (slid back at most {:.3} m)",
-            result.gait.max_backslide_m
+            "body position (back {:.3} m, turned {:+.2} rad, side {:+.2} m)",
+            result.gait.max_backslide_m, result.gait.heading_change_rad, result.gait.sideways_m
         ),
         "time (s)",
         "m",
